@@ -1,0 +1,432 @@
+//! Aerodynamic forces and moments of the X-15: the coefficient build-up of the project's data
+//! sheet (section 5), from the NASA tables in [`data`].
+//!
+//! ```text
+//! CN = ∫₀^α CNα(M, a) da + CNδh(M, α)·δe
+//! CD = CD(M, CL)                                          trimmed polar, [S66]
+//! Cm = Cm0(M) + ∫₀^α Cmα(M, a) da + Cmδh(M, α)·δe + (Cmq + Cmα̇)(M)·q̂
+//! CY = CYβ(M, α)·β + CYδa·δa + CYδv(M)·δr + CYr(M)·r̂
+//! Cl = Clβ(M, α)·β + Clp(M)·p̂ + Clr(M)·r̂ + Clδa(M)·δa + Clδv(M)·δr
+//! Cn = Cnβ(M, α)·β + Cnp(M)·p̂ + (Cnr − Cnβ̇)(M)·r̂ + Cnδa(M)·δa + Cnδv(M)·δr
+//! ```
+//!
+//! Choices, and why:
+//! - Derivatives given in α bands are interpolated piecewise-linearly across the band centres and
+//!   held outside them; the force and moment *coefficients* are the exact integrals of those
+//!   derivatives over α, so CN(α) and Cm(α) are C¹ and their slopes are the published derivatives.
+//! - Every Mach dependence is a monotone cubic (PCHIP) through the published points: no slope
+//!   kinks at breakpoints for the numerical linearization, no overshoot between them.
+//! - α̇ and β̇ terms: the flights identified the sums Cmq + Cmα̇ and Cnr − Cnβ̇ only (TN D-2532
+//!   figs. 17, 22), so the sums are applied to q and r. In the short-period and Dutch-roll
+//!   motions α̇ ≈ q and β̇ ≈ −r, which is the approximation under which they were identified;
+//!   splitting them would need data that does not exist, and it keeps the equations explicit.
+//! - Cm0(M) is not a measured quantity: it is fitted when the model is built, one value per
+//!   Mach number, so that trim at fixed stabilizer reproduces TM X-714 fig. 8 (least squares in α).
+//! - Moments are about the CG, taken at the data's reference, 20 % MAC.
+//! - Outside the data (M ∉ [0.8, 6.0] or α ∉ [−5°, 25°]) the derivatives are held at the
+//!   table's edge and [`AeroFlags`] says so.
+
+pub mod data;
+
+use crate::interp::{eval_unprepared, Pchip};
+use data::{BandTable, MachTable};
+
+/// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
+pub const ALPHA_DATA_DEG: (f64, f64) = (-5.0, 25.0);
+/// Mach range covered by every flight-measured table, TN D-2532.
+pub const MACH_DATA: (f64, f64) = (0.8, 6.0);
+
+/// Wing reference area, ft² (TN D-2532 table I).
+pub const S_REF_FT2: f64 = 200.0;
+/// Wing span, ft.
+pub const SPAN_FT: f64 = 22.36;
+/// Mean aerodynamic chord, ft.
+pub const CHORD_FT: f64 = 10.27;
+
+/// Aerodynamic state the coefficients depend on. Surface deflections are the *effective* ones,
+/// after actuator faults; the aileron is the paper's half-differential δa = (δL − δR)/2.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AeroInput {
+    pub mach: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    /// Non-dimensional roll rate p b / 2V.
+    pub p_hat: f64,
+    /// Non-dimensional pitch rate q c̄ / 2V.
+    pub q_hat: f64,
+    /// Non-dimensional yaw rate r b / 2V.
+    pub r_hat: f64,
+    /// Symmetric stabilizer δe = (δL + δR)/2, positive leading edge up (nose down).
+    pub elevator_rad: f64,
+    /// Differential stabilizer δa = (δL − δR)/2, positive left trailing edge down (roll right).
+    pub aileron_rad: f64,
+    /// Rudder (upper + lower vertical tail), positive trailing edge left (nose left).
+    pub rudder_rad: f64,
+}
+
+/// Where the inputs left the data.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct AeroFlags {
+    pub mach_outside: bool,
+    pub alpha_outside: bool,
+    pub lift_outside: bool,
+}
+
+impl AeroFlags {
+    pub fn any(&self) -> bool {
+        self.mach_outside || self.alpha_outside || self.lift_outside
+    }
+}
+
+/// Non-dimensional coefficients. Forces in wind (lift, drag) and body (normal, axial, side)
+/// axes; moments in body axes about the CG.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AeroCoefficients {
+    pub lift: f64,
+    pub drag: f64,
+    pub normal: f64,
+    pub axial: f64,
+    pub side: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    pub flags: AeroFlags,
+}
+
+/// A band table prepared for evaluation: one PCHIP in Mach per α band.
+struct Bands {
+    alpha_deg: Vec<f64>,
+    by_band: Vec<Pchip>,
+}
+
+impl Bands {
+    fn new(t: &BandTable) -> Self {
+        let by_band = t
+            .values
+            .iter()
+            .map(|row| {
+                let (m, v): (Vec<f64>, Vec<f64>) =
+                    t.mach.iter().zip(row.iter()).filter(|(_, v)| v.is_finite()).map(|(m, v)| (*m, *v)).unzip();
+                Pchip::new(&m, &v)
+            })
+            .collect();
+        Self { alpha_deg: t.alpha_deg.to_vec(), by_band }
+    }
+
+    /// Band values at `mach` (each band held beyond its own Mach range).
+    fn at_mach(&self, mach: f64) -> [f64; 4] {
+        let mut v = [0.0; 4];
+        for (slot, p) in v.iter_mut().zip(&self.by_band) {
+            *slot = p.eval(mach).0;
+        }
+        v
+    }
+
+    /// The derivative at (M, α): piecewise linear across band centres, held outside.
+    fn eval(&self, mach: f64, alpha_deg: f64) -> f64 {
+        pwl(&self.alpha_deg, &self.at_mach(mach)[..self.alpha_deg.len()], alpha_deg)
+    }
+
+    /// ∫₀^α of the derivative, degrees × (1/deg): the coefficient it builds up.
+    fn integral(&self, mach: f64, alpha_deg: f64) -> f64 {
+        let v = self.at_mach(mach);
+        let v = &v[..self.alpha_deg.len()];
+        pwl_antiderivative(&self.alpha_deg, v, alpha_deg) - pwl_antiderivative(&self.alpha_deg, v, 0.0)
+    }
+}
+
+fn mach_table(t: &MachTable) -> Pchip {
+    Pchip::new(t.mach, t.values)
+}
+
+/// Piecewise-linear interpolation through (c, v), constant outside.
+fn pwl(c: &[f64], v: &[f64], x: f64) -> f64 {
+    let n = c.len();
+    if x <= c[0] {
+        return v[0];
+    }
+    if x >= c[n - 1] {
+        return v[n - 1];
+    }
+    let k = c.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
+    v[k] + (v[k + 1] - v[k]) * (x - c[k]) / (c[k + 1] - c[k])
+}
+
+/// ∫_{c₀}^x of [`pwl`] (negative for x < c₀).
+fn pwl_antiderivative(c: &[f64], v: &[f64], x: f64) -> f64 {
+    let n = c.len();
+    if x <= c[0] {
+        return v[0] * (x - c[0]);
+    }
+    let mut acc = 0.0;
+    for k in 0..n - 1 {
+        let (a, b) = (c[k], c[k + 1]);
+        if x <= b {
+            let fx = v[k] + (v[k + 1] - v[k]) * (x - a) / (b - a);
+            return acc + 0.5 * (v[k] + fx) * (x - a);
+        }
+        acc += 0.5 * (v[k] + v[k + 1]) * (b - a);
+    }
+    acc + v[n - 1] * (x - c[n - 1])
+}
+
+/// The trimmed drag polar prepared for evaluation.
+struct Drag {
+    mach: Vec<f64>,
+    /// Per Mach row: PCHIP in CL over the measured points, and the last point with its K.
+    rows: Vec<(Pchip, f64, f64, f64)>,
+}
+
+impl Drag {
+    fn new(t: &data::DragPolar) -> Self {
+        let rows = t
+            .cd
+            .iter()
+            .zip(t.k)
+            .map(|(row, &k)| {
+                let (cl, cd): (Vec<f64>, Vec<f64>) =
+                    t.cl.iter().zip(row.iter()).filter(|(_, v)| v.is_finite()).map(|(a, b)| (*a, *b)).unzip();
+                let (cl_max, cd_max) = (cl[cl.len() - 1], cd[cd.len() - 1]);
+                (Pchip::new(&cl, &cd), cl_max, cd_max, k)
+            })
+            .collect();
+        Self { mach: t.mach.to_vec(), rows }
+    }
+
+    /// CD at (M, CL); the polar is taken symmetric in CL, and beyond the measured CL it follows
+    /// CD = CD(CL_max) + K·(CL² − CL_max²), the report's own drag-due-to-lift factor.
+    fn eval(&self, mach: f64, cl: f64) -> (f64, bool) {
+        let a = cl.abs();
+        let mut column = [0.0; 16];
+        let mut inside = true;
+        for (slot, (p, cl_max, cd_max, k)) in column.iter_mut().zip(&self.rows) {
+            *slot = if a <= *cl_max {
+                p.eval(a).0
+            } else {
+                inside = false;
+                cd_max + k * (a * a - cl_max * cl_max)
+            };
+        }
+        let (cd, _) = eval_unprepared(&self.mach, &column[..self.mach.len()], mach);
+        (cd, inside)
+    }
+}
+
+/// The X-15 aerodynamic model, built once from the tables.
+pub struct Aerodynamics {
+    cn_alpha: Bands,
+    cm_alpha: Bands,
+    cm_delta_h: Bands,
+    cm_q: Pchip,
+    cm0: Pchip,
+    drag: Drag,
+    cn_beta: Bands,
+    cl_beta: Bands,
+    cy_beta: Bands,
+    cn_r: Pchip,
+    cn_delta_v: Pchip,
+    cl_delta_v: Pchip,
+    cn_delta_a: Pchip,
+    cl_delta_a: Pchip,
+    cl_p: Pchip,
+    cn_p: Pchip,
+    cl_r: Pchip,
+    cy_r: Pchip,
+}
+
+impl Default for Aerodynamics {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Aerodynamics {
+    pub fn new() -> Self {
+        let mut aero = Self {
+            cn_alpha: Bands::new(&data::CN_ALPHA),
+            cm_alpha: Bands::new(&data::CM_ALPHA),
+            cm_delta_h: Bands::new(&data::CM_DELTA_H),
+            cm_q: mach_table(&data::CM_Q),
+            cm0: Pchip::new(&[1.0], &[0.0]),
+            drag: Drag::new(&data::DRAG),
+            cn_beta: Bands::new(&data::CN_BETA),
+            cl_beta: Bands::new(&data::CL_BETA),
+            cy_beta: Bands::new(&data::CY_BETA),
+            cn_r: mach_table(&data::CN_R),
+            cn_delta_v: mach_table(&data::CN_DELTA_V),
+            cl_delta_v: mach_table(&data::CL_DELTA_V),
+            cn_delta_a: mach_table(&data::CN_DELTA_A),
+            cl_delta_a: mach_table(&data::CL_DELTA_A),
+            cl_p: mach_table(&data::CL_P),
+            cn_p: mach_table(&data::CN_P),
+            cl_r: mach_table(&data::CL_R),
+            cy_r: mach_table(&data::CY_R),
+        };
+        aero.cm0 = aero.fit_cm0();
+        aero
+    }
+
+    /// Cm0 per Mach number of TM X-714 fig. 8: the value that makes Cm = 0 at the figure's
+    /// (α, δh) pairs in the least-squares sense in α (each pair weighted by Cmα², the
+    /// sensitivity of α to Cm), using only pairs inside the α data range.
+    fn fit_cm0(&self) -> Pchip {
+        let t = &data::TRIM_ALPHA_W62;
+        let cm0: Vec<f64> = t
+            .mach
+            .iter()
+            .enumerate()
+            .map(|(j, &m)| {
+                let (mut num, mut den) = (0.0, 0.0);
+                for (row, &dh) in t.alpha_deg.iter().zip(t.delta_h_deg) {
+                    let a = row[j];
+                    if a > ALPHA_DATA_DEG.1 {
+                        continue;
+                    }
+                    let w = self.cm_alpha.eval(m, a).powi(2);
+                    let needed = -(self.cm_alpha.integral(m, a) + self.cm_delta_h.eval(m, a) * dh);
+                    num += w * needed;
+                    den += w;
+                }
+                num / den
+            })
+            .collect();
+        Pchip::new(t.mach, &cm0)
+    }
+
+    /// Cm0 at a Mach number (the calibrated zero-α, zero-stabilizer pitching moment).
+    pub fn cm0(&self, mach: f64) -> f64 {
+        self.cm0.eval(mach).0
+    }
+
+    /// All coefficients at one aerodynamic state.
+    pub fn coefficients(&self, x: &AeroInput) -> AeroCoefficients {
+        let m = x.mach;
+        let a = x.alpha_rad.to_degrees();
+        let b = x.beta_rad.to_degrees();
+        let de = x.elevator_rad.to_degrees();
+        // The tables' aileron is the total differential deflection (TN D-2532 symbols).
+        let da_total_rad = data::AILERON_TOTAL_PER_HALF * x.aileron_rad;
+        let da = da_total_rad.to_degrees();
+        let dr = x.rudder_rad.to_degrees();
+        let mut flags = AeroFlags {
+            mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
+            alpha_outside: !(ALPHA_DATA_DEG.0..=ALPHA_DATA_DEG.1).contains(&a),
+            lift_outside: false,
+        };
+
+        // Longitudinal.
+        let cm_dh = self.cm_delta_h.eval(m, a);
+        let cn_dh = -cm_dh / data::STABILIZER_ARM_CBAR;
+        let normal = self.cn_alpha.integral(m, a) + cn_dh * de;
+        let pitch = self.cm0(m) + self.cm_alpha.integral(m, a) + cm_dh * de + self.cm_q.eval(m).0 * x.q_hat;
+
+        // Lift and drag from the normal force and the trimmed polar: CN = CL cos α + CD sin α,
+        // solved for CL by fixed-point iteration. The contraction factor is |dCD/dCL · tan α|
+        // (≈ 0.05 at α = 10°), so four passes leave CD within ~1e-5 of the polar at the final CL;
+        // a fixed pass count keeps the map smooth. CN is honoured exactly.
+        let (sa, ca) = x.alpha_rad.sin_cos();
+        let mut lift = normal * ca;
+        let mut drag = 0.0;
+        for _ in 0..4 {
+            let (cd, inside) = self.drag.eval(m, lift);
+            flags.lift_outside = !inside;
+            drag = cd;
+            lift = (normal - drag * sa) / ca;
+        }
+        let axial = drag * ca - lift * sa;
+
+        // Lateral-directional.
+        let cn_dv = self.cn_delta_v.eval(m).0;
+        let cy_dv = -cn_dv / data::RUDDER_ARM_SPAN;
+        let side = self.cy_beta.eval(m, a) * b
+            + data::CY_DELTA_A_PER_RAD * da_total_rad
+            + cy_dv * dr
+            + self.cy_r.eval(m).0 * x.r_hat;
+        let roll = self.cl_beta.eval(m, a) * b
+            + self.cl_p.eval(m).0 * x.p_hat
+            + self.cl_r.eval(m).0 * x.r_hat
+            + self.cl_delta_a.eval(m).0 * da
+            + self.cl_delta_v.eval(m).0 * dr;
+        let yaw = self.cn_beta.eval(m, a) * b
+            + self.cn_p.eval(m).0 * x.p_hat
+            + self.cn_r.eval(m).0 * x.r_hat
+            + self.cn_delta_a.eval(m).0 * da
+            + cn_dv * dr;
+
+        AeroCoefficients { lift, drag, normal, axial, side, roll, pitch, yaw, flags }
+    }
+
+    /// Angle of attack (rad) at which the pitching moment vanishes for a fixed stabilizer,
+    /// with q = 0: the "trim α for fixed stabilizer" of TM X-714 fig. 8. `None` when Cm does
+    /// not change sign within α ∈ [−10°, 40°].
+    pub fn alpha_for_zero_pitch(&self, mach: f64, elevator_rad: f64) -> Option<f64> {
+        let cm = |alpha_deg: f64| {
+            self.coefficients(&AeroInput { mach, alpha_rad: alpha_deg.to_radians(), elevator_rad, ..Default::default() })
+                .pitch
+        };
+        let (mut lo, mut hi) = (-10.0, 40.0);
+        let (flo, fhi) = (cm(lo), cm(hi));
+        if flo * fhi > 0.0 {
+            return None;
+        }
+        let rising = fhi > flo;
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if (cm(mid) > 0.0) == rising {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some((0.5 * (lo + hi)).to_radians())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pwl_integral_is_exact() {
+        let c = [4.0, 12.0];
+        let v = [1.0, 3.0];
+        // ∫₀^12 : 4·1 + 8·2 = 20 ; ∫₀^14 adds 2·3.
+        let f = |x| pwl_antiderivative(&c, &v, x) - pwl_antiderivative(&c, &v, 0.0);
+        assert!((f(12.0) - 20.0).abs() < 1e-12);
+        assert!((f(14.0) - 26.0).abs() < 1e-12);
+        assert!((f(-2.0) + 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn slopes_are_the_published_derivatives() {
+        let aero = Aerodynamics::new();
+        // dCN/dα and dCm/dα at the band centres equal the tabulated values (M 2: 0.0600, −0.027).
+        let at = |alpha_deg: f64| {
+            aero.coefficients(&AeroInput { mach: 2.0, alpha_rad: alpha_deg.to_radians(), ..Default::default() })
+        };
+        let h = 1e-4;
+        let dcn = (at(4.0 + h).normal - at(4.0 - h).normal) / (2.0 * h);
+        let dcm = (at(4.0 + h).pitch - at(4.0 - h).pitch) / (2.0 * h);
+        assert!((dcn - 0.0600).abs() < 1e-6, "{dcn}");
+        assert!((dcm + 0.027).abs() < 1e-6, "{dcm}");
+    }
+
+    #[test]
+    fn lift_and_drag_resolve_the_normal_force() {
+        let aero = Aerodynamics::new();
+        let x = AeroInput { mach: 3.0, alpha_rad: 8f64.to_radians(), ..Default::default() };
+        let c = aero.coefficients(&x);
+        let (s, k) = x.alpha_rad.sin_cos();
+        assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-12);
+        assert!((c.drag - aero.drag.eval(3.0, c.lift).0).abs() < 1e-5 * c.drag);
+        assert!(!c.flags.any());
+    }
+
+    #[test]
+    fn flags_outside_data() {
+        let aero = Aerodynamics::new();
+        let c = aero.coefficients(&AeroInput { mach: 7.0, alpha_rad: 30f64.to_radians(), ..Default::default() });
+        assert!(c.flags.mach_outside && c.flags.alpha_outside);
+        assert!(c.pitch.is_finite());
+    }
+}

@@ -1,0 +1,140 @@
+//! The X-15 assembled: the physics units wired into one state derivative.
+//!
+//! Like a Drake system, [`X15`] declares its state ([`State`]), its inputs ([`Controls`] and
+//! [`SurfaceFaults`]) and its outputs ([`Evaluation`]); it holds no mutable state and does no
+//! I/O, so the in-process loop, the benchmarks and the plant process all run the same code.
+
+use crate::actuators::{effective_deflections, ActuatorConfig, Controls, EffectiveDeflections, SurfaceFaults};
+use crate::aero::{AeroCoefficients, AeroInput, Aerodynamics, CHORD_FT, SPAN_FT, S_REF_FT2};
+use crate::airdata::FlightData;
+use crate::earth;
+use crate::eom::{rigid_body_derivative, rk4_step, BodyLoads};
+use crate::mass::{MassModel, MassProperties, DEFAULT_WEIGHT_LB};
+use crate::propulsion::Xlr99;
+use crate::state::State;
+use nalgebra::Vector3;
+
+/// Which physics are on. All on for flight; the invariance tests turn some off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Physics {
+    pub aerodynamics: bool,
+    pub propulsion: bool,
+    pub gravity: bool,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Self { aerodynamics: true, propulsion: true, gravity: true }
+    }
+}
+
+/// Configuration of the plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct X15Config {
+    pub mass: MassModel,
+    pub actuators: ActuatorConfig,
+    pub engine: Xlr99,
+    pub physics: Physics,
+}
+
+impl Default for X15Config {
+    fn default() -> Self {
+        Self {
+            mass: MassModel::constant_x15(DEFAULT_WEIGHT_LB),
+            actuators: ActuatorConfig::default(),
+            engine: Xlr99::default(),
+            physics: Physics::default(),
+        }
+    }
+}
+
+/// Everything computed on the way to a state derivative.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    pub derivative: State,
+    pub flight: FlightData,
+    pub aero: AeroCoefficients,
+    pub effective: EffectiveDeflections,
+    pub thrust_lbf: f64,
+    pub mass: MassProperties,
+    pub loads: BodyLoads,
+}
+
+/// The nonlinear 6-DOF X-15.
+pub struct X15 {
+    pub aero: Aerodynamics,
+    pub config: X15Config,
+}
+
+impl Default for X15 {
+    fn default() -> Self {
+        Self::new(X15Config::default())
+    }
+}
+
+impl X15 {
+    pub fn new(config: X15Config) -> Self {
+        Self { aero: Aerodynamics::new(), config }
+    }
+
+    /// Mass properties at a state.
+    pub fn mass_at(&self, s: &State) -> MassProperties {
+        self.config.mass.at(s.weight_lb)
+    }
+
+    /// The full evaluation at a state and inputs.
+    pub fn evaluate(&self, s: &State, controls: &Controls, faults: &SurfaceFaults) -> Evaluation {
+        let flight = FlightData::of(s);
+        let mass = self.mass_at(s);
+        let effective = effective_deflections(&s.surfaces_rad, faults);
+        let physics = self.config.physics;
+
+        let mut aero = AeroCoefficients::default();
+        let mut loads = BodyLoads::default();
+        let v = flight.velocity_fps;
+        if physics.aerodynamics && v > 0.0 {
+            let w = &s.rates_body_rad_s;
+            aero = self.aero.coefficients(&AeroInput {
+                mach: flight.mach,
+                alpha_rad: flight.alpha_rad,
+                beta_rad: flight.beta_rad,
+                p_hat: w.x * SPAN_FT / (2.0 * v),
+                q_hat: w.y * CHORD_FT / (2.0 * v),
+                r_hat: w.z * SPAN_FT / (2.0 * v),
+                elevator_rad: effective.elevator_rad,
+                aileron_rad: effective.aileron_rad,
+                rudder_rad: effective.rudder_rad,
+            });
+            let qs = flight.qbar_psf * S_REF_FT2;
+            loads.force_lbf = Vector3::new(-aero.axial * qs, aero.side * qs, -aero.normal * qs);
+            loads.moment_ft_lbf = Vector3::new(aero.roll * qs * SPAN_FT, aero.pitch * qs * CHORD_FT, aero.yaw * qs * SPAN_FT);
+        }
+
+        let burning = physics.propulsion && self.config.mass.has_propellant(s.weight_lb);
+        let thrust_lbf = if burning { self.config.engine.thrust_lbf(controls.throttle, flight.air.pressure_psf) } else { 0.0 };
+        loads.force_lbf.x += thrust_lbf;
+
+        let gravity = if physics.gravity { earth::gravity_inertial(&s.position_ft) } else { Vector3::zeros() };
+        let mut derivative = rigid_body_derivative(s, &mass, &loads, &gravity);
+
+        let commands = self.config.actuators.surface_commands(controls);
+        derivative.surfaces_rad = self.config.actuators.surface_rates(&s.surfaces_rad, &commands, faults);
+        if self.config.mass.burns() && burning {
+            derivative.weight_lb = -self.config.engine.propellant_flow_lbps(controls.throttle);
+        }
+
+        Evaluation { derivative, flight, aero, effective, thrust_lbf, mass, loads }
+    }
+
+    /// The state derivative alone.
+    pub fn derivative(&self, s: &State, controls: &Controls, faults: &SurfaceFaults) -> State {
+        self.evaluate(s, controls, faults).derivative
+    }
+
+    /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
+    pub fn step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
+        let mut next = rk4_step(s, dt, |x| self.derivative(x, controls, faults));
+        self.config.actuators.clamp_positions(&mut next.surfaces_rad);
+        next
+    }
+}

@@ -1,0 +1,75 @@
+//! Air data and attitude derived from the state: α, β, Mach, q̄, altitude, Euler angles,
+//! flight-path angle — the quantities an engineer reads and a controller feeds back.
+
+use crate::atmosphere::{self, Air};
+use crate::earth;
+use crate::state::{euler_of, State};
+
+/// Everything observable about the flight at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightData {
+    pub altitude_ft: f64,
+    pub latitude_rad: f64,
+    pub longitude_rad: f64,
+    pub velocity_fps: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub mach: f64,
+    pub qbar_psf: f64,
+    pub roll_rad: f64,
+    pub pitch_rad: f64,
+    pub heading_rad: f64,
+    /// Flight-path angle above the local horizon.
+    pub flight_path_rad: f64,
+    /// Rate of climb, ft/s.
+    pub climb_rate_fps: f64,
+    pub air: Air,
+}
+
+impl FlightData {
+    pub fn of(s: &State) -> Self {
+        let altitude_ft = earth::altitude_ft(&s.position_ft);
+        let (latitude_rad, longitude_rad) = earth::latitude_longitude(&s.position_ft);
+        let air = atmosphere::at_altitude_ft(altitude_ft);
+        let v = &s.velocity_body_fps;
+        let velocity_fps = v.norm();
+        let (alpha_rad, beta_rad) = alpha_beta(v.x, v.y, v.z);
+        let body_from_ned = s.body_from_ned();
+        let (roll_rad, pitch_rad, heading_rad) = euler_of(&body_from_ned);
+        let v_ned = body_from_ned.transpose() * v;
+        let climb_rate_fps = -v_ned.z;
+        let flight_path_rad = if velocity_fps > 0.0 { (climb_rate_fps / velocity_fps).clamp(-1.0, 1.0).asin() } else { 0.0 };
+        FlightData {
+            altitude_ft,
+            latitude_rad,
+            longitude_rad,
+            velocity_fps,
+            alpha_rad,
+            beta_rad,
+            mach: velocity_fps / air.sound_speed_fps,
+            qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
+            roll_rad,
+            pitch_rad,
+            heading_rad,
+            flight_path_rad,
+            climb_rate_fps,
+            air,
+        }
+    }
+}
+
+/// Angle of attack and sideslip (rad) of body-axis velocity components.
+pub fn alpha_beta(u: f64, v: f64, w: f64) -> (f64, f64) {
+    let speed = (u * u + v * v + w * w).sqrt();
+    let beta = if speed > 0.0 { (v / speed).clamp(-1.0, 1.0).asin() } else { 0.0 };
+    (w.atan2(u), beta)
+}
+
+/// Time derivatives of V, α, β from body velocity and its derivative.
+pub fn wind_rates(v: &nalgebra::Vector3<f64>, vdot: &nalgebra::Vector3<f64>) -> (f64, f64, f64) {
+    let speed = v.norm();
+    let v_dot = v.dot(vdot) / speed;
+    let alpha_dot = (v.x * vdot.z - v.z * vdot.x) / (v.x * v.x + v.z * v.z);
+    let beta_dot = (speed * vdot.y - v.y * v_dot) / (speed * speed * (1.0 - (v.y / speed).powi(2)).sqrt());
+    (v_dot, alpha_dot, beta_dot)
+}

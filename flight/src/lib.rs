@@ -1,0 +1,40 @@
+//! # flight — a nonlinear 6-DOF X-15 from public NASA data
+//!
+//! Split by physics, as JSBSim splits its models, one file a job:
+//!
+//! | module | physics |
+//! |---|---|
+//! | [`atmosphere`] | U.S. Standard Atmosphere 1976 to 86 km |
+//! | [`earth`] | non-rotating spherical Earth, inverse-square gravity, local frames |
+//! | [`aero`] | coefficient build-up from NASA TN D-2532, TM X-714, TN D-3343 (tables in [`aero::data`]) |
+//! | [`propulsion`] | XLR-99 thrust, Isp and pressure thrust |
+//! | [`mass`] | weight and inertia (TN D-2532 fig. 3), constant or burning |
+//! | [`airdata`] | α, β, Mach, q̄, Euler and flight-path angles from the state |
+//! | [`actuators`] | surfaces, mixing, lag, rate and position limits, surface faults |
+//! | [`eom`] | rigid-body equations and the RK4 integrator |
+//! | [`aircraft`] | the X-15 assembled from the above |
+//! | [`trim`], [`linearize`] | operating points and the fast subsystem's (A, B) and modes |
+//!
+//! Units: US customary (ft, slug, lbf, s) and radians everywhere inside; degrees only at user
+//! edges (see [`units`]). The crate does no I/O.
+
+pub mod actuators;
+pub mod aero;
+pub mod aircraft;
+pub mod airdata;
+pub mod atmosphere;
+pub mod earth;
+pub mod eom;
+pub mod error;
+pub mod interp;
+pub mod linearize;
+pub mod mass;
+pub mod propulsion;
+pub mod state;
+pub mod trim;
+pub mod units;
+
+pub use actuators::{Controls, SurfaceFaults};
+pub use aircraft::{X15Config, X15};
+pub use error::FlightError;
+pub use state::{FlightCondition, State};

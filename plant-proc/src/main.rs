@@ -1,0 +1,164 @@
+//! `plant-proc`: the X-15 plant. Today: trim, linearize and envelope tools over the flight
+//! model; later the owner of simulation time on the bus.
+
+mod report;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use flight::actuators::{ActuatorConfig, Limits};
+use flight::mass::{MassModel, MassProperties, DEFAULT_WEIGHT_LB};
+use flight::trim::{EngineTrim, TrimRequest};
+use flight::{X15Config, X15};
+
+#[derive(Parser)]
+#[command(name = "plant-proc", version, about = "The X-15 plant: trim, linearize, envelope")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Engine {
+    /// Lit, 50–100 % throttle (quasi-steady at the nearest bound when V̇ = 0 is impossible).
+    Lit,
+    /// Shut down (gliding, V̇ free).
+    Off,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LimitSet {
+    /// The paper's: elevator ±30°, aileron ±30°, rudder ±15°.
+    Paper,
+    /// The aircraft's (NASA TN D-2532 table I): stabilizer −35°/+15°, differential ±15°, rudder ±7.5°.
+    Aircraft,
+}
+
+#[derive(clap::Args)]
+struct Condition {
+    /// True airspeed, ft/s.
+    #[arg(long, allow_negative_numbers = true)]
+    velocity_fps: f64,
+    /// Geometric altitude, ft.
+    #[arg(long, allow_negative_numbers = true)]
+    altitude_ft: f64,
+    /// Flight-path angle, degrees (positive climbing).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    gamma_deg: f64,
+    #[command(flatten)]
+    aircraft: AircraftArgs,
+}
+
+#[derive(clap::Args)]
+struct AircraftArgs {
+    /// Gross weight, lb (constant; inertia from NASA TN D-2532 fig. 3).
+    #[arg(long, default_value_t = DEFAULT_WEIGHT_LB, allow_negative_numbers = true)]
+    weight_lb: f64,
+    /// Engine state in trim.
+    #[arg(long, value_enum, default_value_t = Engine::Lit)]
+    engine: Engine,
+    /// Surface limits.
+    #[arg(long, value_enum, default_value_t = LimitSet::Paper)]
+    limits: LimitSet,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Trim wings-level at (V, h, γ): α, pitch, elevator, throttle.
+    Trim(Condition),
+    /// Trim, then linearize x_p = [α β p q r] with inputs [δa δe δr]: A, B, eigenvalues, modes.
+    Linearize(Condition),
+    /// Trim every point of a (V, h) grid and say which trim and why the others do not.
+    Envelope {
+        /// Speeds, ft/s: start:stop:step.
+        #[arg(long, default_value = "2000:7000:500")]
+        velocity_fps: String,
+        /// Altitudes, ft: start:stop:step.
+        #[arg(long, default_value = "40000:120000:10000")]
+        altitude_ft: String,
+        #[command(flatten)]
+        aircraft: AircraftArgs,
+    },
+}
+
+impl AircraftArgs {
+    fn model(&self) -> Result<X15> {
+        let mass = MassProperties::x15_checked(self.weight_lb)?;
+        let limits = match self.limits {
+            LimitSet::Paper => Limits::paper(),
+            LimitSet::Aircraft => Limits::aircraft(),
+        };
+        Ok(X15::new(X15Config {
+            mass: MassModel::Constant(mass),
+            actuators: ActuatorConfig { limits, ..ActuatorConfig::default() },
+            ..X15Config::default()
+        }))
+    }
+
+    fn engine(&self) -> EngineTrim {
+        match self.engine {
+            Engine::Lit => EngineTrim::Lit,
+            Engine::Off => EngineTrim::Off,
+        }
+    }
+}
+
+impl Condition {
+    fn request(&self) -> TrimRequest {
+        TrimRequest {
+            velocity_fps: self.velocity_fps,
+            altitude_ft: self.altitude_ft,
+            flight_path_rad: self.gamma_deg.to_radians(),
+            engine: self.aircraft.engine(),
+        }
+    }
+}
+
+/// Parses `start:stop:step` into the inclusive list of values.
+fn parse_range(field: &str, text: &str) -> Result<Vec<f64>> {
+    let parts: Vec<f64> = text
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--{field}: expected start:stop:step in numbers, got {text:?}"))?;
+    let [start, stop, step] = parts[..] else {
+        anyhow::bail!("--{field}: expected start:stop:step, got {text:?}");
+    };
+    if !(step > 0.0 && stop >= start && start.is_finite() && stop.is_finite()) || (stop - start) / step > 10_000.0 {
+        anyhow::bail!("--{field}: need finite start ≤ stop and 0 < step with at most 10,000 points, got {text:?}");
+    }
+    let n = ((stop - start) / step + 1e-9).floor() as usize;
+    Ok((0..=n).map(|i| start + i as f64 * step).collect())
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Trim(c) => {
+            let model = c.aircraft.model()?;
+            let t = flight::trim::trim(&model, &c.request())?;
+            report::trim(&t, c.aircraft.json)
+        }
+        Command::Linearize(c) => {
+            let model = c.aircraft.model()?;
+            let t = flight::trim::trim(&model, &c.request())?;
+            let lin = flight::linearize::linearize(&model, &t);
+            report::linearization(&t, &lin, c.aircraft.json)
+        }
+        Command::Envelope { velocity_fps, altitude_ft, aircraft } => {
+            let model = aircraft.model()?;
+            let speeds = parse_range("velocity-fps", &velocity_fps)?;
+            let altitudes = parse_range("altitude-ft", &altitude_ft)?;
+            let mut rows = Vec::new();
+            for &h in &altitudes {
+                for &v in &speeds {
+                    let req = TrimRequest { velocity_fps: v, altitude_ft: h, flight_path_rad: 0.0, engine: aircraft.engine() };
+                    rows.push((req, flight::trim::trim(&model, &req)));
+                }
+            }
+            report::envelope(&rows, aircraft.json)
+        }
+    }
+}

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Wall-clock cost of JSBSim's X-15 through its Python module, for comparison.
+
+160 s of simulated time at dt = 1/120 s (19,200 frames), the length and rate of
+the paper's scenario (reference design.md). Model: JSBSim (`pip install
+jsbsim`), aircraft/X15/X15.xml with its FCS (pitch/roll/yaw dampers) and the
+X15ap.xml autopilot, engine/XLR99.xml.
+
+Initial condition: like JSBSim's scripts/x153.xml, i.e. aircraft/X15/reset01.xml
+(40,000 ft, u 750 ft/s, w 100 ft/s, lat 33, lon -110, heading 260) with the
+tanks that script loads (LOX 9,400 lb, NH3 8,236 lb, H2O2 12 lb).
+Engine: ON at full throttle from t = 0 (so propulsion, propellant burn and the
+moving CG are exercised; the XLR-99 burns out after about 90 s and the rest is
+a coast). FCS: normal, with the autopilot holding pitch 10 deg and wings level,
+so the flight stays in the air for the whole 160 s.
+
+Only the 19,200 fdm.run() calls are timed: loading the model and run_ic are
+outside the timer. Five runs, each on a freshly loaded model. Output: a table,
+then `jsbsim_version <v>` and `jsbsim_steps_per_s <median>`.
+
+The machine has 2 cores and other work (a cargo build) may be running: the
+load average is printed with the result so the number can be judged.
+"""
+
+import os
+import statistics
+import time
+
+# JSBSim prints a start-up banner on stdout unless this is set before the
+# first FGFDMExec is created (set_debug_level comes too late for it).
+os.environ.setdefault("JSBSIM_DEBUG", "0")
+
+import jsbsim  # noqa: E402
+
+DT = 1.0 / 120.0
+SIM_TIME_S = 160.0
+N_STEPS = int(round(SIM_TIME_S / DT))  # 19,200
+RUNS = 5
+
+
+def prepared_model():
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    if not fdm.load_model("X15"):
+        raise SystemExit("could not load X15")
+    fdm.set_dt(DT)
+    fdm.load_ic("reset01", True)  # aircraft/X15/reset01.xml
+    fdm["propulsion/tank[0]/contents-lbs"] = 9400.0
+    fdm["propulsion/tank[1]/contents-lbs"] = 8236.0
+    fdm["propulsion/tank[2]/contents-lbs"] = 12.0
+    fdm["simulation/gravitational-torque"] = 1  # as x153.xml sets it
+    fdm.run_ic()
+    fdm["fcs/throttle-cmd-norm"] = 1.0
+    fdm["ap/pitch-target-deg"] = 10.0
+    fdm["ap/pitch-hold"] = 1
+    fdm["ap/roll-hold"] = 1
+    return fdm
+
+
+def timed_run():
+    fdm = prepared_model()
+    run = fdm.run
+    t0 = time.perf_counter()
+    for _ in range(N_STEPS):
+        run()
+    wall = time.perf_counter() - t0
+    state = {
+        "sim_time_s": fdm["simulation/sim-time-sec"],
+        "h_ft": fdm["position/h-sl-ft"],
+        "mach": fdm["velocities/mach"],
+        "thrust_lb": fdm["propulsion/engine/thrust-lbs"],
+        "weight_lb": fdm["inertia/weight-lbs"],
+    }
+    return wall, state
+
+
+def main():
+    print(f"JSBSim {jsbsim.__version__}: X15, {N_STEPS} steps of {DT:.6f} s ({SIM_TIME_S:.0f} s simulated), "
+          f"engine on (full throttle), FCS + autopilot (pitch 10 deg, wings level)")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}  (cores: {os.cpu_count()})")
+    print(f"{'run':>3} {'wall s':>9} {'steps/s':>10} {'x real time':>11}  end state")
+    rates = []
+    for i in range(1, RUNS + 1):
+        wall, st = timed_run()
+        rate = N_STEPS / wall
+        rates.append(rate)
+        print(f"{i:>3} {wall:>9.4f} {rate:>10.0f} {SIM_TIME_S / wall:>11.1f}  "
+              f"t {st['sim_time_s']:.2f} s, h {st['h_ft']:.0f} ft, M {st['mach']:.2f}, "
+              f"thrust {st['thrust_lb']:.0f} lb, W {st['weight_lb']:.0f} lb")
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"jsbsim_version {jsbsim.__version__}")
+    print(f"jsbsim_steps_per_s {statistics.median(rates):.0f}")
+
+
+if __name__ == "__main__":
+    main()
