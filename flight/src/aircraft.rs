@@ -8,6 +8,7 @@ use crate::actuators::{effective_deflections, ActuatorConfig, Controls, Effectiv
 use crate::aero::{AeroCoefficients, AeroInput, Aerodynamics, CHORD_FT, SPAN_FT, S_REF_FT2};
 use crate::airdata::FlightData;
 use crate::earth;
+use crate::error::{check_range, FlightError};
 use crate::eom::{rigid_body_derivative, rk4_step, BodyLoads};
 use crate::mass::{MassModel, MassProperties, DEFAULT_WEIGHT_LB};
 use crate::propulsion::Xlr99;
@@ -129,6 +130,29 @@ impl X15 {
     /// The state derivative alone.
     pub fn derivative(&self, s: &State, controls: &Controls, faults: &SurfaceFaults) -> State {
         self.evaluate(s, controls, faults).derivative
+    }
+
+    /// [`X15::step`] for inputs that come from outside (a controller, a user): rejects
+    /// non-finite controls or step, and reports a step that produced a non-finite state rather
+    /// than returning it.
+    pub fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> Result<State, FlightError> {
+        check_range("dt_s", dt, 1e-6, 1.0, "s")?;
+        for (field, v) in [
+            ("elevator_rad", controls.elevator_rad),
+            ("aileron_rad", controls.aileron_rad),
+            ("rudder_rad", controls.rudder_rad),
+            ("throttle", controls.throttle),
+        ] {
+            if !v.is_finite() {
+                return Err(FlightError::InvalidInput { field, value: v, allowed: "a finite number".into() });
+            }
+        }
+        let next = self.step(s, controls, faults, dt);
+        if next.is_finite() {
+            Ok(next)
+        } else {
+            Err(FlightError::NonFinite { what: "state", context: format!("after a step of {dt} s") })
+        }
     }
 
     /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.

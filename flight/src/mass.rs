@@ -74,15 +74,23 @@ impl MassProperties {
 pub enum MassModel {
     /// Weight and inertia fixed (the paper's case); propellant burn is not tracked.
     Constant(MassProperties),
-    /// Weight falls with propellant flow from `initial` down to `burnout_weight_lb`, when the
-    /// engine can no longer run; inertia follows TN D-2532 fig. 3.
-    Burning { burnout_weight_lb: f64 },
+    /// Weight falls with propellant flow from `initial_weight_lb` down to `burnout_weight_lb`,
+    /// when the engine can no longer run; inertia follows TN D-2532 fig. 3.
+    Burning { initial_weight_lb: f64, burnout_weight_lb: f64 },
 }
 
 impl MassModel {
     /// Constant mass at a weight, with the X-15's inertia for that weight.
     pub fn constant_x15(weight_lb: f64) -> Self {
         MassModel::Constant(MassProperties::x15_at_weight(weight_lb))
+    }
+
+    /// Weight at the start of a run (and of trim), lb.
+    pub fn initial_weight_lb(&self) -> f64 {
+        match self {
+            MassModel::Constant(m) => m.weight_lb,
+            MassModel::Burning { initial_weight_lb, .. } => *initial_weight_lb,
+        }
     }
 
     /// Mass properties given the current weight (the state carries it).
@@ -97,7 +105,7 @@ impl MassModel {
     pub fn has_propellant(&self, weight_lb: f64) -> bool {
         match self {
             MassModel::Constant(_) => true,
-            MassModel::Burning { burnout_weight_lb } => weight_lb > *burnout_weight_lb,
+            MassModel::Burning { burnout_weight_lb, .. } => weight_lb > *burnout_weight_lb,
         }
     }
 

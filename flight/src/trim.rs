@@ -105,7 +105,7 @@ impl TrimRequest {
         check_range("velocity_fps", self.velocity_fps, 1.0, MAX_VELOCITY_FPS, "ft/s")?;
         check_range("altitude_ft", self.altitude_ft, 0.0, atmosphere::MAX_ALTITUDE_FT, "ft (USSA-1976 range)")?;
         check_range("gamma_deg", self.flight_path_rad.to_degrees(), -80.0, 80.0, "deg")?;
-        let weight = model.config.mass.at(0.0).weight_lb;
+        let weight = model.config.mass.initial_weight_lb();
         if !model.config.mass.at(weight).is_physical() {
             return Err(FlightError::InvalidInput {
                 field: "weight_lb",
@@ -119,7 +119,7 @@ impl TrimRequest {
 
 /// The state and controls of a wings-level candidate (α, δe, τ).
 fn candidate(model: &X15, req: &TrimRequest, alpha: f64, elevator: f64, throttle: f64) -> (State, Controls) {
-    let weight_lb = model.config.mass.at(0.0).weight_lb;
+    let weight_lb = model.config.mass.initial_weight_lb();
     let q_level = -req.velocity_fps * req.flight_path_rad.cos() / (RADIUS_FT + req.altitude_ft);
     let fc = FlightCondition {
         latitude_rad: 0.0,

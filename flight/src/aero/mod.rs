@@ -33,6 +33,10 @@ use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
 pub const ALPHA_DATA_DEG: (f64, f64) = (-5.0, 25.0);
+/// Highest α at which the pitching-moment data are well determined: TN D-2532 fig. 15 has dense
+/// flight data in its −2.7–6° and 6–12° bands, while the 12–15° band rests on two flight points
+/// and above 15° there is none (Cmα is held there, so Cm(α) is an extrapolation).
+pub const CM_DATA_ALPHA_MAX_DEG: f64 = 12.0;
 /// Mach range covered by every flight-measured table, TN D-2532.
 pub const MACH_DATA: (f64, f64) = (0.8, 6.0);
 
@@ -268,7 +272,10 @@ impl Aerodynamics {
 
     /// Cm0 per Mach number of TM X-714 fig. 8: the value that makes Cm = 0 at the figure's
     /// (α, δh) pairs in the least-squares sense in α (each pair weighted by Cmα², the
-    /// sensitivity of α to Cm), using only pairs inside the α data range.
+    /// sensitivity of α to Cm), using only pairs inside the pitching-moment data
+    /// (α ≤ [`CM_DATA_ALPHA_MAX_DEG`]): above it the figure's curves bend (the stabilizer loses
+    /// power at high α) in a way the held Cmα cannot follow, and fitting them would bias the
+    /// low-α trim where the aircraft flies.
     fn fit_cm0(&self) -> Pchip {
         let t = &data::TRIM_ALPHA_W62;
         let cm0: Vec<f64> = t
@@ -279,7 +286,7 @@ impl Aerodynamics {
                 let (mut num, mut den) = (0.0, 0.0);
                 for (row, &dh) in t.alpha_deg.iter().zip(t.delta_h_deg) {
                     let a = row[j];
-                    if a > ALPHA_DATA_DEG.1 {
+                    if a > CM_DATA_ALPHA_MAX_DEG {
                         continue;
                     }
                     let w = self.cm_alpha.eval(m, a).powi(2);
