@@ -329,12 +329,12 @@ impl Aerodynamics {
 
         // Lift and drag from the normal force and the trimmed polar: CN = CL cos α + CD sin α,
         // solved for CL by fixed-point iteration. The contraction factor is |dCD/dCL · tan α|
-        // (≈ 0.05 at α = 10°), so four passes leave CD within ~1e-5 of the polar at the final CL;
+        // (≈ 0.05–0.08 at α = 8–10°), so five passes leave CD within ~1e-5 of the polar at the final CL;
         // a fixed pass count keeps the map smooth. CN is honoured exactly.
         let (sa, ca) = x.alpha_rad.sin_cos();
         let mut lift = normal * ca;
         let mut drag = 0.0;
-        for _ in 0..4 {
+        for _ in 0..5 {
             let (cd, inside) = self.drag.eval(m, lift);
             flags.lift_outside = !inside;
             drag = cd;
