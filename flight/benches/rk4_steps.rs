@@ -1,1 +1,42 @@
-fn main() {}
+//! Full-model RK4 steps per second, single thread (`cargo bench -p flight --bench rk4_steps`).
+//!
+//! Each step is four evaluations of the whole model: atmosphere, air data, every aerodynamic
+//! table, thrust, mass, actuators and the rigid-body equations. The run is 160 s of simulated
+//! flight at 1/120 s (19,200 steps, the same work as `scripts/bench/jsbsim_loop.py` asks of
+//! JSBSim), flown with a small elevator doublet so the tables are not evaluated at one point.
+//! Prints a table and a machine-readable line `simbus_steps_per_s <median>`.
+
+use flight::actuators::{Controls, SurfaceFaults};
+use flight::trim::{trim, EngineTrim, TrimRequest};
+use flight::X15;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn main() {
+    let model = X15::default();
+    let req = TrimRequest { velocity_fps: 1_936.0, altitude_ft: 60_000.0, flight_path_rad: 0.0, engine: EngineTrim::Lit };
+    let t = trim(&model, &req).expect("the benchmark point trims");
+    let dt = 1.0 / 120.0;
+    let steps = 19_200;
+    let faults = SurfaceFaults::default();
+    let mut rates = Vec::new();
+    println!("{:>4} {:>10} {:>14}", "run", "wall s", "steps/s");
+    for run in 0..7 {
+        let mut s = t.state;
+        let start = Instant::now();
+        for k in 0..steps {
+            let time = k as f64 * dt;
+            let doublet = if (1.0..2.0).contains(&time) { 0.01 } else if (2.0..3.0).contains(&time) { -0.01 } else { 0.0 };
+            let c = Controls { elevator_rad: t.controls.elevator_rad + doublet, ..t.controls };
+            s = model.step(black_box(&s), &c, &faults, dt);
+        }
+        let wall = start.elapsed().as_secs_f64();
+        black_box(&s);
+        let rate = steps as f64 / wall;
+        println!("{run:>4} {wall:>10.4} {rate:>14.0}");
+        rates.push(rate);
+    }
+    rates.sort_by(f64::total_cmp);
+    let median = rates[rates.len() / 2];
+    println!("simbus_steps_per_s {median:.0}");
+}

@@ -6,7 +6,7 @@
 
 use crate::actuators::{effective_deflections, ActuatorConfig, Controls, EffectiveDeflections, SurfaceFaults};
 use crate::aero::{AeroCoefficients, AeroInput, Aerodynamics, CHORD_FT, SPAN_FT, S_REF_FT2};
-use crate::airdata::FlightData;
+use crate::airdata::AirData;
 use crate::earth;
 use crate::error::{check_range, FlightError};
 use crate::eom::{rigid_body_derivative, rk4_step, BodyLoads};
@@ -53,7 +53,7 @@ impl Default for X15Config {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Evaluation {
     pub derivative: State,
-    pub flight: FlightData,
+    pub air: AirData,
     pub aero: AeroCoefficients,
     pub effective: EffectiveDeflections,
     pub thrust_lbf: f64,
@@ -85,7 +85,7 @@ impl X15 {
 
     /// The full evaluation at a state and inputs.
     pub fn evaluate(&self, s: &State, controls: &Controls, faults: &SurfaceFaults) -> Evaluation {
-        let flight = FlightData::of(s);
+        let flight = AirData::of(s);
         let mass = self.mass_at(s);
         let effective = effective_deflections(&s.surfaces_rad, faults);
         let physics = self.config.physics;
@@ -124,7 +124,7 @@ impl X15 {
             derivative.weight_lb = -self.config.engine.propellant_flow_lbps(controls.throttle);
         }
 
-        Evaluation { derivative, flight, aero, effective, thrust_lbf, mass, loads }
+        Evaluation { derivative, air: flight, aero, effective, thrust_lbf, mass, loads }
     }
 
     /// The state derivative alone.

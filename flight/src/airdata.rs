@@ -5,7 +5,40 @@ use crate::atmosphere::{self, Air};
 use crate::earth;
 use crate::state::{euler_of, State};
 
-/// Everything observable about the flight at one instant.
+/// What the forces depend on: altitude, the air there, speed and the aerodynamic angles.
+/// Computed in every model evaluation, so it holds nothing else.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirData {
+    pub altitude_ft: f64,
+    pub velocity_fps: f64,
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub mach: f64,
+    pub qbar_psf: f64,
+    pub air: Air,
+}
+
+impl AirData {
+    pub fn of(s: &State) -> Self {
+        let altitude_ft = earth::altitude_ft(&s.position_ft);
+        let air = atmosphere::at_altitude_ft(altitude_ft);
+        let v = &s.velocity_body_fps;
+        let velocity_fps = v.norm();
+        let (alpha_rad, beta_rad) = alpha_beta(v.x, v.y, v.z);
+        AirData {
+            altitude_ft,
+            velocity_fps,
+            alpha_rad,
+            beta_rad,
+            mach: velocity_fps / air.sound_speed_fps,
+            qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
+            air,
+        }
+    }
+}
+
+/// Everything observable about the flight at one instant: air data plus position, attitude
+/// and flight path (the outputs an engineer reads; not needed to compute the forces).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightData {
     pub altitude_ft: f64,
@@ -28,12 +61,9 @@ pub struct FlightData {
 
 impl FlightData {
     pub fn of(s: &State) -> Self {
-        let altitude_ft = earth::altitude_ft(&s.position_ft);
+        let AirData { altitude_ft, velocity_fps, alpha_rad, beta_rad, mach, qbar_psf, air } = AirData::of(s);
         let (latitude_rad, longitude_rad) = earth::latitude_longitude(&s.position_ft);
-        let air = atmosphere::at_altitude_ft(altitude_ft);
         let v = &s.velocity_body_fps;
-        let velocity_fps = v.norm();
-        let (alpha_rad, beta_rad) = alpha_beta(v.x, v.y, v.z);
         let body_from_ned = s.body_from_ned();
         let (roll_rad, pitch_rad, heading_rad) = euler_of(&body_from_ned);
         let v_ned = body_from_ned.transpose() * v;
@@ -46,8 +76,8 @@ impl FlightData {
             velocity_fps,
             alpha_rad,
             beta_rad,
-            mach: velocity_fps / air.sound_speed_fps,
-            qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
+            mach,
+            qbar_psf,
             roll_rad,
             pitch_rad,
             heading_rad,

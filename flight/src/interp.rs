@@ -38,22 +38,146 @@ impl Pchip {
     }
 }
 
-/// Maximum table length [`eval_unprepared`] handles without allocating.
-pub const MAX_UNPREPARED: usize = 16;
+/// Breakpoints shared by several tables, so that one evaluation locates the segment and builds
+/// the Hermite basis once for all of them (the aerodynamics evaluate ~30 Mach tables per call).
+#[derive(Debug, Clone)]
+pub struct Grid {
+    x: Vec<f64>,
+}
 
-/// PCHIP value at `xq` of data whose slopes are not precomputed (a column assembled on the fly,
-/// e.g. one value per Mach row of a 2-D table). Allocation-free for up to [`MAX_UNPREPARED`] points.
-pub fn eval_unprepared(x: &[f64], y: &[f64], xq: f64) -> (f64, bool) {
-    let n = x.len();
-    assert!(n <= MAX_UNPREPARED && n == y.len() && n > 0, "bad unprepared table");
-    let mut slope = [0.0; MAX_UNPREPARED];
-    slopes(x, y, &mut slope[..n]);
-    hermite(x, y, &slope[..n], xq)
+/// The cubic Hermite basis at one argument of a [`Grid`]: weights of y_k, m_k, y_k+1, m_k+1.
+#[derive(Debug, Clone, Copy)]
+pub struct Basis {
+    k: usize,
+    w: [f64; 4],
+    /// Whether the argument was inside the grid (else it was clamped).
+    pub inside: bool,
+}
+
+/// Values and PCHIP slopes of one table on a [`Grid`].
+#[derive(Debug, Clone)]
+pub struct Curve {
+    y: Vec<f64>,
+    m: Vec<f64>,
+}
+
+impl Grid {
+    pub fn new(x: &[f64]) -> Self {
+        assert!(x.len() >= 2 && x.windows(2).all(|w| w[1] > w[0]), "grid breakpoints not increasing: {x:?}");
+        Self { x: x.to_vec() }
+    }
+
+    pub fn points(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The basis at `xq`, clamped to the grid.
+    pub fn basis(&self, xq: f64) -> Basis {
+        let x = &self.x;
+        let n = x.len();
+        let inside = (x[0]..=x[n - 1]).contains(&xq);
+        let xc = xq.clamp(x[0], x[n - 1]);
+        let k = x[1..n - 1].iter().position(|&b| xc < b).unwrap_or(n - 2);
+        let h = x[k + 1] - x[k];
+        let t = (xc - x[k]) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside }
+    }
+
+    /// A curve of values on this grid (one per breakpoint, all finite).
+    pub fn curve(&self, y: &[f64]) -> Curve {
+        assert!(y.len() == self.x.len() && y.iter().all(|v| v.is_finite()), "curve does not fit its grid: {y:?}");
+        let mut m = vec![0.0; y.len()];
+        slopes(&self.x, y, &mut m);
+        Curve { y: y.to_vec(), m }
+    }
+}
+
+impl Curve {
+    /// The curve's value at a basis of its grid.
+    #[inline]
+    pub fn at(&self, b: &Basis) -> f64 {
+        let k = b.k;
+        b.w[0] * self.y[k] + b.w[1] * self.m[k] + b.w[2] * self.y[k + 1] + b.w[3] * self.m[k + 1]
+    }
+}
+
+/// A table of two variables: bicubic Hermite patches whose node slopes are the PCHIP slopes
+/// along each grid direction, with zero twist. Adjacent patches share their node derivatives,
+/// so the surface is C¹, and along every grid line it is exactly the 1-D PCHIP of that line.
+#[derive(Debug, Clone)]
+pub struct Surface {
+    pub x: Grid,
+    pub y: Grid,
+    /// Row-major over (x, y): index i·ny + j.
+    f: Vec<f64>,
+    fx: Vec<f64>,
+    fy: Vec<f64>,
+}
+
+impl Surface {
+    /// `values[i][j]` at (x_i, y_j), all finite.
+    pub fn new(x: Grid, y: Grid, values: &[Vec<f64>]) -> Self {
+        let (nx, ny) = (x.points().len(), y.points().len());
+        assert!(values.len() == nx && values.iter().all(|r| r.len() == ny && r.iter().all(|v| v.is_finite())), "surface shape");
+        let mut f = vec![0.0; nx * ny];
+        let (mut fx, mut fy) = (f.clone(), f.clone());
+        for i in 0..nx {
+            let mut row = vec![0.0; ny];
+            slopes(y.points(), &values[i], &mut row);
+            for j in 0..ny {
+                f[i * ny + j] = values[i][j];
+                fy[i * ny + j] = row[j];
+            }
+        }
+        for j in 0..ny {
+            let column: Vec<f64> = values.iter().map(|r| r[j]).collect();
+            let mut d = vec![0.0; nx];
+            slopes(x.points(), &column, &mut d);
+            for i in 0..nx {
+                fx[i * ny + j] = d[i];
+            }
+        }
+        Self { x, y, f, fx, fy }
+    }
+
+    /// Value at bases of the two grids.
+    #[inline]
+    pub fn at(&self, bx: &Basis, by: &Basis) -> f64 {
+        let ny = self.y.points().len();
+        let mut v = 0.0;
+        for (di, (wxv, wxd)) in [(bx.w[0], bx.w[1]), (bx.w[2], bx.w[3])].into_iter().enumerate() {
+            for (dj, (wyv, wyd)) in [(by.w[0], by.w[1]), (by.w[2], by.w[3])].into_iter().enumerate() {
+                let n = (bx.k + di) * ny + by.k + dj;
+                v += wxv * wyv * self.f[n] + wxd * wyv * self.fx[n] + wxv * wyd * self.fy[n];
+            }
+        }
+        v
+    }
+}
+
+/// Fills `NAN` cells of a row by holding the nearest finite value (tables whose bands stop
+/// short of the full Mach range are held constant beyond their last datum).
+pub fn hold_missing(y: &[f64]) -> Vec<f64> {
+    let first = y.iter().position(|v| v.is_finite()).expect("a row with no data");
+    let mut out = y.to_vec();
+    let mut last = y[first];
+    for v in out.iter_mut() {
+        if v.is_finite() {
+            last = *v;
+        } else {
+            *v = last;
+        }
+    }
+    for v in out[..first].iter_mut() {
+        *v = y[first];
+    }
+    out
 }
 
 /// PCHIP node slopes: weighted harmonic mean of adjacent secants (Fritsch & Butland 1984),
 /// zero at local extrema, limited one-sided three-point formula at the ends.
-fn slopes(x: &[f64], y: &[f64], slope: &mut [f64]) {
+pub fn slopes(x: &[f64], y: &[f64], slope: &mut [f64]) {
     let n = x.len();
     let secant = |k: usize| (y[k + 1] - y[k]) / (x[k + 1] - x[k]);
     match n {
@@ -83,7 +207,7 @@ fn slopes(x: &[f64], y: &[f64], slope: &mut [f64]) {
 }
 
 /// Cubic Hermite evaluation with the argument clamped to the breakpoints' range.
-fn hermite(x: &[f64], y: &[f64], slope: &[f64], xq: f64) -> (f64, bool) {
+pub fn hermite(x: &[f64], y: &[f64], slope: &[f64], xq: f64) -> (f64, bool) {
     let n = x.len();
     let (lo, hi) = (x[0], x[n - 1]);
     let inside = (lo..=hi).contains(&xq);
@@ -129,13 +253,31 @@ mod tests {
     }
 
     #[test]
-    fn unprepared_matches_prepared() {
-        let (x, y) = ([0.6, 0.9, 1.1, 1.4, 2.0, 3.0], [0.07, 0.08, 0.13, 0.11, 0.09, 0.07]);
-        let p = Pchip::new(&x, &y);
-        for i in 0..50 {
-            let q = 0.5 + i as f64 * 0.06;
-            assert_eq!(p.eval(q), eval_unprepared(&x, &y, q));
+    fn shared_grid_matches_the_one_table_interpolant() {
+        let x = [0.6, 0.8, 1.0, 1.2, 1.5, 2.0];
+        let y = [-11.0, -13.0, -20.0, -14.0, -9.0, -6.5];
+        let (p, g) = (Pchip::new(&x, &y), Grid::new(&x));
+        let c = g.curve(&y);
+        for i in 0..60 {
+            let q = 0.5 + i as f64 * 0.03;
+            assert!((p.eval(q).0 - c.at(&g.basis(q))).abs() < 1e-12);
         }
+        assert_eq!(hold_missing(&[f64::NAN, 1.0, 2.0, f64::NAN]), vec![1.0, 1.0, 2.0, 2.0]);
+    }
+
+    #[test]
+    fn surface_is_pchip_along_grid_lines_and_continuous() {
+        let (x, y) = ([0.6, 0.9, 1.1, 1.4, 2.0], [0.0, 0.1, 0.2, 0.3]);
+        let v: Vec<Vec<f64>> = x.iter().map(|a| y.iter().map(|b| a * a + 3.0 * b * b + a * b).collect()).collect();
+        let s = Surface::new(Grid::new(&x), Grid::new(&y), &v);
+        let line = Pchip::new(&y, &v[2]);
+        for k in 0..30 {
+            let q = k as f64 * 0.01;
+            assert!((s.at(&s.x.basis(1.1), &s.y.basis(q)) - line.eval(q).0).abs() < 1e-12);
+        }
+        let e = 1e-9;
+        let (a, b) = (s.at(&s.x.basis(0.9 - e), &s.y.basis(0.17)), s.at(&s.x.basis(0.9 + e), &s.y.basis(0.17)));
+        assert!((a - b).abs() < 1e-8);
     }
 
     #[test]

@@ -13,7 +13,7 @@
 
 use crate::actuators::SurfaceFaults;
 use crate::aircraft::X15;
-use crate::airdata::wind_rates;
+use crate::airdata::{wind_rates, FlightData};
 use crate::state::{FlightCondition, State};
 use crate::trim::TrimPoint;
 use nalgebra::{Complex, SMatrix, Vector3};
@@ -118,16 +118,17 @@ fn fast_rates(model: &X15, t: &TrimPoint, s: &State) -> [f64; 6] {
     let ev = model.evaluate(s, &t.controls, &SurfaceFaults::default());
     let d = &ev.derivative;
     let (_, alpha_dot, beta_dot) = wind_rates(&s.velocity_body_fps, &d.velocity_body_fps);
-    let w = body_rates_relative_to_ned(s, &ev.flight);
-    let (sf, cf) = ev.flight.roll_rad.sin_cos();
-    let phi_dot = w.x + ev.flight.pitch_rad.tan() * (w.y * sf + w.z * cf);
+    let flight = FlightData::of(s);
+    let w = body_rates_relative_to_ned(s, &flight);
+    let (sf, cf) = flight.roll_rad.sin_cos();
+    let phi_dot = w.x + flight.pitch_rad.tan() * (w.y * sf + w.z * cf);
     let r = &d.rates_body_rad_s;
     [alpha_dot, beta_dot, r.x, r.y, r.z, phi_dot]
 }
 
 /// Body rates relative to the local NED frame: inertial rates less the transport rate of the
 /// NED frame over the sphere, (v_E/r, −v_N/r, −v_E tan φ_lat / r).
-fn body_rates_relative_to_ned(s: &State, f: &crate::airdata::FlightData) -> Vector3<f64> {
+fn body_rates_relative_to_ned(s: &State, f: &FlightData) -> Vector3<f64> {
     let c = s.body_from_ned();
     let v_ned = c.transpose() * s.velocity_body_fps;
     let r = s.position_ft.norm();

@@ -28,7 +28,7 @@
 
 pub mod data;
 
-use crate::interp::{eval_unprepared, Pchip};
+use crate::interp::{hold_missing, Basis, Curve, Grid, Pchip, Surface};
 use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
@@ -97,50 +97,39 @@ pub struct AeroCoefficients {
     pub flags: AeroFlags,
 }
 
-/// A band table prepared for evaluation: one PCHIP in Mach per α band.
+/// A band table prepared for evaluation: one curve in Mach per α band on the table's grid.
 struct Bands {
     alpha_deg: Vec<f64>,
-    by_band: Vec<Pchip>,
+    by_band: Vec<Curve>,
 }
 
 impl Bands {
-    fn new(t: &BandTable) -> Self {
-        let by_band = t
-            .values
-            .iter()
-            .map(|row| {
-                let (m, v): (Vec<f64>, Vec<f64>) =
-                    t.mach.iter().zip(row.iter()).filter(|(_, v)| v.is_finite()).map(|(m, v)| (*m, *v)).unzip();
-                Pchip::new(&m, &v)
-            })
-            .collect();
+    fn new(grid: &Grid, t: &BandTable) -> Self {
+        assert_eq!(grid.points(), t.mach, "{}: Mach grid mismatch", t.name);
+        let by_band = t.values.iter().map(|row| grid.curve(&hold_missing(row))).collect();
         Self { alpha_deg: t.alpha_deg.to_vec(), by_band }
     }
 
-    /// Band values at `mach` (each band held beyond its own Mach range).
-    fn at_mach(&self, mach: f64) -> [f64; 4] {
+    /// Band values at a Mach basis.
+    fn at_mach(&self, b: &Basis) -> [f64; 4] {
         let mut v = [0.0; 4];
-        for (slot, p) in v.iter_mut().zip(&self.by_band) {
-            *slot = p.eval(mach).0;
+        for (slot, c) in v.iter_mut().zip(&self.by_band) {
+            *slot = c.at(b);
         }
         v
     }
 
     /// The derivative at (M, α): piecewise linear across band centres, held outside.
-    fn eval(&self, mach: f64, alpha_deg: f64) -> f64 {
-        pwl(&self.alpha_deg, &self.at_mach(mach)[..self.alpha_deg.len()], alpha_deg)
+    fn eval(&self, b: &Basis, alpha_deg: f64) -> f64 {
+        pwl(&self.alpha_deg, &self.at_mach(b)[..self.alpha_deg.len()], alpha_deg)
     }
 
     /// ∫₀^α of the derivative, degrees × (1/deg): the coefficient it builds up.
-    fn integral(&self, mach: f64, alpha_deg: f64) -> f64 {
-        let v = self.at_mach(mach);
+    fn integral(&self, b: &Basis, alpha_deg: f64) -> f64 {
+        let v = self.at_mach(b);
         let v = &v[..self.alpha_deg.len()];
         pwl_antiderivative(&self.alpha_deg, v, alpha_deg) - pwl_antiderivative(&self.alpha_deg, v, 0.0)
     }
-}
-
-fn mach_table(t: &MachTable) -> Pchip {
-    Pchip::new(t.mach, t.values)
 }
 
 /// Piecewise-linear interpolation through (c, v), constant outside.
@@ -174,68 +163,91 @@ fn pwl_antiderivative(c: &[f64], v: &[f64], x: f64) -> f64 {
     acc + v[n - 1] * (x - c[n - 1])
 }
 
-/// The trimmed drag polar prepared for evaluation.
+/// The trimmed drag polar prepared for evaluation: CD(M, CL) as a C¹ surface over the
+/// report's grid, plus K(M) and the last measured column for lift beyond the data.
 struct Drag {
-    mach: Vec<f64>,
-    /// Per Mach row: PCHIP in CL over the measured points, and the last point with its K.
-    rows: Vec<(Pchip, f64, f64, f64)>,
+    surface: Surface,
+    k: Curve,
+    edge: Curve,
+    cl_max: f64,
+}
+
+/// The polar at one Mach number.
+struct PolarAtMach<'a> {
+    drag: &'a Drag,
+    mach: Basis,
+    k: f64,
+    cd_edge: f64,
 }
 
 impl Drag {
+    /// Cells beyond a row's measured CL are filled with the report's drag-due-to-lift rule
+    /// CD = CD(CL_max) + K·(CL² − CL_max²) before the surface is built.
     fn new(t: &data::DragPolar) -> Self {
-        let rows = t
+        let rows: Vec<Vec<f64>> = t
             .cd
             .iter()
             .zip(t.k)
             .map(|(row, &k)| {
-                let (cl, cd): (Vec<f64>, Vec<f64>) =
-                    t.cl.iter().zip(row.iter()).filter(|(_, v)| v.is_finite()).map(|(a, b)| (*a, *b)).unzip();
-                let (cl_max, cd_max) = (cl[cl.len() - 1], cd[cd.len() - 1]);
-                (Pchip::new(&cl, &cd), cl_max, cd_max, k)
+                let last = row.iter().rposition(|v| v.is_finite()).expect("a drag row with data");
+                let (cl_max, cd_max) = (t.cl[last], row[last]);
+                row.iter().zip(t.cl).map(|(&cd, &cl)| if cd.is_finite() { cd } else { cd_max + k * (cl * cl - cl_max * cl_max) }).collect()
             })
             .collect();
-        Self { mach: t.mach.to_vec(), rows }
+        let grid = Grid::new(t.mach);
+        let edge = grid.curve(&rows.iter().map(|r| r[r.len() - 1]).collect::<Vec<_>>());
+        let k = grid.curve(t.k);
+        Self { surface: Surface::new(grid, Grid::new(t.cl), &rows), k, edge, cl_max: t.cl[t.cl.len() - 1] }
     }
 
-    /// CD at (M, CL); the polar is taken symmetric in CL, and beyond the measured CL it follows
-    /// CD = CD(CL_max) + K·(CL² − CL_max²), the report's own drag-due-to-lift factor.
-    fn eval(&self, mach: f64, cl: f64) -> (f64, bool) {
-        let a = cl.abs();
-        let mut column = [0.0; 16];
-        let mut inside = true;
-        for (slot, (p, cl_max, cd_max, k)) in column.iter_mut().zip(&self.rows) {
-            *slot = if a <= *cl_max {
-                p.eval(a).0
-            } else {
-                inside = false;
-                cd_max + k * (a * a - cl_max * cl_max)
-            };
-        }
-        let (cd, _) = eval_unprepared(&self.mach, &column[..self.mach.len()], mach);
-        (cd, inside)
+    fn at_mach(&self, mach: f64) -> PolarAtMach<'_> {
+        let b = self.surface.x.basis(mach);
+        PolarAtMach { drag: self, mach: b, k: self.k.at(&b), cd_edge: self.edge.at(&b) }
     }
+}
+
+impl PolarAtMach<'_> {
+    /// CD at a lift coefficient; the polar is taken symmetric in CL, and beyond the measured CL
+    /// it follows the report's K. Returns whether CL was inside the measured range.
+    fn cd(&self, cl: f64) -> (f64, bool) {
+        let a = cl.abs();
+        let cl_max = self.drag.cl_max;
+        if a <= cl_max {
+            (self.drag.surface.at(&self.mach, &self.drag.surface.y.basis(a)), true)
+        } else {
+            (self.cd_edge + self.k * (a * a - cl_max * cl_max), false)
+        }
+    }
+}
+
+/// The Mach grids of the sources; tables on one grid share one segment search per evaluation.
+struct Grids {
+    lon: Grid,
+    lat: Grid,
+    theory: Grid,
 }
 
 /// The X-15 aerodynamic model, built once from the tables.
 pub struct Aerodynamics {
+    grids: Grids,
     cn_alpha: Bands,
     cm_alpha: Bands,
     cm_delta_h: Bands,
-    cm_q: Pchip,
+    cm_q: Curve,
     cm0: Pchip,
     drag: Drag,
     cn_beta: Bands,
     cl_beta: Bands,
     cy_beta: Bands,
-    cn_r: Pchip,
-    cn_delta_v: Pchip,
-    cl_delta_v: Pchip,
-    cn_delta_a: Pchip,
-    cl_delta_a: Pchip,
-    cl_p: Pchip,
-    cn_p: Pchip,
-    cl_r: Pchip,
-    cy_r: Pchip,
+    cn_r: Curve,
+    cn_delta_v: Curve,
+    cl_delta_v: Curve,
+    cn_delta_a: Curve,
+    cl_delta_a: Curve,
+    cl_p: Curve,
+    cn_p: Curve,
+    cl_r: Curve,
+    cy_r: Curve,
 }
 
 impl Default for Aerodynamics {
@@ -244,27 +256,34 @@ impl Default for Aerodynamics {
     }
 }
 
+fn curve(grid: &Grid, t: &MachTable) -> Curve {
+    assert_eq!(grid.points(), t.mach, "{}: Mach grid mismatch", t.name);
+    grid.curve(t.values)
+}
+
 impl Aerodynamics {
     pub fn new() -> Self {
+        let grids = Grids { lon: Grid::new(data::CM_Q.mach), lat: Grid::new(data::CN_R.mach), theory: Grid::new(data::CL_P.mach) };
         let mut aero = Self {
-            cn_alpha: Bands::new(&data::CN_ALPHA),
-            cm_alpha: Bands::new(&data::CM_ALPHA),
-            cm_delta_h: Bands::new(&data::CM_DELTA_H),
-            cm_q: mach_table(&data::CM_Q),
+            cn_alpha: Bands::new(&grids.lon, &data::CN_ALPHA),
+            cm_alpha: Bands::new(&grids.lon, &data::CM_ALPHA),
+            cm_delta_h: Bands::new(&grids.lon, &data::CM_DELTA_H),
+            cm_q: curve(&grids.lon, &data::CM_Q),
             cm0: Pchip::new(&[1.0], &[0.0]),
             drag: Drag::new(&data::DRAG),
-            cn_beta: Bands::new(&data::CN_BETA),
-            cl_beta: Bands::new(&data::CL_BETA),
-            cy_beta: Bands::new(&data::CY_BETA),
-            cn_r: mach_table(&data::CN_R),
-            cn_delta_v: mach_table(&data::CN_DELTA_V),
-            cl_delta_v: mach_table(&data::CL_DELTA_V),
-            cn_delta_a: mach_table(&data::CN_DELTA_A),
-            cl_delta_a: mach_table(&data::CL_DELTA_A),
-            cl_p: mach_table(&data::CL_P),
-            cn_p: mach_table(&data::CN_P),
-            cl_r: mach_table(&data::CL_R),
-            cy_r: mach_table(&data::CY_R),
+            cn_beta: Bands::new(&grids.lat, &data::CN_BETA),
+            cl_beta: Bands::new(&grids.lat, &data::CL_BETA),
+            cy_beta: Bands::new(&grids.lat, &data::CY_BETA),
+            cn_r: curve(&grids.lat, &data::CN_R),
+            cn_delta_v: curve(&grids.lat, &data::CN_DELTA_V),
+            cl_delta_v: curve(&grids.lat, &data::CL_DELTA_V),
+            cn_delta_a: curve(&grids.lat, &data::CN_DELTA_A),
+            cl_delta_a: curve(&grids.lat, &data::CL_DELTA_A),
+            cl_p: curve(&grids.theory, &data::CL_P),
+            cn_p: curve(&grids.theory, &data::CN_P),
+            cl_r: curve(&grids.theory, &data::CL_R),
+            cy_r: curve(&grids.theory, &data::CY_R),
+            grids,
         };
         aero.cm0 = aero.fit_cm0();
         aero
@@ -283,14 +302,15 @@ impl Aerodynamics {
             .iter()
             .enumerate()
             .map(|(j, &m)| {
+                let b = self.grids.lon.basis(m);
                 let (mut num, mut den) = (0.0, 0.0);
                 for (row, &dh) in t.alpha_deg.iter().zip(t.delta_h_deg) {
                     let a = row[j];
                     if a > CM_DATA_ALPHA_MAX_DEG {
                         continue;
                     }
-                    let w = self.cm_alpha.eval(m, a).powi(2);
-                    let needed = -(self.cm_alpha.integral(m, a) + self.cm_delta_h.eval(m, a) * dh);
+                    let w = self.cm_alpha.eval(&b, a).powi(2);
+                    let needed = -(self.cm_alpha.integral(&b, a) + self.cm_delta_h.eval(&b, a) * dh);
                     num += w * needed;
                     den += w;
                 }
@@ -315,6 +335,7 @@ impl Aerodynamics {
         let da_total_rad = data::AILERON_TOTAL_PER_HALF * x.aileron_rad;
         let da = da_total_rad.to_degrees();
         let dr = x.rudder_rad.to_degrees();
+        let (lon, lat, theory) = (self.grids.lon.basis(m), self.grids.lat.basis(m), self.grids.theory.basis(m));
         let mut flags = AeroFlags {
             mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
             alpha_outside: !(ALPHA_DATA_DEG.0..=ALPHA_DATA_DEG.1).contains(&a),
@@ -322,20 +343,21 @@ impl Aerodynamics {
         };
 
         // Longitudinal.
-        let cm_dh = self.cm_delta_h.eval(m, a);
+        let cm_dh = self.cm_delta_h.eval(&lon, a);
         let cn_dh = -cm_dh / data::STABILIZER_ARM_CBAR;
-        let normal = self.cn_alpha.integral(m, a) + cn_dh * de;
-        let pitch = self.cm0(m) + self.cm_alpha.integral(m, a) + cm_dh * de + self.cm_q.eval(m).0 * x.q_hat;
+        let normal = self.cn_alpha.integral(&lon, a) + cn_dh * de;
+        let pitch = self.cm0(m) + self.cm_alpha.integral(&lon, a) + cm_dh * de + self.cm_q.at(&lon) * x.q_hat;
 
         // Lift and drag from the normal force and the trimmed polar: CN = CL cos α + CD sin α,
         // solved for CL by fixed-point iteration. The contraction factor is |dCD/dCL · tan α|
-        // (≈ 0.05–0.08 at α = 8–10°), so five passes leave CD within ~1e-5 of the polar at the final CL;
-        // a fixed pass count keeps the map smooth. CN is honoured exactly.
+        // (≈ 0.05–0.08 at α = 8–10°), so five passes leave CD within ~1e-5 of the polar at the
+        // final CL; a fixed pass count keeps the map smooth. CN is honoured exactly.
+        let polar = self.drag.at_mach(m);
         let (sa, ca) = x.alpha_rad.sin_cos();
         let mut lift = normal * ca;
         let mut drag = 0.0;
         for _ in 0..5 {
-            let (cd, inside) = self.drag.eval(m, lift);
+            let (cd, inside) = polar.cd(lift);
             flags.lift_outside = !inside;
             drag = cd;
             lift = (normal - drag * sa) / ca;
@@ -343,21 +365,21 @@ impl Aerodynamics {
         let axial = drag * ca - lift * sa;
 
         // Lateral-directional.
-        let cn_dv = self.cn_delta_v.eval(m).0;
+        let cn_dv = self.cn_delta_v.at(&lat);
         let cy_dv = -cn_dv / data::RUDDER_ARM_SPAN;
-        let side = self.cy_beta.eval(m, a) * b
+        let side = self.cy_beta.eval(&lat, a) * b
             + data::CY_DELTA_A_PER_RAD * da_total_rad
             + cy_dv * dr
-            + self.cy_r.eval(m).0 * x.r_hat;
-        let roll = self.cl_beta.eval(m, a) * b
-            + self.cl_p.eval(m).0 * x.p_hat
-            + self.cl_r.eval(m).0 * x.r_hat
-            + self.cl_delta_a.eval(m).0 * da
-            + self.cl_delta_v.eval(m).0 * dr;
-        let yaw = self.cn_beta.eval(m, a) * b
-            + self.cn_p.eval(m).0 * x.p_hat
-            + self.cn_r.eval(m).0 * x.r_hat
-            + self.cn_delta_a.eval(m).0 * da
+            + self.cy_r.at(&theory) * x.r_hat;
+        let roll = self.cl_beta.eval(&lat, a) * b
+            + self.cl_p.at(&theory) * x.p_hat
+            + self.cl_r.at(&theory) * x.r_hat
+            + self.cl_delta_a.at(&lat) * da
+            + self.cl_delta_v.at(&lat) * dr;
+        let yaw = self.cn_beta.eval(&lat, a) * b
+            + self.cn_p.at(&theory) * x.p_hat
+            + self.cn_r.at(&lat) * x.r_hat
+            + self.cn_delta_a.at(&lat) * da
             + cn_dv * dr;
 
         AeroCoefficients { lift, drag, normal, axial, side, roll, pitch, yaw, flags }
@@ -425,7 +447,7 @@ mod tests {
         let c = aero.coefficients(&x);
         let (s, k) = x.alpha_rad.sin_cos();
         assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-12);
-        assert!((c.drag - aero.drag.eval(3.0, c.lift).0).abs() < 1e-5 * c.drag);
+        assert!((c.drag - aero.drag.at_mach(3.0).cd(c.lift).0).abs() < 1e-5 * c.drag);
         assert!(!c.flags.any());
     }
 
