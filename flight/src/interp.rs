@@ -84,6 +84,19 @@ impl Grid {
         Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside }
     }
 
+    /// The basis at `xq` and the basis of the first derivative d/dx (zero outside the grid,
+    /// where values are held).
+    pub fn basis_with_derivative(&self, xq: f64) -> (Basis, Basis) {
+        let b = self.basis(xq);
+        let x = &self.x;
+        let h = x[b.k + 1] - x[b.k];
+        let t = ((xq.clamp(x[0], x[x.len() - 1])) - x[b.k]) / h;
+        let t2 = t * t;
+        let s = if b.inside { 1.0 } else { 0.0 };
+        let d = [s * (6.0 * t2 - 6.0 * t) / h, s * (3.0 * t2 - 4.0 * t + 1.0), s * (-6.0 * t2 + 6.0 * t) / h, s * (3.0 * t2 - 2.0 * t)];
+        (b, Basis { k: b.k, w: d, inside: b.inside })
+    }
+
     /// A curve of values on this grid (one per breakpoint, all finite).
     pub fn curve(&self, y: &[f64]) -> Curve {
         assert!(y.len() == self.x.len() && y.iter().all(|v| v.is_finite()), "curve does not fit its grid: {y:?}");
@@ -102,6 +115,48 @@ impl Curve {
     }
 }
 
+/// Most curves one [`CurveSet`] holds.
+pub const MAX_CURVES: usize = 16;
+
+/// Every curve tabulated on one grid, evaluated together: one segment search, one basis and one
+/// fused pass over contiguous data per evaluation, however many tables share the grid.
+#[derive(Debug, Clone)]
+pub struct CurveSet {
+    grid: Grid,
+    n: usize,
+    /// Segment-major: for segment k and curve c, `[y_k, m_k, y_k+1, m_k+1]` at (k·n + c), so an
+    /// evaluation is one 4-wide dot product per curve over contiguous memory.
+    segments: Vec<[f64; 4]>,
+}
+
+impl CurveSet {
+    /// One curve per entry of `curves`, each with one finite value per breakpoint.
+    pub fn new(grid: Grid, curves: &[Vec<f64>]) -> Self {
+        let n = curves.len();
+        assert!(n <= MAX_CURVES, "at most {MAX_CURVES} curves per set");
+        let nk = grid.points().len();
+        let built: Vec<Curve> = curves.iter().map(|v| grid.curve(v)).collect();
+        let mut segments = Vec::with_capacity((nk - 1) * n);
+        for k in 0..nk - 1 {
+            for c in &built {
+                segments.push([c.y[k], c.m[k], c.y[k + 1], c.m[k + 1]]);
+            }
+        }
+        Self { grid, n, segments }
+    }
+
+    /// All curves at `x` (clamped to the grid), and whether `x` was inside it.
+    pub fn eval(&self, x: f64) -> ([f64; MAX_CURVES], bool) {
+        let b = self.grid.basis(x);
+        let mut out = [0.0; MAX_CURVES];
+        let segment = &self.segments[b.k * self.n..(b.k + 1) * self.n];
+        for (o, s) in out.iter_mut().zip(segment) {
+            *o = b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3];
+        }
+        (out, b.inside)
+    }
+}
+
 /// A table of two variables: bicubic Hermite patches whose node slopes are the PCHIP slopes
 /// along each grid direction, with zero twist. Adjacent patches share their node derivatives,
 /// so the surface is C¹, and along every grid line it is exactly the 1-D PCHIP of that line.
@@ -109,10 +164,9 @@ impl Curve {
 pub struct Surface {
     pub x: Grid,
     pub y: Grid,
-    /// Row-major over (x, y): index i·ny + j.
-    f: Vec<f64>,
-    fx: Vec<f64>,
-    fy: Vec<f64>,
+    /// Per cell (i, j), row-major over cells: (f, ∂f/∂x, ∂f/∂y) at the corners (i, j),
+    /// (i, j+1), (i+1, j), (i+1, j+1), contiguous so one evaluation reads one cache line pair.
+    cells: Vec<[f64; 12]>,
 }
 
 impl Surface {
@@ -120,40 +174,65 @@ impl Surface {
     pub fn new(x: Grid, y: Grid, values: &[Vec<f64>]) -> Self {
         let (nx, ny) = (x.points().len(), y.points().len());
         assert!(values.len() == nx && values.iter().all(|r| r.len() == ny && r.iter().all(|v| v.is_finite())), "surface shape");
-        let mut f = vec![0.0; nx * ny];
-        let (mut fx, mut fy) = (f.clone(), f.clone());
+        let mut fy = vec![vec![0.0; ny]; nx];
         for i in 0..nx {
-            let mut row = vec![0.0; ny];
-            slopes(y.points(), &values[i], &mut row);
-            for j in 0..ny {
-                f[i * ny + j] = values[i][j];
-                fy[i * ny + j] = row[j];
-            }
+            slopes(y.points(), &values[i], &mut fy[i]);
         }
+        let mut fx = vec![vec![0.0; ny]; nx];
         for j in 0..ny {
             let column: Vec<f64> = values.iter().map(|r| r[j]).collect();
             let mut d = vec![0.0; nx];
             slopes(x.points(), &column, &mut d);
             for i in 0..nx {
-                fx[i * ny + j] = d[i];
+                fx[i][j] = d[i];
             }
         }
-        Self { x, y, f, fx, fy }
+        let mut cells = Vec::with_capacity((nx - 1) * (ny - 1));
+        for i in 0..nx - 1 {
+            for j in 0..ny - 1 {
+                let mut c = [0.0; 12];
+                for (n, (ci, cj)) in [(i, j), (i, j + 1), (i + 1, j), (i + 1, j + 1)].into_iter().enumerate() {
+                    c[3 * n] = values[ci][cj];
+                    c[3 * n + 1] = fx[ci][cj];
+                    c[3 * n + 2] = fy[ci][cj];
+                }
+                cells.push(c);
+            }
+        }
+        Self { x, y, cells }
+    }
+
+    fn cell(&self, bx: &Basis, by: &Basis) -> &[f64; 12] {
+        &self.cells[bx.k * (self.y.points().len() - 1) + by.k]
     }
 
     /// Value at bases of the two grids.
     #[inline]
     pub fn at(&self, bx: &Basis, by: &Basis) -> f64 {
-        let ny = self.y.points().len();
-        let mut v = 0.0;
-        for (di, (wxv, wxd)) in [(bx.w[0], bx.w[1]), (bx.w[2], bx.w[3])].into_iter().enumerate() {
-            for (dj, (wyv, wyd)) in [(by.w[0], by.w[1]), (by.w[2], by.w[3])].into_iter().enumerate() {
-                let n = (bx.k + di) * ny + by.k + dj;
-                v += wxv * wyv * self.f[n] + wxd * wyv * self.fx[n] + wxv * wyd * self.fy[n];
-            }
-        }
-        v
+        patch(self.cell(bx, by), bx, by)
     }
+
+    /// Value and ∂/∂y: `dy` is the derivative basis from [`Grid::basis_with_derivative`].
+    #[inline]
+    pub fn at_with_dy(&self, bx: &Basis, by: &Basis, dy: &Basis) -> (f64, f64) {
+        let c = self.cell(bx, by);
+        (patch(c, bx, by), patch(c, bx, dy))
+    }
+}
+
+/// One bicubic Hermite patch (zero twist) at bases in x and y.
+#[inline]
+fn patch(c: &[f64; 12], bx: &Basis, by: &Basis) -> f64 {
+    let (xv, xd) = ([bx.w[0], bx.w[2]], [bx.w[1], bx.w[3]]);
+    let (yv, yd) = ([by.w[0], by.w[2]], [by.w[1], by.w[3]]);
+    let mut v = 0.0;
+    for di in 0..2 {
+        for dj in 0..2 {
+            let n = 3 * (2 * di + dj);
+            v += xv[di] * yv[dj] * c[n] + xd[di] * yv[dj] * c[n + 1] + xv[di] * yd[dj] * c[n + 2];
+        }
+    }
+    v
 }
 
 /// Fills `NAN` cells of a row by holding the nearest finite value (tables whose bands stop
@@ -278,6 +357,33 @@ mod tests {
         let e = 1e-9;
         let (a, b) = (s.at(&s.x.basis(0.9 - e), &s.y.basis(0.17)), s.at(&s.x.basis(0.9 + e), &s.y.basis(0.17)));
         assert!((a - b).abs() < 1e-8);
+    }
+
+    #[test]
+    fn derivative_basis_differentiates_the_surface() {
+        let (x, y): ([f64; 4], [f64; 5]) = ([0.6, 0.9, 1.1, 1.4], [0.0, 0.1, 0.2, 0.3, 0.4]);
+        let v: Vec<Vec<f64>> = x.iter().map(|a| y.iter().map(|b| a + 0.3 * b * b + (a * b).sin()).collect()).collect();
+        let s = Surface::new(Grid::new(&x), Grid::new(&y), &v);
+        let bx = s.x.basis(1.0);
+        let (_, d) = s.y.basis_with_derivative(0.23);
+        let e = 1e-6;
+        let numeric = (s.at(&bx, &s.y.basis(0.23 + e)) - s.at(&bx, &s.y.basis(0.23 - e))) / (2.0 * e);
+        assert!((s.at(&bx, &d) - numeric).abs() < 1e-7);
+    }
+
+    #[test]
+    fn curve_set_matches_separate_curves() {
+        let x = [2.0, 3.0, 4.0, 5.0, 6.0, 8.0];
+        let a = vec![-0.290, -0.207, -0.160, -0.128, -0.107, -0.077];
+        let b = vec![-0.85, -1.34, -1.49, -1.52, -1.52, -1.46];
+        let set = CurveSet::new(Grid::new(&x), &[a.clone(), b.clone()]);
+        let (pa, pb) = (Pchip::new(&x, &a), Pchip::new(&x, &b));
+        for i in 0..80 {
+            let q = 1.5 + i as f64 * 0.1;
+            let (v, inside) = set.eval(q);
+            assert_eq!(inside, (2.0..=8.0).contains(&q));
+            assert!((v[0] - pa.eval(q).0).abs() < 1e-12 && (v[1] - pb.eval(q).0).abs() < 1e-12);
+        }
     }
 
     #[test]

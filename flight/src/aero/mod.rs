@@ -28,7 +28,7 @@
 
 pub mod data;
 
-use crate::interp::{hold_missing, Basis, Curve, Grid, Pchip, Surface};
+use crate::interp::{hold_missing, Basis, Curve, CurveSet, Grid, Pchip, Surface};
 use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
@@ -97,38 +97,58 @@ pub struct AeroCoefficients {
     pub flags: AeroFlags,
 }
 
-/// A band table prepared for evaluation: one curve in Mach per α band on the table's grid.
+/// A band table's place in its [`CurveSet`]: its bands are curves `first..first + n`.
 struct Bands {
-    alpha_deg: Vec<f64>,
-    by_band: Vec<Curve>,
+    alpha_deg: &'static [f64],
+    first: usize,
 }
 
 impl Bands {
-    fn new(grid: &Grid, t: &BandTable) -> Self {
-        assert_eq!(grid.points(), t.mach, "{}: Mach grid mismatch", t.name);
-        let by_band = t.values.iter().map(|row| grid.curve(&hold_missing(row))).collect();
-        Self { alpha_deg: t.alpha_deg.to_vec(), by_band }
+    fn values<'a>(&self, set: &'a [f64]) -> &'a [f64] {
+        &set[self.first..self.first + self.alpha_deg.len()]
     }
 
-    /// Band values at a Mach basis.
-    fn at_mach(&self, b: &Basis) -> [f64; 4] {
-        let mut v = [0.0; 4];
-        for (slot, c) in v.iter_mut().zip(&self.by_band) {
-            *slot = c.at(b);
-        }
-        v
-    }
-
-    /// The derivative at (M, α): piecewise linear across band centres, held outside.
-    fn eval(&self, b: &Basis, alpha_deg: f64) -> f64 {
-        pwl(&self.alpha_deg, &self.at_mach(b)[..self.alpha_deg.len()], alpha_deg)
+    /// The derivative at α from the set's values at one Mach: piecewise linear across band
+    /// centres, held outside.
+    fn eval(&self, set: &[f64], alpha_deg: f64) -> f64 {
+        pwl(self.alpha_deg, self.values(set), alpha_deg)
     }
 
     /// ∫₀^α of the derivative, degrees × (1/deg): the coefficient it builds up.
-    fn integral(&self, b: &Basis, alpha_deg: f64) -> f64 {
-        let v = self.at_mach(b);
-        let v = &v[..self.alpha_deg.len()];
-        pwl_antiderivative(&self.alpha_deg, v, alpha_deg) - pwl_antiderivative(&self.alpha_deg, v, 0.0)
+    fn integral(&self, set: &[f64], alpha_deg: f64) -> f64 {
+        let v = self.values(set);
+        pwl_antiderivative(self.alpha_deg, v, alpha_deg) - pwl_antiderivative(self.alpha_deg, v, 0.0)
+    }
+}
+
+/// Collects the tables of one source's Mach grid into a [`CurveSet`].
+struct SetBuilder {
+    mach: &'static [f64],
+    curves: Vec<Vec<f64>>,
+}
+
+impl SetBuilder {
+    fn new(mach: &'static [f64]) -> Self {
+        Self { mach, curves: Vec::new() }
+    }
+
+    /// Adds a band table; a band's missing cells hold its nearest datum.
+    fn bands(&mut self, t: &BandTable) -> Bands {
+        assert_eq!(t.mach, self.mach, "{}: Mach grid mismatch", t.name);
+        let first = self.curves.len();
+        self.curves.extend(t.values.iter().map(|row| hold_missing(row)));
+        Bands { alpha_deg: t.alpha_deg, first }
+    }
+
+    /// Adds a Mach table; returns its index in the set.
+    fn table(&mut self, t: &MachTable) -> usize {
+        assert_eq!(t.mach, self.mach, "{}: Mach grid mismatch", t.name);
+        self.curves.push(t.values.to_vec());
+        self.curves.len() - 1
+    }
+
+    fn build(self) -> CurveSet {
+        CurveSet::new(Grid::new(self.mach), &self.curves)
     }
 }
 
@@ -207,47 +227,51 @@ impl Drag {
 }
 
 impl PolarAtMach<'_> {
-    /// CD at a lift coefficient; the polar is taken symmetric in CL, and beyond the measured CL
-    /// it follows the report's K. Returns whether CL was inside the measured range.
-    fn cd(&self, cl: f64) -> (f64, bool) {
+    /// CD and dCD/dCL at a lift coefficient; the polar is taken symmetric in CL, and beyond the
+    /// measured CL it follows the report's K. Also says whether CL was inside the measured range.
+    fn cd(&self, cl: f64) -> (f64, f64, bool) {
         let a = cl.abs();
         let cl_max = self.drag.cl_max;
         if a <= cl_max {
-            (self.drag.surface.at(&self.mach, &self.drag.surface.y.basis(a)), true)
+            let (b, d) = self.drag.surface.y.basis_with_derivative(a);
+            let (cd, dcd) = self.drag.surface.at_with_dy(&self.mach, &b, &d);
+            (cd, cl.signum() * dcd, true)
         } else {
-            (self.cd_edge + self.k * (a * a - cl_max * cl_max), false)
+            (self.cd_edge + self.k * (a * a - cl_max * cl_max), 2.0 * self.k * cl, false)
         }
     }
 }
 
-/// The Mach grids of the sources; tables on one grid share one segment search per evaluation.
-struct Grids {
-    lon: Grid,
-    lat: Grid,
-    theory: Grid,
+/// Indices of the single-Mach tables in their sets.
+struct Index {
+    cm_q: usize,
+    cn_r: usize,
+    cn_delta_v: usize,
+    cl_delta_v: usize,
+    cn_delta_a: usize,
+    cl_delta_a: usize,
+    cl_p: usize,
+    cn_p: usize,
+    cl_r: usize,
+    cy_r: usize,
 }
 
-/// The X-15 aerodynamic model, built once from the tables.
+/// The X-15 aerodynamic model, built once from the tables. Tables are grouped by the Mach grid
+/// of their source (TN D-2532 longitudinal, TN D-2532 lateral, TM X-287 theory), so one
+/// evaluation interpolates each group in a single pass.
 pub struct Aerodynamics {
-    grids: Grids,
+    longitudinal: CurveSet,
+    lateral: CurveSet,
+    theory: CurveSet,
     cn_alpha: Bands,
     cm_alpha: Bands,
     cm_delta_h: Bands,
-    cm_q: Curve,
-    cm0: Pchip,
-    drag: Drag,
     cn_beta: Bands,
     cl_beta: Bands,
     cy_beta: Bands,
-    cn_r: Curve,
-    cn_delta_v: Curve,
-    cl_delta_v: Curve,
-    cn_delta_a: Curve,
-    cl_delta_a: Curve,
-    cl_p: Curve,
-    cn_p: Curve,
-    cl_r: Curve,
-    cy_r: Curve,
+    index: Index,
+    cm0: Pchip,
+    drag: Drag,
 }
 
 impl Default for Aerodynamics {
@@ -256,34 +280,30 @@ impl Default for Aerodynamics {
     }
 }
 
-fn curve(grid: &Grid, t: &MachTable) -> Curve {
-    assert_eq!(grid.points(), t.mach, "{}: Mach grid mismatch", t.name);
-    grid.curve(t.values)
-}
-
 impl Aerodynamics {
     pub fn new() -> Self {
-        let grids = Grids { lon: Grid::new(data::CM_Q.mach), lat: Grid::new(data::CN_R.mach), theory: Grid::new(data::CL_P.mach) };
+        let mut lon = SetBuilder::new(data::CM_Q.mach);
+        let (cn_alpha, cm_alpha, cm_delta_h) = (lon.bands(&data::CN_ALPHA), lon.bands(&data::CM_ALPHA), lon.bands(&data::CM_DELTA_H));
+        let cm_q = lon.table(&data::CM_Q);
+        let mut lat = SetBuilder::new(data::CN_R.mach);
+        let (cn_beta, cl_beta, cy_beta) = (lat.bands(&data::CN_BETA), lat.bands(&data::CL_BETA), lat.bands(&data::CY_BETA));
+        let (cn_r, cn_delta_v, cl_delta_v) = (lat.table(&data::CN_R), lat.table(&data::CN_DELTA_V), lat.table(&data::CL_DELTA_V));
+        let (cn_delta_a, cl_delta_a) = (lat.table(&data::CN_DELTA_A), lat.table(&data::CL_DELTA_A));
+        let mut th = SetBuilder::new(data::CL_P.mach);
+        let (cl_p, cn_p, cl_r, cy_r) = (th.table(&data::CL_P), th.table(&data::CN_P), th.table(&data::CL_R), th.table(&data::CY_R));
         let mut aero = Self {
-            cn_alpha: Bands::new(&grids.lon, &data::CN_ALPHA),
-            cm_alpha: Bands::new(&grids.lon, &data::CM_ALPHA),
-            cm_delta_h: Bands::new(&grids.lon, &data::CM_DELTA_H),
-            cm_q: curve(&grids.lon, &data::CM_Q),
+            longitudinal: lon.build(),
+            lateral: lat.build(),
+            theory: th.build(),
+            cn_alpha,
+            cm_alpha,
+            cm_delta_h,
+            cn_beta,
+            cl_beta,
+            cy_beta,
+            index: Index { cm_q, cn_r, cn_delta_v, cl_delta_v, cn_delta_a, cl_delta_a, cl_p, cn_p, cl_r, cy_r },
             cm0: Pchip::new(&[1.0], &[0.0]),
             drag: Drag::new(&data::DRAG),
-            cn_beta: Bands::new(&grids.lat, &data::CN_BETA),
-            cl_beta: Bands::new(&grids.lat, &data::CL_BETA),
-            cy_beta: Bands::new(&grids.lat, &data::CY_BETA),
-            cn_r: curve(&grids.lat, &data::CN_R),
-            cn_delta_v: curve(&grids.lat, &data::CN_DELTA_V),
-            cl_delta_v: curve(&grids.lat, &data::CL_DELTA_V),
-            cn_delta_a: curve(&grids.lat, &data::CN_DELTA_A),
-            cl_delta_a: curve(&grids.lat, &data::CL_DELTA_A),
-            cl_p: curve(&grids.theory, &data::CL_P),
-            cn_p: curve(&grids.theory, &data::CN_P),
-            cl_r: curve(&grids.theory, &data::CL_R),
-            cy_r: curve(&grids.theory, &data::CY_R),
-            grids,
         };
         aero.cm0 = aero.fit_cm0();
         aero
@@ -302,15 +322,16 @@ impl Aerodynamics {
             .iter()
             .enumerate()
             .map(|(j, &m)| {
-                let b = self.grids.lon.basis(m);
+                let (lon, _) = self.longitudinal.eval(m);
+                let b = &lon[..];
                 let (mut num, mut den) = (0.0, 0.0);
                 for (row, &dh) in t.alpha_deg.iter().zip(t.delta_h_deg) {
                     let a = row[j];
                     if a > CM_DATA_ALPHA_MAX_DEG {
                         continue;
                     }
-                    let w = self.cm_alpha.eval(&b, a).powi(2);
-                    let needed = -(self.cm_alpha.integral(&b, a) + self.cm_delta_h.eval(&b, a) * dh);
+                    let w = self.cm_alpha.eval(b, a).powi(2);
+                    let needed = -(self.cm_alpha.integral(b, a) + self.cm_delta_h.eval(b, a) * dh);
                     num += w * needed;
                     den += w;
                 }
@@ -335,7 +356,10 @@ impl Aerodynamics {
         let da_total_rad = data::AILERON_TOTAL_PER_HALF * x.aileron_rad;
         let da = da_total_rad.to_degrees();
         let dr = x.rudder_rad.to_degrees();
-        let (lon, lat, theory) = (self.grids.lon.basis(m), self.grids.lat.basis(m), self.grids.theory.basis(m));
+        let (lon, _) = self.longitudinal.eval(m);
+        let (lat, _) = self.lateral.eval(m);
+        let (th, _) = self.theory.eval(m);
+        let ix = &self.index;
         let mut flags = AeroFlags {
             mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
             alpha_outside: !(ALPHA_DATA_DEG.0..=ALPHA_DATA_DEG.1).contains(&a),
@@ -346,40 +370,39 @@ impl Aerodynamics {
         let cm_dh = self.cm_delta_h.eval(&lon, a);
         let cn_dh = -cm_dh / data::STABILIZER_ARM_CBAR;
         let normal = self.cn_alpha.integral(&lon, a) + cn_dh * de;
-        let pitch = self.cm0(m) + self.cm_alpha.integral(&lon, a) + cm_dh * de + self.cm_q.at(&lon) * x.q_hat;
+        let pitch = self.cm0(m) + self.cm_alpha.integral(&lon, a) + cm_dh * de + lon[ix.cm_q] * x.q_hat;
 
-        // Lift and drag from the normal force and the trimmed polar: CN = CL cos α + CD sin α,
-        // solved for CL by fixed-point iteration. The contraction factor is |dCD/dCL · tan α|
-        // (≈ 0.05–0.08 at α = 8–10°), so five passes leave CD within ~1e-5 of the polar at the
-        // final CL; a fixed pass count keeps the map smooth. CN is honoured exactly.
+        // Lift and drag from the normal force and the trimmed polar: solve
+        // g(CL) = CL cos α + CD(CL) sin α − CN = 0 by Newton from CL = CN cos α. The first guess is
+        // off by ~CD sin α cos α and convergence is quadratic, so three steps reach round-off; a
+        // fixed step count keeps the map smooth.
         let polar = self.drag.at_mach(m);
         let (sa, ca) = x.alpha_rad.sin_cos();
         let mut lift = normal * ca;
-        let mut drag = 0.0;
-        for _ in 0..5 {
-            let (cd, inside) = polar.cd(lift);
-            flags.lift_outside = !inside;
-            drag = cd;
-            lift = (normal - drag * sa) / ca;
+        for _ in 0..3 {
+            let (cd, dcd, _) = polar.cd(lift);
+            lift -= (lift * ca + cd * sa - normal) / (ca + dcd * sa);
         }
+        let (drag, _, inside) = polar.cd(lift);
+        flags.lift_outside = !inside;
         let axial = drag * ca - lift * sa;
 
         // Lateral-directional.
-        let cn_dv = self.cn_delta_v.at(&lat);
+        let cn_dv = lat[ix.cn_delta_v];
         let cy_dv = -cn_dv / data::RUDDER_ARM_SPAN;
         let side = self.cy_beta.eval(&lat, a) * b
             + data::CY_DELTA_A_PER_RAD * da_total_rad
             + cy_dv * dr
-            + self.cy_r.at(&theory) * x.r_hat;
+            + th[ix.cy_r] * x.r_hat;
         let roll = self.cl_beta.eval(&lat, a) * b
-            + self.cl_p.at(&theory) * x.p_hat
-            + self.cl_r.at(&theory) * x.r_hat
-            + self.cl_delta_a.at(&lat) * da
-            + self.cl_delta_v.at(&lat) * dr;
+            + th[ix.cl_p] * x.p_hat
+            + th[ix.cl_r] * x.r_hat
+            + lat[ix.cl_delta_a] * da
+            + lat[ix.cl_delta_v] * dr;
         let yaw = self.cn_beta.eval(&lat, a) * b
-            + self.cn_p.at(&theory) * x.p_hat
-            + self.cn_r.at(&lat) * x.r_hat
-            + self.cn_delta_a.at(&lat) * da
+            + th[ix.cn_p] * x.p_hat
+            + lat[ix.cn_r] * x.r_hat
+            + lat[ix.cn_delta_a] * da
             + cn_dv * dr;
 
         AeroCoefficients { lift, drag, normal, axial, side, roll, pitch, yaw, flags }
@@ -447,7 +470,7 @@ mod tests {
         let c = aero.coefficients(&x);
         let (s, k) = x.alpha_rad.sin_cos();
         assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-12);
-        assert!((c.drag - aero.drag.at_mach(3.0).cd(c.lift).0).abs() < 1e-5 * c.drag);
+        assert_eq!(c.drag, aero.drag.at_mach(3.0).cd(c.lift).0);
         assert!(!c.flags.any());
     }
 
