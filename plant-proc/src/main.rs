@@ -133,8 +133,17 @@ fn parse_range(field: &str, text: &str) -> Result<Vec<f64>> {
     Ok((0..=n).map(|i| start + i as f64 * step).collect())
 }
 
-fn main() -> Result<()> {
-    let cli = Cli::parse();
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("plant-proc: error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Trim(c) => {
             let model = c.aircraft.model()?;
