@@ -43,6 +43,8 @@ impl Pchip {
 #[derive(Debug, Clone)]
 pub struct Grid {
     x: Vec<f64>,
+    /// 1/spacing when the breakpoints are evenly spaced (segment found by one division).
+    uniform_inverse_step: Option<f64>,
 }
 
 /// The cubic Hermite basis at one argument of a [`Grid`]: weights of y_k, m_k, y_k+1, m_k+1.
@@ -64,7 +66,9 @@ pub struct Curve {
 impl Grid {
     pub fn new(x: &[f64]) -> Self {
         assert!(x.len() >= 2 && x.windows(2).all(|w| w[1] > w[0]), "grid breakpoints not increasing: {x:?}");
-        Self { x: x.to_vec() }
+        let step = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
+        let uniform = x.iter().enumerate().all(|(i, &v)| (v - (x[0] + i as f64 * step)).abs() <= 1e-12 * step.max(1.0));
+        Self { x: x.to_vec(), uniform_inverse_step: uniform.then(|| 1.0 / step) }
     }
 
     pub fn points(&self) -> &[f64] {
@@ -77,7 +81,11 @@ impl Grid {
         let n = x.len();
         let inside = (x[0]..=x[n - 1]).contains(&xq);
         let xc = xq.clamp(x[0], x[n - 1]);
-        let k = x[1..n - 1].iter().position(|&b| xc < b).unwrap_or(n - 2);
+        let k = match self.uniform_inverse_step {
+            // Rounding can put xc a hair below x[k]; the cubic is exact there anyway.
+            Some(inv) => (((xc - x[0]) * inv) as usize).min(n - 2),
+            None => x[1..n - 1].iter().position(|&b| xc < b).unwrap_or(n - 2),
+        };
         let h = x[k + 1] - x[k];
         let t = (xc - x[k]) / h;
         let (t2, t3) = (t * t, t * t * t);

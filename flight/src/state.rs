@@ -31,12 +31,18 @@ pub struct State {
 impl State {
     /// `self + h·k`, componentwise: the RK4 stage update (k is a time derivative).
     pub fn axpy(&self, h: f64, k: &State) -> State {
-        let mut s = [0.0; STATE_LEN];
-        let (a, b) = (self.to_array(), k.to_array());
-        for i in 0..STATE_LEN {
-            s[i] = a[i] + h * b[i];
+        let mut surfaces_rad = self.surfaces_rad;
+        for (s, d) in surfaces_rad.iter_mut().zip(&k.surfaces_rad) {
+            *s += h * d;
         }
-        State::from_array(&s)
+        State {
+            position_ft: self.position_ft + k.position_ft * h,
+            velocity_body_fps: self.velocity_body_fps + k.velocity_body_fps * h,
+            attitude: self.attitude + k.attitude * h,
+            rates_body_rad_s: self.rates_body_rad_s + k.rates_body_rad_s * h,
+            surfaces_rad,
+            weight_lb: self.weight_lb + h * k.weight_lb,
+        }
     }
 
     pub fn to_array(&self) -> [f64; STATE_LEN] {

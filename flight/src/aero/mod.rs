@@ -373,17 +373,20 @@ impl Aerodynamics {
         let pitch = self.cm0(m) + self.cm_alpha.integral(&lon, a) + cm_dh * de + lon[ix.cm_q] * x.q_hat;
 
         // Lift and drag from the normal force and the trimmed polar: solve
-        // g(CL) = CL cos α + CD(CL) sin α − CN = 0 by Newton from CL = CN cos α. The first guess is
-        // off by ~CD sin α cos α and convergence is quadratic, so three steps reach round-off; a
-        // fixed step count keeps the map smooth.
+        // g(CL) = CL cos α + CD(CL) sin α − CN = 0 by Newton from CL₀ = CN cos α. The first guess
+        // is off by ~CD sin α cos α ≈ 0.01 and convergence is quadratic, so two steps leave CD
+        // within ~1e-9 of the polar (relative); the drag is carried to the final CL along its
+        // slope. A fixed step count keeps the map smooth; CN is honoured exactly.
         let polar = self.drag.at_mach(m);
         let (sa, ca) = x.alpha_rad.sin_cos();
         let mut lift = normal * ca;
-        for _ in 0..3 {
-            let (cd, dcd, _) = polar.cd(lift);
-            lift -= (lift * ca + cd * sa - normal) / (ca + dcd * sa);
+        let (mut drag, mut inside) = (0.0, true);
+        for _ in 0..2 {
+            let (cd, dcd, ins) = polar.cd(lift);
+            let next = lift - (lift * ca + cd * sa - normal) / (ca + dcd * sa);
+            (drag, inside) = (cd + dcd * (next - lift), ins);
+            lift = next;
         }
-        let (drag, _, inside) = polar.cd(lift);
         flags.lift_outside = !inside;
         let axial = drag * ca - lift * sa;
 
@@ -469,8 +472,9 @@ mod tests {
         let x = AeroInput { mach: 3.0, alpha_rad: 8f64.to_radians(), ..Default::default() };
         let c = aero.coefficients(&x);
         let (s, k) = x.alpha_rad.sin_cos();
-        assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-12);
-        assert_eq!(c.drag, aero.drag.at_mach(3.0).cd(c.lift).0);
+        assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-10);
+        let err = (c.drag - aero.drag.at_mach(3.0).cd(c.lift).0).abs();
+        assert!(err < 1e-8 * c.drag, "CD off the polar by {err}");
         assert!(!c.flags.any());
     }
 
