@@ -43,7 +43,9 @@ impl Pchip {
 #[derive(Debug, Clone)]
 pub struct Grid {
     x: Vec<f64>,
-    /// 1/spacing when the breakpoints are evenly spaced (segment found by one division).
+    /// 1/(x_k+1 − x_k) per segment: evaluation multiplies instead of dividing.
+    inverse_width: Vec<f64>,
+    /// 1/spacing when the breakpoints are evenly spaced (segment found by one multiplication).
     uniform_inverse_step: Option<f64>,
 }
 
@@ -68,7 +70,8 @@ impl Grid {
         assert!(x.len() >= 2 && x.windows(2).all(|w| w[1] > w[0]), "grid breakpoints not increasing: {x:?}");
         let step = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
         let uniform = x.iter().enumerate().all(|(i, &v)| (v - (x[0] + i as f64 * step)).abs() <= 1e-12 * step.max(1.0));
-        Self { x: x.to_vec(), uniform_inverse_step: uniform.then(|| 1.0 / step) }
+        let inverse_width = x.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        Self { x: x.to_vec(), inverse_width, uniform_inverse_step: uniform.then(|| 1.0 / step) }
     }
 
     pub fn points(&self) -> &[f64] {
@@ -87,7 +90,7 @@ impl Grid {
             None => x[1..n - 1].iter().position(|&b| xc < b).unwrap_or(n - 2),
         };
         let h = x[k + 1] - x[k];
-        let t = (xc - x[k]) / h;
+        let t = (xc - x[k]) * self.inverse_width[k];
         let (t2, t3) = (t * t, t * t * t);
         Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside }
     }
@@ -103,6 +106,32 @@ impl Grid {
         let s = if b.inside { 1.0 } else { 0.0 };
         let d = [s * (6.0 * t2 - 6.0 * t) / h, s * (3.0 * t2 - 4.0 * t + 1.0), s * (-6.0 * t2 + 6.0 * t) / h, s * (3.0 * t2 - 2.0 * t)];
         (b, Basis { k: b.k, w: d, inside: b.inside })
+    }
+
+    /// Value and slope at `x` of a curve on this grid, taken from the cubic of the segment that
+    /// contains `inside` (so the slope is one-sided where the curve has a break); outside the grid
+    /// the curve is held, with zero slope.
+    fn value_and_slope(&self, c: &Curve, x: f64, inside: f64) -> (f64, f64) {
+        let p = &self.x;
+        let n = p.len();
+        if inside <= p[0] {
+            return (c.y[0], 0.0);
+        }
+        if inside >= p[n - 1] {
+            return (c.y[n - 1], 0.0);
+        }
+        let k = p[1..n - 1].iter().position(|&b| inside < b).unwrap_or(n - 2);
+        let h = p[k + 1] - p[k];
+        let t = (x - p[k]) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        let value = (2.0 * t3 - 3.0 * t2 + 1.0) * c.y[k]
+            + (t3 - 2.0 * t2 + t) * h * c.m[k]
+            + (-2.0 * t3 + 3.0 * t2) * c.y[k + 1]
+            + (t3 - t2) * h * c.m[k + 1];
+        let slope = ((6.0 * t2 - 6.0 * t) * c.y[k] + (-6.0 * t2 + 6.0 * t) * c.y[k + 1]) / h
+            + (3.0 * t2 - 4.0 * t + 1.0) * c.m[k]
+            + (3.0 * t2 - 2.0 * t) * c.m[k + 1];
+        (value, slope)
     }
 
     /// A curve of values on this grid (one per breakpoint, all finite).
@@ -124,7 +153,7 @@ impl Curve {
 }
 
 /// Most curves one [`CurveSet`] holds.
-pub const MAX_CURVES: usize = 16;
+pub const MAX_CURVES: usize = 32;
 
 /// Every curve tabulated on one grid, evaluated together: one segment search, one basis and one
 /// fused pass over contiguous data per evaluation, however many tables share the grid.
@@ -148,6 +177,29 @@ impl CurveSet {
         for k in 0..nk - 1 {
             for c in &built {
                 segments.push([c.y[k], c.m[k], c.y[k + 1], c.m[k + 1]]);
+            }
+        }
+        Self { grid, n, segments }
+    }
+
+    /// Curves tabulated on different grids, represented *exactly* on the union of their
+    /// breakpoints: between two union breakpoints each curve is a single cubic of its own grid
+    /// (or a held constant outside it), and a cubic is reproduced exactly by Hermite data at its
+    /// ends. Segment-wise end slopes keep the slope break where a curve starts being held.
+    pub fn union(curves: &[(&Grid, &Curve)]) -> Self {
+        let n = curves.len();
+        assert!(n <= MAX_CURVES, "at most {MAX_CURVES} curves per set");
+        let mut points: Vec<f64> = curves.iter().flat_map(|(g, _)| g.points().iter().copied()).collect();
+        points.sort_by(f64::total_cmp);
+        points.dedup();
+        let grid = Grid::new(&points);
+        let mut segments = Vec::with_capacity((points.len() - 1) * n);
+        for w in points.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            for (g, c) in curves {
+                let (ya, ma) = g.value_and_slope(c, a, 0.5 * (a + b));
+                let (yb, mb) = g.value_and_slope(c, b, 0.5 * (a + b));
+                segments.push([ya, ma, yb, mb]);
             }
         }
         Self { grid, n, segments }
@@ -377,6 +429,22 @@ mod tests {
         let e = 1e-6;
         let numeric = (s.at(&bx, &s.y.basis(0.23 + e)) - s.at(&bx, &s.y.basis(0.23 - e))) / (2.0 * e);
         assert!((s.at(&bx, &d) - numeric).abs() < 1e-7);
+    }
+
+    #[test]
+    fn union_set_reproduces_each_curve_exactly() {
+        let (xa, xb) = ([0.6, 0.8, 1.0, 1.5, 2.0, 6.0], [0.8, 2.0, 3.0, 8.0]);
+        let (ya, yb) = ([1.0, 3.0, 2.0, 2.5, 4.0, 1.0], [-0.3, -0.2, -0.16, -0.08]);
+        let (ga, gb) = (Grid::new(&xa), Grid::new(&xb));
+        let (ca, cb) = (ga.curve(&ya), gb.curve(&yb));
+        let set = CurveSet::union(&[(&ga, &ca), (&gb, &cb)]);
+        let (pa, pb) = (Pchip::new(&xa, &ya), Pchip::new(&xb, &yb));
+        for i in 0..200 {
+            let q = 0.4 + i as f64 * 0.043;
+            let (v, _) = set.eval(q);
+            assert!((v[0] - pa.eval(q).0).abs() < 1e-12, "a at {q}: {} vs {}", v[0], pa.eval(q).0);
+            assert!((v[1] - pb.eval(q).0).abs() < 1e-12, "b at {q}: {} vs {}", v[1], pb.eval(q).0);
+        }
     }
 
     #[test]

@@ -28,7 +28,7 @@
 
 pub mod data;
 
-use crate::interp::{hold_missing, Basis, Curve, CurveSet, Grid, Pchip, Surface};
+use crate::interp::{hold_missing, Basis, Curve, CurveSet, Grid, Surface};
 use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
@@ -121,34 +121,43 @@ impl Bands {
     }
 }
 
-/// Collects the tables of one source's Mach grid into a [`CurveSet`].
+/// Collects Mach tables from several sources (each on its own grid) into one [`CurveSet`] on
+/// the union grid, which represents every table exactly and evaluates them all in one pass.
+#[derive(Default)]
 struct SetBuilder {
-    mach: &'static [f64],
-    curves: Vec<Vec<f64>>,
+    curves: Vec<(&'static [f64], Vec<f64>)>,
 }
 
 impl SetBuilder {
-    fn new(mach: &'static [f64]) -> Self {
-        Self { mach, curves: Vec::new() }
-    }
-
     /// Adds a band table; a band's missing cells hold its nearest datum.
     fn bands(&mut self, t: &BandTable) -> Bands {
-        assert_eq!(t.mach, self.mach, "{}: Mach grid mismatch", t.name);
         let first = self.curves.len();
-        self.curves.extend(t.values.iter().map(|row| hold_missing(row)));
+        self.curves.extend(t.values.iter().map(|row| (t.mach, hold_missing(row))));
         Bands { alpha_deg: t.alpha_deg, first }
     }
 
     /// Adds a Mach table; returns its index in the set.
     fn table(&mut self, t: &MachTable) -> usize {
-        assert_eq!(t.mach, self.mach, "{}: Mach grid mismatch", t.name);
-        self.curves.push(t.values.to_vec());
+        self.curve(t.mach, t.values.to_vec())
+    }
+
+    fn curve(&mut self, mach: &'static [f64], values: Vec<f64>) -> usize {
+        self.curves.push((mach, values));
         self.curves.len() - 1
     }
 
-    fn build(self) -> CurveSet {
-        CurveSet::new(Grid::new(self.mach), &self.curves)
+    fn build(&self) -> CurveSet {
+        let built: Vec<(Grid, Curve)> = self
+            .curves
+            .iter()
+            .map(|(m, v)| {
+                let g = Grid::new(m);
+                let c = g.curve(v);
+                (g, c)
+            })
+            .collect();
+        let refs: Vec<(&Grid, &Curve)> = built.iter().map(|(g, c)| (g, c)).collect();
+        CurveSet::union(&refs)
     }
 }
 
@@ -242,9 +251,10 @@ impl PolarAtMach<'_> {
     }
 }
 
-/// Indices of the single-Mach tables in their sets.
+/// Indices of the single-Mach tables in the set.
 struct Index {
     cm_q: usize,
+    cm0: usize,
     cn_r: usize,
     cn_delta_v: usize,
     cl_delta_v: usize,
@@ -256,13 +266,12 @@ struct Index {
     cy_r: usize,
 }
 
-/// The X-15 aerodynamic model, built once from the tables. Tables are grouped by the Mach grid
-/// of their source (TN D-2532 longitudinal, TN D-2532 lateral, TM X-287 theory), so one
-/// evaluation interpolates each group in a single pass.
+/// The X-15 aerodynamic model, built once from the tables. Every Mach table of every source is
+/// held in one [`CurveSet`] on the union of the sources' Mach grids (exactly: see
+/// [`CurveSet::union`]), so an evaluation locates the Mach segment once and interpolates all
+/// ~30 tables in a single pass; the drag polar is a surface of its own.
 pub struct Aerodynamics {
-    longitudinal: CurveSet,
-    lateral: CurveSet,
-    theory: CurveSet,
+    tables: CurveSet,
     cn_alpha: Bands,
     cm_alpha: Bands,
     cm_delta_h: Bands,
@@ -270,7 +279,6 @@ pub struct Aerodynamics {
     cl_beta: Bands,
     cy_beta: Bands,
     index: Index,
-    cm0: Pchip,
     drag: Drag,
 }
 
@@ -282,68 +290,32 @@ impl Default for Aerodynamics {
 
 impl Aerodynamics {
     pub fn new() -> Self {
-        let mut lon = SetBuilder::new(data::CM_Q.mach);
-        let (cn_alpha, cm_alpha, cm_delta_h) = (lon.bands(&data::CN_ALPHA), lon.bands(&data::CM_ALPHA), lon.bands(&data::CM_DELTA_H));
-        let cm_q = lon.table(&data::CM_Q);
-        let mut lat = SetBuilder::new(data::CN_R.mach);
-        let (cn_beta, cl_beta, cy_beta) = (lat.bands(&data::CN_BETA), lat.bands(&data::CL_BETA), lat.bands(&data::CY_BETA));
-        let (cn_r, cn_delta_v, cl_delta_v) = (lat.table(&data::CN_R), lat.table(&data::CN_DELTA_V), lat.table(&data::CL_DELTA_V));
-        let (cn_delta_a, cl_delta_a) = (lat.table(&data::CN_DELTA_A), lat.table(&data::CL_DELTA_A));
-        let mut th = SetBuilder::new(data::CL_P.mach);
-        let (cl_p, cn_p, cl_r, cy_r) = (th.table(&data::CL_P), th.table(&data::CN_P), th.table(&data::CL_R), th.table(&data::CY_R));
-        let mut aero = Self {
-            longitudinal: lon.build(),
-            lateral: lat.build(),
-            theory: th.build(),
+        let mut set = SetBuilder::default();
+        let (cn_alpha, cm_alpha, cm_delta_h) = (set.bands(&data::CN_ALPHA), set.bands(&data::CM_ALPHA), set.bands(&data::CM_DELTA_H));
+        let cm_q = set.table(&data::CM_Q);
+        let (cn_beta, cl_beta, cy_beta) = (set.bands(&data::CN_BETA), set.bands(&data::CL_BETA), set.bands(&data::CY_BETA));
+        let (cn_r, cn_delta_v, cl_delta_v) = (set.table(&data::CN_R), set.table(&data::CN_DELTA_V), set.table(&data::CL_DELTA_V));
+        let (cn_delta_a, cl_delta_a) = (set.table(&data::CN_DELTA_A), set.table(&data::CL_DELTA_A));
+        let (cl_p, cn_p, cl_r, cy_r) = (set.table(&data::CL_P), set.table(&data::CN_P), set.table(&data::CL_R), set.table(&data::CY_R));
+        // Cm0 is fitted from the other tables, then joins them.
+        let cm0 = fit_cm0(&set.build(), &cm_alpha, &cm_delta_h);
+        let cm0 = set.curve(data::TRIM_ALPHA_W62.mach, cm0);
+        Self {
+            tables: set.build(),
             cn_alpha,
             cm_alpha,
             cm_delta_h,
             cn_beta,
             cl_beta,
             cy_beta,
-            index: Index { cm_q, cn_r, cn_delta_v, cl_delta_v, cn_delta_a, cl_delta_a, cl_p, cn_p, cl_r, cy_r },
-            cm0: Pchip::new(&[1.0], &[0.0]),
+            index: Index { cm_q, cm0, cn_r, cn_delta_v, cl_delta_v, cn_delta_a, cl_delta_a, cl_p, cn_p, cl_r, cy_r },
             drag: Drag::new(&data::DRAG),
-        };
-        aero.cm0 = aero.fit_cm0();
-        aero
-    }
-
-    /// Cm0 per Mach number of TM X-714 fig. 8: the value that makes Cm = 0 at the figure's
-    /// (α, δh) pairs in the least-squares sense in α (each pair weighted by Cmα², the
-    /// sensitivity of α to Cm), using only pairs inside the pitching-moment data
-    /// (α ≤ [`CM_DATA_ALPHA_MAX_DEG`]): above it the figure's curves bend (the stabilizer loses
-    /// power at high α) in a way the held Cmα cannot follow, and fitting them would bias the
-    /// low-α trim where the aircraft flies.
-    fn fit_cm0(&self) -> Pchip {
-        let t = &data::TRIM_ALPHA_W62;
-        let cm0: Vec<f64> = t
-            .mach
-            .iter()
-            .enumerate()
-            .map(|(j, &m)| {
-                let (lon, _) = self.longitudinal.eval(m);
-                let b = &lon[..];
-                let (mut num, mut den) = (0.0, 0.0);
-                for (row, &dh) in t.alpha_deg.iter().zip(t.delta_h_deg) {
-                    let a = row[j];
-                    if a > CM_DATA_ALPHA_MAX_DEG {
-                        continue;
-                    }
-                    let w = self.cm_alpha.eval(b, a).powi(2);
-                    let needed = -(self.cm_alpha.integral(b, a) + self.cm_delta_h.eval(b, a) * dh);
-                    num += w * needed;
-                    den += w;
-                }
-                num / den
-            })
-            .collect();
-        Pchip::new(t.mach, &cm0)
+        }
     }
 
     /// Cm0 at a Mach number (the calibrated zero-α, zero-stabilizer pitching moment).
     pub fn cm0(&self, mach: f64) -> f64 {
-        self.cm0.eval(mach).0
+        self.tables.eval(mach).0[self.index.cm0]
     }
 
     /// All coefficients at one aerodynamic state.
@@ -356,9 +328,7 @@ impl Aerodynamics {
         let da_total_rad = data::AILERON_TOTAL_PER_HALF * x.aileron_rad;
         let da = da_total_rad.to_degrees();
         let dr = x.rudder_rad.to_degrees();
-        let (lon, _) = self.longitudinal.eval(m);
-        let (lat, _) = self.lateral.eval(m);
-        let (th, _) = self.theory.eval(m);
+        let (t, _) = self.tables.eval(m);
         let ix = &self.index;
         let mut flags = AeroFlags {
             mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
@@ -367,10 +337,10 @@ impl Aerodynamics {
         };
 
         // Longitudinal.
-        let cm_dh = self.cm_delta_h.eval(&lon, a);
+        let cm_dh = self.cm_delta_h.eval(&t, a);
         let cn_dh = -cm_dh / data::STABILIZER_ARM_CBAR;
-        let normal = self.cn_alpha.integral(&lon, a) + cn_dh * de;
-        let pitch = self.cm0(m) + self.cm_alpha.integral(&lon, a) + cm_dh * de + lon[ix.cm_q] * x.q_hat;
+        let normal = self.cn_alpha.integral(&t, a) + cn_dh * de;
+        let pitch = t[ix.cm0] + self.cm_alpha.integral(&t, a) + cm_dh * de + t[ix.cm_q] * x.q_hat;
 
         // Lift and drag from the normal force and the trimmed polar: solve
         // g(CL) = CL cos α + CD(CL) sin α − CN = 0 by Newton from CL₀ = CN cos α. The first guess
@@ -391,21 +361,21 @@ impl Aerodynamics {
         let axial = drag * ca - lift * sa;
 
         // Lateral-directional.
-        let cn_dv = lat[ix.cn_delta_v];
+        let cn_dv = t[ix.cn_delta_v];
         let cy_dv = -cn_dv / data::RUDDER_ARM_SPAN;
-        let side = self.cy_beta.eval(&lat, a) * b
+        let side = self.cy_beta.eval(&t, a) * b
             + data::CY_DELTA_A_PER_RAD * da_total_rad
             + cy_dv * dr
-            + th[ix.cy_r] * x.r_hat;
-        let roll = self.cl_beta.eval(&lat, a) * b
-            + th[ix.cl_p] * x.p_hat
-            + th[ix.cl_r] * x.r_hat
-            + lat[ix.cl_delta_a] * da
-            + lat[ix.cl_delta_v] * dr;
-        let yaw = self.cn_beta.eval(&lat, a) * b
-            + th[ix.cn_p] * x.p_hat
-            + lat[ix.cn_r] * x.r_hat
-            + lat[ix.cn_delta_a] * da
+            + t[ix.cy_r] * x.r_hat;
+        let roll = self.cl_beta.eval(&t, a) * b
+            + t[ix.cl_p] * x.p_hat
+            + t[ix.cl_r] * x.r_hat
+            + t[ix.cl_delta_a] * da
+            + t[ix.cl_delta_v] * dr;
+        let yaw = self.cn_beta.eval(&t, a) * b
+            + t[ix.cn_p] * x.p_hat
+            + t[ix.cn_r] * x.r_hat
+            + t[ix.cn_delta_a] * da
             + cn_dv * dr;
 
         AeroCoefficients { lift, drag, normal, axial, side, roll, pitch, yaw, flags }
@@ -435,6 +405,37 @@ impl Aerodynamics {
         }
         Some((0.5 * (lo + hi)).to_radians())
     }
+}
+
+/// Cm0 per Mach number of TM X-714 fig. 8: the value that makes Cm = 0 at the figure's
+/// (α, δh) pairs in the least-squares sense in α (each pair weighted by Cmα², the
+/// sensitivity of α to Cm), using only pairs inside the pitching-moment data
+/// (α ≤ [`CM_DATA_ALPHA_MAX_DEG`]): above it the figure's curves bend (the stabilizer loses
+/// power at high α) in a way the held Cmα cannot follow, and fitting them would bias the
+/// low-α trim where the aircraft flies.
+fn fit_cm0(tables: &CurveSet, cm_alpha: &Bands, cm_delta_h: &Bands) -> Vec<f64> {
+    let t = &data::TRIM_ALPHA_W62;
+    t
+        .mach
+        .iter()
+        .enumerate()
+        .map(|(j, &m)| {
+            let (lon, _) = tables.eval(m);
+            let b = &lon[..];
+            let (mut num, mut den) = (0.0, 0.0);
+            for (row, &dh) in t.alpha_deg.iter().zip(t.delta_h_deg) {
+                let a = row[j];
+                if a > CM_DATA_ALPHA_MAX_DEG {
+                    continue;
+                }
+                let w = cm_alpha.eval(b, a).powi(2);
+                let needed = -(cm_alpha.integral(b, a) + cm_delta_h.eval(b, a) * dh);
+                num += w * needed;
+                den += w;
+            }
+            num / den
+        })
+        .collect()
 }
 
 #[cfg(test)]
