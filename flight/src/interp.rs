@@ -53,7 +53,7 @@ pub struct Grid {
 #[derive(Debug, Clone, Copy)]
 pub struct Basis {
     k: usize,
-    w: [f64; 4],
+    pub w: [f64; 4],
     /// Whether the argument was inside the grid (else it was clamped).
     pub inside: bool,
 }
@@ -134,12 +134,26 @@ impl Grid {
         (value, slope)
     }
 
+    /// A curve of values and node slopes on this grid, all finite.
+    pub fn curve_with_slopes(&self, y: &[f64], m: &[f64]) -> Curve {
+        assert!(y.len() == self.x.len() && m.len() == y.len(), "curve does not fit its grid");
+        assert!(y.iter().chain(m).all(|v| v.is_finite()), "non-finite curve data");
+        Curve { y: y.to_vec(), m: m.to_vec() }
+    }
+
     /// A curve of values on this grid (one per breakpoint, all finite).
     pub fn curve(&self, y: &[f64]) -> Curve {
         assert!(y.len() == self.x.len() && y.iter().all(|v| v.is_finite()), "curve does not fit its grid: {y:?}");
         let mut m = vec![0.0; y.len()];
         slopes(&self.x, y, &mut m);
         Curve { y: y.to_vec(), m }
+    }
+}
+
+impl Basis {
+    /// The segment the argument fell in (breakpoints k and k + 1).
+    pub fn segment(&self) -> usize {
+        self.k
     }
 }
 
@@ -153,7 +167,7 @@ impl Curve {
 }
 
 /// Most curves one [`CurveSet`] holds.
-pub const MAX_CURVES: usize = 32;
+pub const MAX_CURVES: usize = 48;
 
 /// Every curve tabulated on one grid, evaluated together: one segment search, one basis and one
 /// fused pass over contiguous data per evaluation, however many tables share the grid.
@@ -205,94 +219,33 @@ impl CurveSet {
         Self { grid, n, segments }
     }
 
-    /// All curves at `x` (clamped to the grid), and whether `x` was inside it.
-    pub fn eval(&self, x: f64) -> ([f64; MAX_CURVES], bool) {
+    /// Number of curves.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// All curves at `x` (clamped to the grid) into `out` (at least [`CurveSet::len`] long),
+    /// and whether `x` was inside the grid. Writing into the caller's buffer spares a copy of
+    /// the whole array per call.
+    pub fn eval_into(&self, x: f64, out: &mut [f64]) -> bool {
         let b = self.grid.basis(x);
-        let mut out = [0.0; MAX_CURVES];
         let segment = &self.segments[b.k * self.n..(b.k + 1) * self.n];
         for (o, s) in out.iter_mut().zip(segment) {
             *o = b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3];
         }
-        (out, b.inside)
-    }
-}
-
-/// A table of two variables: bicubic Hermite patches whose node slopes are the PCHIP slopes
-/// along each grid direction, with zero twist. Adjacent patches share their node derivatives,
-/// so the surface is C¹, and along every grid line it is exactly the 1-D PCHIP of that line.
-#[derive(Debug, Clone)]
-pub struct Surface {
-    pub x: Grid,
-    pub y: Grid,
-    /// Per cell (i, j), row-major over cells: (f, ∂f/∂x, ∂f/∂y) at the corners (i, j),
-    /// (i, j+1), (i+1, j), (i+1, j+1), contiguous so one evaluation reads one cache line pair.
-    cells: Vec<[f64; 12]>,
-}
-
-impl Surface {
-    /// `values[i][j]` at (x_i, y_j), all finite.
-    pub fn new(x: Grid, y: Grid, values: &[Vec<f64>]) -> Self {
-        let (nx, ny) = (x.points().len(), y.points().len());
-        assert!(values.len() == nx && values.iter().all(|r| r.len() == ny && r.iter().all(|v| v.is_finite())), "surface shape");
-        let mut fy = vec![vec![0.0; ny]; nx];
-        for i in 0..nx {
-            slopes(y.points(), &values[i], &mut fy[i]);
-        }
-        let mut fx = vec![vec![0.0; ny]; nx];
-        for j in 0..ny {
-            let column: Vec<f64> = values.iter().map(|r| r[j]).collect();
-            let mut d = vec![0.0; nx];
-            slopes(x.points(), &column, &mut d);
-            for i in 0..nx {
-                fx[i][j] = d[i];
-            }
-        }
-        let mut cells = Vec::with_capacity((nx - 1) * (ny - 1));
-        for i in 0..nx - 1 {
-            for j in 0..ny - 1 {
-                let mut c = [0.0; 12];
-                for (n, (ci, cj)) in [(i, j), (i, j + 1), (i + 1, j), (i + 1, j + 1)].into_iter().enumerate() {
-                    c[3 * n] = values[ci][cj];
-                    c[3 * n + 1] = fx[ci][cj];
-                    c[3 * n + 2] = fy[ci][cj];
-                }
-                cells.push(c);
-            }
-        }
-        Self { x, y, cells }
+        b.inside
     }
 
-    fn cell(&self, bx: &Basis, by: &Basis) -> &[f64; 12] {
-        &self.cells[bx.k * (self.y.points().len() - 1) + by.k]
+    /// All curves at `x`, as an array (see [`CurveSet::eval_into`]).
+    pub fn eval(&self, x: f64) -> ([f64; MAX_CURVES], bool) {
+        let mut out = [0.0; MAX_CURVES];
+        let inside = self.eval_into(x, &mut out);
+        (out, inside)
     }
-
-    /// Value at bases of the two grids.
-    #[inline]
-    pub fn at(&self, bx: &Basis, by: &Basis) -> f64 {
-        patch(self.cell(bx, by), bx, by)
-    }
-
-    /// Value and ∂/∂y: `dy` is the derivative basis from [`Grid::basis_with_derivative`].
-    #[inline]
-    pub fn at_with_dy(&self, bx: &Basis, by: &Basis, dy: &Basis) -> (f64, f64) {
-        let c = self.cell(bx, by);
-        (patch(c, bx, by), patch(c, bx, dy))
-    }
-}
-
-/// One bicubic Hermite patch (zero twist) at bases in x and y.
-#[inline]
-fn patch(c: &[f64; 12], bx: &Basis, by: &Basis) -> f64 {
-    let (xv, xd) = ([bx.w[0], bx.w[2]], [bx.w[1], bx.w[3]]);
-    let (yv, yd) = ([by.w[0], by.w[2]], [by.w[1], by.w[3]]);
-    let mut v = 0.0;
-    for di in 0..2 {
-        for dj in 0..2 {
-            let n = 3 * (2 * di + dj);
-            v += xv[di] * yv[dj] * c[n] + xd[di] * yv[dj] * c[n + 1] + xv[di] * yd[dj] * c[n + 2];
-        }
-    }
-    v
 }
 
 /// Fills `NAN` cells of a row by holding the nearest finite value (tables whose bands stop
@@ -405,30 +358,14 @@ mod tests {
     }
 
     #[test]
-    fn surface_is_pchip_along_grid_lines_and_continuous() {
-        let (x, y) = ([0.6, 0.9, 1.1, 1.4, 2.0], [0.0, 0.1, 0.2, 0.3]);
-        let v: Vec<Vec<f64>> = x.iter().map(|a| y.iter().map(|b| a * a + 3.0 * b * b + a * b).collect()).collect();
-        let s = Surface::new(Grid::new(&x), Grid::new(&y), &v);
-        let line = Pchip::new(&y, &v[2]);
-        for k in 0..30 {
-            let q = k as f64 * 0.01;
-            assert!((s.at(&s.x.basis(1.1), &s.y.basis(q)) - line.eval(q).0).abs() < 1e-12);
-        }
-        let e = 1e-9;
-        let (a, b) = (s.at(&s.x.basis(0.9 - e), &s.y.basis(0.17)), s.at(&s.x.basis(0.9 + e), &s.y.basis(0.17)));
-        assert!((a - b).abs() < 1e-8);
-    }
-
-    #[test]
-    fn derivative_basis_differentiates_the_surface() {
-        let (x, y): ([f64; 4], [f64; 5]) = ([0.6, 0.9, 1.1, 1.4], [0.0, 0.1, 0.2, 0.3, 0.4]);
-        let v: Vec<Vec<f64>> = x.iter().map(|a| y.iter().map(|b| a + 0.3 * b * b + (a * b).sin()).collect()).collect();
-        let s = Surface::new(Grid::new(&x), Grid::new(&y), &v);
-        let bx = s.x.basis(1.0);
-        let (_, d) = s.y.basis_with_derivative(0.23);
+    fn derivative_basis_differentiates_the_curve() {
+        let x = [0.0, 0.1, 0.2, 0.3, 0.4];
+        let g = Grid::new(&x);
+        let c = g.curve(&[0.06, 0.068, 0.09, 0.125, 0.18]);
+        let (_, d) = g.basis_with_derivative(0.23);
         let e = 1e-6;
-        let numeric = (s.at(&bx, &s.y.basis(0.23 + e)) - s.at(&bx, &s.y.basis(0.23 - e))) / (2.0 * e);
-        assert!((s.at(&bx, &d) - numeric).abs() < 1e-7);
+        let numeric = (c.at(&g.basis(0.23 + e)) - c.at(&g.basis(0.23 - e))) / (2.0 * e);
+        assert!((c.at(&d) - numeric).abs() < 1e-8);
     }
 
     #[test]

@@ -28,7 +28,7 @@
 
 pub mod data;
 
-use crate::interp::{hold_missing, Basis, Curve, CurveSet, Grid, Surface};
+use crate::interp::{hold_missing, slopes, Curve, CurveSet, Grid, MAX_CURVES};
 use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
@@ -125,14 +125,14 @@ impl Bands {
 /// the union grid, which represents every table exactly and evaluates them all in one pass.
 #[derive(Default)]
 struct SetBuilder {
-    curves: Vec<(&'static [f64], Vec<f64>)>,
+    curves: Vec<(&'static [f64], Vec<f64>, Option<Vec<f64>>)>,
 }
 
 impl SetBuilder {
     /// Adds a band table; a band's missing cells hold its nearest datum.
     fn bands(&mut self, t: &BandTable) -> Bands {
         let first = self.curves.len();
-        self.curves.extend(t.values.iter().map(|row| (t.mach, hold_missing(row))));
+        self.curves.extend(t.values.iter().map(|row| (t.mach, hold_missing(row), None)));
         Bands { alpha_deg: t.alpha_deg, first }
     }
 
@@ -142,7 +142,13 @@ impl SetBuilder {
     }
 
     fn curve(&mut self, mach: &'static [f64], values: Vec<f64>) -> usize {
-        self.curves.push((mach, values));
+        self.curves.push((mach, values, None));
+        self.curves.len() - 1
+    }
+
+    /// A curve with given node slopes instead of PCHIP's.
+    fn curve_with_slopes(&mut self, mach: &'static [f64], values: Vec<f64>, slopes: Vec<f64>) -> usize {
+        self.curves.push((mach, values, Some(slopes)));
         self.curves.len() - 1
     }
 
@@ -150,9 +156,12 @@ impl SetBuilder {
         let built: Vec<(Grid, Curve)> = self
             .curves
             .iter()
-            .map(|(m, v)| {
+            .map(|(m, v, slopes)| {
                 let g = Grid::new(m);
-                let c = g.curve(v);
+                let c = match slopes {
+                    Some(d) => g.curve_with_slopes(v, d),
+                    None => g.curve(v),
+                };
                 (g, c)
             })
             .collect();
@@ -192,27 +201,31 @@ fn pwl_antiderivative(c: &[f64], v: &[f64], x: f64) -> f64 {
     acc + v[n - 1] * (x - c[n - 1])
 }
 
-/// The trimmed drag polar prepared for evaluation: CD(M, CL) as a C¹ surface over the
-/// report's grid, plus K(M) and the last measured column for lift beyond the data.
+/// The trimmed drag polar, CD(M, CL) over TN D-3343's grid: bicubic Hermite patches with PCHIP
+/// node slopes along each direction and zero twist (C¹; along every grid line exactly the 1-D
+/// PCHIP of that line). Grouped by CL node j the surface is Σ_j [H_j(CL)·F_j(M) + H̃_j(CL)·G_j(M)]
+/// with F_j the CD along node j (a Mach curve with PCHIP slopes) and G_j its CL slope (a Mach
+/// curve with zero Mach slopes, which is what zero twist means). So the Mach part joins the
+/// shared curve set and the CL part costs one basis per Newton step.
 struct Drag {
-    surface: Surface,
-    k: Curve,
-    edge: Curve,
+    cl: Grid,
+    values: usize,
+    slopes: usize,
+    k: usize,
+    edge: usize,
     cl_max: f64,
 }
 
-/// The polar at one Mach number.
+/// The polar at one Mach number: a view into the curve set's values there.
 struct PolarAtMach<'a> {
     drag: &'a Drag,
-    mach: Basis,
-    k: f64,
-    cd_edge: f64,
+    tables: &'a [f64],
 }
 
 impl Drag {
     /// Cells beyond a row's measured CL are filled with the report's drag-due-to-lift rule
     /// CD = CD(CL_max) + K·(CL² − CL_max²) before the surface is built.
-    fn new(t: &data::DragPolar) -> Self {
+    fn add_to(set: &mut SetBuilder, t: &'static data::DragPolar) -> Self {
         let rows: Vec<Vec<f64>> = t
             .cd
             .iter()
@@ -223,15 +236,33 @@ impl Drag {
                 row.iter().zip(t.cl).map(|(&cd, &cl)| if cd.is_finite() { cd } else { cd_max + k * (cl * cl - cl_max * cl_max) }).collect()
             })
             .collect();
-        let grid = Grid::new(t.mach);
-        let edge = grid.curve(&rows.iter().map(|r| r[r.len() - 1]).collect::<Vec<_>>());
-        let k = grid.curve(t.k);
-        Self { surface: Surface::new(grid, Grid::new(t.cl), &rows), k, edge, cl_max: t.cl[t.cl.len() - 1] }
+        let cl_slopes: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|r| {
+                let mut d = vec![0.0; r.len()];
+                slopes(t.cl, r, &mut d);
+                d
+            })
+            .collect();
+        let column = |m: &Vec<Vec<f64>>, j: usize| m.iter().map(|r| r[j]).collect::<Vec<f64>>();
+        // CL-node curves go in consecutively: values first, then slopes.
+        let values: Vec<usize> = (0..t.cl.len()).map(|j| set.curve(t.mach, column(&rows, j))).collect();
+        let slopes: Vec<usize> =
+            (0..t.cl.len()).map(|j| set.curve_with_slopes(t.mach, column(&cl_slopes, j), vec![0.0; t.mach.len()])).collect();
+        let edge = set.curve(t.mach, column(&rows, t.cl.len() - 1));
+        let k = set.curve(t.mach, t.k.to_vec());
+        Self {
+            cl: Grid::new(t.cl),
+            values: values[0],
+            slopes: slopes[0],
+            k,
+            edge,
+            cl_max: t.cl[t.cl.len() - 1],
+        }
     }
 
-    fn at_mach(&self, mach: f64) -> PolarAtMach<'_> {
-        let b = self.surface.x.basis(mach);
-        PolarAtMach { drag: self, mach: b, k: self.k.at(&b), cd_edge: self.edge.at(&b) }
+    fn at<'a>(&'a self, tables: &'a [f64]) -> PolarAtMach<'a> {
+        PolarAtMach { drag: self, tables }
     }
 }
 
@@ -239,14 +270,17 @@ impl PolarAtMach<'_> {
     /// CD and dCD/dCL at a lift coefficient; the polar is taken symmetric in CL, and beyond the
     /// measured CL it follows the report's K. Also says whether CL was inside the measured range.
     fn cd(&self, cl: f64) -> (f64, f64, bool) {
+        let d = self.drag;
         let a = cl.abs();
-        let cl_max = self.drag.cl_max;
-        if a <= cl_max {
-            let (b, d) = self.drag.surface.y.basis_with_derivative(a);
-            let (cd, dcd) = self.drag.surface.at_with_dy(&self.mach, &b, &d);
-            (cd, cl.signum() * dcd, true)
+        if a <= d.cl_max {
+            let (b, db) = d.cl.basis_with_derivative(a);
+            let (f, g) = (&self.tables[d.values..], &self.tables[d.slopes..]);
+            let k = b.segment();
+            let at = |w: &[f64; 4]| w[0] * f[k] + w[1] * g[k] + w[2] * f[k + 1] + w[3] * g[k + 1];
+            (at(&b.w), cl.signum() * at(&db.w), true)
         } else {
-            (self.cd_edge + self.k * (a * a - cl_max * cl_max), 2.0 * self.k * cl, false)
+            let (k, edge) = (self.tables[d.k], self.tables[d.edge]);
+            (edge + k * (a * a - d.cl_max * d.cl_max), 2.0 * k * cl, false)
         }
     }
 }
@@ -269,7 +303,7 @@ struct Index {
 /// The X-15 aerodynamic model, built once from the tables. Every Mach table of every source is
 /// held in one [`CurveSet`] on the union of the sources' Mach grids (exactly: see
 /// [`CurveSet::union`]), so an evaluation locates the Mach segment once and interpolates all
-/// ~30 tables in a single pass; the drag polar is a surface of its own.
+/// ~45 tables (the drag polar's Mach part among them) in a single pass.
 pub struct Aerodynamics {
     tables: CurveSet,
     cn_alpha: Bands,
@@ -297,6 +331,7 @@ impl Aerodynamics {
         let (cn_r, cn_delta_v, cl_delta_v) = (set.table(&data::CN_R), set.table(&data::CN_DELTA_V), set.table(&data::CL_DELTA_V));
         let (cn_delta_a, cl_delta_a) = (set.table(&data::CN_DELTA_A), set.table(&data::CL_DELTA_A));
         let (cl_p, cn_p, cl_r, cy_r) = (set.table(&data::CL_P), set.table(&data::CN_P), set.table(&data::CL_R), set.table(&data::CY_R));
+        let drag = Drag::add_to(&mut set, &data::DRAG);
         // Cm0 is fitted from the other tables, then joins them.
         let cm0 = fit_cm0(&set.build(), &cm_alpha, &cm_delta_h);
         let cm0 = set.curve(data::TRIM_ALPHA_W62.mach, cm0);
@@ -309,7 +344,7 @@ impl Aerodynamics {
             cl_beta,
             cy_beta,
             index: Index { cm_q, cm0, cn_r, cn_delta_v, cl_delta_v, cn_delta_a, cl_delta_a, cl_p, cn_p, cl_r, cy_r },
-            drag: Drag::new(&data::DRAG),
+            drag,
         }
     }
 
@@ -328,7 +363,8 @@ impl Aerodynamics {
         let da_total_rad = data::AILERON_TOTAL_PER_HALF * x.aileron_rad;
         let da = da_total_rad.to_degrees();
         let dr = x.rudder_rad.to_degrees();
-        let (t, _) = self.tables.eval(m);
+        let mut t = [0.0; MAX_CURVES];
+        self.tables.eval_into(m, &mut t);
         let ix = &self.index;
         let mut flags = AeroFlags {
             mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
@@ -347,7 +383,7 @@ impl Aerodynamics {
         // is off by ~CD sin α cos α ≈ 0.01 and convergence is quadratic, so two steps leave CD
         // within ~1e-9 of the polar (relative); the drag is carried to the final CL along its
         // slope. A fixed step count keeps the map smooth; CN is honoured exactly.
-        let polar = self.drag.at_mach(m);
+        let polar = self.drag.at(&t);
         let (sa, ca) = x.alpha_rad.sin_cos();
         let mut lift = normal * ca;
         let (mut drag, mut inside) = (0.0, true);
@@ -474,9 +510,24 @@ mod tests {
         let c = aero.coefficients(&x);
         let (s, k) = x.alpha_rad.sin_cos();
         assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-10);
-        let err = (c.drag - aero.drag.at_mach(3.0).cd(c.lift).0).abs();
+        let (t, _) = aero.tables.eval(3.0);
+        let err = (c.drag - aero.drag.at(&t).cd(c.lift).0).abs();
         assert!(err < 1e-8 * c.drag, "CD off the polar by {err}");
         assert!(!c.flags.any());
+    }
+
+    #[test]
+    fn drag_reproduces_tn_d3343_at_every_measured_point() {
+        let aero = Aerodynamics::new();
+        for (row, &m) in data::DRAG.cd.iter().zip(data::DRAG.mach) {
+            let (t, _) = aero.tables.eval(m);
+            for (&cd, &cl) in row.iter().zip(data::DRAG.cl) {
+                if cd.is_finite() {
+                    let got = aero.drag.at(&t).cd(cl).0;
+                    assert!((got - cd).abs() < 1e-12, "M {m} CL {cl}: {got} vs {cd}");
+                }
+            }
+        }
     }
 
     #[test]
