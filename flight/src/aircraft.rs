@@ -96,7 +96,9 @@ impl X15 {
         let v = flight.velocity_fps;
         if physics.aerodynamics && v > 0.0 {
             let w = &s.rates_body_rad_s;
-            aero = self.aero.coefficients(&AeroInput {
+            let u = &s.velocity_body_fps;
+            let uw = (u.x * u.x + u.z * u.z).sqrt();
+            let input = AeroInput {
                 mach: flight.mach,
                 alpha_rad: flight.alpha_rad,
                 beta_rad: flight.beta_rad,
@@ -106,7 +108,8 @@ impl X15 {
                 elevator_rad: effective.elevator_rad,
                 aileron_rad: effective.aileron_rad,
                 rudder_rad: effective.rudder_rad,
-            });
+            };
+            aero = self.aero.coefficients_with_trig(&input, u.z / uw, u.x / uw);
             let qs = flight.qbar_psf * S_REF_FT2;
             loads.force_lbf = Vector3::new(-aero.axial * qs, aero.side * qs, -aero.normal * qs);
             loads.moment_ft_lbf = Vector3::new(aero.roll * qs * SPAN_FT, aero.pitch * qs * CHORD_FT, aero.yaw * qs * SPAN_FT);
@@ -116,7 +119,8 @@ impl X15 {
         let thrust_lbf = if burning { self.config.engine.thrust_lbf(controls.throttle, flight.air.pressure_psf) } else { 0.0 };
         loads.force_lbf.x += thrust_lbf;
 
-        let gravity = if physics.gravity { earth::gravity_inertial(&s.position_ft) } else { Vector3::zeros() };
+        let radius_ft = flight.altitude_ft + earth::RADIUS_FT;
+        let gravity = if physics.gravity { earth::gravity_at(&s.position_ft, radius_ft) } else { Vector3::zeros() };
         let mut derivative = rigid_body_derivative(s, &mass, &loads, &gravity);
 
         let commands = self.config.actuators.surface_commands(controls);

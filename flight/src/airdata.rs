@@ -24,7 +24,8 @@ impl AirData {
         let air = atmosphere::at_altitude_ft(altitude_ft);
         let v = &s.velocity_body_fps;
         let velocity_fps = v.norm();
-        let (alpha_rad, beta_rad) = alpha_beta(v.x, v.y, v.z);
+        let alpha_rad = v.z.atan2(v.x);
+        let beta_rad = if velocity_fps > 0.0 { (v.y / velocity_fps).clamp(-1.0, 1.0).asin() } else { 0.0 };
         AirData {
             altitude_ft,
             velocity_fps,

@@ -24,8 +24,12 @@ pub fn gravity_fps2(radius_ft: f64) -> f64 {
 
 /// Gravity vector in the inertial frame at an inertial position, ft/s².
 pub fn gravity_inertial(position_ft: &Vector3<f64>) -> Vector3<f64> {
-    let r = position_ft.norm();
-    -position_ft * (gravity_fps2(r) / r)
+    gravity_at(position_ft, position_ft.norm())
+}
+
+/// [`gravity_inertial`] when |position| is already known.
+pub fn gravity_at(position_ft: &Vector3<f64>, radius_ft: f64) -> Vector3<f64> {
+    -position_ft * (gravity_fps2(radius_ft) / radius_ft)
 }
 
 /// Geometric altitude above the sphere, ft.

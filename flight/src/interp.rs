@@ -45,9 +45,14 @@ pub struct Grid {
     x: Vec<f64>,
     /// 1/(x_k+1 − x_k) per segment: evaluation multiplies instead of dividing.
     inverse_width: Vec<f64>,
-    /// 1/spacing when the breakpoints are evenly spaced (segment found by one multiplication).
-    uniform_inverse_step: Option<f64>,
+    /// Segment lookup in O(1): the domain is cut into `BUCKETS` equal buckets and each bucket
+    /// records the segment its left edge falls in; a query starts there and moves right at most
+    /// past the breakpoints inside its bucket (none or one for the model's grids).
+    bucket_segment: Vec<usize>,
+    bucket_scale: f64,
 }
+
+const BUCKETS: usize = 128;
 
 /// The cubic Hermite basis at one argument of a [`Grid`]: weights of y_k, m_k, y_k+1, m_k+1.
 #[derive(Debug, Clone, Copy)]
@@ -68,10 +73,16 @@ pub struct Curve {
 impl Grid {
     pub fn new(x: &[f64]) -> Self {
         assert!(x.len() >= 2 && x.windows(2).all(|w| w[1] > w[0]), "grid breakpoints not increasing: {x:?}");
-        let step = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
-        let uniform = x.iter().enumerate().all(|(i, &v)| (v - (x[0] + i as f64 * step)).abs() <= 1e-12 * step.max(1.0));
+        let n = x.len();
         let inverse_width = x.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        Self { x: x.to_vec(), inverse_width, uniform_inverse_step: uniform.then(|| 1.0 / step) }
+        let bucket_scale = BUCKETS as f64 / (x[n - 1] - x[0]);
+        let bucket_segment = (0..BUCKETS)
+            .map(|b| {
+                let left = x[0] + b as f64 / bucket_scale;
+                x[1..n - 1].iter().position(|&p| left < p).unwrap_or(n - 2)
+            })
+            .collect();
+        Self { x: x.to_vec(), inverse_width, bucket_segment, bucket_scale }
     }
 
     pub fn points(&self) -> &[f64] {
@@ -79,16 +90,16 @@ impl Grid {
     }
 
     /// The basis at `xq`, clamped to the grid.
+    #[inline]
     pub fn basis(&self, xq: f64) -> Basis {
         let x = &self.x;
         let n = x.len();
         let inside = (x[0]..=x[n - 1]).contains(&xq);
         let xc = xq.clamp(x[0], x[n - 1]);
-        let k = match self.uniform_inverse_step {
-            // Rounding can put xc a hair below x[k]; the cubic is exact there anyway.
-            Some(inv) => (((xc - x[0]) * inv) as usize).min(n - 2),
-            None => x[1..n - 1].iter().position(|&b| xc < b).unwrap_or(n - 2),
-        };
+        let mut k = self.bucket_segment[(((xc - x[0]) * self.bucket_scale) as usize).min(BUCKETS - 1)];
+        while k < n - 2 && xc >= x[k + 1] {
+            k += 1;
+        }
         let h = x[k + 1] - x[k];
         let t = (xc - x[k]) * self.inverse_width[k];
         let (t2, t3) = (t * t, t * t * t);
@@ -97,6 +108,7 @@ impl Grid {
 
     /// The basis at `xq` and the basis of the first derivative d/dx (zero outside the grid,
     /// where values are held).
+    #[inline]
     pub fn basis_with_derivative(&self, xq: f64) -> (Basis, Basis) {
         let b = self.basis(xq);
         let x = &self.x;
@@ -231,6 +243,7 @@ impl CurveSet {
     /// All curves at `x` (clamped to the grid) into `out` (at least [`CurveSet::len`] long),
     /// and whether `x` was inside the grid. Writing into the caller's buffer spares a copy of
     /// the whole array per call.
+    #[inline]
     pub fn eval_into(&self, x: f64, out: &mut [f64]) -> bool {
         let b = self.grid.basis(x);
         let segment = &self.segments[b.k * self.n..(b.k + 1) * self.n];
@@ -238,6 +251,28 @@ impl CurveSet {
             *o = b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3];
         }
         b.inside
+    }
+
+    /// The basis at `x`, for [`CurveSet::eval_first`] and [`CurveSet::value`].
+    #[inline]
+    pub fn basis(&self, x: f64) -> Basis {
+        self.grid.basis(x)
+    }
+
+    /// The first `out.len()` curves at a basis.
+    #[inline]
+    pub fn eval_first(&self, b: &Basis, out: &mut [f64]) {
+        let segment = &self.segments[b.k * self.n..(b.k + 1) * self.n];
+        for (o, s) in out.iter_mut().zip(segment) {
+            *o = b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3];
+        }
+    }
+
+    /// One curve at a basis: for curves needed only sometimes (the drag polar's CL nodes).
+    #[inline]
+    pub fn value(&self, b: &Basis, curve: usize) -> f64 {
+        let s = &self.segments[b.k * self.n + curve];
+        b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3]
     }
 
     /// All curves at `x`, as an array (see [`CurveSet::eval_into`]).
@@ -355,6 +390,18 @@ mod tests {
             assert!((p.eval(q).0 - c.at(&g.basis(q))).abs() < 1e-12);
         }
         assert_eq!(hold_missing(&[f64::NAN, 1.0, 2.0, f64::NAN]), vec![1.0, 1.0, 2.0, 2.0]);
+    }
+
+    #[test]
+    fn bucketed_lookup_finds_the_segment_of_every_point() {
+        let x = [0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 5.8, 6.0, 8.0];
+        let g = Grid::new(&x);
+        for i in 0..=10_000 {
+            let q = 0.5 + i as f64 * 8e-4;
+            let qc = q.clamp(0.6, 8.0);
+            let k = g.basis(q).segment();
+            assert!(x[k] <= qc && (qc < x[k + 1] || k == x.len() - 2), "{q} in segment {k}");
+        }
     }
 
     #[test]

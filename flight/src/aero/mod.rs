@@ -28,7 +28,7 @@
 
 pub mod data;
 
-use crate::interp::{hold_missing, slopes, Curve, CurveSet, Grid, MAX_CURVES};
+use crate::interp::{hold_missing, slopes, Basis, Curve, CurveSet, Grid, MAX_CURVES};
 use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
@@ -216,10 +216,12 @@ struct Drag {
     cl_max: f64,
 }
 
-/// The polar at one Mach number: a view into the curve set's values there.
+/// The polar at one Mach number: its curves are evaluated on demand at the Mach basis, since a
+/// Newton step needs only the two CL nodes around it.
 struct PolarAtMach<'a> {
     drag: &'a Drag,
-    tables: &'a [f64],
+    tables: &'a CurveSet,
+    mach: Basis,
 }
 
 impl Drag {
@@ -261,8 +263,8 @@ impl Drag {
         }
     }
 
-    fn at<'a>(&'a self, tables: &'a [f64]) -> PolarAtMach<'a> {
-        PolarAtMach { drag: self, tables }
+    fn at<'a>(&'a self, tables: &'a CurveSet, mach: Basis) -> PolarAtMach<'a> {
+        PolarAtMach { drag: self, tables, mach }
     }
 }
 
@@ -274,12 +276,13 @@ impl PolarAtMach<'_> {
         let a = cl.abs();
         if a <= d.cl_max {
             let (b, db) = d.cl.basis_with_derivative(a);
-            let (f, g) = (&self.tables[d.values..], &self.tables[d.slopes..]);
             let k = b.segment();
-            let at = |w: &[f64; 4]| w[0] * f[k] + w[1] * g[k] + w[2] * f[k + 1] + w[3] * g[k + 1];
+            let node = |c: usize| self.tables.value(&self.mach, c);
+            let (f0, g0, f1, g1) = (node(d.values + k), node(d.slopes + k), node(d.values + k + 1), node(d.slopes + k + 1));
+            let at = |w: &[f64; 4]| w[0] * f0 + w[1] * g0 + w[2] * f1 + w[3] * g1;
             (at(&b.w), cl.signum() * at(&db.w), true)
         } else {
-            let (k, edge) = (self.tables[d.k], self.tables[d.edge]);
+            let (k, edge) = (self.tables.value(&self.mach, d.k), self.tables.value(&self.mach, d.edge));
             (edge + k * (a * a - d.cl_max * d.cl_max), 2.0 * k * cl, false)
         }
     }
@@ -306,6 +309,8 @@ struct Index {
 /// ~45 tables (the drag polar's Mach part among them) in a single pass.
 pub struct Aerodynamics {
     tables: CurveSet,
+    /// Curves `0..eager` are evaluated on every call; the drag polar's only as needed.
+    eager: usize,
     cn_alpha: Bands,
     cm_alpha: Bands,
     cm_delta_h: Bands,
@@ -331,11 +336,14 @@ impl Aerodynamics {
         let (cn_r, cn_delta_v, cl_delta_v) = (set.table(&data::CN_R), set.table(&data::CN_DELTA_V), set.table(&data::CL_DELTA_V));
         let (cn_delta_a, cl_delta_a) = (set.table(&data::CN_DELTA_A), set.table(&data::CL_DELTA_A));
         let (cl_p, cn_p, cl_r, cy_r) = (set.table(&data::CL_P), set.table(&data::CN_P), set.table(&data::CL_R), set.table(&data::CY_R));
-        let drag = Drag::add_to(&mut set, &data::DRAG);
         // Cm0 is fitted from the other tables, then joins them.
         let cm0 = fit_cm0(&set.build(), &cm_alpha, &cm_delta_h);
         let cm0 = set.curve(data::TRIM_ALPHA_W62.mach, cm0);
+        // The drag polar's curves come last: they are evaluated on demand, the rest eagerly.
+        let eager = set.curves.len();
+        let drag = Drag::add_to(&mut set, &data::DRAG);
         Self {
+            eager,
             tables: set.build(),
             cn_alpha,
             cm_alpha,
@@ -355,6 +363,13 @@ impl Aerodynamics {
 
     /// All coefficients at one aerodynamic state.
     pub fn coefficients(&self, x: &AeroInput) -> AeroCoefficients {
+        let (sin_alpha, cos_alpha) = x.alpha_rad.sin_cos();
+        self.coefficients_with_trig(x, sin_alpha, cos_alpha)
+    }
+
+    /// [`Aerodynamics::coefficients`] for a caller that already has sin α and cos α (the plant
+    /// has them from the body velocity: w/√(u²+w²), u/√(u²+w²)), sparing a `sin_cos` per call.
+    pub fn coefficients_with_trig(&self, x: &AeroInput, sin_alpha: f64, cos_alpha: f64) -> AeroCoefficients {
         let m = x.mach;
         let a = x.alpha_rad.to_degrees();
         let b = x.beta_rad.to_degrees();
@@ -363,8 +378,9 @@ impl Aerodynamics {
         let da_total_rad = data::AILERON_TOTAL_PER_HALF * x.aileron_rad;
         let da = da_total_rad.to_degrees();
         let dr = x.rudder_rad.to_degrees();
+        let mach_basis = self.tables.basis(m);
         let mut t = [0.0; MAX_CURVES];
-        self.tables.eval_into(m, &mut t);
+        self.tables.eval_first(&mach_basis, &mut t[..self.eager]);
         let ix = &self.index;
         let mut flags = AeroFlags {
             mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
@@ -383,8 +399,8 @@ impl Aerodynamics {
         // is off by ~CD sin α cos α ≈ 0.01 and convergence is quadratic, so two steps leave CD
         // within ~1e-9 of the polar (relative); the drag is carried to the final CL along its
         // slope. A fixed step count keeps the map smooth; CN is honoured exactly.
-        let polar = self.drag.at(&t);
-        let (sa, ca) = x.alpha_rad.sin_cos();
+        let polar = self.drag.at(&self.tables, mach_basis);
+        let (sa, ca) = (sin_alpha, cos_alpha);
         let mut lift = normal * ca;
         let (mut drag, mut inside) = (0.0, true);
         for _ in 0..2 {
@@ -510,8 +526,7 @@ mod tests {
         let c = aero.coefficients(&x);
         let (s, k) = x.alpha_rad.sin_cos();
         assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-10);
-        let (t, _) = aero.tables.eval(3.0);
-        let err = (c.drag - aero.drag.at(&t).cd(c.lift).0).abs();
+        let err = (c.drag - aero.drag.at(&aero.tables, aero.tables.basis(3.0)).cd(c.lift).0).abs();
         assert!(err < 1e-8 * c.drag, "CD off the polar by {err}");
         assert!(!c.flags.any());
     }
@@ -520,10 +535,9 @@ mod tests {
     fn drag_reproduces_tn_d3343_at_every_measured_point() {
         let aero = Aerodynamics::new();
         for (row, &m) in data::DRAG.cd.iter().zip(data::DRAG.mach) {
-            let (t, _) = aero.tables.eval(m);
             for (&cd, &cl) in row.iter().zip(data::DRAG.cl) {
                 if cd.is_finite() {
-                    let got = aero.drag.at(&t).cd(cl).0;
+                    let got = aero.drag.at(&aero.tables, aero.tables.basis(m)).cd(cl).0;
                     assert!((got - cd).abs() < 1e-12, "M {m} CL {cl}: {got} vs {cd}");
                 }
             }
