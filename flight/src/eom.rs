@@ -27,8 +27,8 @@ pub fn angular_acceleration(m: &MassProperties, omega: &Vector3<f64>, moment: &V
     let (ix, iy, iz, ixz) = (m.ix_slug_ft2, m.iy_slug_ft2, m.iz_slug_ft2, m.ixz_slug_ft2);
     let h = Vector3::new(ix * omega.x - ixz * omega.z, iy * omega.y, iz * omega.z - ixz * omega.x);
     let rhs = moment - omega.cross(&h);
-    let gamma = ix * iz - ixz * ixz;
-    Vector3::new((iz * rhs.x + ixz * rhs.z) / gamma, rhs.y / iy, (ixz * rhs.x + ix * rhs.z) / gamma)
+    let inv_gamma = 1.0 / (ix * iz - ixz * ixz);
+    Vector3::new((iz * rhs.x + ixz * rhs.z) * inv_gamma, rhs.y / iy, (ixz * rhs.x + ix * rhs.z) * inv_gamma)
 }
 
 /// Angular momentum in body axes, J ω.
@@ -49,7 +49,7 @@ pub fn rigid_body_derivative(s: &State, m: &MassProperties, loads: &BodyLoads, g
     let gravity_body = q.inverse_transform_vector(gravity_inertial);
     State {
         position_ft: q.transform_vector(v),
-        velocity_body_fps: loads.force_lbf / m.mass_slug() + gravity_body - w.cross(v),
+        velocity_body_fps: loads.force_lbf * (1.0 / m.mass_slug()) + gravity_body - w.cross(v),
         attitude: s.attitude * Quaternion::from_imag(*w) * 0.5,
         rates_body_rad_s: angular_acceleration(m, w, &loads.moment_ft_lbf),
         surfaces_rad: [0.0; 3],
@@ -64,7 +64,7 @@ pub fn rk4_step(s: &State, dt: f64, f: impl Fn(&State) -> State) -> State {
     let k2 = f(&s.axpy(0.5 * dt, &k1));
     let k3 = f(&s.axpy(0.5 * dt, &k2));
     let k4 = f(&s.axpy(dt, &k3));
-    let mut next = s.axpy(dt / 6.0, &k1).axpy(dt / 3.0, &k2).axpy(dt / 3.0, &k3).axpy(dt / 6.0, &k4);
+    let mut next = State::rk4_combine(s, dt, [&k1, &k2, &k3, &k4]);
     next.attitude = next.attitude.normalize();
     next
 }

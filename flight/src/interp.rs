@@ -50,6 +50,8 @@ pub struct Grid {
     /// past the breakpoints inside its bucket (none or one for the model's grids).
     bucket_segment: Vec<usize>,
     bucket_scale: f64,
+    /// 1/spacing when the breakpoints are evenly spaced: the segment is then one multiplication.
+    uniform_inverse_step: Option<f64>,
 }
 
 const BUCKETS: usize = 128;
@@ -82,7 +84,9 @@ impl Grid {
                 x[1..n - 1].iter().position(|&p| left < p).unwrap_or(n - 2)
             })
             .collect();
-        Self { x: x.to_vec(), inverse_width, bucket_segment, bucket_scale }
+        let step = (x[n - 1] - x[0]) / (n - 1) as f64;
+        let uniform = x.iter().enumerate().all(|(i, &v)| (v - (x[0] + i as f64 * step)).abs() <= 1e-12 * step.abs().max(1.0));
+        Self { x: x.to_vec(), inverse_width, bucket_segment, bucket_scale, uniform_inverse_step: uniform.then_some(1.0 / step) }
     }
 
     pub fn points(&self) -> &[f64] {
@@ -92,16 +96,7 @@ impl Grid {
     /// The basis at `xq`, clamped to the grid.
     #[inline]
     pub fn basis(&self, xq: f64) -> Basis {
-        let x = &self.x;
-        let n = x.len();
-        let inside = (x[0]..=x[n - 1]).contains(&xq);
-        let xc = xq.clamp(x[0], x[n - 1]);
-        let mut k = self.bucket_segment[(((xc - x[0]) * self.bucket_scale) as usize).min(BUCKETS - 1)];
-        while k < n - 2 && xc >= x[k + 1] {
-            k += 1;
-        }
-        let h = x[k + 1] - x[k];
-        let t = (xc - x[k]) * self.inverse_width[k];
+        let (k, t, h, inside) = self.locate(xq);
         let (t2, t3) = (t * t, t * t * t);
         Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside }
     }
@@ -110,14 +105,33 @@ impl Grid {
     /// where values are held).
     #[inline]
     pub fn basis_with_derivative(&self, xq: f64) -> (Basis, Basis) {
-        let b = self.basis(xq);
+        let (k, t, h, inside) = self.locate(xq);
+        let (t2, t3) = (t * t, t * t * t);
+        let value = Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside };
+        let s = if inside { 1.0 } else { 0.0 };
+        let inv_h = s * self.inverse_width[k];
+        let d = [(6.0 * t2 - 6.0 * t) * inv_h, s * (3.0 * t2 - 4.0 * t + 1.0), (6.0 * t - 6.0 * t2) * inv_h, s * (3.0 * t2 - 2.0 * t)];
+        (value, Basis { k, w: d, inside })
+    }
+
+    /// Segment k, local coordinate t ∈ [0, 1], segment width, and whether `xq` was inside.
+    #[inline]
+    fn locate(&self, xq: f64) -> (usize, f64, f64, bool) {
         let x = &self.x;
-        let h = x[b.k + 1] - x[b.k];
-        let t = ((xq.clamp(x[0], x[x.len() - 1])) - x[b.k]) / h;
-        let t2 = t * t;
-        let s = if b.inside { 1.0 } else { 0.0 };
-        let d = [s * (6.0 * t2 - 6.0 * t) / h, s * (3.0 * t2 - 4.0 * t + 1.0), s * (-6.0 * t2 + 6.0 * t) / h, s * (3.0 * t2 - 2.0 * t)];
-        (b, Basis { k: b.k, w: d, inside: b.inside })
+        let n = x.len();
+        let (lo, hi) = (x[0], x[n - 1]);
+        let inside = xq >= lo && xq <= hi;
+        let xc = if xq < lo { lo } else if xq > hi { hi } else { xq };
+        if let Some(inv) = self.uniform_inverse_step {
+            // Rounding may put xc a hair outside segment k; the cubic is the same polynomial there.
+            let k = (((xc - lo) * inv) as usize).min(n - 2);
+            return (k, (xc - x[k]) * inv, x[k + 1] - x[k], inside);
+        }
+        let mut k = self.bucket_segment[(((xc - lo) * self.bucket_scale) as usize).min(BUCKETS - 1)];
+        while k < n - 2 && xc >= x[k + 1] {
+            k += 1;
+        }
+        (k, (xc - x[k]) * self.inverse_width[k], x[k + 1] - x[k], inside)
     }
 
     /// Value and slope at `x` of a curve on this grid, taken from the cubic of the segment that

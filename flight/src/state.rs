@@ -45,6 +45,26 @@ impl State {
         }
     }
 
+    /// The RK4 update s + dt/6·(k1 + 2 k2 + 2 k3 + k4) in one pass over the fields.
+    pub fn rk4_combine(s: &State, dt: f64, k: [&State; 4]) -> State {
+        let h = dt / 6.0;
+        let mix = |a: f64, b: f64, c: f64, d: f64| a + 2.0 * b + 2.0 * c + d;
+        let mut surfaces_rad = s.surfaces_rad;
+        for (i, x) in surfaces_rad.iter_mut().enumerate() {
+            *x += h * mix(k[0].surfaces_rad[i], k[1].surfaces_rad[i], k[2].surfaces_rad[i], k[3].surfaces_rad[i]);
+        }
+        State {
+            position_ft: s.position_ft + (k[0].position_ft + (k[1].position_ft + k[2].position_ft) * 2.0 + k[3].position_ft) * h,
+            velocity_body_fps: s.velocity_body_fps
+                + (k[0].velocity_body_fps + (k[1].velocity_body_fps + k[2].velocity_body_fps) * 2.0 + k[3].velocity_body_fps) * h,
+            attitude: s.attitude + (k[0].attitude + (k[1].attitude + k[2].attitude) * 2.0 + k[3].attitude) * h,
+            rates_body_rad_s: s.rates_body_rad_s
+                + (k[0].rates_body_rad_s + (k[1].rates_body_rad_s + k[2].rates_body_rad_s) * 2.0 + k[3].rates_body_rad_s) * h,
+            surfaces_rad,
+            weight_lb: s.weight_lb + h * mix(k[0].weight_lb, k[1].weight_lb, k[2].weight_lb, k[3].weight_lb),
+        }
+    }
+
     pub fn to_array(&self) -> [f64; STATE_LEN] {
         let (p, v, q, w, d) = (&self.position_ft, &self.velocity_body_fps, &self.attitude, &self.rates_body_rad_s, &self.surfaces_rad);
         [p.x, p.y, p.z, v.x, v.y, v.z, q.w, q.i, q.j, q.k, w.x, w.y, w.z, d[0], d[1], d[2], self.weight_lb]
