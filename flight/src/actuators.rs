@@ -140,10 +140,11 @@ impl ActuatorConfig {
     /// Surface rates, rad/s: first-order lag toward the command, rate-limited; zero if stuck.
     pub fn surface_rates(&self, positions: &[f64; 3], commands: &[f64; 3], faults: &SurfaceFaults) -> [f64; 3] {
         let mut rates = [0.0; 3];
+        let bandwidth = 1.0 / self.time_constant_s;
         for i in 0..3 {
             if !faults.stuck[i] {
                 let lim = self.rate_limit_rad_s[i];
-                rates[i] = ((commands[i] - positions[i]) / self.time_constant_s).clamp(-lim, lim);
+                rates[i] = ((commands[i] - positions[i]) * bandwidth).clamp(-lim, lim);
             }
         }
         rates

@@ -96,15 +96,16 @@ impl X15 {
         let v = flight.velocity_fps;
         if physics.aerodynamics && v > 0.0 {
             let w = &s.rates_body_rad_s;
+            let half_inv_v = 0.5 / v;
             let u = &s.velocity_body_fps;
             let uw = (u.x * u.x + u.z * u.z).sqrt();
             let input = AeroInput {
                 mach: flight.mach,
                 alpha_rad: flight.alpha_rad,
                 beta_rad: flight.beta_rad,
-                p_hat: w.x * SPAN_FT / (2.0 * v),
-                q_hat: w.y * CHORD_FT / (2.0 * v),
-                r_hat: w.z * SPAN_FT / (2.0 * v),
+                p_hat: w.x * SPAN_FT * half_inv_v,
+                q_hat: w.y * CHORD_FT * half_inv_v,
+                r_hat: w.z * SPAN_FT * half_inv_v,
                 elevator_rad: effective.elevator_rad,
                 aileron_rad: effective.aileron_rad,
                 rudder_rad: effective.rudder_rad,

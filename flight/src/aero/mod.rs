@@ -100,6 +100,8 @@ pub struct AeroCoefficients {
 /// A band table's place in its [`CurveSet`]: its bands are curves `first..first + n`.
 struct Bands {
     alpha_deg: &'static [f64],
+    /// 1/(c_k+1 − c_k) between band centres: interpolation multiplies instead of dividing.
+    inverse_width: [f64; 3],
     first: usize,
 }
 
@@ -111,13 +113,41 @@ impl Bands {
     /// The derivative at α from the set's values at one Mach: piecewise linear across band
     /// centres, held outside.
     fn eval(&self, set: &[f64], alpha_deg: f64) -> f64 {
-        pwl(self.alpha_deg, self.values(set), alpha_deg)
+        let (c, v) = (self.alpha_deg, self.values(set));
+        let n = c.len();
+        if alpha_deg <= c[0] {
+            return v[0];
+        }
+        if alpha_deg >= c[n - 1] {
+            return v[n - 1];
+        }
+        let k = c[1..n - 1].iter().position(|&b| alpha_deg < b).unwrap_or(n - 2);
+        v[k] + (v[k + 1] - v[k]) * (alpha_deg - c[k]) * self.inverse_width[k]
     }
 
     /// ∫₀^α of the derivative, degrees × (1/deg): the coefficient it builds up.
     fn integral(&self, set: &[f64], alpha_deg: f64) -> f64 {
         let v = self.values(set);
-        pwl_antiderivative(self.alpha_deg, v, alpha_deg) - pwl_antiderivative(self.alpha_deg, v, 0.0)
+        self.antiderivative(v, alpha_deg) - self.antiderivative(v, 0.0)
+    }
+
+    /// ∫_{c₀}^x of the piecewise-linear derivative (negative for x < c₀).
+    fn antiderivative(&self, v: &[f64], x: f64) -> f64 {
+        let c = self.alpha_deg;
+        let n = c.len();
+        if x <= c[0] {
+            return v[0] * (x - c[0]);
+        }
+        let mut acc = 0.0;
+        for k in 0..n - 1 {
+            let (a, b) = (c[k], c[k + 1]);
+            if x <= b {
+                let fx = v[k] + (v[k + 1] - v[k]) * (x - a) * self.inverse_width[k];
+                return acc + 0.5 * (v[k] + fx) * (x - a);
+            }
+            acc += 0.5 * (v[k] + v[k + 1]) * (b - a);
+        }
+        acc + v[n - 1] * (x - c[n - 1])
     }
 }
 
@@ -133,7 +163,12 @@ impl SetBuilder {
     fn bands(&mut self, t: &BandTable) -> Bands {
         let first = self.curves.len();
         self.curves.extend(t.values.iter().map(|row| (t.mach, hold_missing(row), None)));
-        Bands { alpha_deg: t.alpha_deg, first }
+        assert!((1..=4).contains(&t.alpha_deg.len()), "{}: 1 to 4 bands", t.name);
+        let mut inverse_width = [0.0; 3];
+        for (w, c) in inverse_width.iter_mut().zip(t.alpha_deg.windows(2)) {
+            *w = 1.0 / (c[1] - c[0]);
+        }
+        Bands { alpha_deg: t.alpha_deg, inverse_width, first }
     }
 
     /// Adds a Mach table; returns its index in the set.
@@ -168,37 +203,6 @@ impl SetBuilder {
         let refs: Vec<(&Grid, &Curve)> = built.iter().map(|(g, c)| (g, c)).collect();
         CurveSet::union(&refs)
     }
-}
-
-/// Piecewise-linear interpolation through (c, v), constant outside.
-fn pwl(c: &[f64], v: &[f64], x: f64) -> f64 {
-    let n = c.len();
-    if x <= c[0] {
-        return v[0];
-    }
-    if x >= c[n - 1] {
-        return v[n - 1];
-    }
-    let k = c.windows(2).position(|w| x < w[1]).unwrap_or(n - 2);
-    v[k] + (v[k + 1] - v[k]) * (x - c[k]) / (c[k + 1] - c[k])
-}
-
-/// ∫_{c₀}^x of [`pwl`] (negative for x < c₀).
-fn pwl_antiderivative(c: &[f64], v: &[f64], x: f64) -> f64 {
-    let n = c.len();
-    if x <= c[0] {
-        return v[0] * (x - c[0]);
-    }
-    let mut acc = 0.0;
-    for k in 0..n - 1 {
-        let (a, b) = (c[k], c[k + 1]);
-        if x <= b {
-            let fx = v[k] + (v[k + 1] - v[k]) * (x - a) / (b - a);
-            return acc + 0.5 * (v[k] + fx) * (x - a);
-        }
-        acc += 0.5 * (v[k] + v[k + 1]) * (b - a);
-    }
-    acc + v[n - 1] * (x - c[n - 1])
 }
 
 /// The trimmed drag polar, CD(M, CL) over TN D-3343's grid: bicubic Hermite patches with PCHIP
@@ -390,7 +394,7 @@ impl Aerodynamics {
 
         // Longitudinal.
         let cm_dh = self.cm_delta_h.eval(&t, a);
-        let cn_dh = -cm_dh / data::STABILIZER_ARM_CBAR;
+        let cn_dh = -cm_dh * (1.0 / data::STABILIZER_ARM_CBAR);
         let normal = self.cn_alpha.integral(&t, a) + cn_dh * de;
         let pitch = t[ix.cm0] + self.cm_alpha.integral(&t, a) + cm_dh * de + t[ix.cm_q] * x.q_hat;
 
@@ -414,7 +418,7 @@ impl Aerodynamics {
 
         // Lateral-directional.
         let cn_dv = t[ix.cn_delta_v];
-        let cy_dv = -cn_dv / data::RUDDER_ARM_SPAN;
+        let cy_dv = -cn_dv * (1.0 / data::RUDDER_ARM_SPAN);
         let side = self.cy_beta.eval(&t, a) * b
             + data::CY_DELTA_A_PER_RAD * da_total_rad
             + cy_dv * dr
@@ -495,14 +499,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn pwl_integral_is_exact() {
-        let c = [4.0, 12.0];
+    fn band_integral_is_exact() {
+        let bands = Bands { alpha_deg: &[4.0, 12.0], inverse_width: [1.0 / 8.0, 0.0, 0.0], first: 0 };
         let v = [1.0, 3.0];
-        // ∫₀^12 : 4·1 + 8·2 = 20 ; ∫₀^14 adds 2·3.
-        let f = |x| pwl_antiderivative(&c, &v, x) - pwl_antiderivative(&c, &v, 0.0);
-        assert!((f(12.0) - 20.0).abs() < 1e-12);
-        assert!((f(14.0) - 26.0).abs() < 1e-12);
-        assert!((f(-2.0) + 2.0).abs() < 1e-12);
+        // ∫₀^12 : 4·1 + 8·2 = 20 ; ∫₀^14 adds 2·3 ; ∫₀^−2 = −2.
+        assert!((bands.integral(&v, 12.0) - 20.0).abs() < 1e-12);
+        assert!((bands.integral(&v, 14.0) - 26.0).abs() < 1e-12);
+        assert!((bands.integral(&v, -2.0) + 2.0).abs() < 1e-12);
+        assert!((bands.eval(&v, 8.0) - 2.0).abs() < 1e-12);
     }
 
     #[test]
