@@ -3,7 +3,8 @@
 //! Each step is four evaluations of the whole model: atmosphere, air data, every aerodynamic
 //! table, thrust, mass, actuators and the rigid-body equations. The run is 160 s of simulated
 //! flight at 1/120 s (19,200 steps, the same work as `scripts/bench/jsbsim_loop.py` asks of
-//! JSBSim), flown with a small elevator doublet so the tables are not evaluated at one point.
+//! JSBSim), flown with small elevator, aileron and rudder doublets so that every table — the
+//! lateral ones too — is evaluated away from a single point, as in real flight.
 //! Prints a table and a machine-readable line `simbus_steps_per_s <median>`.
 
 use flight::actuators::{Controls, SurfaceFaults};
@@ -26,8 +27,13 @@ fn main() {
         let start = Instant::now();
         for k in 0..steps {
             let time = k as f64 * dt;
-            let doublet = if (1.0..2.0).contains(&time) { 0.01 } else if (2.0..3.0).contains(&time) { -0.01 } else { 0.0 };
-            let c = Controls { elevator_rad: t.controls.elevator_rad + doublet, ..t.controls };
+            let doublet = |start: f64| if (start..start + 1.0).contains(&time) { 0.01 } else if (start + 1.0..start + 2.0).contains(&time) { -0.01 } else { 0.0 };
+            let c = Controls {
+                elevator_rad: t.controls.elevator_rad + doublet(1.0),
+                aileron_rad: doublet(5.0),
+                rudder_rad: doublet(9.0),
+                ..t.controls
+            };
             s = model.step(black_box(&s), &c, &faults, dt);
         }
         let wall = start.elapsed().as_secs_f64();

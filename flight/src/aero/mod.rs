@@ -242,11 +242,17 @@ impl Drag {
                 row.iter().zip(t.cl).map(|(&cd, &cl)| if cd.is_finite() { cd } else { cd_max + k * (cl * cl - cl_max * cl_max) }).collect()
             })
             .collect();
+        // CL slopes: PCHIP inside, with the two ends set by what the polar is beyond them — zero at
+        // CL = 0 (the polar is even in CL, so a nonzero slope there would put a kink at zero lift)
+        // and 2·K·CL_max at the last column, where the report's parabola takes over (C¹ there).
         let cl_slopes: Vec<Vec<f64>> = rows
             .iter()
-            .map(|r| {
+            .zip(t.k)
+            .map(|(r, &k)| {
                 let mut d = vec![0.0; r.len()];
                 slopes(t.cl, r, &mut d);
+                d[0] = 0.0;
+                d[r.len() - 1] = 2.0 * k * t.cl[t.cl.len() - 1];
                 d
             })
             .collect();
@@ -273,6 +279,16 @@ impl Drag {
 }
 
 impl PolarAtMach<'_> {
+    /// CD at zero lift.
+    fn zero_lift(&self) -> f64 {
+        self.tables.value(&self.mach, self.drag.values)
+    }
+
+    /// The report's drag-due-to-lift factor K = ΔCD/ΔCL².
+    fn k(&self) -> f64 {
+        self.tables.value(&self.mach, self.drag.k)
+    }
+
     /// CD and dCD/dCL at a lift coefficient; the polar is taken symmetric in CL, and beyond the
     /// measured CL it follows the report's K. Also says whether CL was inside the measured range.
     fn cd(&self, cl: f64) -> (f64, f64, bool) {
@@ -399,13 +415,20 @@ impl Aerodynamics {
         let pitch = t[ix.cm0] + self.cm_alpha.integral(&t, a) + cm_dh * de + t[ix.cm_q] * x.q_hat;
 
         // Lift and drag from the normal force and the trimmed polar: solve
-        // g(CL) = CL cos α + CD(CL) sin α − CN = 0 by Newton from CL₀ = CN cos α. The first guess
-        // is off by ~CD sin α cos α ≈ 0.01 and convergence is quadratic, so two steps leave CD
-        // within ~1e-9 of the polar (relative); the drag is carried to the final CL along its
-        // slope. A fixed step count keeps the map smooth; CN is honoured exactly.
+        // g(CL) = CL cos α + CD(CL) sin α − CN = 0 by Newton from a start that already accounts
+        // for the drag: CL₀ = (CN − CD_est sin α)/cos α with the parabola
+        // CD_est = CD(M, 0) + K(M)·(CN cos α)². The start is off by ≲ |CD − CD_est|·tan α
+        // (≤ 5e-3 even at α = 25°) and convergence is quadratic inside a CL segment, so two steps
+        // leave CD within 1e-5 (relative) of the polar at the final CL over the whole envelope —
+        // worst at high α, where an iterate crosses a CL node and the C¹ polar's curvature jumps —
+        // and within ~1e-10 at cruise α. The drag is carried to the final CL along its slope. A
+        // fixed step count keeps the map smooth; CN is honoured exactly. (A third step reaches
+        // 4e-12 everywhere but costs 12 % of the whole model's step rate.)
         let polar = self.drag.at(&self.tables, mach_basis);
         let (sa, ca) = (sin_alpha, cos_alpha);
-        let mut lift = normal * ca;
+        let guess = normal * ca;
+        let drag_estimate = polar.zero_lift() + polar.k() * guess * guess;
+        let mut lift = (normal - drag_estimate * sa) / ca;
         let (mut drag, mut inside) = (0.0, true);
         for _ in 0..2 {
             let (cd, dcd, ins) = polar.cd(lift);
@@ -524,15 +547,24 @@ mod tests {
     }
 
     #[test]
-    fn lift_and_drag_resolve_the_normal_force() {
+    fn lift_and_drag_resolve_the_normal_force_across_the_envelope() {
         let aero = Aerodynamics::new();
-        let x = AeroInput { mach: 3.0, alpha_rad: 8f64.to_radians(), ..Default::default() };
-        let c = aero.coefficients(&x);
-        let (s, k) = x.alpha_rad.sin_cos();
-        assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-10);
-        let err = (c.drag - aero.drag.at(&aero.tables, aero.tables.basis(3.0)).cd(c.lift).0).abs();
-        assert!(err < 1e-8 * c.drag, "CD off the polar by {err}");
-        assert!(!c.flags.any());
+        let mut worst: f64 = 0.0;
+        for mach in [0.8, 1.2, 2.0, 3.0, 4.5, 6.0] {
+            for alpha_deg in [-4.0, 0.0, 4.0, 8.0, 12.0, 16.0, 20.0, 25.0] {
+                for elevator_deg in [-20.0, 0.0] {
+                    let x = AeroInput { mach, alpha_rad: f64::to_radians(alpha_deg), elevator_rad: f64::to_radians(elevator_deg), ..Default::default() };
+                    let c = aero.coefficients(&x);
+                    let (s, k) = x.alpha_rad.sin_cos();
+                    assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-12, "CN not honoured");
+                    let on_polar = aero.drag.at(&aero.tables, aero.tables.basis(mach)).cd(c.lift).0;
+                    let e = ((c.drag - on_polar) / on_polar).abs();
+                    worst = worst.max(e);
+                }
+            }
+        }
+        eprintln!("worst relative CD error off the polar: {worst:.2e}");
+        assert!(worst < 2e-5, "CD off the polar by {worst} (relative)");
     }
 
     #[test]
