@@ -38,6 +38,10 @@ fn main() {
         }
         let wall = start.elapsed().as_secs_f64();
         black_box(&s);
+        if run == 0 {
+            let f = flight::airdata::FlightData::of(&s);
+            eprintln!("after 160 s: V {:.0} ft/s h {:.0} ft α {:.2}° β {:.3}° φ {:.1}° θ {:.1}°", f.velocity_fps, f.altitude_ft, f.alpha_rad.to_degrees(), f.beta_rad.to_degrees(), f.roll_rad.to_degrees(), f.pitch_rad.to_degrees());
+        }
         let rate = steps as f64 / wall;
         println!("{run:>4} {wall:>10.4} {rate:>14.0}");
         rates.push(rate);
