@@ -96,10 +96,7 @@ pub fn at_altitude_ft(altitude_ft: f64) -> Air {
     let z = (altitude_ft.clamp(MIN_ALTITUDE_FT, MAX_ALTITUDE_FT)) * M_PER_FT;
     let h = geopotential_m(z);
     let b = layer_bases();
-    let i = match H_BASE[1..7].iter().position(|&hb| h < hb) {
-        Some(i) => i,
-        None => 6,
-    };
+    let i = H_BASE[1..7].iter().position(|&hb| h < hb).unwrap_or(6);
     let dh = h - H_BASE[i];
     let t_molecular = b.t[i] + LAPSE[i] * dh;
     let p = layer_pressure(b.p[i], b.t[i], LAPSE[i], dh);

@@ -258,7 +258,8 @@ fn finish(model: &X15, req: &TrimRequest, inner: Inner, throttle: f64, hold: Spe
         return Err(FlightError::AlphaOutOfData { alpha_deg, min_deg: ALPHA_DATA_DEG.0, max_deg: ALPHA_DATA_DEG.1 });
     }
     let solved = if hold.is_steady() { r.iter().fold(0.0f64, |m, v| m.max(v.abs())) } else { r[1].abs().max(r[2].abs()) };
-    if !(solved <= 1e-8) {
+    // NaN residuals fail this test too.
+    if solved.is_nan() || solved > 1e-8 {
         return Err(FlightError::NoConvergence { residual: solved, iterations: inner.iterations });
     }
     let limits = model.config.actuators.limits.elevator_rad;

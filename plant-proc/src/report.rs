@@ -91,14 +91,14 @@ pub fn linearization(t: &TrimPoint, l: &Linearization, json: bool) -> Result<()>
     }
     trim(t, false)?;
     println!("\nA_p (x = [α β p q r], rad, rad/s; per s):");
-    for i in 0..5 {
+    for (i, name) in STATES.iter().enumerate() {
         let row: Vec<String> = (0..5).map(|j| format!("{:>11.4e}", l.a[(i, j)])).collect();
-        println!("  {:>5}  {}", STATES[i], row.join(" "));
+        println!("  {name:>5}  {}", row.join(" "));
     }
     println!("B_p (u = [δa δe δr], rad):");
-    for i in 0..5 {
+    for (i, name) in STATES.iter().enumerate() {
         let row: Vec<String> = (0..3).map(|j| format!("{:>11.4e}", l.b[(i, j)])).collect();
-        println!("  {:>5}  {}", STATES[i], row.join(" "));
+        println!("  {name:>5}  {}", row.join(" "));
     }
     println!("Eigenvalues of A_p (1/s):");
     for e in &l.eigenvalues {
@@ -132,7 +132,7 @@ pub fn envelope(rows: &[(flight::trim::TrimRequest, Result<TrimPoint, FlightErro
         let trimmed = rows.iter().filter(|(_, r)| r.is_ok()).count();
         return print_json(&json!({"trimmed": trimmed, "total": rows.len(), "points": points}));
     }
-    println!("{:>9} {:>9} {:>6} {:>8} {:>8} {:>7}  {}", "V ft/s", "h ft", "Mach", "α deg", "δe deg", "thr", "result");
+    println!("{:>9} {:>9} {:>6} {:>8} {:>8} {:>7}  result", "V ft/s", "h ft", "Mach", "α deg", "δe deg", "thr");
     for (req, r) in rows {
         match r {
             Ok(t) => println!(

@@ -153,9 +153,12 @@ impl Bands {
 
 /// Collects Mach tables from several sources (each on its own grid) into one [`CurveSet`] on
 /// the union grid, which represents every table exactly and evaluates them all in one pass.
+/// One curve to be: its Mach breakpoints, values, and node slopes if not PCHIP's.
+type PendingCurve = (&'static [f64], Vec<f64>, Option<Vec<f64>>);
+
 #[derive(Default)]
 struct SetBuilder {
-    curves: Vec<(&'static [f64], Vec<f64>, Option<Vec<f64>>)>,
+    curves: Vec<PendingCurve>,
 }
 
 impl SetBuilder {
