@@ -1,4 +1,12 @@
 //! # control — the paper's controller, without I/O
 //!
-//! Will hold the CARE and Lyapunov solvers, the operating-point schedule and its interpolation,
-//! the outer-loop PIDs, the reference model and the adaptive law (issue 3). Empty until then.
+//! Numerics first: [`riccati`] (CARE and LQR by the matrix sign function and Newton–Kleinman)
+//! and [`lyapunov`], each checking its own answer. The schedule, the outer-loop PIDs, the
+//! reference model and the adaptive law build on them (issue 3).
+
+pub mod error;
+mod linalg;
+pub mod lyapunov;
+pub mod riccati;
+
+pub use error::ControlError;
