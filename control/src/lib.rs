@@ -8,5 +8,6 @@ pub mod error;
 mod linalg;
 pub mod lyapunov;
 pub mod riccati;
+pub mod schedule;
 
 pub use error::ControlError;
