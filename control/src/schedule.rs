@@ -36,15 +36,30 @@ pub struct Weights {
     pub input_max: [f64; 3],
     /// Diagonal of the Lyapunov Q for P (A_mᵀP + PA_m = −Q).
     pub lyapunov_q: [f64; 5],
+    /// No reference-model pole may be faster than this, rad/s: at each point the input weights
+    /// are raised (R = diag(ρ_a, ρ_e, ρ_r)·R_Bryson, each ρ ≥ 1 by bisection, the longitudinal
+    /// and lateral blocks separately) until it holds.
+    pub max_pole_rad_s: f64,
 }
 
 impl Default for Weights {
     /// Excursions α 2°, β 1°, p 10°/s, q 5°/s, r 5°/s — what a pilot would call a tight loop at
     /// q̄ of a few hundred psf; inputs at the paper's saturation limits 30°, 30°, 15°, so the
     /// design spends authority in proportion to what each channel has. Lyapunov Q = I.
+    ///
+    /// Bryson's weights alone put the roll and pitch-rate poles at −100 to −600 rad/s where q̄
+    /// is high (2,800 psf at 5,000 ft/s and 60,000 ft): far beyond the actuators (τ = 0.05 s,
+    /// 20 rad/s) and beyond RK4's stability at dt = 0.01 s. So the poles are capped at 12 rad/s
+    /// (60 % of the actuator bandwidth) by raising R where needed; this also keeps the reference
+    /// models of neighbouring points alike, which Assumption 3 (slowly varying P) asks for.
     fn default() -> Self {
         let d = std::f64::consts::PI / 180.0;
-        Self { state_max: [2.0 * d, 1.0 * d, 10.0 * d, 5.0 * d, 5.0 * d], input_max: [30.0 * d, 30.0 * d, 15.0 * d], lyapunov_q: [1.0; 5] }
+        Self {
+            state_max: [2.0 * d, 1.0 * d, 10.0 * d, 5.0 * d, 5.0 * d],
+            input_max: [30.0 * d, 30.0 * d, 15.0 * d],
+            lyapunov_q: [1.0; 5],
+            max_pole_rad_s: 12.0,
+        }
     }
 }
 
@@ -99,6 +114,8 @@ pub struct OperatingPoint {
     pub eig_a_m: Vec<Complex<f64>>,
     pub care_residual: f64,
     pub lyapunov_residual: f64,
+    /// Per-channel ρ of R = diag(ρ)·R_Bryson that met the pole cap (1 where Bryson's R did).
+    pub input_scale: [f64; 3],
 }
 
 /// A grid point that did not make it into the schedule, and why.
@@ -142,7 +159,7 @@ pub fn design_point(model: &X15, velocity_fps: f64, altitude_ft: f64, weights: &
     let t = trim(model, &req).map_err(|e| e.to_string())?;
     let lin = linearize(model, &t);
     let (a, b) = (lin.a, lin.b);
-    let lqr = riccati::lqr(&dyn_of(&a), &dyn_of(&b), &dyn_of(&weights.q()), &dyn_of(&weights.r())).map_err(|e| format!("LQR: {e}"))?;
+    let (lqr, input_scale) = lqr_with_pole_cap(&a, &b, weights)?;
     let k = Mat53::from_fn(|i, j| lqr.k_paper[(i, j)]);
     let a_m = a + b * k.transpose();
     let lyap = lyapunov::solve(&dyn_of(&a_m), &dyn_of(&weights.lyapunov())).map_err(|e: ControlError| format!("Lyapunov: {e}"))?;
@@ -162,8 +179,62 @@ pub fn design_point(model: &X15, velocity_fps: f64, altitude_ft: f64, weights: &
         eig_a: lin.eigenvalues.clone(),
         eig_a_m: a_m.complex_eigenvalues().iter().copied().collect(),
         care_residual: lqr.care.residual,
+        input_scale,
         lyapunov_residual: lyap.residual,
     })
+}
+
+/// Indices of the longitudinal (α, q) and lateral-directional (β, p, r) states.
+const LONGITUDINAL: [usize; 2] = [0, 3];
+const LATERAL: [usize; 3] = [1, 2, 4];
+
+/// Fastest pole of the closed loop's longitudinal or lateral block. At a wings-level trim A_p
+/// and B_p decouple (δe drives α, q; δa and δr drive β, p, r), so the block poles are the full
+/// closed loop's poles.
+fn fastest_in(l: &riccati::Lqr, a: &Mat5, b: &Mat53, block: &[usize]) -> f64 {
+    let closed = dyn_of(a) - dyn_of(b) * &l.k_feedback;
+    let sub = DMatrix::from_fn(block.len(), block.len(), |i, j| closed[(block[i], block[j])]);
+    sub.complex_eigenvalues().iter().map(|e| e.norm()).fold(0.0, f64::max)
+}
+
+/// LQR with R = diag(ρ_a, ρ_e, ρ_r)·R_Bryson, each ρ as small (≥ 1, to 1 %) as keeps its block's
+/// poles under the cap. A block's fastest pole falls monotonically as its ρ grows.
+fn lqr_with_pole_cap(a: &Mat5, b: &Mat53, w: &Weights) -> Result<(riccati::Lqr, [f64; 3]), String> {
+    let solve3 = |rho: [f64; 3]| {
+        let scale = SMatrix::<f64, 3, 3>::from_diagonal(&Vec3::from_column_slice(&rho));
+        riccati::lqr(&dyn_of(a), &dyn_of(b), &dyn_of(&w.q()), &dyn_of(&(w.r() * scale)))
+            .map_err(|e| format!("LQR (ρ {rho:.3?}): {e}"))
+    };
+    // Smallest ρ in [1, ρ_max] (bisection on log10 ρ, to 1 %) with fastest(ρ) ≤ cap.
+    let cap = |f: &dyn Fn(f64) -> Result<f64, String>, rho_max: f64| -> Result<f64, String> {
+        if f(1.0)? <= w.max_pole_rad_s {
+            return Ok(1.0);
+        }
+        let top = rho_max.log10();
+        let (mut lo, mut hi) = (0.0f64, 1.0f64.min(top));
+        while f(10f64.powf(hi))? > w.max_pole_rad_s {
+            if hi >= top {
+                return Err(format!("no input weight up to {rho_max:.0e} brings the poles under {} rad/s", w.max_pole_rad_s));
+            }
+            (lo, hi) = (hi, (hi + 1.0).min(top));
+        }
+        while hi - lo > 0.004 {
+            let mid = 0.5 * (lo + hi);
+            if f(10f64.powf(mid))? <= w.max_pole_rad_s {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(10f64.powf(hi))
+    };
+    let rho_lon = cap(&|rho| Ok(fastest_in(&solve3([1.0, rho, 1.0])?, a, b, &LONGITUDINAL)), 1e12)?;
+    // Aileron and rudder together first (the roll mode is what the cap binds), then the rudder
+    // alone back down as far as the cap allows: its authority damps the Dutch roll.
+    let rho_lat = cap(&|rho| Ok(fastest_in(&solve3([rho, rho_lon, rho])?, a, b, &LATERAL)), 1e12)?;
+    let rho_rudder = cap(&|rho| Ok(fastest_in(&solve3([rho_lat, rho_lon, rho])?, a, b, &LATERAL)), rho_lat)?;
+    let rho = [rho_lat, rho_lon, rho_rudder];
+    Ok((solve3(rho)?, rho))
 }
 
 impl Schedule {

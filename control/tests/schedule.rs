@@ -18,9 +18,20 @@ fn keeps_the_points_that_trim_with_hurwitz_reference_models() {
     assert!(kept >= 44, "the paper has 44 operating points; this grid keeps {kept}");
     for p in s.kept() {
         assert!(p.eig_a_m.iter().all(|e| e.re < 0.0), "A_m not Hurwitz at {} / {}", p.velocity_fps, p.altitude_ft);
+        assert!(p.eig_a_m.iter().all(|e| e.norm() <= s.weights.max_pole_rad_s * 1.0001), "pole cap broken");
         assert!(p.care_residual < 1e-10 && p.lyapunov_residual < 1e-10);
         // P > 0.
         assert!(p.p.symmetric_eigenvalues().min() > 0.0);
+    }
+}
+
+#[test]
+fn reference_model_poles_at_the_papers_three_points() {
+    let s = schedule();
+    for (v, h) in [(2_000.0, 40_000.0), (5_000.0, 60_000.0), (5_000.0, 120_000.0)] {
+        let p = s.kept().find(|p| p.velocity_fps == v && p.altitude_ft == h).expect("point kept");
+        let fmt = |e: &[nalgebra::Complex<f64>]| e.iter().map(|z| format!("{:.2}{:+.2}i", z.re, z.im)).collect::<Vec<_>>().join(" ");
+        eprintln!("({v}, {h}): ρ {:.3?}\n  A_p: {}\n  A_m: {}", p.input_scale, fmt(&p.eig_a), fmt(&p.eig_a_m));
     }
 }
 
@@ -34,25 +45,45 @@ fn interpolation_reproduces_the_points_and_is_continuous() {
         assert!((i.a_m - p.a_m).norm() < 1e-12 * p.a_m.norm());
         assert!((i.x_star - p.x_star).norm() < 1e-15);
     }
-    // Continuity inside the covered region: along lines crossing every cell (full ones and the
-    // triangle cell at the top left), steps of 0.5 ft/s change K by amounts that shrink with the
-    // step, across cell edges too. Continuity is not promised where X_g is clamped.
+    // Continuity inside the covered region: inside a cell the interpolant is polynomial, so
+    // what can break is the edges. Across every interior grid line, on a fine set of crossing
+    // points, the limits from both sides agree. Not promised where X_g is clamped.
+    let (vs, hs) = (&s.grid.velocities_fps, &s.grid.altitudes_ft);
     let mut checked = 0;
-    for h in [45_000.0, 60_000.0, 77_777.0, 100_000.0, 110_000.0, 119_000.0] {
-        let mut v = 2_000.0;
-        let mut last = s.interpolate(v, h);
-        while v < 7_000.0 {
-            v += 0.5;
-            let next = s.interpolate(v, h);
-            if !next.clamped && !last.clamped {
-                let jump = (next.k - last.k).norm() / last.k.norm();
-                assert!(jump < 1e-3, "K jumps by {jump} at V {v}, h {h}");
+    let close = |a: &control::schedule::Scheduled, b: &control::schedule::Scheduled| {
+        (a.k - b.k).norm() <= 1e-6 * a.k.norm() && (a.a_m - b.a_m).norm() <= 1e-6 * a.a_m.norm() && (a.p - b.p).norm() <= 1e-6 * a.p.norm()
+    };
+    let e = 1e-4;
+    for &v in &vs[1..vs.len() - 1] {
+        for k in 0..=400 {
+            let h = hs[0] + (hs[hs.len() - 1] - hs[0]) * k as f64 / 400.0;
+            let (l, r) = (s.interpolate(v - e, h), s.interpolate(v + e, h));
+            if !l.clamped && !r.clamped {
+                assert!(close(&l, &r), "jump across V = {v} at h = {h}");
                 checked += 1;
             }
-            last = next;
         }
     }
-    assert!(checked > 55_000, "{checked} steps checked");
+    for &h in &hs[1..hs.len() - 1] {
+        for k in 0..=400 {
+            let v = vs[0] + (vs[vs.len() - 1] - vs[0]) * k as f64 / 400.0;
+            let (l, r) = (s.interpolate(v, h - e), s.interpolate(v, h + e));
+            if !l.clamped && !r.clamped {
+                assert!(close(&l, &r), "jump across h = {h} at V = {v}");
+                checked += 1;
+            }
+        }
+    }
+    // The triangle cell's diagonal: (2500, 100000) → (3000, 120000).
+    for k in 1..400 {
+        let f = k as f64 / 400.0;
+        let (v, h) = (2_500.0 + 500.0 * f, 100_000.0 + 20_000.0 * f);
+        let (l, r) = (s.interpolate(v + e, h - 40.0 * e), s.interpolate(v - e, h + 40.0 * e));
+        if !l.clamped && !r.clamped {
+            assert!(close(&l, &r), "jump across the diagonal at ({v}, {h})");
+        }
+    }
+    assert!(checked > 4_500, "{checked} edge crossings checked");
 }
 
 #[test]
