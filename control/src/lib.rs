@@ -4,9 +4,11 @@
 //! and [`lyapunov`], each checking its own answer. The schedule, the outer-loop PIDs, the
 //! reference model and the adaptive law build on them (issue 3).
 
+pub mod controller;
 pub mod error;
 mod linalg;
 pub mod lyapunov;
+pub mod pid;
 pub mod riccati;
 pub mod schedule;
 

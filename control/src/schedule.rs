@@ -373,6 +373,16 @@ impl Schedule {
         s
     }
 
+    /// The trim throttle interpolated at X_g, with the same weights as [`Schedule::interpolate`].
+    pub fn interpolate_throttle(&self, velocity_fps: f64, altitude_ft: f64) -> f64 {
+        let (x, y) = self.coordinates(velocity_fps, altitude_ft);
+        let weights = self.weights_at(x, y).unwrap_or_else(|| {
+            let (cx, cy) = self.nearest_covered(x, y);
+            self.weights_at(cx, cy).expect("the nearest covered point is covered")
+        });
+        weights.iter().map(|&(iv, ih, w)| w * self.at(iv, ih).expect("kept").trim.throttle).sum()
+    }
+
     /// Whether (V, h) lies in the covered region (interpolated without clamping).
     pub fn covers(&self, velocity_fps: f64, altitude_ft: f64) -> bool {
         let (x, y) = self.coordinates(velocity_fps, altitude_ft);

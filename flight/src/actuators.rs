@@ -38,6 +38,9 @@ pub struct Controls {
     pub rudder_rad: f64,
     /// XLR-99 throttle, fraction of rated flow; below 0.5 the engine is off.
     pub throttle: f64,
+    /// Speed-brake opening, fraction of 35°. Applied as commanded (the brakes' own actuation
+    /// time, seconds on the aircraft, is not modelled).
+    pub speed_brake: f64,
 }
 
 /// Position limits, rad.
@@ -182,11 +185,11 @@ mod tests {
     #[test]
     fn mixing_round_trips_and_saturates_channels() {
         let cfg = ActuatorConfig::default();
-        let c = Controls { elevator_rad: 0.1, aileron_rad: -0.05, rudder_rad: 0.02, throttle: 1.0 };
+        let c = Controls { elevator_rad: 0.1, aileron_rad: -0.05, rudder_rad: 0.02, throttle: 1.0, speed_brake: 0.0 };
         let s = cfg.surface_commands(&c);
         let e = effective_deflections(&s, &SurfaceFaults::default());
         assert!((e.elevator_rad - 0.1).abs() < 1e-15 && (e.aileron_rad + 0.05).abs() < 1e-15);
-        let big = Controls { elevator_rad: 1.0, aileron_rad: 0.0, rudder_rad: -1.0, throttle: 1.0 };
+        let big = Controls { elevator_rad: 1.0, aileron_rad: 0.0, rudder_rad: -1.0, throttle: 1.0, speed_brake: 0.0 };
         let s = cfg.surface_commands(&big);
         assert!((s[LEFT] - 30.0 * DEG).abs() < 1e-15 && (s[RUDDER] + 15.0 * DEG).abs() < 1e-15);
     }

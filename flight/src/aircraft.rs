@@ -109,6 +109,7 @@ impl X15 {
                 elevator_rad: effective.elevator_rad,
                 aileron_rad: effective.aileron_rad,
                 rudder_rad: effective.rudder_rad,
+                speed_brake: controls.speed_brake,
             };
             aero = self.aero.coefficients_with_trig(&input, u.z / uw, u.x / uw);
             let qs = flight.qbar_psf * S_REF_FT2;
@@ -148,6 +149,7 @@ impl X15 {
             ("aileron_rad", controls.aileron_rad),
             ("rudder_rad", controls.rudder_rad),
             ("throttle", controls.throttle),
+            ("speed_brake", controls.speed_brake),
         ] {
             if !v.is_finite() {
                 return Err(FlightError::InvalidInput { field, value: v, allowed: "a finite number".into() });

@@ -135,7 +135,7 @@ fn candidate(model: &X15, req: &TrimRequest, alpha: f64, elevator: f64, throttle
         surfaces_rad: surfaces_for(elevator, 0.0, 0.0),
         weight_lb,
     };
-    let controls = Controls { elevator_rad: elevator, aileron_rad: 0.0, rudder_rad: 0.0, throttle };
+    let controls = Controls { elevator_rad: elevator, aileron_rad: 0.0, rudder_rad: 0.0, throttle, speed_brake: 0.0 };
     (State::from(&fc), controls)
 }
 

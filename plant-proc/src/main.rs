@@ -2,6 +2,7 @@
 //! model; later the owner of simulation time on the bus.
 
 mod report;
+mod run;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -64,8 +65,30 @@ struct AircraftArgs {
     json: bool,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum VariantArg {
+    Nominal,
+    Adaptive,
+    AdaptiveOnly,
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Fly a scenario: the plant and the controller in lock-step; writes trajectory.csv and
+    /// summary.json into --out.
+    Run {
+        /// The scenario file (TOML).
+        scenario: std::path::PathBuf,
+        /// Run plant and controller in this one process (the bus arrives with issue 4).
+        #[arg(long)]
+        in_process: bool,
+        /// Controller variant (overrides the scenario's).
+        #[arg(long, value_enum)]
+        controller: Option<VariantArg>,
+        /// Output folder.
+        #[arg(long)]
+        out: std::path::PathBuf,
+    },
     /// Trim wings-level at (V, h, γ): α, pitch, elevator, throttle.
     Trim(Condition),
     /// Trim, then linearize x_p = [α β p q r] with inputs [δa δe δr]: A, B, eigenvalues, modes.
@@ -145,6 +168,22 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Run { scenario, in_process, controller, out } => {
+            if !in_process {
+                anyhow::bail!("the three-process bus is not built yet (issue 4): run with --in-process");
+            }
+            let variant = controller.map(|v| match v {
+                VariantArg::Nominal => control::controller::Variant::Nominal,
+                VariantArg::Adaptive => control::controller::Variant::Adaptive,
+                VariantArg::AdaptiveOnly => control::controller::Variant::AdaptiveOnly,
+            });
+            let summary = run::run_in_process(&scenario, variant, &out)?;
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+            if summary["completed"] != true {
+                std::process::exit(1);
+            }
+            Ok(())
+        }
         Command::Trim(c) => {
             let model = c.aircraft.model()?;
             let t = flight::trim::trim(&model, &c.request())?;

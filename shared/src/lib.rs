@@ -1,4 +1,6 @@
 //! # simbus-shared — the contract between the simbus processes
 //!
-//! Will hold the `#[repr(C)]` message types, service names, the lock-step protocol, run
-//! isolation and the scenario schema (issue 4). Empty until then: nothing here pretends to work.
+//! Today: the scenario schema ([`scenario`]) that every process reads. The `#[repr(C)]` bus
+//! messages, service names and the lock-step protocol join with the bus (issue 4).
+
+pub mod scenario;

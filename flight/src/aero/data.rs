@@ -143,6 +143,15 @@ pub const DRAG: DragPolar = DragPolar {
     k: &[0.29, 0.26, 0.25, 0.33, 0.56, 0.80, 0.95, 1.05, 1.12],
 };
 
+/// Drag increment of the four speed brakes fully open (35°), vs Mach; the model scales it
+/// linearly with the opening. Lift and moments of the brakes are not published.
+pub const SPEED_BRAKE_CD: MachTable = MachTable {
+    name: "ΔCD, speed brakes at 35°",
+    source: "NASA TN D-3343 fig. 19",
+    mach: &[1.1, 1.4, 2.0, 3.0, 4.0, 5.0, 5.8],
+    values: &[0.12, 0.10, 0.082, 0.065, 0.058, 0.055, 0.054],
+};
+
 // ---- Lateral-directional [Y64 figs. 19–25], lower rudder on ---------------------------------
 
 pub const CN_BETA: BandTable = BandTable {

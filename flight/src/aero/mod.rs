@@ -66,6 +66,8 @@ pub struct AeroInput {
     pub aileron_rad: f64,
     /// Rudder (upper + lower vertical tail), positive trailing edge left (nose left).
     pub rudder_rad: f64,
+    /// Speed-brake opening, fraction of the full 35° (0 closed).
+    pub speed_brake: f64,
 }
 
 /// Where the inputs left the data.
@@ -315,6 +317,7 @@ impl PolarAtMach<'_> {
 struct Index {
     cm_q: usize,
     cm0: usize,
+    speed_brake: usize,
     cn_r: usize,
     cn_delta_v: usize,
     cl_delta_v: usize,
@@ -359,6 +362,7 @@ impl Aerodynamics {
         let (cn_r, cn_delta_v, cl_delta_v) = (set.table(&data::CN_R), set.table(&data::CN_DELTA_V), set.table(&data::CL_DELTA_V));
         let (cn_delta_a, cl_delta_a) = (set.table(&data::CN_DELTA_A), set.table(&data::CL_DELTA_A));
         let (cl_p, cn_p, cl_r, cy_r) = (set.table(&data::CL_P), set.table(&data::CN_P), set.table(&data::CL_R), set.table(&data::CY_R));
+        let speed_brake = set.table(&data::SPEED_BRAKE_CD);
         // Cm0 is fitted from the other tables, then joins them.
         let cm0 = fit_cm0(&set.build(), &cm_alpha, &cm_delta_h);
         let cm0 = set.curve(data::TRIM_ALPHA_W62.mach, cm0);
@@ -374,7 +378,7 @@ impl Aerodynamics {
             cn_beta,
             cl_beta,
             cy_beta,
-            index: Index { cm_q, cm0, cn_r, cn_delta_v, cl_delta_v, cn_delta_a, cl_delta_a, cl_p, cn_p, cl_r, cy_r },
+            index: Index { cm_q, cm0, speed_brake, cn_r, cn_delta_v, cl_delta_v, cn_delta_a, cl_delta_a, cl_p, cn_p, cl_r, cy_r },
             drag,
         }
     }
@@ -440,6 +444,10 @@ impl Aerodynamics {
             lift = next;
         }
         flags.lift_outside = !inside;
+        // Speed brakes: a drag increment at the same lift (their lift and moments are not
+        // published), so the normal force takes its sin α share.
+        let drag = drag + t[ix.speed_brake] * x.speed_brake.clamp(0.0, 1.0);
+        let normal = lift * ca + drag * sa;
         let axial = drag * ca - lift * sa;
 
         // Lateral-directional.
@@ -581,6 +589,16 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn speed_brakes_add_the_tn_d3343_increment_to_drag_only() {
+        let aero = Aerodynamics::new();
+        let x = AeroInput { mach: 3.0, alpha_rad: 4f64.to_radians(), ..Default::default() };
+        let (shut, open) = (aero.coefficients(&x), aero.coefficients(&AeroInput { speed_brake: 1.0, ..x }));
+        assert!((open.drag - shut.drag - 0.065).abs() < 1e-12);
+        assert_eq!(open.lift, shut.lift);
+        assert_eq!(open.pitch, shut.pitch);
     }
 
     #[test]
