@@ -383,6 +383,12 @@ impl Schedule {
         weights.iter().map(|&(iv, ih, w)| w * self.at(iv, ih).expect("kept").trim.throttle).sum()
     }
 
+    /// The effective LQR weights at a point: Q, and R = diag(ρ)·R_Bryson.
+    pub fn lqr_weights(&self, p: &OperatingPoint) -> (Mat5, SMatrix<f64, 3, 3>) {
+        let scale = SMatrix::<f64, 3, 3>::from_diagonal(&Vec3::from_column_slice(&p.input_scale));
+        (self.weights.q(), self.weights.r() * scale)
+    }
+
     /// Whether (V, h) lies in the covered region (interpolated without clamping).
     pub fn covers(&self, velocity_fps: f64, altitude_ft: f64) -> bool {
         let (x, y) = self.coordinates(velocity_fps, altitude_ft);
