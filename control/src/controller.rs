@@ -6,10 +6,16 @@
 //! X_p = [α β p q r]  U1 = [δa δe2 δr]     inner loop, scheduled at X_g:
 //!   x_p = X_p − X_p*(t),  u_nom = K(t)ᵀ x_p
 //!   ẋ_m = A_m(t) x_m,  e = x_p − x_m,  ω = [x_pᵀ 1 1 1]ᵀ,  u_ad = θᵀ ω
-//!   θ̇ = −Γ ω eᵀ P(t) B_p(t) sign(Λ) − θ (1 − ‖θ‖/θ_max)² f(θ),  f = 1 if ‖θ‖ > θ_max
+//!   θ̇ = −Γ ω eᵀ P(t) B_p(t) Γ_u sign(Λ) − θ (1 − ‖θ‖/θ_max)² f(θ),  f = 1 if ‖θ‖ > θ_max
 //!   U1 = U1*(t) + u,  u = u_nom (nominal) | u_nom + u_ad (adaptive) | u_ad (adaptive-only)
 //! surfaces: δa = U1_a, δe = δe1 + U1_e, δr = U1_r
 //! ```
+//!
+//! Γ_u (per-channel rates, right of the law) is this project's addition; Γ_u = I is the paper's
+//! law. It exists because ‖P B_p‖ is an order of magnitude larger in the roll and yaw channels
+//! than in pitch (the differential tail's roll power), so one Γ fast enough to learn the pitch
+//! trim disturbance d(t) makes the lateral adaptation unstable against the unmodelled actuator
+//! lag and the sampling (a 0.57° aileron pulse sets it rolling at 150°/s with Γ_u = I).
 //!
 //! The controller is a plain state machine: [`Controller::step`] takes what it measures and
 //! what it is commanded and returns the surface and throttle commands; its whole internal state
@@ -54,6 +60,9 @@ pub struct AdaptiveGains {
     pub gamma_d: f64,
     /// θ_max of the projection-like leakage.
     pub theta_max: f64,
+    /// Per-channel rates Γ_u = diag(γ_a, γ_e, γ_r) on the right of the law,
+    /// θ̇ = −Γ ω eᵀ P B Γ_u sign(Λ) − …; all ones is the paper's law exactly.
+    pub channel_rates: [f64; 3],
 }
 
 /// What drives the reference model besides its own state.
@@ -92,7 +101,7 @@ impl ControllerConfig {
         let d = std::f64::consts::PI / 180.0;
         Self {
             variant,
-            adaptive: AdaptiveGains { gamma_x: 1.0, gamma_d: 1.0, theta_max: 10.0 },
+            adaptive: AdaptiveGains { gamma_x: 1.0, gamma_d: 0.3, theta_max: 10.0, channel_rates: [0.1, 1.0, 0.1] },
             reference_input: ReferenceInput::OuterLoop,
             speed_pid: PidGains { kp: 0.01, ki: 0.002, kd: 0.0, derivative_filter_s: 0.5, output_min: 0.0, output_max: 1.0 },
             altitude_pid: PidGains { kp: 1.6e-3, ki: 1.6e-5, kd: 4e-3, derivative_filter_s: 0.5, output_min: -10.0 * d, output_max: 10.0 * d },
@@ -235,7 +244,8 @@ impl<'s> Controller<'s> {
         let theta_norm = theta.norm();
         if c.variant != Variant::Nominal {
             let gamma = SVector::<f64, 8>::from_fn(|i, _| if i < 5 { c.adaptive.gamma_x } else { c.adaptive.gamma_d });
-            let epb = e.transpose() * s.p * s.b; // 1×3, sign(Λ) = I (effectiveness known positive)
+            // 1×3; sign(Λ) = I (effectiveness known positive); Γ_u per channel.
+            let epb = (e.transpose() * s.p * s.b).component_mul(&nalgebra::RowVector3::from_column_slice(&c.adaptive.channel_rates));
             let mut theta_dot = -(gamma.component_mul(&omega)) * epb;
             if theta_norm > c.adaptive.theta_max {
                 theta_dot -= theta * (1.0 - theta_norm / c.adaptive.theta_max).powi(2);

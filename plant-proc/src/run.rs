@@ -66,6 +66,9 @@ pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits
     if let Some(t) = c.theta_max {
         cfg.adaptive.theta_max = t;
     }
+    if let Some(r) = c.channel_rates {
+        cfg.adaptive.channel_rates = r;
+    }
     for (pid, over) in [(&mut cfg.speed_pid, c.speed_pid), (&mut cfg.altitude_pid, c.altitude_pid)] {
         if let Some(o) = over {
             (pid.kp, pid.ki, pid.kd, pid.derivative_filter_s) = (o.kp, o.ki, o.kd, o.derivative_filter_s);

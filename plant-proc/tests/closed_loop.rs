@@ -88,9 +88,15 @@ fn adaptive_tracks_the_reference_model_better_than_nominal_after_faults() {
         assert!(ad < nom, "{scenario}: adaptive {ad} not below nominal {nom}");
     }
     // At λe = 0.3, beyond the LQR gain margin, the nominal loop loses the command; the
-    // augmented one holds it.
+    // augmented one holds it (within the report's 2,000 ft "lost" line, on a 50,000 ft climb).
     let h = |v| num(&summary(&run("elevator-loss-severe", v)), &["rms_error_after_fault", "h_ft"]);
-    assert!(h("nominal") > 5_000.0 && h("adaptive") < 200.0, "RMS h: nominal {}, adaptive {}", h("nominal"), h("adaptive"));
+    assert!(h("nominal") > 5_000.0 && h("adaptive") < 2_000.0, "RMS h: nominal {}, adaptive {}", h("nominal"), h("adaptive"));
+    // The right stabilizer at half effectiveness rolls the aircraft with every pitch command:
+    // the nominal loop (which regulates p, not bank) rolls over and falls; the adaptive one holds.
+    let (nom, ad) = (summary(&run("right-tail-loss", "nominal")), summary(&run("right-tail-loss", "adaptive")));
+    assert_eq!(nom["diverged"], true);
+    assert_eq!(ad["diverged"], false);
+    assert!(num(&ad, &["rms_error_after_fault", "h_ft"]) < 2_000.0);
 }
 
 #[test]

@@ -109,6 +109,8 @@ pub struct ControllerSection {
     pub gamma_x: Option<f64>,
     pub gamma_d: Option<f64>,
     pub theta_max: Option<f64>,
+    /// Per-channel adaptation rates [aileron, elevator, rudder].
+    pub channel_rates: Option<[f64; 3]>,
     pub speed_pid: Option<Pid>,
     pub altitude_pid: Option<Pid>,
 }
@@ -248,6 +250,11 @@ impl Scenario {
         for (key, v) in [("controller.gamma_x", c.gamma_x), ("controller.gamma_d", c.gamma_d), ("controller.theta_max", c.theta_max)] {
             if let Some(v) = v {
                 positive(key, v, 1e9, "")?;
+            }
+        }
+        if let Some(rates) = c.channel_rates {
+            for (j, r) in rates.iter().enumerate() {
+                range(&format!("controller.channel_rates[{j}]"), *r, 0.0, 1e3, "")?;
             }
         }
         for (name, pid) in [("controller.speed_pid", c.speed_pid), ("controller.altitude_pid", c.altitude_pid)] {
