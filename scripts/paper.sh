@@ -30,6 +30,8 @@ for v in nominal adaptive adaptive-only; do
     fly paper-no-fault "$v" "$out/runs/paper-no-fault-$v"
     args+=(--no-fault "$v=$out/runs/paper-no-fault-$v")
 done
+fly paper-elevator-loss-exact adaptive "$out/runs/paper-elevator-loss-exact-adaptive"
+args+=(--case "paper law to the letter (adaptive)=$out/runs/paper-elevator-loss-exact-adaptive")
 for case in elevator-loss-severe lateral-loss right-tail-loss; do
     for v in nominal adaptive; do
         fly "$case" "$v" "$out/runs/$case-$v"

@@ -69,6 +69,12 @@ pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits
     if let Some(r) = c.channel_rates {
         cfg.adaptive.channel_rates = r;
     }
+    if let Some(r) = c.reference_input {
+        cfg.reference_input = match r {
+            simbus_shared::scenario::ReferenceInput::None => control::controller::ReferenceInput::None,
+            simbus_shared::scenario::ReferenceInput::OuterLoop => control::controller::ReferenceInput::OuterLoop,
+        };
+    }
     for (pid, over) in [(&mut cfg.speed_pid, c.speed_pid), (&mut cfg.altitude_pid, c.altitude_pid)] {
         if let Some(o) = over {
             (pid.kp, pid.ki, pid.kd, pid.derivative_filter_s) = (o.kp, o.ki, o.kd, o.derivative_filter_s);

@@ -100,6 +100,16 @@ pub struct Pid {
     pub derivative_filter_s: f64,
 }
 
+/// What drives the reference model besides its own state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceInput {
+    /// ẋ_m = A_m x_m, the paper's eq. (17).
+    None,
+    /// ẋ_m = A_m x_m + B_p,e δe1 (the default).
+    OuterLoop,
+}
+
 /// The controller section; every value has a documented default (see `control`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -109,8 +119,10 @@ pub struct ControllerSection {
     pub gamma_x: Option<f64>,
     pub gamma_d: Option<f64>,
     pub theta_max: Option<f64>,
-    /// Per-channel adaptation rates [aileron, elevator, rudder].
+    /// Per-channel adaptation rates [aileron, elevator, rudder]; [1, 1, 1] is the paper's law.
     pub channel_rates: Option<[f64; 3]>,
+    /// "none" is the paper's reference model; "outer-loop" (default) also answers δe1.
+    pub reference_input: Option<ReferenceInput>,
     pub speed_pid: Option<Pid>,
     pub altitude_pid: Option<Pid>,
 }
