@@ -152,6 +152,37 @@ pub struct Output {
     pub schedule_clamped: bool,
 }
 
+impl Output {
+    /// The controller's part of a trajectory row; `limits` are the channel limits [δa δe δr] that
+    /// count as saturation.
+    pub fn sample(&self, m: &Measurement, limits: [f64; 3]) -> simbus_shared::trajectory::ControlSample {
+        let d = f64::to_degrees;
+        let saturated = self.aileron_rad.abs() >= limits[0] - 1e-12 || self.elevator_rad.abs() >= limits[1] - 1e-12 || self.rudder_rad.abs() >= limits[2] - 1e-12;
+        simbus_shared::trajectory::ControlSample {
+            alpha_m_deg: d(m.x_p[0] - self.error[0]),
+            beta_m_deg: d(m.x_p[1] - self.error[1]),
+            p_m_dps: d(m.x_p[2] - self.error[2]),
+            q_m_dps: d(m.x_p[3] - self.error[3]),
+            r_m_dps: d(m.x_p[4] - self.error[4]),
+            aileron_cmd_deg: d(self.aileron_rad),
+            elevator_cmd_deg: d(self.elevator_rad),
+            rudder_cmd_deg: d(self.rudder_rad),
+            elevator_outer_deg: d(self.elevator_outer_rad),
+            throttle: self.throttle,
+            speed_brake: self.speed_brake,
+            u_nom_deg: [d(self.u_nom[0]), d(self.u_nom[1]), d(self.u_nom[2])],
+            u_ad_deg: [d(self.u_ad[0]), d(self.u_ad[1]), d(self.u_ad[2])],
+            theta_norm: self.theta_norm,
+            theta_x_norm: self.theta_x_norm,
+            theta_d_norm: self.theta_d_norm,
+            e_norm: self.error.norm(),
+            e_alpha_deg: d(self.error[0]),
+            saturated: u32::from(saturated),
+            _pad: 0,
+        }
+    }
+}
+
 pub type Theta = SMatrix<f64, 8, 3>;
 
 /// The whole internal state: enough to resume exactly where it stopped.

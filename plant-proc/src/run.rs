@@ -3,7 +3,7 @@
 //! writing `trajectory.csv` (one row a tick) and `summary.json`.
 
 use anyhow::{bail, Context, Result};
-use control::controller::{Command, Controller, ControllerConfig, Measurement, Output, Variant};
+use control::controller::{Command, Controller, ControllerConfig, Measurement, Variant};
 use control::schedule::{Grid, Schedule, Vec5, Weights};
 use flight::actuators::{ActuatorConfig, Controls, Limits, SurfaceFaults, LEFT, RIGHT, RUDDER};
 use flight::airdata::FlightData;
@@ -14,6 +14,7 @@ use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::{X15Config, X15};
 use serde_json::json;
 use simbus_shared::scenario::{Fault, LimitSet, Scenario, Surface};
+use simbus_shared::trajectory::{csv_line, PlantSample, RunStats, CSV_HEADER};
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -136,84 +137,32 @@ pub fn check_command(s: &Scenario, schedule: &Schedule, path: &Path) -> Result<(
     Ok(())
 }
 
-const CSV_HEADER: &str = "tick,t_s,velocity_fps,altitude_ft,velocity_cmd_fps,altitude_cmd_ft,mach,qbar_psf,alpha_deg,beta_deg,p_dps,q_dps,r_dps,alpha_m_deg,beta_m_deg,p_m_dps,q_m_dps,r_m_dps,theta_deg,phi_deg,aileron_cmd_deg,elevator_cmd_deg,rudder_cmd_deg,elevator_outer_deg,throttle,speed_brake,left_deg,right_deg,rudder_deg,u_nom_a_deg,u_nom_e_deg,u_nom_r_deg,u_ad_a_deg,u_ad_e_deg,u_ad_r_deg,theta_norm,theta_x_norm,theta_d_norm,e_norm,saturated,fault_active";
-
-/// Statistics accumulated over the run for the summary.
-#[derive(Default)]
-struct Stats {
-    max_alpha: f64,
-    max_beta: f64,
-    max_p: f64,
-    max_q: f64,
-    max_r: f64,
-    theta_max: f64,
-    saturated_ticks: u64,
-    sum_h2: f64,
-    sum_v2: f64,
-    sum_a2: f64,
-    n_after: u64,
-}
-
-#[allow(clippy::too_many_arguments)]
-fn csv_row(k: u64, t: f64, f: &FlightData, s: &State, cmd: &Command, o: &Output, saturated: bool, fault: bool) -> String {
+/// The plant's part of a trajectory row.
+pub fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Command, fault_active: bool) -> PlantSample {
     let d = f64::to_degrees;
     let w = s.rates_body_rad_s;
-    // The reference model in absolute terms: X_p* + x_m = X_p − e.
-    let (am, bm, pm, qm, rm) = (
-        d(f.alpha_rad - o.error[0]),
-        d(f.beta_rad - o.error[1]),
-        d(w.x - o.error[2]),
-        d(w.y - o.error[3]),
-        d(w.z - o.error[4]),
-    );
-    let cols: [f64; 38] = [
-        t,
-        f.velocity_fps,
-        f.altitude_ft,
-        cmd.velocity_fps,
-        cmd.altitude_ft,
-        f.mach,
-        f.qbar_psf,
-        d(f.alpha_rad),
-        d(f.beta_rad),
-        d(w.x),
-        d(w.y),
-        d(w.z),
-        am,
-        bm,
-        pm,
-        qm,
-        rm,
-        d(f.pitch_rad),
-        d(f.roll_rad),
-        d(o.aileron_rad),
-        d(o.elevator_rad),
-        d(o.rudder_rad),
-        d(o.elevator_outer_rad),
-        o.throttle,
-        o.speed_brake,
-        d(s.surfaces_rad[LEFT]),
-        d(s.surfaces_rad[RIGHT]),
-        d(s.surfaces_rad[RUDDER]),
-        d(o.u_nom[0]),
-        d(o.u_nom[1]),
-        d(o.u_nom[2]),
-        d(o.u_ad[0]),
-        d(o.u_ad[1]),
-        d(o.u_ad[2]),
-        o.theta_norm,
-        o.theta_x_norm,
-        o.theta_d_norm,
-        o.error.norm(),
-    ];
-    let mut line = k.to_string();
-    for v in &cols {
-        line.push(',');
-        line.push_str(&v.to_string());
+    PlantSample {
+        tick,
+        t_s,
+        velocity_fps: f.velocity_fps,
+        altitude_ft: f.altitude_ft,
+        velocity_cmd_fps: cmd.velocity_fps,
+        altitude_cmd_ft: cmd.altitude_ft,
+        mach: f.mach,
+        qbar_psf: f.qbar_psf,
+        alpha_deg: d(f.alpha_rad),
+        beta_deg: d(f.beta_rad),
+        p_dps: d(w.x),
+        q_dps: d(w.y),
+        r_dps: d(w.z),
+        theta_deg: d(f.pitch_rad),
+        phi_deg: d(f.roll_rad),
+        left_deg: d(s.surfaces_rad[LEFT]),
+        right_deg: d(s.surfaces_rad[RIGHT]),
+        rudder_deg: d(s.surfaces_rad[RUDDER]),
+        fault_active: u32::from(fault_active),
+        _pad: 0,
     }
-    line.push_str(if saturated { ",1" } else { ",0" });
-    line.push_str(if fault { ",1" } else { ",0" });
-    line
 }
 
 /// Runs a scenario in one process; writes the run folder; returns the summary.
@@ -243,7 +192,7 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
     let rms_from = if fault_start.is_finite() { fault_start } else { 0.0 };
     let div = scenario.divergence;
     let started = Instant::now();
-    let mut stats = Stats::default();
+    let mut stats = RunStats::default();
     let (mut diverged_at, mut reason) = (None::<f64>, String::new());
     let mut done = 0u64;
     for k in 0..=ticks {
@@ -252,26 +201,13 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
         let cmd = profile.at(t);
         let o = controller.step(&m, &cmd, dt);
         let faults = faults_at(&scenario, t);
-        let lim = config.surface_limits_rad;
-        let saturated = o.aileron_rad.abs() >= lim[0] - 1e-12 || o.elevator_rad.abs() >= lim[1] - 1e-12 || o.rudder_rad.abs() >= lim[2] - 1e-12;
-        writeln!(csv, "{}", csv_row(k, t, &f, &state, &cmd, &o, saturated, faults != SurfaceFaults::default()))?;
+        let plant_row = plant_sample(k, t, &f, &state, &cmd, faults != SurfaceFaults::default());
+        let control_row = o.sample(&m, config.surface_limits_rad);
+        writeln!(csv, "{}", csv_line(&plant_row, &control_row))?;
+        stats.observe(&plant_row, &control_row, rms_from);
         done = k;
 
         let dg = f64::to_degrees;
-        let w = state.rates_body_rad_s;
-        stats.max_alpha = stats.max_alpha.max(dg(f.alpha_rad).abs());
-        stats.max_beta = stats.max_beta.max(dg(f.beta_rad).abs());
-        stats.max_p = stats.max_p.max(dg(w.x).abs());
-        stats.max_q = stats.max_q.max(dg(w.y).abs());
-        stats.max_r = stats.max_r.max(dg(w.z).abs());
-        stats.theta_max = stats.theta_max.max(o.theta_norm);
-        stats.saturated_ticks += saturated as u64;
-        if t >= rms_from {
-            stats.sum_h2 += (cmd.altitude_ft - f.altitude_ft).powi(2);
-            stats.sum_v2 += (cmd.velocity_fps - f.velocity_fps).powi(2);
-            stats.sum_a2 += dg(o.error[0]).powi(2);
-            stats.n_after += 1;
-        }
         if dg(f.alpha_rad).abs() > div.max_abs_alpha_deg {
             (diverged_at, reason) = (Some(t), format!("|α| = {:.1}° > {}°", dg(f.alpha_rad).abs(), div.max_abs_alpha_deg));
         } else if dg(f.beta_rad).abs() > div.max_abs_beta_deg {
@@ -293,7 +229,7 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
     }
     csv.flush()?;
     let wall = started.elapsed().as_secs_f64();
-    let n = stats.n_after.max(1) as f64;
+    let (rms_h, rms_v, rms_a) = stats.rms();
     let summary = json!({
         "scenario": scenario.name,
         "scenario_file": path.display().to_string(),
@@ -309,10 +245,10 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
         "divergence_reason": if reason.is_empty() { serde_json::Value::Null } else { json!(reason) },
         "controller_restarts": 0,
         "monitor_dropped": 0,
-        "max_abs_deg": {"alpha": stats.max_alpha, "beta": stats.max_beta},
-        "max_abs_dps": {"p": stats.max_p, "q": stats.max_q, "r": stats.max_r},
-        "rms_error_after_fault": {"h_ft": (stats.sum_h2 / n).sqrt(), "V_fps": (stats.sum_v2 / n).sqrt(), "alpha_deg": (stats.sum_a2 / n).sqrt(), "from_s": rms_from},
-        "theta_norm_max": stats.theta_max,
+        "max_abs_deg": {"alpha": stats.max_abs_alpha_deg, "beta": stats.max_abs_beta_deg},
+        "max_abs_dps": {"p": stats.max_abs_p_dps, "q": stats.max_abs_q_dps, "r": stats.max_abs_r_dps},
+        "rms_error_after_fault": {"h_ft": rms_h, "V_fps": rms_v, "alpha_deg": rms_a, "from_s": rms_from},
+        "theta_norm_max": stats.theta_norm_max,
         "saturated_ticks": stats.saturated_ticks,
         "faults": scenario.faults.iter().map(|f| { let (s, e) = f.window(); json!({"kind": f.name(), "start_s": s, "end_s": e}) }).collect::<Vec<_>>(),
         "schedule_points": schedule.kept().count(),

@@ -4,3 +4,4 @@
 //! messages, service names and the lock-step protocol join with the bus (issue 4).
 
 pub mod scenario;
+pub mod trajectory;

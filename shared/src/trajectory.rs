@@ -1,0 +1,157 @@
+//! One tick of a run as the engineer reads it: the plant's part and the controller's part of a
+//! `trajectory.csv` row, and the statistics `summary.json` reports. Both the in-process loop and
+//! the bus processes fill these same structs with the same arithmetic, so their files agree to
+//! the bit; the structs are `#[repr(C)]` plain data so they also travel on the bus unchanged.
+
+/// The plant's side of a tick (US customary units, angles in degrees as the file shows them).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlantSample {
+    pub tick: u64,
+    pub t_s: f64,
+    pub velocity_fps: f64,
+    pub altitude_ft: f64,
+    pub velocity_cmd_fps: f64,
+    pub altitude_cmd_ft: f64,
+    pub mach: f64,
+    pub qbar_psf: f64,
+    pub alpha_deg: f64,
+    pub beta_deg: f64,
+    pub p_dps: f64,
+    pub q_dps: f64,
+    pub r_dps: f64,
+    pub theta_deg: f64,
+    pub phi_deg: f64,
+    /// Surface positions.
+    pub left_deg: f64,
+    pub right_deg: f64,
+    pub rudder_deg: f64,
+    /// 1 while any fault is active.
+    pub fault_active: u32,
+    pub _pad: u32,
+}
+
+/// The controller's side of a tick.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ControlSample {
+    /// The reference model in absolute terms, X_p* + x_m = X_p − e.
+    pub alpha_m_deg: f64,
+    pub beta_m_deg: f64,
+    pub p_m_dps: f64,
+    pub q_m_dps: f64,
+    pub r_m_dps: f64,
+    pub aileron_cmd_deg: f64,
+    pub elevator_cmd_deg: f64,
+    pub rudder_cmd_deg: f64,
+    pub elevator_outer_deg: f64,
+    pub throttle: f64,
+    pub speed_brake: f64,
+    pub u_nom_deg: [f64; 3],
+    pub u_ad_deg: [f64; 3],
+    pub theta_norm: f64,
+    pub theta_x_norm: f64,
+    pub theta_d_norm: f64,
+    pub e_norm: f64,
+    /// α − α_m, degrees (the inner loop's tracking error).
+    pub e_alpha_deg: f64,
+    /// 1 when a surface command hit its limit.
+    pub saturated: u32,
+    pub _pad: u32,
+}
+
+pub const CSV_HEADER: &str = "tick,t_s,velocity_fps,altitude_ft,velocity_cmd_fps,altitude_cmd_ft,mach,qbar_psf,alpha_deg,beta_deg,p_dps,q_dps,r_dps,alpha_m_deg,beta_m_deg,p_m_dps,q_m_dps,r_m_dps,theta_deg,phi_deg,aileron_cmd_deg,elevator_cmd_deg,rudder_cmd_deg,elevator_outer_deg,throttle,speed_brake,left_deg,right_deg,rudder_deg,u_nom_a_deg,u_nom_e_deg,u_nom_r_deg,u_ad_a_deg,u_ad_e_deg,u_ad_r_deg,theta_norm,theta_x_norm,theta_d_norm,e_norm,saturated,fault_active";
+
+/// One `trajectory.csv` line (no newline). Numbers in Rust's shortest round-trip form, so the
+/// file holds the exact f64 values.
+pub fn csv_line(p: &PlantSample, c: &ControlSample) -> String {
+    let cols = [
+        p.t_s,
+        p.velocity_fps,
+        p.altitude_ft,
+        p.velocity_cmd_fps,
+        p.altitude_cmd_ft,
+        p.mach,
+        p.qbar_psf,
+        p.alpha_deg,
+        p.beta_deg,
+        p.p_dps,
+        p.q_dps,
+        p.r_dps,
+        c.alpha_m_deg,
+        c.beta_m_deg,
+        c.p_m_dps,
+        c.q_m_dps,
+        c.r_m_dps,
+        p.theta_deg,
+        p.phi_deg,
+        c.aileron_cmd_deg,
+        c.elevator_cmd_deg,
+        c.rudder_cmd_deg,
+        c.elevator_outer_deg,
+        c.throttle,
+        c.speed_brake,
+        p.left_deg,
+        p.right_deg,
+        p.rudder_deg,
+        c.u_nom_deg[0],
+        c.u_nom_deg[1],
+        c.u_nom_deg[2],
+        c.u_ad_deg[0],
+        c.u_ad_deg[1],
+        c.u_ad_deg[2],
+        c.theta_norm,
+        c.theta_x_norm,
+        c.theta_d_norm,
+        c.e_norm,
+    ];
+    let mut line = p.tick.to_string();
+    for v in &cols {
+        line.push(',');
+        line.push_str(&v.to_string());
+    }
+    line.push_str(if c.saturated != 0 { ",1" } else { ",0" });
+    line.push_str(if p.fault_active != 0 { ",1" } else { ",0" });
+    line
+}
+
+/// The run statistics of `summary.json`, accumulated tick by tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunStats {
+    pub max_abs_alpha_deg: f64,
+    pub max_abs_beta_deg: f64,
+    pub max_abs_p_dps: f64,
+    pub max_abs_q_dps: f64,
+    pub max_abs_r_dps: f64,
+    pub theta_norm_max: f64,
+    pub saturated_ticks: u64,
+    sum_h2: f64,
+    sum_v2: f64,
+    sum_a2: f64,
+    n_after: u64,
+}
+
+impl RunStats {
+    /// Adds a tick; the RMS errors count ticks at or after `rms_from_s`.
+    pub fn observe(&mut self, p: &PlantSample, c: &ControlSample, rms_from_s: f64) {
+        self.max_abs_alpha_deg = self.max_abs_alpha_deg.max(p.alpha_deg.abs());
+        self.max_abs_beta_deg = self.max_abs_beta_deg.max(p.beta_deg.abs());
+        self.max_abs_p_dps = self.max_abs_p_dps.max(p.p_dps.abs());
+        self.max_abs_q_dps = self.max_abs_q_dps.max(p.q_dps.abs());
+        self.max_abs_r_dps = self.max_abs_r_dps.max(p.r_dps.abs());
+        self.theta_norm_max = self.theta_norm_max.max(c.theta_norm);
+        self.saturated_ticks += u64::from(c.saturated != 0);
+        if p.t_s >= rms_from_s {
+            self.sum_h2 += (p.altitude_cmd_ft - p.altitude_ft).powi(2);
+            self.sum_v2 += (p.velocity_cmd_fps - p.velocity_fps).powi(2);
+            self.sum_a2 += c.e_alpha_deg.powi(2);
+            self.n_after += 1;
+        }
+    }
+
+    /// RMS (h error ft, V error ft/s, α − α_m deg) over the counted ticks.
+    pub fn rms(&self) -> (f64, f64, f64) {
+        let n = self.n_after.max(1) as f64;
+        ((self.sum_h2 / n).sqrt(), (self.sum_v2 / n).sqrt(), (self.sum_a2 / n).sqrt())
+    }
+}
