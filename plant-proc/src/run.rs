@@ -14,7 +14,7 @@ use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::{X15Config, X15};
 use serde_json::json;
 use simbus_shared::scenario::{Fault, LimitSet, Scenario, Surface};
-use simbus_shared::trajectory::{csv_line, PlantSample, RunStats, CSV_HEADER};
+use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, RunStats, CSV_HEADER};
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
@@ -165,26 +165,96 @@ pub fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Comman
     }
 }
 
-/// Runs a scenario in one process; writes the run folder; returns the summary.
-pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Result<serde_json::Value> {
-    let scenario = Scenario::load(path)?;
-    let model = plant_model(&scenario)?;
-    let limits = model.config.actuators.limits;
-    let schedule = Schedule::design(&model, Grid::default(), Weights::default());
-    check_command(&scenario, &schedule, path)?;
-    let config = controller_config(&scenario, variant, &limits);
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+/// What the plant hands the controller at a tick.
+pub struct TickInput {
+    pub tick: u64,
+    pub t_s: f64,
+    pub dt_s: f64,
+    pub measurement: Measurement,
+    pub command: Command,
+    /// The run ends after this tick.
+    pub last: bool,
+    pub plant: PlantSample,
+}
 
-    let profile = CommandProfile::new(&scenario);
+/// What comes back.
+pub struct TickOutput {
+    pub controls: Controls,
+    pub sample: ControlSample,
+}
+
+/// How the plant reaches its controller: a function call in one process, or the bus.
+pub trait ControlLink {
+    fn exchange(&mut self, input: &TickInput) -> Result<TickOutput>;
+    /// The run is over after `tick` (completed, diverged or aborted): tell the peers.
+    fn finish(&mut self, _tick: u64) -> Result<()> {
+        Ok(())
+    }
+    /// Summary fields the link adds (restarts, drops, waits).
+    fn report(&self) -> serde_json::Map<String, serde_json::Value> {
+        serde_json::Map::new()
+    }
+    fn mode(&self) -> &'static str;
+}
+
+/// The controller called directly, in this process.
+pub struct InProcess<'s> {
+    controller: Controller<'s>,
+}
+
+impl ControlLink for InProcess<'_> {
+    fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
+        let o = self.controller.step(&i.measurement, &i.command, i.dt_s);
+        let controls = Controls { elevator_rad: o.elevator_rad, aileron_rad: o.aileron_rad, rudder_rad: o.rudder_rad, throttle: o.throttle, speed_brake: o.speed_brake };
+        Ok(TickOutput { controls, sample: o.sample(&i.measurement, self.controller.config.surface_limits_rad) })
+    }
+
+    fn mode(&self) -> &'static str {
+        "in-process"
+    }
+}
+
+/// A scenario made ready to fly: validated, its plant, schedule and controller configuration.
+pub struct Prepared {
+    pub path: std::path::PathBuf,
+    pub scenario: Scenario,
+    pub model: X15,
+    pub schedule: Schedule,
+    pub config: ControllerConfig,
+}
+
+impl Prepared {
+    /// Loads and checks a scenario; nothing is written.
+    pub fn load(path: &Path, variant: Option<Variant>) -> Result<Self> {
+        let scenario = Scenario::load(path)?;
+        let model = plant_model(&scenario)?;
+        let limits = model.config.actuators.limits;
+        let schedule = Schedule::design(&model, Grid::default(), Weights::default());
+        check_command(&scenario, &schedule, path)?;
+        let config = controller_config(&scenario, variant, &limits);
+        Ok(Self { path: path.into(), scenario, model, schedule, config })
+    }
+}
+
+/// Flies a prepared scenario through a link; writes `summary.json` (and `trajectory.csv` when
+/// `write_trajectory`) into `out`; returns the summary.
+pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajectory: bool) -> Result<serde_json::Value> {
+    let (scenario, model) = (&p.scenario, &p.model);
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let profile = CommandProfile::new(scenario);
     let first = profile.at(0.0);
     let req = TrimRequest { velocity_fps: first.velocity_fps, altitude_ft: first.altitude_ft, flight_path_rad: 0.0, engine: EngineTrim::Lit };
-    let t0 = trim(&model, &req).with_context(|| format!("{}: trimming at the first waypoint", path.display()))?;
+    let t0 = trim(model, &req).with_context(|| format!("{}: trimming at the first waypoint", p.path.display()))?;
     let mut state = t0.state;
-    let mut controller = Controller::new(config, &schedule);
 
-    let csv_path = out.join("trajectory.csv");
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?);
-    writeln!(csv, "{CSV_HEADER}")?;
+    let mut csv = if write_trajectory {
+        let csv_path = out.join("trajectory.csv");
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&csv_path).with_context(|| format!("creating {}", csv_path.display()))?);
+        writeln!(w, "{CSV_HEADER}")?;
+        Some(w)
+    } else {
+        None
+    };
 
     let dt = scenario.dt_s;
     let ticks = (scenario.duration_s / dt).round() as u64;
@@ -199,14 +269,6 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
         let t = k as f64 * dt;
         let (m, f) = measure(&state);
         let cmd = profile.at(t);
-        let o = controller.step(&m, &cmd, dt);
-        let faults = faults_at(&scenario, t);
-        let plant_row = plant_sample(k, t, &f, &state, &cmd, faults != SurfaceFaults::default());
-        let control_row = o.sample(&m, config.surface_limits_rad);
-        writeln!(csv, "{}", csv_line(&plant_row, &control_row))?;
-        stats.observe(&plant_row, &control_row, rms_from);
-        done = k;
-
         let dg = f64::to_degrees;
         if dg(f.alpha_rad).abs() > div.max_abs_alpha_deg {
             (diverged_at, reason) = (Some(t), format!("|α| = {:.1}° > {}°", dg(f.alpha_rad).abs(), div.max_abs_alpha_deg));
@@ -215,11 +277,26 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
         } else if f.altitude_ft < div.min_altitude_ft {
             (diverged_at, reason) = (Some(t), format!("altitude {:.0} ft < {} ft", f.altitude_ft, div.min_altitude_ft));
         }
-        if diverged_at.is_some() || k == ticks {
+        let last = diverged_at.is_some() || k == ticks;
+        let faults = faults_at(scenario, t);
+        let plant = plant_sample(k, t, &f, &state, &cmd, faults != SurfaceFaults::default());
+        let input = TickInput { tick: k, t_s: t, dt_s: dt, measurement: m, command: cmd, last, plant };
+        let output = match link.exchange(&input) {
+            Ok(o) => o,
+            Err(e) => {
+                (diverged_at, reason) = (None, format!("aborted: {e:#}"));
+                break;
+            }
+        };
+        if let Some(w) = csv.as_mut() {
+            writeln!(w, "{}", csv_line(&plant, &output.sample))?;
+        }
+        stats.observe(&plant, &output.sample, rms_from);
+        done = k;
+        if last {
             break;
         }
-        let controls = Controls { elevator_rad: o.elevator_rad, aileron_rad: o.aileron_rad, rudder_rad: o.rudder_rad, throttle: o.throttle, speed_brake: o.speed_brake };
-        match model.try_step(&state, &controls, &faults, dt) {
+        match model.try_step(&state, &output.controls, &faults, dt) {
             Ok(next) => state = next,
             Err(e) => {
                 (diverged_at, reason) = (Some(t + dt), format!("plant: {e}"));
@@ -227,22 +304,27 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
             }
         }
     }
-    csv.flush()?;
+    link.finish(done)?;
+    if let Some(mut w) = csv {
+        w.flush()?;
+    }
     let wall = started.elapsed().as_secs_f64();
+    let aborted = reason.starts_with("aborted");
     let (rms_h, rms_v, rms_a) = stats.rms();
-    let summary = json!({
+    let mut summary = json!({
         "scenario": scenario.name,
-        "scenario_file": path.display().to_string(),
-        "controller": config.variant.name(),
-        "mode": "in-process",
+        "scenario_file": p.path.display().to_string(),
+        "controller": p.config.variant.name(),
+        "mode": link.mode(),
         "dt_s": dt,
         "ticks": done + 1,
         "sim_time_s": done as f64 * dt,
         "wall_time_s": wall,
-        "completed": diverged_at.is_none(),
+        "completed": diverged_at.is_none() && !aborted,
         "diverged": diverged_at.is_some(),
         "diverged_at_s": diverged_at,
-        "divergence_reason": if reason.is_empty() { serde_json::Value::Null } else { json!(reason) },
+        "divergence_reason": if reason.is_empty() || aborted { serde_json::Value::Null } else { json!(reason) },
+        "aborted": if aborted { json!(reason) } else { serde_json::Value::Null },
         "controller_restarts": 0,
         "monitor_dropped": 0,
         "max_abs_deg": {"alpha": stats.max_abs_alpha_deg, "beta": stats.max_abs_beta_deg},
@@ -251,9 +333,19 @@ pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Resu
         "theta_norm_max": stats.theta_norm_max,
         "saturated_ticks": stats.saturated_ticks,
         "faults": scenario.faults.iter().map(|f| { let (s, e) = f.window(); json!({"kind": f.name(), "start_s": s, "end_s": e}) }).collect::<Vec<_>>(),
-        "schedule_points": schedule.kept().count(),
+        "schedule_points": p.schedule.kept().count(),
     });
+    for (k, v) in link.report() {
+        summary[k] = v;
+    }
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)? + "\n").with_context(|| format!("writing {}", summary_path.display()))?;
     Ok(summary)
+}
+
+/// Runs a scenario in one process; writes the run folder; returns the summary.
+pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Result<serde_json::Value> {
+    let p = Prepared::load(path, variant)?;
+    let mut link = InProcess { controller: Controller::new(p.config, &p.schedule) };
+    fly(&p, &mut link, out, true)
 }

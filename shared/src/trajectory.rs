@@ -3,9 +3,13 @@
 //! the bus processes fill these same structs with the same arithmetic, so their files agree to
 //! the bit; the structs are `#[repr(C)]` plain data so they also travel on the bus unchanged.
 
+#[cfg(feature = "bus")]
+use iceoryx2::prelude::ZeroCopySend;
+
 /// The plant's side of a tick (US customary units, angles in degrees as the file shows them).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "bus", derive(ZeroCopySend), type_name("simbus::PlantSample"))]
 pub struct PlantSample {
     pub tick: u64,
     pub t_s: f64,
@@ -34,6 +38,7 @@ pub struct PlantSample {
 /// The controller's side of a tick.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "bus", derive(ZeroCopySend), type_name("simbus::ControlSample"))]
 pub struct ControlSample {
     /// The reference model in absolute terms, X_p* + x_m = X_p − e.
     pub alpha_m_deg: f64,

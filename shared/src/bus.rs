@@ -1,0 +1,156 @@
+//! The bus: message types, service names, run isolation and the ports each process holds.
+//!
+//! One tick k: the plant publishes [`PlantState`] k and notifies; the controller wakes, computes,
+//! publishes its [`Checkpoint`] (its state after tick k) and then its [`ControlCommand`] k, and
+//! notifies; the plant wakes, applies the command and integrates to k + 1. Every payload carries
+//! a [`Header`] — protocol version, run id, epoch, tick — and a receiver drops (and counts)
+//! anything stale, foreign or of another version.
+//!
+//! Isolation: each run lives in its own iceoryx2 domain, made in code from the run id
+//! ([`run_config`]): its own resource prefix and root directory. No config file is ever read.
+
+use iceoryx2::prelude::*;
+use std::time::Duration;
+
+pub use crate::trajectory::{ControlSample, PlantSample};
+
+/// Version of the message layouts; a peer of another version is refused.
+pub const PROTOCOL_VERSION: u32 = 1;
+
+/// Every message starts with this.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[type_name("simbus::Header")]
+pub struct Header {
+    pub protocol: u32,
+    /// Bumped by a controller that takes over (a swap): the plant then accepts only that epoch.
+    pub epoch: u32,
+    pub run_id: u64,
+    pub tick: u64,
+}
+
+/// Why a message was not applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    Protocol { got: u32 },
+    ForeignRun { got: u64 },
+    StaleEpoch { got: u32, current: u32 },
+    WrongTick { got: u64, expected: u64 },
+}
+
+impl Header {
+    pub fn new(run_id: u64, epoch: u32, tick: u64) -> Self {
+        Self { protocol: PROTOCOL_VERSION, epoch, run_id, tick }
+    }
+
+    /// Checks a received header against what the receiver expects.
+    pub fn check(&self, run_id: u64, min_epoch: u32, tick: Option<u64>) -> Result<(), Rejection> {
+        if self.protocol != PROTOCOL_VERSION {
+            return Err(Rejection::Protocol { got: self.protocol });
+        }
+        if self.run_id != run_id {
+            return Err(Rejection::ForeignRun { got: self.run_id });
+        }
+        if self.epoch < min_epoch {
+            return Err(Rejection::StaleEpoch { got: self.epoch, current: min_epoch });
+        }
+        match tick {
+            Some(t) if t != self.tick => Err(Rejection::WrongTick { got: self.tick, expected: t }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The plant at tick k: what the controller measures and is commanded, and what the monitor logs.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("simbus::PlantState")]
+pub struct PlantState {
+    pub header: Header,
+    pub dt_s: f64,
+    /// X_p = [α β p q r], rad and rad/s.
+    pub x_p: [f64; 5],
+    pub velocity_fps: f64,
+    pub altitude_ft: f64,
+    /// The command X_gc(t) at this tick.
+    pub velocity_cmd_fps: f64,
+    pub altitude_cmd_ft: f64,
+    /// 1 on the last tick: the run ends after it (completed or diverged).
+    pub last: u32,
+    pub _pad: u32,
+    pub sample: PlantSample,
+}
+
+/// The controller's answer to tick k.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("simbus::ControlCommand")]
+pub struct ControlCommand {
+    pub header: Header,
+    pub aileron_rad: f64,
+    pub elevator_rad: f64,
+    pub rudder_rad: f64,
+    pub throttle: f64,
+    pub speed_brake: f64,
+    pub sample: ControlSample,
+}
+
+/// The controller's whole state after tick k (see `control::controller::ControllerState`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[type_name("simbus::Checkpoint")]
+pub struct Checkpoint {
+    pub header: Header,
+    pub ticks: u64,
+    pub x_m: [f64; 5],
+    /// θ, row-major 8×3.
+    pub theta: [f64; 24],
+    /// Speed and altitude PIDs: integral, derivative, last error.
+    pub speed_pid: [f64; 3],
+    pub altitude_pid: [f64; 3],
+    /// Bits: 0 controller initialised, 1 speed PID initialised, 2 altitude PID initialised.
+    pub flags: u32,
+    /// 0 nominal, 1 adaptive, 2 adaptive-only.
+    pub variant: u32,
+}
+
+/// Service names inside a run's domain.
+pub mod service {
+    pub const STATE: &str = "simbus/plant/state";
+    pub const COMMAND: &str = "simbus/controller/command";
+    pub const CHECKPOINT: &str = "simbus/controller/checkpoint";
+}
+
+/// Node names.
+pub mod node {
+    pub const PLANT: &str = "simbus-plant";
+    pub const CONTROLLER: &str = "simbus-controller";
+    pub const MONITOR: &str = "simbus-monitor";
+}
+
+/// A run id as carried in headers: FNV-1a of the run-id string.
+pub fn run_number(run_id: &str) -> u64 {
+    run_id.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Validates a run id: 1–24 characters of [a-z0-9-] (it names files and shared memory).
+pub fn check_run_id(run_id: &str) -> Result<(), String> {
+    if run_id.is_empty() || run_id.len() > 24 || !run_id.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-') {
+        return Err(format!("--run-id {run_id:?}: use 1 to 24 characters of a-z, 0-9 and '-'"));
+    }
+    Ok(())
+}
+
+/// The iceoryx2 configuration of one run: its own prefix and root directory, built in code
+/// (`Config::default()` reads no file; `Config::global_config()`, which would read
+/// `./config/iceoryx2.toml`, is never used).
+pub fn run_config(run_id: &str) -> Result<Config, String> {
+    check_run_id(run_id)?;
+    let mut cfg = Config::default();
+    cfg.global.prefix = FileName::new(format!("sb{run_id}_").as_bytes()).map_err(|e| format!("prefix: {e:?}"))?;
+    cfg.global.set_root_path(&Path::new(format!("/tmp/simbus/{run_id}/").as_bytes()).map_err(|e| format!("root path: {e:?}"))?);
+    Ok(cfg)
+}
+
+/// How long one wait for a peer lasts before the waiter looks at the peer's health.
+pub const POLL: Duration = Duration::from_millis(20);
