@@ -10,6 +10,7 @@ mod linalg;
 pub mod lyapunov;
 pub mod pid;
 pub mod riccati;
+pub mod scenario;
 pub mod schedule;
 
 pub use error::ControlError;

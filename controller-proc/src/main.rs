@@ -1,6 +1,8 @@
 //! `controller-proc`: the paper's controller. Today: `design`, which builds the gain schedule
 //! and writes it with every design input; behind the bus later (issue 4).
 
+mod bus;
+
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use control::schedule::{Grid, Schedule, Weights};
@@ -19,8 +21,33 @@ struct Cli {
     command: Command,
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum VariantArg {
+    Nominal,
+    Adaptive,
+    AdaptiveOnly,
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Serve a run on the bus: answer each tick of the plant with the controller's command.
+    Run {
+        /// The run's id (its isolated bus domain).
+        #[arg(long)]
+        run_id: String,
+        /// The scenario (aircraft, gains) the plant flies.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Controller variant (overrides the scenario's).
+        #[arg(long, value_enum)]
+        controller: Option<VariantArg>,
+        /// Start from a fresh state instead of the last checkpoint.
+        #[arg(long)]
+        cold: bool,
+        /// Give up when the plant has been silent and gone this long, s.
+        #[arg(long, default_value_t = 5.0)]
+        plant_timeout_s: f64,
+    },
     /// Design the gain schedule over the (V, h) grid: trim, linearize, LQR, reference model and
     /// Lyapunov matrix at every point that trims. With --scenario, the aircraft comes from it and
     /// Assumption 3 (‖Ṗ‖ < min eig Q) is checked along its command.
@@ -56,6 +83,21 @@ fn eigen(e: &[Complex<f64>]) -> Value {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Run { run_id, scenario, controller, cold, plant_timeout_s } => {
+            let sc = Scenario::load(&scenario)?;
+            let model = control::scenario::plant_model(&sc)?;
+            let schedule = Schedule::design(&model, Grid::default(), Weights::default());
+            let variant = controller.map(|v| match v {
+                VariantArg::Nominal => control::controller::Variant::Nominal,
+                VariantArg::Adaptive => control::controller::Variant::Adaptive,
+                VariantArg::AdaptiveOnly => control::controller::Variant::AdaptiveOnly,
+            });
+            let config = control::scenario::controller_config(&sc, variant, &model.config.actuators.limits);
+            let mut c = control::controller::Controller::new(config, &schedule);
+            let how = bus::serve(&run_id, &mut c, cold, std::time::Duration::from_secs_f64(plant_timeout_s))?;
+            eprintln!("controller-proc: {how}");
+            Ok(())
+        }
         Command::Design { scenario, out, json: print } => {
             let scenario = scenario.as_ref().map(|p| Scenario::load(p)).transpose()?;
             let (weight, limit_set) = scenario.as_ref().map_or((DEFAULT_WEIGHT_LB, LimitSet::Paper), |s| (s.aircraft.weight_lb, s.aircraft.limits));

@@ -1,7 +1,139 @@
-//! `monitor-proc`: subscribes to the bus and streams to Rerun. Not built yet (issues 4 and 5);
-//! this binary says so instead of pretending.
+//! `monitor-proc`: subscribes to a run on the bus and writes `trajectory.csv`, one row a tick,
+//! pairing each tick's plant state with the controller's command. (Streaming to Rerun comes with
+//! issue 5.) It reads from buffers large enough for a whole run's burst, so it never holds the
+//! loop back; ticks it did not see are counted and reported.
+
+use anyhow::{anyhow, Context, Result};
+use clap::Parser;
+use iceoryx2::prelude::*;
+use simbus_shared::bus::{self, ControlCommand, PlantState};
+use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, CSV_HEADER};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+type Svc = ipc::Service;
+
+#[derive(Parser)]
+#[command(name = "monitor-proc", version, about = "Watches a simbus run and writes its trajectory")]
+struct Cli {
+    #[arg(long)]
+    run_id: String,
+    #[arg(long)]
+    out: PathBuf,
+    /// Give up when nothing has arrived for this long, s.
+    #[arg(long, default_value_t = 30.0)]
+    idle_timeout_s: f64,
+}
 
 fn main() -> std::process::ExitCode {
-    eprintln!("monitor-proc: not implemented yet (the bus and the Rerun monitor are issues 4 and 5)");
-    std::process::ExitCode::from(2)
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("monitor-proc: error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let cfg = bus::run_config(&cli.run_id).map_err(|e| anyhow!(e))?;
+    let node = NodeBuilder::new()
+        .name(&bus::node::MONITOR.try_into()?)
+        .config(&cfg)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(|e| anyhow!("creating the monitor node: {e:?}"))?;
+    let name = |s: &str| -> Result<ServiceName> { s.try_into().map_err(|e| anyhow!("service name {s}: {e:?}")) };
+    let state = node
+        .service_builder(&name(bus::service::STATE)?)
+        .publish_subscribe::<PlantState>()
+        .history_size(1)
+        .subscriber_max_buffer_size(4096)
+        .max_subscribers(8)
+        .max_publishers(1)
+        .open_or_create()
+        .map_err(|e| anyhow!("state service: {e:?}"))?;
+    let command = node
+        .service_builder(&name(bus::service::COMMAND)?)
+        .publish_subscribe::<ControlCommand>()
+        .subscriber_max_buffer_size(4096)
+        .max_subscribers(8)
+        .max_publishers(4)
+        .open_or_create()
+        .map_err(|e| anyhow!("command service: {e:?}"))?;
+    let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
+    let state_sub = state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
+    let command_sub = command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
+    let listen = command_ev.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+
+    std::fs::create_dir_all(&cli.out).with_context(|| format!("creating {}", cli.out.display()))?;
+    let path = cli.out.join("trajectory.csv");
+    let mut csv = std::io::BufWriter::new(std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?);
+    writeln!(csv, "{CSV_HEADER}")?;
+
+    let run = bus::run_number(&cli.run_id);
+    let (mut plant, mut control): (BTreeMap<u64, PlantSample>, BTreeMap<u64, ControlSample>) = (BTreeMap::new(), BTreeMap::new());
+    let (mut next, mut written, mut missed) = (0u64, 0u64, 0u64);
+    let mut end: Option<u64> = None;
+    let mut last_activity = Instant::now();
+    loop {
+        listen.timed_wait(|_| {}, bus::POLL).map_err(|e| anyhow!("waiting: {e:?}"))?;
+        let mut got = false;
+        while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
+            let st = *s.payload();
+            if st.header.check(run, 0, None).is_err() {
+                continue;
+            }
+            got = true;
+            if st.last == 2 {
+                end = Some(st.header.tick);
+            } else {
+                plant.insert(st.header.tick, st.sample);
+            }
+        }
+        while let Some(s) = command_sub.receive().map_err(|e| anyhow!("command receive: {e:?}"))? {
+            let c = *s.payload();
+            if c.header.check(run, 0, None).is_ok() {
+                got = true;
+                // A restarted controller may answer a tick twice; the plant applied the first.
+                control.entry(c.header.tick).or_insert(c.sample);
+            }
+        }
+        if got {
+            last_activity = Instant::now();
+        }
+        // Write every complete row in order; a tick missing one side once both sides have moved
+        // past it is lost and counted.
+        loop {
+            match (plant.get(&next), control.get(&next)) {
+                (Some(p), Some(c)) => {
+                    writeln!(csv, "{}", csv_line(p, c))?;
+                    plant.remove(&next);
+                    control.remove(&next);
+                    written += 1;
+                    next += 1;
+                }
+                _ if end.is_some_and(|e| next >= e) => break,
+                _ if plant.keys().next().is_some_and(|&k| k > next) && control.keys().next().is_some_and(|&k| k > next) => {
+                    missed += 1;
+                    next += 1;
+                }
+                _ => break,
+            }
+        }
+        if end.is_some_and(|e| next >= e) {
+            break;
+        }
+        if last_activity.elapsed() > Duration::from_secs_f64(cli.idle_timeout_s) {
+            eprintln!("monitor-proc: nothing for {:.0} s; stopping", cli.idle_timeout_s);
+            break;
+        }
+    }
+    csv.flush()?;
+    let report = format!("{{\n  \"rows_written\": {written},\n  \"ticks_missed\": {missed}\n}}\n");
+    std::fs::write(cli.out.join("monitor.json"), report)?;
+    eprintln!("monitor-proc: {written} rows written, {missed} ticks missed");
+    Ok(())
 }

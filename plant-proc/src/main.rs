@@ -1,6 +1,7 @@
 //! `plant-proc`: the X-15 plant. Today: trim, linearize and envelope tools over the flight
 //! model; later the owner of simulation time on the bus.
 
+mod bus;
 mod report;
 mod run;
 
@@ -79,9 +80,18 @@ enum Command {
     Run {
         /// The scenario file (TOML).
         scenario: std::path::PathBuf,
-        /// Run plant and controller in this one process (the bus arrives with issue 4).
+        /// Run plant and controller in this one process instead of over the bus.
         #[arg(long)]
         in_process: bool,
+        /// The run's id on the bus (its isolated iceoryx2 domain); required without --in-process.
+        #[arg(long)]
+        run_id: Option<String>,
+        /// Longest the plant holds simulation time waiting for a controller, s.
+        #[arg(long, default_value_t = 10.0)]
+        controller_wait_s: f64,
+        /// Do not wait for a monitor to attach before tick 0.
+        #[arg(long)]
+        no_monitor: bool,
         /// Controller variant (overrides the scenario's).
         #[arg(long, value_enum)]
         controller: Option<VariantArg>,
@@ -168,9 +178,18 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { scenario, in_process, controller, out } => {
+        Command::Run { scenario, in_process, run_id, controller_wait_s, no_monitor, controller, out } => {
             if !in_process {
-                anyhow::bail!("the three-process bus is not built yet (issue 4): run with --in-process");
+                let Some(run_id) = run_id else { anyhow::bail!("--run-id is required on the bus (or use --in-process)") };
+                if controller.is_some() {
+                    anyhow::bail!("--controller picks the variant in-process; on the bus the controller process chooses it");
+                }
+                let summary = bus::run_on_bus(&scenario, &run_id, &out, bus::WaitPolicy { max_wait_s: controller_wait_s }, !no_monitor)?;
+                println!("{}", serde_json::to_string_pretty(&summary)?);
+                if summary["completed"] != true {
+                    std::process::exit(1);
+                }
+                return Ok(());
             }
             let variant = controller.map(|v| match v {
                 VariantArg::Nominal => control::controller::Variant::Nominal,

@@ -4,16 +4,16 @@
 
 use anyhow::{bail, Context, Result};
 use control::controller::{Command, Controller, ControllerConfig, Measurement, Variant};
+pub use control::scenario::{controller_config, plant_model};
 use control::schedule::{Grid, Schedule, Vec5, Weights};
-use flight::actuators::{ActuatorConfig, Controls, Limits, SurfaceFaults, LEFT, RIGHT, RUDDER};
+use flight::actuators::{Controls, SurfaceFaults, LEFT, RIGHT, RUDDER};
 use flight::airdata::FlightData;
 use flight::interp::Pchip;
-use flight::mass::{MassModel, MassProperties};
 use flight::state::State;
 use flight::trim::{trim, EngineTrim, TrimRequest};
-use flight::{X15Config, X15};
+use flight::X15;
 use serde_json::json;
-use simbus_shared::scenario::{Fault, LimitSet, Scenario, Surface};
+use simbus_shared::scenario::{Fault, Scenario, Surface};
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, RunStats, CSV_HEADER};
 use std::io::Write;
 use std::path::Path;
@@ -36,53 +36,6 @@ impl CommandProfile {
     pub fn at(&self, t_s: f64) -> Command {
         Command { velocity_fps: self.velocity.eval(t_s).0, altitude_ft: self.altitude.eval(t_s).0 }
     }
-}
-
-/// The plant as the scenario configures it.
-pub fn plant_model(s: &Scenario) -> Result<X15> {
-    let mass = MassProperties::x15_checked(s.aircraft.weight_lb)?;
-    let limits = match s.aircraft.limits {
-        LimitSet::Paper => Limits::paper(),
-        LimitSet::Aircraft => Limits::aircraft(),
-    };
-    Ok(X15::new(X15Config { mass: MassModel::Constant(mass), actuators: ActuatorConfig { limits, ..ActuatorConfig::default() }, ..X15Config::default() }))
-}
-
-/// The controller configuration: the code's defaults, the scenario's overrides, then the CLI's
-/// variant if given.
-pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits) -> ControllerConfig {
-    let c = &s.controller;
-    let v = variant.or(c.variant.map(|v| match v {
-        simbus_shared::scenario::Variant::Nominal => Variant::Nominal,
-        simbus_shared::scenario::Variant::Adaptive => Variant::Adaptive,
-        simbus_shared::scenario::Variant::AdaptiveOnly => Variant::AdaptiveOnly,
-    }));
-    let mut cfg = ControllerConfig::defaults(v.unwrap_or(Variant::Adaptive));
-    if let Some(g) = c.gamma_x {
-        cfg.adaptive.gamma_x = g;
-    }
-    if let Some(g) = c.gamma_d {
-        cfg.adaptive.gamma_d = g;
-    }
-    if let Some(t) = c.theta_max {
-        cfg.adaptive.theta_max = t;
-    }
-    if let Some(r) = c.channel_rates {
-        cfg.adaptive.channel_rates = r;
-    }
-    if let Some(r) = c.reference_input {
-        cfg.reference_input = match r {
-            simbus_shared::scenario::ReferenceInput::None => control::controller::ReferenceInput::None,
-            simbus_shared::scenario::ReferenceInput::OuterLoop => control::controller::ReferenceInput::OuterLoop,
-        };
-    }
-    for (pid, over) in [(&mut cfg.speed_pid, c.speed_pid), (&mut cfg.altitude_pid, c.altitude_pid)] {
-        if let Some(o) = over {
-            (pid.kp, pid.ki, pid.kd, pid.derivative_filter_s) = (o.kp, o.ki, o.kd, o.derivative_filter_s);
-        }
-    }
-    cfg.surface_limits_rad = [limits.aileron_rad, limits.elevator_rad.1.min(-limits.elevator_rad.0), limits.rudder_rad];
-    cfg
 }
 
 /// Surface faults active at `t_s`.

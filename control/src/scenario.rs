@@ -1,0 +1,57 @@
+//! From a scenario to the plant and controller it describes — shared by the in-process loop,
+//! the plant process and the controller process, so all three build the same objects.
+
+use anyhow::Result;
+use crate::controller::{ControllerConfig, Variant};
+use flight::actuators::{ActuatorConfig, Limits};
+use flight::mass::{MassModel, MassProperties};
+use flight::{X15Config, X15};
+use simbus_shared::scenario::{LimitSet, Scenario};
+
+/// The plant as the scenario configures it.
+pub fn plant_model(s: &Scenario) -> Result<X15> {
+    let mass = MassProperties::x15_checked(s.aircraft.weight_lb)?;
+    let limits = match s.aircraft.limits {
+        LimitSet::Paper => Limits::paper(),
+        LimitSet::Aircraft => Limits::aircraft(),
+    };
+    Ok(X15::new(X15Config { mass: MassModel::Constant(mass), actuators: ActuatorConfig { limits, ..ActuatorConfig::default() }, ..X15Config::default() }))
+}
+
+/// The controller configuration: the code's defaults, the scenario's overrides, then the CLI's
+/// variant if given.
+pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits) -> ControllerConfig {
+    let c = &s.controller;
+    let v = variant.or(c.variant.map(|v| match v {
+        simbus_shared::scenario::Variant::Nominal => Variant::Nominal,
+        simbus_shared::scenario::Variant::Adaptive => Variant::Adaptive,
+        simbus_shared::scenario::Variant::AdaptiveOnly => Variant::AdaptiveOnly,
+    }));
+    let mut cfg = ControllerConfig::defaults(v.unwrap_or(Variant::Adaptive));
+    if let Some(g) = c.gamma_x {
+        cfg.adaptive.gamma_x = g;
+    }
+    if let Some(g) = c.gamma_d {
+        cfg.adaptive.gamma_d = g;
+    }
+    if let Some(t) = c.theta_max {
+        cfg.adaptive.theta_max = t;
+    }
+    if let Some(r) = c.channel_rates {
+        cfg.adaptive.channel_rates = r;
+    }
+    if let Some(r) = c.reference_input {
+        cfg.reference_input = match r {
+            simbus_shared::scenario::ReferenceInput::None => crate::controller::ReferenceInput::None,
+            simbus_shared::scenario::ReferenceInput::OuterLoop => crate::controller::ReferenceInput::OuterLoop,
+        };
+    }
+    for (pid, over) in [(&mut cfg.speed_pid, c.speed_pid), (&mut cfg.altitude_pid, c.altitude_pid)] {
+        if let Some(o) = over {
+            (pid.kp, pid.ki, pid.kd, pid.derivative_filter_s) = (o.kp, o.ki, o.kd, o.derivative_filter_s);
+        }
+    }
+    cfg.surface_limits_rad = [limits.aileron_rad, limits.elevator_rad.1.min(-limits.elevator_rad.0), limits.rudder_rad];
+    cfg
+}
+

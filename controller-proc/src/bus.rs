@@ -1,0 +1,188 @@
+//! The controller's end of the bus: waits for each tick's plant state, answers with its
+//! checkpoint and command, and resumes from the last checkpoint when restarted.
+
+use anyhow::{anyhow, bail, Result};
+use control::controller::{Command, Controller, ControllerState, Measurement, Variant};
+use control::pid::PidState;
+use control::schedule::Vec5;
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
+use simbus_shared::bus::{self, Checkpoint, ControlCommand, Header, PlantState};
+use std::time::{Duration, Instant};
+
+type Svc = ipc::Service;
+
+fn pid_raw(p: &PidState) -> [f64; 3] {
+    [p.integral, p.derivative, p.last_error]
+}
+
+fn pid_of(v: [f64; 3], initialised: bool) -> PidState {
+    PidState { integral: v[0], derivative: v[1], last_error: v[2], initialised }
+}
+
+fn variant_code(v: Variant) -> u32 {
+    match v {
+        Variant::Nominal => 0,
+        Variant::Adaptive => 1,
+        Variant::AdaptiveOnly => 2,
+    }
+}
+
+/// The controller's state as a checkpoint message (all of it: θ, x_m, both PIDs).
+pub fn checkpoint_of(s: &ControllerState, header: Header, variant: Variant) -> Checkpoint {
+    let mut theta = [0.0; 24];
+    for (i, row) in s.theta.iter().enumerate() {
+        theta[3 * i..3 * i + 3].copy_from_slice(row);
+    }
+    let flags = u32::from(s.initialised) | (u32::from(s.speed.initialised) << 1) | (u32::from(s.altitude.initialised) << 2);
+    Checkpoint { header, ticks: s.ticks, x_m: s.x_m, theta, speed_pid: pid_raw(&s.speed), altitude_pid: pid_raw(&s.altitude), flags, variant: variant_code(variant) }
+}
+
+/// And back.
+pub fn state_of(c: &Checkpoint) -> ControllerState {
+    let mut theta = [[0.0; 3]; 8];
+    for (i, row) in theta.iter_mut().enumerate() {
+        row.copy_from_slice(&c.theta[3 * i..3 * i + 3]);
+    }
+    ControllerState {
+        ticks: c.ticks,
+        x_m: c.x_m,
+        theta,
+        speed: pid_of(c.speed_pid, c.flags & 2 != 0),
+        altitude: pid_of(c.altitude_pid, c.flags & 4 != 0),
+        initialised: c.flags & 1 != 0,
+    }
+}
+
+fn plant_alive(cfg: &Config) -> bool {
+    let mut alive = false;
+    let _ = Node::<Svc>::list(cfg, |state| {
+        if let NodeState::Alive(view) = &state {
+            if view.details().as_ref().is_some_and(|d| d.name().as_str() == bus::node::PLANT) {
+                alive = true;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    alive
+}
+
+/// Serves a run until the plant says it is over (or disappears for `plant_timeout`).
+pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeout: Duration) -> Result<String> {
+    let cfg = bus::run_config(run_id).map_err(|e| anyhow!(e))?;
+    let _ = Node::<Svc>::list(&cfg, |state| {
+        if let NodeState::Dead(view) = state {
+            let _ = view.try_remove_stale_resources();
+        }
+        CallbackProgression::Continue
+    });
+    let node = NodeBuilder::new()
+        .name(&bus::node::CONTROLLER.try_into()?)
+        .config(&cfg)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(|e| anyhow!("creating the controller node: {e:?}"))?;
+    let name = |s: &str| -> Result<ServiceName> { s.try_into().map_err(|e| anyhow!("service name {s}: {e:?}")) };
+    let state = node
+        .service_builder(&name(bus::service::STATE)?)
+        .publish_subscribe::<PlantState>()
+        .history_size(1)
+        .subscriber_max_buffer_size(4096)
+        .max_subscribers(8)
+        .max_publishers(1)
+        .open_or_create()
+        .map_err(|e| anyhow!("state service: {e:?}"))?;
+    let command = node
+        .service_builder(&name(bus::service::COMMAND)?)
+        .publish_subscribe::<ControlCommand>()
+        .subscriber_max_buffer_size(4096)
+        .max_subscribers(8)
+        .max_publishers(4)
+        .open_or_create()
+        .map_err(|e| anyhow!("command service: {e:?}"))?;
+    let checkpoint = node
+        .service_builder(&name(bus::service::CHECKPOINT)?)
+        .publish_subscribe::<Checkpoint>()
+        .history_size(2)
+        .subscriber_max_buffer_size(4)
+        .max_publishers(4)
+        .open_or_create()
+        .map_err(|e| anyhow!("checkpoint service: {e:?}"))?;
+    let state_ev = node.service_builder(&name(bus::service::STATE)?).event().open_or_create().map_err(|e| anyhow!("state event: {e:?}"))?;
+    let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
+    let state_sub = state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
+    let state_listen = state_ev.listener_builder().create().map_err(|e| anyhow!("state listener: {e:?}"))?;
+    let command_pub = command.publisher_builder().create().map_err(|e| anyhow!("command publisher: {e:?}"))?;
+    let command_notify = command_ev.notifier_builder().create().map_err(|e| anyhow!("command notifier: {e:?}"))?;
+    let checkpoint_pub = checkpoint.publisher_builder().create().map_err(|e| anyhow!("checkpoint publisher: {e:?}"))?;
+    // The last two checkpoints, from the history, to resume from.
+    let mut saved: Vec<Checkpoint> = Vec::new();
+    if !cold {
+        let sub = checkpoint.subscriber_builder().create().map_err(|e| anyhow!("checkpoint subscriber: {e:?}"))?;
+        // History is pushed by the publisher side on connection; a dead predecessor's samples
+        // stay in the service, so give it a moment.
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_millis(50) {
+            while let Some(s) = sub.receive().map_err(|e| anyhow!("checkpoint receive: {e:?}"))? {
+                saved.push(*s.payload());
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    let run = bus::run_number(run_id);
+    let variant = controller.config.variant;
+    let mut expected: Option<u64> = None;
+    let mut silent_since = Instant::now();
+    loop {
+        state_listen.timed_wait(|_| {}, bus::POLL).map_err(|e| anyhow!("waiting for the plant: {e:?}"))?;
+        let mut latest = None;
+        while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
+            let st = *s.payload();
+            match st.header.check(run, 0, None) {
+                Ok(()) => latest = Some(st),
+                Err(r) => eprintln!("controller-proc: refused a plant state: {r:?}"),
+            }
+        }
+        let Some(st) = latest else {
+            if silent_since.elapsed() > plant_timeout && !plant_alive(&cfg) {
+                bail!("the plant is gone (no state for {:.1} s and no plant node)", plant_timeout.as_secs_f64());
+            }
+            continue;
+        };
+        silent_since = Instant::now();
+        if st.last == 2 {
+            return Ok(format!("run over after tick {}", st.header.tick.saturating_sub(1)));
+        }
+        let k = st.header.tick;
+        if expected.is_some_and(|e| k < e) {
+            continue; // already answered
+        }
+        if expected.is_none() && k > 0 {
+            match saved.iter().find(|c| c.header.tick + 1 == k && c.header.run_id == run) {
+                Some(c) => {
+                    controller.state = state_of(c);
+                    eprintln!("controller-proc: resumed at tick {k} from the checkpoint of tick {}", c.header.tick);
+                }
+                None => eprintln!("controller-proc: joined at tick {k} cold (no checkpoint for tick {})", k - 1),
+            }
+        }
+        let m = Measurement { x_p: Vec5::from_column_slice(&st.x_p), velocity_fps: st.velocity_fps, altitude_ft: st.altitude_ft };
+        let cmd = Command { velocity_fps: st.velocity_cmd_fps, altitude_ft: st.altitude_cmd_ft };
+        let o = controller.step(&m, &cmd, st.dt_s);
+        let header = Header::new(run, st.header.epoch, k);
+        checkpoint_pub.send_copy(checkpoint_of(&controller.state, header, variant)).map_err(|e| anyhow!("checkpoint send: {e:?}"))?;
+        let msg = ControlCommand {
+            header,
+            aileron_rad: o.aileron_rad,
+            elevator_rad: o.elevator_rad,
+            rudder_rad: o.rudder_rad,
+            throttle: o.throttle,
+            speed_brake: o.speed_brake,
+            sample: o.sample(&m, controller.config.surface_limits_rad),
+        };
+        command_pub.send_copy(msg).map_err(|e| anyhow!("command send: {e:?}"))?;
+        let _ = command_notify.notify();
+        expected = Some(k + 1);
+    }
+}

@@ -1,0 +1,252 @@
+//! The plant's end of the bus: publishes each tick's state, waits (bounded) for the matching
+//! command, and watches the controller's health while it waits.
+
+use crate::run::{ControlLink, TickInput, TickOutput};
+use anyhow::{anyhow, bail, Context, Result};
+use flight::actuators::Controls;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+use iceoryx2::node::NodeView;
+use simbus_shared::bus::{self, ControlCommand, Header, PlantState, Rejection};
+use std::time::{Duration, Instant};
+
+type Svc = ipc::Service;
+
+/// What the plant does while no controller answers.
+#[derive(Debug, Clone, Copy)]
+pub struct WaitPolicy {
+    /// Longest the plant holds simulation time waiting for a command, s.
+    pub max_wait_s: f64,
+}
+
+pub struct BusLink {
+    run: u64,
+    epoch: u32,
+    cfg: Config,
+    node: Node<Svc>,
+    state_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, PlantState, ()>,
+    command_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, ControlCommand, ()>,
+    state_pub: iceoryx2::port::publisher::Publisher<Svc, PlantState, ()>,
+    state_notify: iceoryx2::port::notifier::Notifier<Svc>,
+    command_sub: iceoryx2::port::subscriber::Subscriber<Svc, ControlCommand, ()>,
+    command_listen: iceoryx2::port::listener::Listener<Svc>,
+    policy: WaitPolicy,
+    rejected: u64,
+    waits_over_deadline: u64,
+    longest_wait_s: f64,
+    controller_seen_dead: u64,
+    log: Vec<String>,
+}
+
+/// Removes what crashed nodes of this run's domain left behind.
+pub fn clean_dead_nodes(cfg: &Config) -> usize {
+    let mut cleaned = 0;
+    let _ = Node::<Svc>::list(cfg, |state| {
+        if let NodeState::Dead(view) = state {
+            if view.try_remove_stale_resources().is_ok() {
+                cleaned += 1;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    cleaned
+}
+
+/// Whether a node of that name is alive in the domain.
+pub fn node_alive(cfg: &Config, name: &str) -> bool {
+    let mut alive = false;
+    let _ = Node::<Svc>::list(cfg, |state| {
+        if let NodeState::Alive(view) = &state {
+            if view.details().as_ref().is_some_and(|d| d.name().as_str() == name) {
+                alive = true;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    alive
+}
+
+impl BusLink {
+    pub fn connect(run_id: &str, policy: WaitPolicy) -> Result<Self> {
+        let cfg = bus::run_config(run_id).map_err(|e| anyhow!(e))?;
+        clean_dead_nodes(&cfg);
+        let node = NodeBuilder::new()
+            .name(&bus::node::PLANT.try_into()?)
+            .config(&cfg)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Svc>()
+            .map_err(|e| anyhow!("creating the plant node: {e:?}"))?;
+        let name = |s: &str| -> Result<ServiceName> { s.try_into().map_err(|e| anyhow!("service name {s}: {e:?}")) };
+        let state = node
+            .service_builder(&name(bus::service::STATE)?)
+            .publish_subscribe::<PlantState>()
+            .history_size(1)
+            .subscriber_max_buffer_size(4096)
+            .max_subscribers(8)
+            .max_publishers(1)
+            .open_or_create()
+            .map_err(|e| anyhow!("state service: {e:?}"))?;
+        let command = node
+            .service_builder(&name(bus::service::COMMAND)?)
+            .publish_subscribe::<ControlCommand>()
+            .subscriber_max_buffer_size(4096)
+            .max_subscribers(8)
+            .max_publishers(4)
+            .open_or_create()
+            .map_err(|e| anyhow!("command service: {e:?}"))?;
+        let state_ev = node.service_builder(&name(bus::service::STATE)?).event().open_or_create().map_err(|e| anyhow!("state event: {e:?}"))?;
+        let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
+        let state_pub = state.publisher_builder().create().map_err(|e| anyhow!("state publisher: {e:?}"))?;
+        let state_notify = state_ev.notifier_builder().create().map_err(|e| anyhow!("state notifier: {e:?}"))?;
+        let command_sub = command.subscriber_builder().create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
+        let command_listen = command_ev.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+        Ok(Self {
+            run: bus::run_number(run_id),
+            epoch: 0,
+            cfg,
+            node,
+            state_service: state,
+            command_service: command,
+            state_pub,
+            state_notify,
+            command_sub,
+            command_listen,
+            policy,
+            rejected: 0,
+            waits_over_deadline: 0,
+            longest_wait_s: 0.0,
+            controller_seen_dead: 0,
+            log: Vec::new(),
+        })
+    }
+
+    /// Waits until a controller and a monitor are attached, so that no tick is missed.
+    pub fn wait_for_peers(&mut self, need_monitor: bool, timeout: Duration) -> Result<()> {
+        let start = Instant::now();
+        loop {
+            // The controller subscribes to states and publishes commands; the monitor subscribes
+            // to both. Counting ports (not just nodes) closes the window in which a node exists
+            // but has not yet opened its subscriber.
+            let subscribers = self.state_service.dynamic_config().number_of_subscribers();
+            let commanders = self.command_service.dynamic_config().number_of_publishers();
+            let command_readers = self.command_service.dynamic_config().number_of_subscribers();
+            let controller = commanders >= 1;
+            let monitor = !need_monitor || (subscribers >= 2 && command_readers >= 2);
+            let _ = self.state_pub.update_connections();
+            if controller && monitor && subscribers >= 1 {
+                return Ok(());
+            }
+            if start.elapsed() > timeout {
+                bail!("no {} after {:.0} s", if controller { "monitor" } else { "controller" }, timeout.as_secs_f64());
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    fn publish(&self, msg: PlantState) -> Result<()> {
+        let sample = self.state_pub.loan_uninit().map_err(|e| anyhow!("loan: {e:?}"))?;
+        sample.write_payload(msg).send().map_err(|e| anyhow!("send state: {e:?}"))?;
+        let _ = self.state_notify.notify();
+        Ok(())
+    }
+
+    fn log(&mut self, line: String) {
+        eprintln!("plant-proc: {line}");
+        self.log.push(line);
+    }
+}
+
+impl ControlLink for BusLink {
+    fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
+        let msg = PlantState {
+            header: Header::new(self.run, self.epoch, i.tick),
+            dt_s: i.dt_s,
+            x_p: [i.measurement.x_p[0], i.measurement.x_p[1], i.measurement.x_p[2], i.measurement.x_p[3], i.measurement.x_p[4]],
+            velocity_fps: i.measurement.velocity_fps,
+            altitude_ft: i.measurement.altitude_ft,
+            velocity_cmd_fps: i.command.velocity_fps,
+            altitude_cmd_ft: i.command.altitude_ft,
+            last: u32::from(i.last),
+            _pad: 0,
+            sample: i.plant,
+        };
+        self.publish(msg)?;
+        let started = Instant::now();
+        let mut controller_was_alive = true;
+        let found = loop {
+            // Sleep until the controller notifies, at most one poll period (no busy spinning).
+            let mut woke = false;
+            self.command_listen.timed_wait(|_| woke = true, bus::POLL).map_err(|e| anyhow!("waiting for a command: {e:?}"))?;
+            let mut found = None;
+            while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
+                let c = *sample.payload();
+                match c.header.check(self.run, self.epoch, Some(i.tick)) {
+                    Ok(()) => found = Some(c),
+                    Err(Rejection::StaleEpoch { .. }) | Err(Rejection::WrongTick { .. }) => self.rejected += 1,
+                    Err(r) => {
+                        self.rejected += 1;
+                        let line = format!("tick {}: refused a command: {r:?}", i.tick);
+                        self.log(line);
+                    }
+                }
+            }
+            if let Some(c) = found {
+                break c;
+            }
+            let waited = started.elapsed().as_secs_f64();
+            if !woke {
+                // Nothing arrived for a poll period: is the controller there at all?
+                let alive = node_alive(&self.cfg, bus::node::CONTROLLER);
+                if !alive && controller_was_alive {
+                    self.controller_seen_dead += 1;
+                    clean_dead_nodes(&self.cfg);
+                    let line = format!("tick {}: controller gone; simulation time frozen at {:.2} s", i.tick, i.t_s);
+                    self.log(line);
+                }
+                controller_was_alive = alive;
+                // A newcomer gets the current state from the history.
+                let _ = self.state_pub.update_connections();
+            }
+            if waited > self.policy.max_wait_s {
+                bail!("no command for tick {} within {:.1} s", i.tick, self.policy.max_wait_s);
+            }
+        };
+        let waited = started.elapsed().as_secs_f64();
+        self.longest_wait_s = self.longest_wait_s.max(waited);
+        if waited > 0.1 {
+            self.waits_over_deadline += 1;
+        }
+        let controls = Controls { aileron_rad: found.aileron_rad, elevator_rad: found.elevator_rad, rudder_rad: found.rudder_rad, throttle: found.throttle, speed_brake: found.speed_brake };
+        Ok(TickOutput { controls, sample: found.sample })
+    }
+
+    fn finish(&mut self, tick: u64) -> Result<()> {
+        // An end marker past the last tick: peers stop waiting.
+        let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, ..PlantState::default() };
+        self.publish(msg)?;
+        let _ = &self.node;
+        Ok(())
+    }
+
+    fn report(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert("controller_restarts".into(), self.controller_seen_dead.into());
+        m.insert("rejected_messages".into(), self.rejected.into());
+        m.insert("waits_over_100ms".into(), self.waits_over_deadline.into());
+        m.insert("longest_wait_s".into(), self.longest_wait_s.into());
+        m.insert("bus_log".into(), self.log.clone().into());
+        m
+    }
+
+    fn mode(&self) -> &'static str {
+        "bus"
+    }
+}
+
+/// Connection and run options from the command line.
+pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, policy: WaitPolicy, need_monitor: bool) -> Result<serde_json::Value> {
+    let prepared = crate::run::Prepared::load(path, None)?;
+    let mut link = BusLink::connect(run_id, policy).context("joining the bus")?;
+    link.wait_for_peers(need_monitor, Duration::from_secs_f64(policy.max_wait_s.max(5.0)))?;
+    crate::run::fly(&prepared, &mut link, out, false)
+}
