@@ -100,35 +100,12 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
         .max_publishers(4)
         .open_or_create()
         .map_err(|e| anyhow!("command service: {e:?}"))?;
-    let checkpoint = node
-        .service_builder(&name(bus::service::CHECKPOINT)?)
-        .publish_subscribe::<Checkpoint>()
-        .history_size(2)
-        .subscriber_max_buffer_size(4)
-        .max_publishers(4)
-        .open_or_create()
-        .map_err(|e| anyhow!("checkpoint service: {e:?}"))?;
     let state_ev = node.service_builder(&name(bus::service::STATE)?).event().open_or_create().map_err(|e| anyhow!("state event: {e:?}"))?;
     let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
     let state_sub = state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
     let state_listen = state_ev.listener_builder().create().map_err(|e| anyhow!("state listener: {e:?}"))?;
     let command_pub = command.publisher_builder().create().map_err(|e| anyhow!("command publisher: {e:?}"))?;
     let command_notify = command_ev.notifier_builder().create().map_err(|e| anyhow!("command notifier: {e:?}"))?;
-    let checkpoint_pub = checkpoint.publisher_builder().create().map_err(|e| anyhow!("checkpoint publisher: {e:?}"))?;
-    // The last two checkpoints, from the history, to resume from.
-    let mut saved: Vec<Checkpoint> = Vec::new();
-    if !cold {
-        let sub = checkpoint.subscriber_builder().create().map_err(|e| anyhow!("checkpoint subscriber: {e:?}"))?;
-        // History is pushed by the publisher side on connection; a dead predecessor's samples
-        // stay in the service, so give it a moment.
-        let t = Instant::now();
-        while t.elapsed() < Duration::from_millis(50) {
-            while let Some(s) = sub.receive().map_err(|e| anyhow!("checkpoint receive: {e:?}"))? {
-                saved.push(*s.payload());
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
-    }
 
     let run = bus::run_number(run_id);
     let variant = controller.config.variant;
@@ -159,19 +136,20 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
             continue; // already answered
         }
         if expected.is_none() && k > 0 {
-            match saved.iter().find(|c| c.header.tick + 1 == k && c.header.run_id == run) {
-                Some(c) => {
-                    controller.state = state_of(c);
-                    eprintln!("controller-proc: resumed at tick {k} from the checkpoint of tick {}", c.header.tick);
-                }
-                None => eprintln!("controller-proc: joined at tick {k} cold (no checkpoint for tick {})", k - 1),
+            let c = &st.checkpoint;
+            if cold {
+                eprintln!("controller-proc: joined at tick {k} cold (as asked)");
+            } else if c.header.tick + 1 == k && c.header.run_id == run && c.header.protocol == bus::PROTOCOL_VERSION {
+                controller.state = state_of(c);
+                eprintln!("controller-proc: resumed at tick {k} from the checkpoint of tick {}", c.header.tick);
+            } else {
+                eprintln!("controller-proc: joined at tick {k} cold (the plant holds no checkpoint for tick {})", k - 1);
             }
         }
         let m = Measurement { x_p: Vec5::from_column_slice(&st.x_p), velocity_fps: st.velocity_fps, altitude_ft: st.altitude_ft };
         let cmd = Command { velocity_fps: st.velocity_cmd_fps, altitude_ft: st.altitude_cmd_ft };
         let o = controller.step(&m, &cmd, st.dt_s);
         let header = Header::new(run, st.header.epoch, k);
-        checkpoint_pub.send_copy(checkpoint_of(&controller.state, header, variant)).map_err(|e| anyhow!("checkpoint send: {e:?}"))?;
         let msg = ControlCommand {
             header,
             aileron_rad: o.aileron_rad,
@@ -180,6 +158,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
             throttle: o.throttle,
             speed_brake: o.speed_brake,
             sample: o.sample(&m, controller.config.surface_limits_rad),
+            checkpoint: checkpoint_of(&controller.state, header, variant),
         };
         command_pub.send_copy(msg).map_err(|e| anyhow!("command send: {e:?}"))?;
         let _ = command_notify.notify();

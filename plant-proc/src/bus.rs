@@ -17,6 +17,8 @@ type Svc = ipc::Service;
 pub struct WaitPolicy {
     /// Longest the plant holds simulation time waiting for a command, s.
     pub max_wait_s: f64,
+    /// Simulation seconds per wall second (None: as fast as possible).
+    pub pace: Option<f64>,
 }
 
 pub struct BusLink {
@@ -36,6 +38,11 @@ pub struct BusLink {
     longest_wait_s: f64,
     controller_seen_dead: u64,
     log: Vec<String>,
+    /// The checkpoint that came with the last applied command.
+    checkpoint: bus::Checkpoint,
+    started: Option<Instant>,
+    /// Wall time the plant spent frozen waiting for a controller (paced runs shift by it).
+    frozen_s: f64,
 }
 
 /// Removes what crashed nodes of this run's domain left behind.
@@ -117,6 +124,9 @@ impl BusLink {
             longest_wait_s: 0.0,
             controller_seen_dead: 0,
             log: Vec::new(),
+            checkpoint: bus::Checkpoint::default(),
+            started: None,
+            frozen_s: 0.0,
         })
     }
 
@@ -158,6 +168,13 @@ impl BusLink {
 
 impl ControlLink for BusLink {
     fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
+        if let Some(pace) = self.policy.pace {
+            let start = *self.started.get_or_insert_with(Instant::now);
+            let due = Duration::from_secs_f64(i.t_s / pace + self.frozen_s);
+            if let Some(rest) = due.checked_sub(start.elapsed()) {
+                std::thread::sleep(rest);
+            }
+        }
         let msg = PlantState {
             header: Header::new(self.run, self.epoch, i.tick),
             dt_s: i.dt_s,
@@ -169,6 +186,7 @@ impl ControlLink for BusLink {
             last: u32::from(i.last),
             _pad: 0,
             sample: i.plant,
+            checkpoint: self.checkpoint,
         };
         self.publish(msg)?;
         let started = Instant::now();
@@ -215,7 +233,9 @@ impl ControlLink for BusLink {
         self.longest_wait_s = self.longest_wait_s.max(waited);
         if waited > 0.1 {
             self.waits_over_deadline += 1;
+            self.frozen_s += waited;
         }
+        self.checkpoint = found.checkpoint;
         let controls = Controls { aileron_rad: found.aileron_rad, elevator_rad: found.elevator_rad, rudder_rad: found.rudder_rad, throttle: found.throttle, speed_brake: found.speed_brake };
         Ok(TickOutput { controls, sample: found.sample })
     }

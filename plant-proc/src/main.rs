@@ -92,6 +92,9 @@ enum Command {
         /// Do not wait for a monitor to attach before tick 0.
         #[arg(long)]
         no_monitor: bool,
+        /// Pace simulation time against the wall clock (1 = real time); default: as fast as possible.
+        #[arg(long)]
+        pace: Option<f64>,
         /// Controller variant (overrides the scenario's).
         #[arg(long, value_enum)]
         controller: Option<VariantArg>,
@@ -178,13 +181,18 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { scenario, in_process, run_id, controller_wait_s, no_monitor, controller, out } => {
+        Command::Run { scenario, in_process, run_id, controller_wait_s, no_monitor, pace, controller, out } => {
             if !in_process {
                 let Some(run_id) = run_id else { anyhow::bail!("--run-id is required on the bus (or use --in-process)") };
+                if let Some(p) = pace {
+                    if !(p.is_finite() && p > 0.0) {
+                        anyhow::bail!("--pace {p}: must be a positive number (1 = real time)");
+                    }
+                }
                 if controller.is_some() {
                     anyhow::bail!("--controller picks the variant in-process; on the bus the controller process chooses it");
                 }
-                let summary = bus::run_on_bus(&scenario, &run_id, &out, bus::WaitPolicy { max_wait_s: controller_wait_s }, !no_monitor)?;
+                let summary = bus::run_on_bus(&scenario, &run_id, &out, bus::WaitPolicy { max_wait_s: controller_wait_s, pace }, !no_monitor)?;
                 println!("{}", serde_json::to_string_pretty(&summary)?);
                 if summary["completed"] != true {
                     std::process::exit(1);

@@ -1,8 +1,12 @@
 //! The bus: message types, service names, run isolation and the ports each process holds.
 //!
 //! One tick k: the plant publishes [`PlantState`] k and notifies; the controller wakes, computes,
-//! publishes its [`Checkpoint`] (its state after tick k) and then its [`ControlCommand`] k, and
-//! notifies; the plant wakes, applies the command and integrates to k + 1. Every payload carries
+//! publishes its [`ControlCommand`] k — which carries its [`Checkpoint`], its whole state after
+//! tick k — and notifies; the plant wakes, applies the command and integrates to k + 1. The plant
+//! echoes the last checkpoint in every state it publishes: the plant outlives a crashed
+//! controller, so a restarted one finds in the state of tick k exactly the checkpoint of k − 1 it
+//! must resume from (iceoryx2 history dies with its publisher, so the controller's own would not
+//! survive the crash). Every payload carries
 //! a [`Header`] — protocol version, run id, epoch, tick — and a receiver drops (and counts)
 //! anything stale, foreign or of another version.
 //!
@@ -79,6 +83,9 @@ pub struct PlantState {
     pub last: u32,
     pub _pad: u32,
     pub sample: PlantSample,
+    /// The controller's checkpoint that came with the last applied command (tick k − 1), for a
+    /// restarted controller; its header's tick says which tick it belongs to.
+    pub checkpoint: Checkpoint,
 }
 
 /// The controller's answer to tick k.
@@ -93,6 +100,8 @@ pub struct ControlCommand {
     pub throttle: f64,
     pub speed_brake: f64,
     pub sample: ControlSample,
+    /// The controller's whole state after this tick.
+    pub checkpoint: Checkpoint,
 }
 
 /// The controller's whole state after tick k (see `control::controller::ControllerState`).
@@ -118,7 +127,6 @@ pub struct Checkpoint {
 pub mod service {
     pub const STATE: &str = "simbus/plant/state";
     pub const COMMAND: &str = "simbus/controller/command";
-    pub const CHECKPOINT: &str = "simbus/controller/checkpoint";
 }
 
 /// Node names.

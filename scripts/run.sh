@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Fly a scenario through the three processes — plant, controller, monitor — over iceoryx2.
+#   scripts/run.sh SCENARIO [--controller nominal|adaptive|adaptive-only] [--out DIR] [--in-process]
+# --pace FACTOR paces simulation time against the wall clock (1 = real time) so a person can watch.
+# Builds in release if needed, makes a run id and an output folder (default runs/<scenario>-<time>),
+# starts the trio, restarts the controller warm if it crashes, stops all three on Ctrl-C, prints
+# the summary, and exits non-zero when the run did not complete.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
+
+usage() { echo "usage: scripts/run.sh SCENARIO [--controller VARIANT] [--out DIR] [--in-process] [--pace FACTOR] [--max-restarts N]" >&2; exit 2; }
+[ $# -ge 1 ] || usage
+scenario="$1"; shift
+controller=""; out=""; in_process=0; max_restarts=3; pace=""
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --controller) controller="$2"; shift 2 ;;
+        --out) out="$2"; shift 2 ;;
+        --in-process) in_process=1; shift ;;
+        --max-restarts) max_restarts="$2"; shift 2 ;;
+        --pace) pace="$2"; shift 2 ;;
+        *) usage ;;
+    esac
+done
+[ -f "$scenario" ] || { echo "scripts/run.sh: no scenario file $scenario" >&2; exit 2; }
+name=$(basename "$scenario" .toml)
+stamp=$(date +%Y%m%d-%H%M%S)
+out="${out:-runs/$name-$stamp}"
+mkdir -p "$out"
+
+cargo build -q --release -p plant-proc -p controller-proc -p monitor-proc
+bin="$CARGO_TARGET_DIR/release"
+
+if [ "$in_process" = 1 ]; then
+    set +e
+    "$bin/plant-proc" run "$scenario" --in-process ${controller:+--controller "$controller"} --out "$out" > "$out/summary.stdout"
+    status=$?
+    cat "$out/summary.json"
+    exit $status
+fi
+
+run_id="r$(printf '%s' "$name-$stamp-$$" | cksum | cut -d' ' -f1)"
+echo "run $run_id → $out" >&2
+pids=()
+cleanup() {
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+    wait 2>/dev/null || true
+}
+trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; cleanup; exit 130' INT TERM
+
+"$bin/monitor-proc" --run-id "$run_id" --out "$out" 2>> "$out/monitor.log" &
+monitor=$!; pids+=("$monitor")
+start_controller() {
+    "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
+    controller_pid=$!; pids+=("$controller_pid")
+}
+start_controller
+"$bin/plant-proc" run "$scenario" --run-id "$run_id" --out "$out" ${pace:+--pace "$pace"} > "$out/summary.stdout" 2>> "$out/plant.log" &
+plant=$!; pids+=("$plant")
+
+# Supervise: restart a controller that died while the plant still runs.
+restarts=0
+while kill -0 "$plant" 2>/dev/null; do
+    if ! kill -0 "$controller_pid" 2>/dev/null; then
+        if wait "$controller_pid"; then break; fi
+        if [ "$restarts" -ge "$max_restarts" ]; then
+            echo "scripts/run.sh: controller crashed $restarts times; not restarting" >&2
+            break
+        fi
+        restarts=$((restarts + 1))
+        echo "scripts/run.sh: controller crashed; warm restart $restarts" >&2
+        start_controller
+    fi
+    sleep 0.05
+done
+set +e
+wait "$plant"; status=$?
+wait "$monitor" 2>/dev/null
+wait "$controller_pid" 2>/dev/null
+set -e
+cat "$out/summary.json" 2>/dev/null || cat "$out/summary.stdout"
+exit $status
