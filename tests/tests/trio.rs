@@ -1,0 +1,145 @@
+//! The trio as real processes: plant, controller and monitor over iceoryx2, against the same
+//! scenario flown in one process.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// The workspace's binaries, next to this test's own executable (cargo builds them for the
+/// integration tests of their packages).
+fn bin(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap().parent().unwrap();
+    let p = dir.join(name);
+    assert!(p.exists(), "{} not built; run the tests with `cargo test --workspace`", p.display());
+    p
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("simbus-trio-{}", std::process::id())).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_id(tag: &str) -> String {
+    format!("t{}-{tag}", std::process::id())
+}
+
+const SCENARIO: &str = "scenarios/paper-elevator-loss.toml";
+
+fn in_process(out: &Path) {
+    let o = Command::new(bin("plant-proc")).args(["run", SCENARIO, "--in-process", "--controller", "adaptive", "--out"]).arg(out).current_dir(root()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+struct Trio {
+    plant: Child,
+    controller: Child,
+    monitor: Child,
+    run_id: String,
+    out: PathBuf,
+}
+
+fn controller(run_id: &str) -> Child {
+    Command::new(bin("controller-proc"))
+        .args(["run", "--run-id", run_id, "--scenario", SCENARIO, "--controller", "adaptive"])
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+fn start(tag: &str, pace: Option<f64>) -> Trio {
+    let (run_id, out) = (run_id(tag), scratch(tag));
+    let monitor = Command::new(bin("monitor-proc")).args(["--run-id", &run_id, "--out"]).arg(&out).stderr(Stdio::null()).spawn().unwrap();
+    let controller = controller(&run_id);
+    let mut plant = Command::new(bin("plant-proc"));
+    plant.args(["run", SCENARIO, "--run-id", &run_id, "--out"]).arg(&out).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::null());
+    if let Some(p) = pace {
+        plant.args(["--pace", &p.to_string()]);
+    }
+    Trio { plant: plant.spawn().unwrap(), controller, monitor, run_id, out }
+}
+
+impl Trio {
+    fn wait(mut self) -> (PathBuf, serde_json::Value) {
+        assert!(self.plant.wait().unwrap().success(), "plant failed");
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while self.monitor.try_wait().unwrap().is_none() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = self.controller.wait();
+        let summary = serde_json::from_str(&std::fs::read_to_string(self.out.join("summary.json")).unwrap()).unwrap();
+        (self.out, summary)
+    }
+}
+
+fn same_trajectory(a: &Path, b: &Path) -> bool {
+    std::fs::read(a.join("trajectory.csv")).unwrap() == std::fs::read(b.join("trajectory.csv")).unwrap()
+}
+
+#[test]
+fn the_paper_scenario_through_the_trio_is_bit_identical_to_in_process() {
+    let reference = scratch("reference");
+    in_process(&reference);
+    let (out, summary) = start("plain", None).wait();
+    assert_eq!(summary["completed"], true);
+    assert_eq!(summary["mode"], "bus");
+    assert!(same_trajectory(&reference, &out), "trajectories differ");
+    // The monitor saw every tick.
+    let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
+    assert_eq!(monitor["ticks_missed"], 0);
+    assert_eq!(monitor["rows_written"], 16_001);
+}
+
+#[test]
+fn three_controller_kills_with_warm_restarts_leave_the_trajectory_unchanged() {
+    let reference = scratch("reference-kills");
+    in_process(&reference);
+    // Paced (160 s at 20×: 8 s) so the kills land mid-run, at different ticks each time.
+    let mut trio = start("kills", Some(20.0));
+    for delay_ms in [1_300u64, 2_100, 1_700] {
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        trio.controller.kill().unwrap(); // SIGKILL
+        let _ = trio.controller.wait();
+        trio.controller = controller(&trio.run_id);
+    }
+    let (out, summary) = trio.wait();
+    assert_eq!(summary["completed"], true);
+    assert_eq!(summary["controller_restarts"], 3, "{summary}");
+    assert!(same_trajectory(&reference, &out), "trajectory changed by the restarts");
+}
+
+#[test]
+fn two_trios_at_once_do_not_see_each_other() {
+    let reference = scratch("reference-two");
+    in_process(&reference);
+    let (a, b) = (start("one", None), start("two", None));
+    let ((out_a, sa), (out_b, sb)) = (a.wait(), b.wait());
+    assert_eq!(sa["completed"], true);
+    assert_eq!(sb["completed"], true);
+    assert_eq!(sa["rejected_messages"], 0);
+    assert!(same_trajectory(&reference, &out_a) && same_trajectory(&reference, &out_b));
+}
+
+#[test]
+fn after_all_three_are_killed_a_new_run_on_the_same_id_runs_cleanly() {
+    let mut trio = start("crash", Some(20.0));
+    std::thread::sleep(Duration::from_millis(1_500));
+    for c in [&mut trio.plant, &mut trio.controller, &mut trio.monitor] {
+        c.kill().unwrap();
+        let _ = c.wait();
+    }
+    // Same run id, so the same domain with the dead nodes' leftovers.
+    let reference = scratch("reference-crash");
+    in_process(&reference);
+    let (out, summary) = start("crash", None).wait();
+    assert_eq!(summary["completed"], true);
+    assert!(same_trajectory(&reference, &out));
+}
