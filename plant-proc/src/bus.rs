@@ -255,6 +255,14 @@ impl ControlLink for BusLink {
         m.insert("waits_over_100ms".into(), self.waits_over_deadline.into());
         m.insert("longest_wait_s".into(), self.longest_wait_s.into());
         m.insert("bus_log".into(), self.log.clone().into());
+        // The variant the controller process actually ran (it chooses; the plant only learns it
+        // from the checkpoints).
+        let variant = match self.checkpoint.variant {
+            0 => "nominal",
+            1 => "adaptive",
+            _ => "adaptive-only",
+        };
+        m.insert("controller".into(), variant.into());
         m
     }
 
