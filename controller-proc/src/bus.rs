@@ -68,7 +68,7 @@ fn plant_alive(cfg: &Config) -> bool {
 }
 
 /// Serves a run until the plant says it is over (or disappears for `plant_timeout`).
-pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeout: Duration) -> Result<String> {
+pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeout: Duration, protocol: Option<u32>) -> Result<String> {
     let cfg = bus::run_config(run_id).map_err(|e| anyhow!(e))?;
     let _ = Node::<Svc>::list(&cfg, |state| {
         if let NodeState::Dead(view) = state {
@@ -149,7 +149,10 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
         let m = Measurement { x_p: Vec5::from_column_slice(&st.x_p), velocity_fps: st.velocity_fps, altitude_ft: st.altitude_ft };
         let cmd = Command { velocity_fps: st.velocity_cmd_fps, altitude_ft: st.altitude_cmd_ft };
         let o = controller.step(&m, &cmd, st.dt_s);
-        let header = Header::new(run, st.header.epoch, k);
+        let mut header = Header::new(run, st.header.epoch, k);
+        if let Some(p) = protocol {
+            header.protocol = p;
+        }
         let msg = ControlCommand {
             header,
             aileron_rad: o.aileron_rad,

@@ -47,6 +47,9 @@ enum Command {
         /// Give up when the plant has been silent and gone this long, s.
         #[arg(long, default_value_t = 5.0)]
         plant_timeout_s: f64,
+        /// Speak another protocol version (to test that the plant refuses it).
+        #[arg(long, hide = true)]
+        protocol_version: Option<u32>,
     },
     /// Design the gain schedule over the (V, h) grid: trim, linearize, LQR, reference model and
     /// Lyapunov matrix at every point that trims. With --scenario, the aircraft comes from it and
@@ -83,7 +86,7 @@ fn eigen(e: &[Complex<f64>]) -> Value {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { run_id, scenario, controller, cold, plant_timeout_s } => {
+        Command::Run { run_id, scenario, controller, cold, plant_timeout_s, protocol_version } => {
             let sc = Scenario::load(&scenario)?;
             let model = control::scenario::plant_model(&sc)?;
             let schedule = Schedule::design(&model, Grid::default(), Weights::default());
@@ -94,7 +97,7 @@ fn run(cli: Cli) -> Result<()> {
             });
             let config = control::scenario::controller_config(&sc, variant, &model.config.actuators.limits);
             let mut c = control::controller::Controller::new(config, &schedule);
-            let how = bus::serve(&run_id, &mut c, cold, std::time::Duration::from_secs_f64(plant_timeout_s))?;
+            let how = bus::serve(&run_id, &mut c, cold, std::time::Duration::from_secs_f64(plant_timeout_s), protocol_version)?;
             eprintln!("controller-proc: {how}");
             Ok(())
         }

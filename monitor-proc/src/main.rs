@@ -5,6 +5,7 @@
 
 use anyhow::{anyhow, Context, Result};
 use clap::Parser;
+use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 use simbus_shared::bus::{self, ControlCommand, PlantState};
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, CSV_HEADER};
@@ -35,6 +36,19 @@ fn main() -> std::process::ExitCode {
             std::process::ExitCode::from(2)
         }
     }
+}
+
+fn plant_alive(cfg: &Config) -> bool {
+    let mut alive = false;
+    let _ = Node::<Svc>::list(cfg, |state| {
+        if let NodeState::Alive(view) = &state {
+            if view.details().as_ref().is_some_and(|d| d.name().as_str() == bus::node::PLANT) {
+                alive = true;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    alive
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -78,6 +92,8 @@ fn run(cli: Cli) -> Result<()> {
     let (mut next, mut written, mut missed) = (0u64, 0u64, 0u64);
     let mut end: Option<u64> = None;
     let mut last_activity = Instant::now();
+    // Whether the plant has been seen at all (a node, or its states): only then is its absence news.
+    let mut plant_seen = false;
     loop {
         listen.timed_wait(|_| {}, bus::POLL).map_err(|e| anyhow!("waiting: {e:?}"))?;
         let mut got = false;
@@ -126,7 +142,18 @@ fn run(cli: Cli) -> Result<()> {
         if end.is_some_and(|e| next >= e) {
             break;
         }
-        if last_activity.elapsed() > Duration::from_secs_f64(cli.idle_timeout_s) {
+        let idle = last_activity.elapsed();
+        if got {
+            plant_seen = true;
+        }
+        let quiet = idle > Duration::from_secs(2);
+        let alive = quiet && plant_alive(&cfg);
+        plant_seen |= alive;
+        if quiet && plant_seen && !alive {
+            eprintln!("monitor-proc: the plant is gone (silent {:.1} s, no plant node); stopping after tick {}", idle.as_secs_f64(), next.saturating_sub(1));
+            break;
+        }
+        if idle > Duration::from_secs_f64(cli.idle_timeout_s) {
             eprintln!("monitor-proc: nothing for {:.0} s; stopping", cli.idle_timeout_s);
             break;
         }

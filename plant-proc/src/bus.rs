@@ -37,6 +37,9 @@ pub struct BusLink {
     waits_over_deadline: u64,
     longest_wait_s: f64,
     controller_seen_dead: u64,
+    /// The publisher behind the last accepted command: a new one means a new controller process.
+    controller_port: Option<String>,
+    controller_restarts: u64,
     log: Vec<String>,
     /// The checkpoint that came with the last applied command.
     checkpoint: bus::Checkpoint,
@@ -123,6 +126,8 @@ impl BusLink {
             waits_over_deadline: 0,
             longest_wait_s: 0.0,
             controller_seen_dead: 0,
+            controller_port: None,
+            controller_restarts: 0,
             log: Vec::new(),
             checkpoint: bus::Checkpoint::default(),
             started: None,
@@ -199,7 +204,14 @@ impl ControlLink for BusLink {
             while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
                 let c = *sample.payload();
                 match c.header.check(self.run, self.epoch, Some(i.tick)) {
-                    Ok(()) => found = Some(c),
+                    Ok(()) => {
+                        let port = format!("{:?}", sample.header().publisher_id());
+                        if self.controller_port.as_ref().is_some_and(|p| *p != port) {
+                            self.controller_restarts += 1;
+                        }
+                        self.controller_port = Some(port);
+                        found = Some(c);
+                    }
                     Err(Rejection::StaleEpoch { .. }) | Err(Rejection::WrongTick { .. }) => self.rejected += 1,
                     Err(r) => {
                         self.rejected += 1;
@@ -250,7 +262,8 @@ impl ControlLink for BusLink {
 
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
-        m.insert("controller_restarts".into(), self.controller_seen_dead.into());
+        m.insert("controller_restarts".into(), self.controller_restarts.into());
+        m.insert("controller_deaths_seen".into(), self.controller_seen_dead.into());
         m.insert("rejected_messages".into(), self.rejected.into());
         m.insert("waits_over_100ms".into(), self.waits_over_deadline.into());
         m.insert("longest_wait_s".into(), self.longest_wait_s.into());

@@ -143,3 +143,51 @@ fn after_all_three_are_killed_a_new_run_on_the_same_id_runs_cleanly() {
     assert_eq!(summary["completed"], true);
     assert!(same_trajectory(&reference, &out));
 }
+
+#[test]
+fn a_controller_of_another_protocol_version_is_refused_with_a_clear_log_line() {
+    let (run_id, out) = (run_id("old"), scratch("old"));
+    let mut old = Command::new(bin("controller-proc"))
+        .args(["run", "--run-id", &run_id, "--scenario", SCENARIO, "--protocol-version", "0"])
+        .current_dir(root())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let o = Command::new(bin("plant-proc"))
+        .args(["run", SCENARIO, "--run-id", &run_id, "--no-monitor", "--controller-wait-s", "1", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let _ = old.kill();
+    let _ = old.wait();
+    assert_eq!(o.status.code(), Some(1), "the run must not complete");
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(log.contains("refused a command") && log.contains("Protocol"), "{log}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["completed"], false);
+    assert!(summary["aborted"].as_str().unwrap().contains("no command for tick 0"), "{summary}");
+    assert!(summary["rejected_messages"].as_u64().unwrap() >= 1);
+}
+
+#[test]
+fn when_the_plant_is_killed_controller_and_monitor_exit_in_bounded_time() {
+    let mut trio = start("plant-killed", Some(20.0));
+    // Kill it mid-flight: once the monitor has written rows.
+    let csv = trio.out.join("trajectory.csv");
+    let t0 = Instant::now();
+    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 100_000 && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    trio.plant.kill().unwrap();
+    let _ = trio.plant.wait();
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let (mut c_done, mut m_done) = (false, false);
+    while Instant::now() < deadline && !(c_done && m_done) {
+        c_done = c_done || trio.controller.try_wait().unwrap().is_some();
+        m_done = m_done || trio.monitor.try_wait().unwrap().is_some();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(c_done, "the controller still runs 15 s after the plant died");
+    assert!(m_done, "the monitor still runs 15 s after the plant died");
+}
