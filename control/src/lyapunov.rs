@@ -86,7 +86,8 @@ pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<Lyapunov, ControlErro
         x = symmetrize(&x);
     }
     let residual = residual(a, &x, q);
-    if !(residual < RESIDUAL_LIMIT) {
+    // A NaN residual fails too.
+    if residual.is_nan() || residual >= RESIDUAL_LIMIT {
         return Err(ControlError::Residual { equation: "Lyapunov", residual, limit: RESIDUAL_LIMIT });
     }
     Ok(Lyapunov { x, residual })

@@ -153,7 +153,8 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     }
     let p = symmetrize(&raw);
     let residual = residual(a, b, q, &r_inv, &p);
-    if !(residual < RESIDUAL_LIMIT) {
+    // A NaN residual fails too.
+    if residual.is_nan() || residual >= RESIDUAL_LIMIT {
         return Err(ControlError::Residual { equation: "Riccati", residual, limit: RESIDUAL_LIMIT });
     }
     let max_real = max_real_eigenvalue(&(a - &g * &p));

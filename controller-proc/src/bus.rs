@@ -57,8 +57,18 @@ pub fn state_of(c: &Checkpoint) -> ControllerState {
 fn plant_alive(cfg: &Config) -> bool {
     let mut alive = false;
     let _ = Node::<Svc>::list(cfg, |state| {
-        if let NodeState::Alive(view) = &state {
-            if view.details().as_ref().is_some_and(|d| d.name().as_str() == bus::node::PLANT) {
+        // Only a node iceoryx2 knows to be dead is gone: one it cannot inspect right now (busy,
+        // stopped, racing its own creation) counts as there.
+        let (view_name, dead) = match &state {
+            NodeState::Alive(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), false),
+            NodeState::Dead(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), true),
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
+        };
+        if matches!(state, NodeState::Inaccessible(_) | NodeState::Undefined(_)) {
+            alive = true;
+        }
+        if let (Some(n), false) = (view_name, dead) {
+            if n == bus::node::PLANT {
                 alive = true;
             }
         }
@@ -112,7 +122,11 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
     let mut expected: Option<u64> = None;
     let mut silent_since = Instant::now();
     loop {
-        state_listen.timed_wait(|_| {}, bus::POLL).map_err(|e| anyhow!("waiting for the plant: {e:?}"))?;
+        match state_listen.timed_wait(|_| {}, bus::POLL) {
+                // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
+                Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(anyhow!("waiting for the plant: {e:?}")),
+            }
         let mut latest = None;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();

@@ -41,8 +41,18 @@ fn main() -> std::process::ExitCode {
 fn plant_alive(cfg: &Config) -> bool {
     let mut alive = false;
     let _ = Node::<Svc>::list(cfg, |state| {
-        if let NodeState::Alive(view) = &state {
-            if view.details().as_ref().is_some_and(|d| d.name().as_str() == bus::node::PLANT) {
+        // Only a node iceoryx2 knows to be dead is gone: one it cannot inspect right now (busy,
+        // stopped, racing its own creation) counts as there.
+        let (view_name, dead) = match &state {
+            NodeState::Alive(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), false),
+            NodeState::Dead(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), true),
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
+        };
+        if matches!(state, NodeState::Inaccessible(_) | NodeState::Undefined(_)) {
+            alive = true;
+        }
+        if let (Some(n), false) = (view_name, dead) {
+            if n == bus::node::PLANT {
                 alive = true;
             }
         }
@@ -95,7 +105,11 @@ fn run(cli: Cli) -> Result<()> {
     // Whether the plant has been seen at all (a node, or its states): only then is its absence news.
     let mut plant_seen = false;
     loop {
-        listen.timed_wait(|_| {}, bus::POLL).map_err(|e| anyhow!("waiting: {e:?}"))?;
+        match listen.timed_wait(|_| {}, bus::POLL) {
+                // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
+                Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(anyhow!("waiting: {e:?}")),
+            }
         let mut got = false;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();

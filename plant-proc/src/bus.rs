@@ -8,6 +8,7 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::node::NodeView;
 use simbus_shared::bus::{self, ControlCommand, Header, PlantState, Rejection};
+use simbus_shared::scenario::SilentPolicy;
 use std::time::{Duration, Instant};
 
 type Svc = ipc::Service;
@@ -17,6 +18,9 @@ type Svc = ipc::Service;
 pub struct WaitPolicy {
     /// Longest the plant holds simulation time waiting for a command, s.
     pub max_wait_s: f64,
+    /// A command later than this is a missed deadline, s.
+    pub deadline_s: f64,
+    pub on_silent: SilentPolicy,
     /// Simulation seconds per wall second (None: as fast as possible).
     pub pace: Option<f64>,
 }
@@ -41,6 +45,13 @@ pub struct BusLink {
     controller_port: Option<String>,
     controller_restarts: u64,
     log: Vec<String>,
+    /// Controller events: missed deadlines (hangs) and deaths, with tick and wait.
+    events: Vec<serde_json::Value>,
+    /// Ticks flown on a held command.
+    held_ticks: u64,
+    last_command: Option<ControlCommand>,
+    /// The controller missed its deadline and has not answered since.
+    hung: bool,
     /// The checkpoint that came with the last applied command.
     checkpoint: bus::Checkpoint,
     started: Option<Instant>,
@@ -66,8 +77,18 @@ pub fn clean_dead_nodes(cfg: &Config) -> usize {
 pub fn node_alive(cfg: &Config, name: &str) -> bool {
     let mut alive = false;
     let _ = Node::<Svc>::list(cfg, |state| {
-        if let NodeState::Alive(view) = &state {
-            if view.details().as_ref().is_some_and(|d| d.name().as_str() == name) {
+        // Only a node iceoryx2 knows to be dead is gone: one it cannot inspect right now (busy,
+        // stopped, racing its own creation) counts as there.
+        let (view_name, dead) = match &state {
+            NodeState::Alive(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), false),
+            NodeState::Dead(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), true),
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
+        };
+        if matches!(state, NodeState::Inaccessible(_) | NodeState::Undefined(_)) {
+            alive = true;
+        }
+        if let (Some(n), false) = (view_name, dead) {
+            if n == name {
                 alive = true;
             }
         }
@@ -129,6 +150,10 @@ impl BusLink {
             controller_port: None,
             controller_restarts: 0,
             log: Vec::new(),
+            events: Vec::new(),
+            held_ticks: 0,
+            last_command: None,
+            hung: false,
             checkpoint: bus::Checkpoint::default(),
             started: None,
             frozen_s: 0.0,
@@ -196,10 +221,15 @@ impl ControlLink for BusLink {
         self.publish(msg)?;
         let started = Instant::now();
         let mut controller_was_alive = true;
+        let mut reported_silent = false;
         let found = loop {
             // Sleep until the controller notifies, at most one poll period (no busy spinning).
             let mut woke = false;
-            self.command_listen.timed_wait(|_| woke = true, bus::POLL).map_err(|e| anyhow!("waiting for a command: {e:?}"))?;
+            match self.command_listen.timed_wait(|_| woke = true, bus::POLL) {
+                // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
+                Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
+                Err(e) => return Err(anyhow!("waiting for a command: {e:?}")),
+            }
             let mut found = None;
             while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
                 let c = *sample.payload();
@@ -229,6 +259,7 @@ impl ControlLink for BusLink {
                 let alive = node_alive(&self.cfg, bus::node::CONTROLLER);
                 if !alive && controller_was_alive {
                     self.controller_seen_dead += 1;
+                    self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "controller-dead"}));
                     clean_dead_nodes(&self.cfg);
                     let line = format!("tick {}: controller gone; simulation time frozen at {:.2} s", i.tick, i.t_s);
                     self.log(line);
@@ -237,10 +268,35 @@ impl ControlLink for BusLink {
                 // A newcomer gets the current state from the history.
                 let _ = self.state_pub.update_connections();
             }
+            if self.hung && self.policy.on_silent == SilentPolicy::Hold && controller_was_alive {
+                if let Some(last) = self.last_command {
+                    self.held_ticks += 1;
+                    let controls = Controls { aileron_rad: last.aileron_rad, elevator_rad: last.elevator_rad, rudder_rad: last.rudder_rad, throttle: last.throttle, speed_brake: last.speed_brake };
+                    return Ok(TickOutput { controls, sample: last.sample });
+                }
+            }
+            if waited > self.policy.deadline_s && controller_was_alive && !reported_silent && !self.hung {
+                // Alive but silent past the deadline: a hung controller.
+                reported_silent = true;
+                self.hung = true;
+                let line = format!("tick {}: controller alive but silent for {:.2} s (deadline {:.2} s); policy {:?}", i.tick, waited, self.policy.deadline_s, self.policy.on_silent);
+                self.log(line);
+                self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "missed-deadline", "policy": format!("{:?}", self.policy.on_silent).to_lowercase()}));
+                match self.policy.on_silent {
+                    SilentPolicy::Abort => bail!("controller hung at tick {} (silent {:.2} s past its {:.2} s deadline)", i.tick, waited, self.policy.deadline_s),
+                    SilentPolicy::Hold | SilentPolicy::Wait => {}
+                }
+            }
             if waited > self.policy.max_wait_s {
                 bail!("no command for tick {} within {:.1} s", i.tick, self.policy.max_wait_s);
             }
         };
+        if self.hung {
+            let waited = started.elapsed().as_secs_f64();
+            self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "answered", "waited_s": waited}));
+            self.hung = false;
+        }
+        self.last_command = Some(found);
         let waited = started.elapsed().as_secs_f64();
         self.longest_wait_s = self.longest_wait_s.max(waited);
         if waited > 0.1 {
@@ -268,6 +324,8 @@ impl ControlLink for BusLink {
         m.insert("waits_over_100ms".into(), self.waits_over_deadline.into());
         m.insert("longest_wait_s".into(), self.longest_wait_s.into());
         m.insert("bus_log".into(), self.log.clone().into());
+        m.insert("controller_events".into(), self.events.clone().into());
+        m.insert("held_ticks".into(), self.held_ticks.into());
         // The variant the controller process actually ran (it chooses; the plant only learns it
         // from the checkpoints).
         let variant = match self.checkpoint.variant {
@@ -285,8 +343,10 @@ impl ControlLink for BusLink {
 }
 
 /// Connection and run options from the command line.
-pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, policy: WaitPolicy, need_monitor: bool) -> Result<serde_json::Value> {
+pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, max_wait_s: Option<f64>, pace: Option<f64>, need_monitor: bool) -> Result<serde_json::Value> {
     let prepared = crate::run::Prepared::load(path, None)?;
+    let b = prepared.scenario.bus;
+    let policy = WaitPolicy { max_wait_s: max_wait_s.unwrap_or(b.max_wait_s), deadline_s: b.controller_deadline_s, on_silent: b.on_controller_silent, pace };
     let mut link = BusLink::connect(run_id, policy).context("joining the bus")?;
     link.wait_for_peers(need_monitor, Duration::from_secs_f64(policy.max_wait_s.max(5.0)))?;
     crate::run::fly(&prepared, &mut link, out, false)

@@ -86,9 +86,10 @@ enum Command {
         /// The run's id on the bus (its isolated iceoryx2 domain); required without --in-process.
         #[arg(long)]
         run_id: Option<String>,
-        /// Longest the plant holds simulation time waiting for a controller, s.
-        #[arg(long, default_value_t = 10.0)]
-        controller_wait_s: f64,
+        /// Longest the plant holds simulation time waiting for a controller, s (overrides the
+        /// scenario's bus.max_wait_s).
+        #[arg(long)]
+        controller_wait_s: Option<f64>,
         /// Do not wait for a monitor to attach before tick 0.
         #[arg(long)]
         no_monitor: bool,
@@ -192,7 +193,7 @@ fn run(cli: Cli) -> Result<()> {
                 if controller.is_some() {
                     anyhow::bail!("--controller picks the variant in-process; on the bus the controller process chooses it");
                 }
-                let summary = bus::run_on_bus(&scenario, &run_id, &out, bus::WaitPolicy { max_wait_s: controller_wait_s, pace }, !no_monitor)?;
+                let summary = bus::run_on_bus(&scenario, &run_id, &out, controller_wait_s, pace, !no_monitor)?;
                 println!("{}", serde_json::to_string_pretty(&summary)?);
                 if summary["completed"] != true {
                     std::process::exit(1);

@@ -49,8 +49,8 @@ pub fn faults_at(s: &Scenario, t_s: f64) -> SurfaceFaults {
         };
         match fault {
             Fault::ChannelEffectiveness { lambda, .. } => {
-                for i in 0..3 {
-                    f.channel_effectiveness[i] *= lambda[i];
+                for (c, l) in f.channel_effectiveness.iter_mut().zip(lambda) {
+                    *c *= l;
                 }
             }
             Fault::SurfaceEffectiveness { surface, effectiveness, .. } => f.surface_effectiveness[index(surface)] *= effectiveness,

@@ -171,6 +171,36 @@ impl Fault {
     }
 }
 
+/// What the plant does when the controller is alive but silent past its deadline (a hang).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SilentPolicy {
+    /// Freeze simulation time and keep waiting (up to `max_wait_s`).
+    #[default]
+    Wait,
+    /// Keep flying on the last command (a fault experiment); the held ticks are counted.
+    Hold,
+    /// End the run, with the reason in the summary.
+    Abort,
+}
+
+/// How the plant treats its controller on the bus.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BusSection {
+    /// A command later than this after its state counts as a missed deadline, s.
+    pub controller_deadline_s: f64,
+    pub on_controller_silent: SilentPolicy,
+    /// Longest the plant waits for any controller (dead or hung) before aborting, s.
+    pub max_wait_s: f64,
+}
+
+impl Default for BusSection {
+    fn default() -> Self {
+        Self { controller_deadline_s: 0.5, on_controller_silent: SilentPolicy::Wait, max_wait_s: 10.0 }
+    }
+}
+
 /// When a run counts as lost.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -204,6 +234,8 @@ pub struct Scenario {
     pub faults: Vec<Fault>,
     #[serde(default)]
     pub divergence: Divergence,
+    #[serde(default)]
+    pub bus: BusSection,
 }
 
 impl Scenario {
@@ -293,6 +325,8 @@ impl Scenario {
                 Fault::StuckSurface { .. } => {}
             }
         }
+        positive("bus.controller_deadline_s", self.bus.controller_deadline_s, 60.0, "s")?;
+        positive("bus.max_wait_s", self.bus.max_wait_s, 3_600.0, "s")?;
         let d = &self.divergence;
         range("divergence.max_abs_alpha_deg", d.max_abs_alpha_deg, 1.0, 90.0, "deg")?;
         range("divergence.max_abs_beta_deg", d.max_abs_beta_deg, 1.0, 90.0, "deg")?;

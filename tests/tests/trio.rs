@@ -191,3 +191,31 @@ fn when_the_plant_is_killed_controller_and_monitor_exit_in_bounded_time() {
     assert!(c_done, "the controller still runs 15 s after the plant died");
     assert!(m_done, "the monitor still runs 15 s after the plant died");
 }
+
+fn signal(child: &Child, sig: &str) {
+    assert!(Command::new("kill").args([sig, &child.id().to_string()]).status().unwrap().success());
+}
+
+#[test]
+fn a_controller_stopped_for_two_seconds_is_detected_and_the_run_goes_on() {
+    let reference = scratch("reference-stop");
+    in_process(&reference);
+    let trio = start("stopped", Some(20.0));
+    let csv = trio.out.join("trajectory.csv");
+    let t0 = Instant::now();
+    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 100_000 && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    signal(&trio.controller, "-STOP");
+    std::thread::sleep(Duration::from_secs(2));
+    signal(&trio.controller, "-CONT");
+    let (out, summary) = trio.wait();
+    assert_eq!(summary["completed"], true);
+    let events = summary["controller_events"].as_array().unwrap();
+    let missed = events.iter().find(|e| e["kind"] == "missed-deadline").expect("the hang was reported");
+    assert!(missed["tick"].as_u64().unwrap() > 0 && missed["policy"] == "wait", "{missed}");
+    let answered = events.iter().find(|e| e["kind"] == "answered").expect("the answer after the hang");
+    assert!(answered["waited_s"].as_f64().unwrap() > 1.5, "{answered}");
+    // Under the default policy the plant waited: nothing changed.
+    assert!(same_trajectory(&reference, &out));
+}
