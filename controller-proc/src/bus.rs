@@ -5,12 +5,9 @@ use anyhow::{anyhow, bail, Result};
 use control::controller::{Command, Controller, ControllerState, Measurement, Variant};
 use control::pid::PidState;
 use control::schedule::Vec5;
-use iceoryx2::node::NodeView;
-use iceoryx2::prelude::*;
-use simbus_shared::bus::{self, Checkpoint, ControlCommand, Header, PlantState};
+use simbus_shared::bus::{self, Checkpoint, ControlCommand, Header};
 use std::time::{Duration, Instant};
 
-type Svc = ipc::Service;
 
 fn pid_raw(p: &PidState) -> [f64; 3] {
     [p.integral, p.derivative, p.last_error]
@@ -54,64 +51,10 @@ pub fn state_of(c: &Checkpoint) -> ControllerState {
     }
 }
 
-fn plant_alive(cfg: &Config) -> bool {
-    let mut alive = false;
-    let _ = Node::<Svc>::list(cfg, |state| {
-        // Only a node iceoryx2 knows to be dead is gone: one it cannot inspect right now (busy,
-        // stopped, racing its own creation) counts as there.
-        let (view_name, dead) = match &state {
-            NodeState::Alive(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), false),
-            NodeState::Dead(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), true),
-            NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
-        };
-        if matches!(state, NodeState::Inaccessible(_) | NodeState::Undefined(_)) {
-            alive = true;
-        }
-        if let (Some(n), false) = (view_name, dead) {
-            if n == bus::node::PLANT {
-                alive = true;
-            }
-        }
-        CallbackProgression::Continue
-    });
-    alive
-}
-
 /// Serves a run until the plant says it is over (or disappears for `plant_timeout`).
 pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeout: Duration, protocol: Option<u32>) -> Result<String> {
-    let cfg = bus::run_config(run_id).map_err(|e| anyhow!(e))?;
-    let _ = Node::<Svc>::list(&cfg, |state| {
-        if let NodeState::Dead(view) = state {
-            let _ = view.try_remove_stale_resources();
-        }
-        CallbackProgression::Continue
-    });
-    let node = NodeBuilder::new()
-        .name(&bus::node::CONTROLLER.try_into()?)
-        .config(&cfg)
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<Svc>()
-        .map_err(|e| anyhow!("creating the controller node: {e:?}"))?;
-    let name = |s: &str| -> Result<ServiceName> { s.try_into().map_err(|e| anyhow!("service name {s}: {e:?}")) };
-    let state = node
-        .service_builder(&name(bus::service::STATE)?)
-        .publish_subscribe::<PlantState>()
-        .history_size(1)
-        .subscriber_max_buffer_size(4096)
-        .max_subscribers(8)
-        .max_publishers(1)
-        .open_or_create()
-        .map_err(|e| anyhow!("state service: {e:?}"))?;
-    let command = node
-        .service_builder(&name(bus::service::COMMAND)?)
-        .publish_subscribe::<ControlCommand>()
-        .subscriber_max_buffer_size(4096)
-        .max_subscribers(8)
-        .max_publishers(4)
-        .open_or_create()
-        .map_err(|e| anyhow!("command service: {e:?}"))?;
-    let state_ev = node.service_builder(&name(bus::service::STATE)?).event().open_or_create().map_err(|e| anyhow!("state event: {e:?}"))?;
-    let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
+    let m = bus::Membership::join(run_id, bus::node::CONTROLLER).map_err(|e| anyhow!(e))?;
+    let (state, command, state_ev, command_ev) = (&m.state, &m.command, &m.state_event, &m.command_event);
     let state_sub = state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
     let state_listen = state_ev.listener_builder().create().map_err(|e| anyhow!("state listener: {e:?}"))?;
     let command_pub = command.publisher_builder().create().map_err(|e| anyhow!("command publisher: {e:?}"))?;
@@ -136,7 +79,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
             }
         }
         let Some(st) = latest else {
-            if silent_since.elapsed() > plant_timeout && !plant_alive(&cfg) {
+            if silent_since.elapsed() > plant_timeout && !m.present(bus::node::PLANT) {
                 bail!("the plant is gone (no state for {:.1} s and no plant node)", plant_timeout.as_secs_f64());
             }
             continue;

@@ -5,16 +5,13 @@
 
 use anyhow::{anyhow, Context, Result};
 use clap::Parser;
-use iceoryx2::node::NodeView;
-use iceoryx2::prelude::*;
-use simbus_shared::bus::{self, ControlCommand, PlantState};
+use simbus_shared::bus;
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, CSV_HEADER};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-type Svc = ipc::Service;
 
 #[derive(Parser)]
 #[command(name = "monitor-proc", version, about = "Watches a simbus run and writes its trajectory")]
@@ -38,56 +35,9 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn plant_alive(cfg: &Config) -> bool {
-    let mut alive = false;
-    let _ = Node::<Svc>::list(cfg, |state| {
-        // Only a node iceoryx2 knows to be dead is gone: one it cannot inspect right now (busy,
-        // stopped, racing its own creation) counts as there.
-        let (view_name, dead) = match &state {
-            NodeState::Alive(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), false),
-            NodeState::Dead(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), true),
-            NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
-        };
-        if matches!(state, NodeState::Inaccessible(_) | NodeState::Undefined(_)) {
-            alive = true;
-        }
-        if let (Some(n), false) = (view_name, dead) {
-            if n == bus::node::PLANT {
-                alive = true;
-            }
-        }
-        CallbackProgression::Continue
-    });
-    alive
-}
-
 fn run(cli: Cli) -> Result<()> {
-    let cfg = bus::run_config(&cli.run_id).map_err(|e| anyhow!(e))?;
-    let node = NodeBuilder::new()
-        .name(&bus::node::MONITOR.try_into()?)
-        .config(&cfg)
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<Svc>()
-        .map_err(|e| anyhow!("creating the monitor node: {e:?}"))?;
-    let name = |s: &str| -> Result<ServiceName> { s.try_into().map_err(|e| anyhow!("service name {s}: {e:?}")) };
-    let state = node
-        .service_builder(&name(bus::service::STATE)?)
-        .publish_subscribe::<PlantState>()
-        .history_size(1)
-        .subscriber_max_buffer_size(4096)
-        .max_subscribers(8)
-        .max_publishers(1)
-        .open_or_create()
-        .map_err(|e| anyhow!("state service: {e:?}"))?;
-    let command = node
-        .service_builder(&name(bus::service::COMMAND)?)
-        .publish_subscribe::<ControlCommand>()
-        .subscriber_max_buffer_size(4096)
-        .max_subscribers(8)
-        .max_publishers(4)
-        .open_or_create()
-        .map_err(|e| anyhow!("command service: {e:?}"))?;
-    let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
+    let m = bus::Membership::join(&cli.run_id, bus::node::MONITOR).map_err(|e| anyhow!(e))?;
+    let (state, command, command_ev) = (&m.state, &m.command, &m.command_event);
     let state_sub = state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
     let command_sub = command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
     let listen = command_ev.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
@@ -161,7 +111,7 @@ fn run(cli: Cli) -> Result<()> {
             plant_seen = true;
         }
         let quiet = idle > Duration::from_secs(2);
-        let alive = quiet && plant_alive(&cfg);
+        let alive = quiet && m.present(bus::node::PLANT);
         plant_seen |= alive;
         if quiet && plant_seen && !alive {
             eprintln!("monitor-proc: the plant is gone (silent {:.1} s, no plant node); stopping after tick {}", idle.as_secs_f64(), next.saturating_sub(1));

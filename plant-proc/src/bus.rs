@@ -6,12 +6,11 @@ use anyhow::{anyhow, bail, Context, Result};
 use flight::actuators::Controls;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use iceoryx2::node::NodeView;
 use simbus_shared::bus::{self, ControlCommand, Header, PlantState, Rejection};
 use simbus_shared::scenario::SilentPolicy;
 use std::time::{Duration, Instant};
 
-type Svc = ipc::Service;
+use bus::Svc;
 
 /// What the plant does while no controller answers.
 #[derive(Debug, Clone, Copy)]
@@ -28,10 +27,8 @@ pub struct WaitPolicy {
 pub struct BusLink {
     run: u64,
     epoch: u32,
-    cfg: Config,
-    node: Node<Svc>,
-    state_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, PlantState, ()>,
-    command_service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, ControlCommand, ()>,
+    /// The node and services; kept for the whole run (ports need them alive).
+    bus: bus::Membership,
     state_pub: iceoryx2::port::publisher::Publisher<Svc, PlantState, ()>,
     state_notify: iceoryx2::port::notifier::Notifier<Svc>,
     command_sub: iceoryx2::port::subscriber::Subscriber<Svc, ControlCommand, ()>,
@@ -59,85 +56,18 @@ pub struct BusLink {
     frozen_s: f64,
 }
 
-/// Removes what crashed nodes of this run's domain left behind.
-pub fn clean_dead_nodes(cfg: &Config) -> usize {
-    let mut cleaned = 0;
-    let _ = Node::<Svc>::list(cfg, |state| {
-        if let NodeState::Dead(view) = state {
-            if view.try_remove_stale_resources().is_ok() {
-                cleaned += 1;
-            }
-        }
-        CallbackProgression::Continue
-    });
-    cleaned
-}
-
-/// Whether a node of that name is alive in the domain.
-pub fn node_alive(cfg: &Config, name: &str) -> bool {
-    let mut alive = false;
-    let _ = Node::<Svc>::list(cfg, |state| {
-        // Only a node iceoryx2 knows to be dead is gone: one it cannot inspect right now (busy,
-        // stopped, racing its own creation) counts as there.
-        let (view_name, dead) = match &state {
-            NodeState::Alive(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), false),
-            NodeState::Dead(v) => (v.details().as_ref().map(|d| d.name().as_str().to_string()), true),
-            NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
-        };
-        if matches!(state, NodeState::Inaccessible(_) | NodeState::Undefined(_)) {
-            alive = true;
-        }
-        if let (Some(n), false) = (view_name, dead) {
-            if n == name {
-                alive = true;
-            }
-        }
-        CallbackProgression::Continue
-    });
-    alive
-}
-
 impl BusLink {
     pub fn connect(run_id: &str, policy: WaitPolicy) -> Result<Self> {
-        let cfg = bus::run_config(run_id).map_err(|e| anyhow!(e))?;
-        clean_dead_nodes(&cfg);
-        let node = NodeBuilder::new()
-            .name(&bus::node::PLANT.try_into()?)
-            .config(&cfg)
-            .signal_handling_mode(SignalHandlingMode::Disabled)
-            .create::<Svc>()
-            .map_err(|e| anyhow!("creating the plant node: {e:?}"))?;
-        let name = |s: &str| -> Result<ServiceName> { s.try_into().map_err(|e| anyhow!("service name {s}: {e:?}")) };
-        let state = node
-            .service_builder(&name(bus::service::STATE)?)
-            .publish_subscribe::<PlantState>()
-            .history_size(1)
-            .subscriber_max_buffer_size(4096)
-            .max_subscribers(8)
-            .max_publishers(1)
-            .open_or_create()
-            .map_err(|e| anyhow!("state service: {e:?}"))?;
-        let command = node
-            .service_builder(&name(bus::service::COMMAND)?)
-            .publish_subscribe::<ControlCommand>()
-            .subscriber_max_buffer_size(4096)
-            .max_subscribers(8)
-            .max_publishers(4)
-            .open_or_create()
-            .map_err(|e| anyhow!("command service: {e:?}"))?;
-        let state_ev = node.service_builder(&name(bus::service::STATE)?).event().open_or_create().map_err(|e| anyhow!("state event: {e:?}"))?;
-        let command_ev = node.service_builder(&name(bus::service::COMMAND)?).event().open_or_create().map_err(|e| anyhow!("command event: {e:?}"))?;
+        let m = bus::Membership::join(run_id, bus::node::PLANT).map_err(|e| anyhow!(e))?;
+        let (state, command) = (&m.state, &m.command);
         let state_pub = state.publisher_builder().create().map_err(|e| anyhow!("state publisher: {e:?}"))?;
-        let state_notify = state_ev.notifier_builder().create().map_err(|e| anyhow!("state notifier: {e:?}"))?;
+        let state_notify = m.state_event.notifier_builder().create().map_err(|e| anyhow!("state notifier: {e:?}"))?;
         let command_sub = command.subscriber_builder().create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
-        let command_listen = command_ev.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+        let command_listen = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
         Ok(Self {
+            bus: m,
             run: bus::run_number(run_id),
             epoch: 0,
-            cfg,
-            node,
-            state_service: state,
-            command_service: command,
             state_pub,
             state_notify,
             command_sub,
@@ -167,9 +97,9 @@ impl BusLink {
             // The controller subscribes to states and publishes commands; the monitor subscribes
             // to both. Counting ports (not just nodes) closes the window in which a node exists
             // but has not yet opened its subscriber.
-            let subscribers = self.state_service.dynamic_config().number_of_subscribers();
-            let commanders = self.command_service.dynamic_config().number_of_publishers();
-            let command_readers = self.command_service.dynamic_config().number_of_subscribers();
+            let subscribers = self.bus.state.dynamic_config().number_of_subscribers();
+            let commanders = self.bus.command.dynamic_config().number_of_publishers();
+            let command_readers = self.bus.command.dynamic_config().number_of_subscribers();
             let controller = commanders >= 1;
             let monitor = !need_monitor || (subscribers >= 2 && command_readers >= 2);
             let _ = self.state_pub.update_connections();
@@ -256,11 +186,11 @@ impl ControlLink for BusLink {
             let waited = started.elapsed().as_secs_f64();
             if !woke {
                 // Nothing arrived for a poll period: is the controller there at all?
-                let alive = node_alive(&self.cfg, bus::node::CONTROLLER);
+                let alive = self.bus.present(bus::node::CONTROLLER);
                 if !alive && controller_was_alive {
                     self.controller_seen_dead += 1;
                     self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "controller-dead"}));
-                    clean_dead_nodes(&self.cfg);
+                    bus::clean_dead_nodes(&self.bus.cfg);
                     let line = format!("tick {}: controller gone; simulation time frozen at {:.2} s", i.tick, i.t_s);
                     self.log(line);
                 }
@@ -312,7 +242,6 @@ impl ControlLink for BusLink {
         // An end marker past the last tick: peers stop waiting.
         let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, ..PlantState::default() };
         self.publish(msg)?;
-        let _ = &self.node;
         Ok(())
     }
 

@@ -162,3 +162,92 @@ pub fn run_config(run_id: &str) -> Result<Config, String> {
 
 /// How long one wait for a peer lasts before the waiter looks at the peer's health.
 pub const POLL: Duration = Duration::from_millis(20);
+
+pub type Svc = ipc::Service;
+pub type StateService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, PlantState, ()>;
+pub type CommandService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, ControlCommand, ()>;
+pub type EventService = iceoryx2::service::port_factory::event::PortFactory<Svc>;
+
+/// A process's place in a run: its node and the run's services. Every process opens the services
+/// with this one builder chain, because iceoryx2 checks each opener's settings against the
+/// creator's: a second copy of the chain would be a second contract to keep in step.
+pub struct Membership {
+    pub cfg: Config,
+    pub node: Node<Svc>,
+    pub state: StateService,
+    pub command: CommandService,
+    pub state_event: EventService,
+    pub command_event: EventService,
+}
+
+impl Membership {
+    /// Joins the run's domain as `node_name`, after removing what crashed nodes left there.
+    /// Signal handling stays the operating system's (SIGINT and SIGTERM end the process).
+    pub fn join(run_id: &str, node_name: &str) -> Result<Self, String> {
+        let cfg = run_config(run_id)?;
+        clean_dead_nodes(&cfg);
+        let node = NodeBuilder::new()
+            .name(&node_name.try_into().map_err(|e| format!("node name {node_name}: {e:?}"))?)
+            .config(&cfg)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Svc>()
+            .map_err(|e| format!("creating node {node_name}: {e:?}"))?;
+        let name = |s: &str| -> Result<ServiceName, String> { s.try_into().map_err(|e| format!("service name {s}: {e:?}")) };
+        let state = node
+            .service_builder(&name(service::STATE)?)
+            .publish_subscribe::<PlantState>()
+            .history_size(1)
+            .subscriber_max_buffer_size(4096)
+            .max_subscribers(8)
+            .max_publishers(1)
+            .open_or_create()
+            .map_err(|e| format!("state service: {e:?}"))?;
+        let command = node
+            .service_builder(&name(service::COMMAND)?)
+            .publish_subscribe::<ControlCommand>()
+            .subscriber_max_buffer_size(4096)
+            .max_subscribers(8)
+            .max_publishers(4)
+            .open_or_create()
+            .map_err(|e| format!("command service: {e:?}"))?;
+        let state_event = node.service_builder(&name(service::STATE)?).event().open_or_create().map_err(|e| format!("state event: {e:?}"))?;
+        let command_event = node.service_builder(&name(service::COMMAND)?).event().open_or_create().map_err(|e| format!("command event: {e:?}"))?;
+        Ok(Self { cfg, node, state, command, state_event, command_event })
+    }
+
+    /// Whether a node of that name is in the domain and not known dead.
+    pub fn present(&self, name: &str) -> bool {
+        node_present(&self.cfg, name)
+    }
+}
+
+/// Removes what crashed nodes of a run's domain left behind; returns how many were cleaned.
+pub fn clean_dead_nodes(cfg: &Config) -> usize {
+    let mut cleaned = 0;
+    let _ = Node::<Svc>::list(cfg, |state| {
+        if let NodeState::Dead(view) = state {
+            if view.try_remove_stale_resources().is_ok() {
+                cleaned += 1;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    cleaned
+}
+
+/// Whether a node of that name is in the domain and not known dead. Only a node iceoryx2 knows
+/// to be dead is gone: one it cannot inspect right now (busy, stopped, racing its own creation)
+/// counts as there.
+pub fn node_present(cfg: &Config, name: &str) -> bool {
+    use iceoryx2::node::NodeView;
+    let mut present = false;
+    let _ = Node::<Svc>::list(cfg, |state| {
+        match &state {
+            NodeState::Alive(v) => present |= v.details().as_ref().is_some_and(|d| d.name().as_str() == name),
+            NodeState::Inaccessible(_) | NodeState::Undefined(_) => present = true,
+            NodeState::Dead(_) => {}
+        }
+        CallbackProgression::Continue
+    });
+    present
+}
