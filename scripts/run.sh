@@ -2,6 +2,7 @@
 # Fly a scenario through the three processes — plant, controller, monitor — over iceoryx2.
 #   scripts/run.sh SCENARIO [--controller nominal|adaptive|adaptive-only] [--out DIR] [--in-process]
 # --pace FACTOR paces simulation time against the wall clock (1 = real time) so a person can watch.
+# Plant and controller are pinned to core 0 and the monitor to core 1 (--no-pin to leave it to the OS).
 # Builds in release if needed, makes a run id and an output folder (default runs/<scenario>-<time>),
 # starts the trio, restarts the controller warm if it crashes, stops all three on Ctrl-C, prints
 # the summary, and exits non-zero when the run did not complete.
@@ -9,10 +10,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
 
-usage() { echo "usage: scripts/run.sh SCENARIO [--controller VARIANT] [--out DIR] [--in-process] [--pace FACTOR] [--max-restarts N]" >&2; exit 2; }
+usage() { echo "usage: scripts/run.sh SCENARIO [--controller VARIANT] [--out DIR] [--in-process] [--pace FACTOR] [--max-restarts N] [--no-pin]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 scenario="$1"; shift
-controller=""; out=""; in_process=0; max_restarts=3; pace=""
+controller=""; out=""; in_process=0; max_restarts=3; pace=""; pin=1
 while [ $# -gt 0 ]; do
     case "$1" in
         --controller) controller="$2"; shift 2 ;;
@@ -20,6 +21,7 @@ while [ $# -gt 0 ]; do
         --in-process) in_process=1; shift ;;
         --max-restarts) max_restarts="$2"; shift 2 ;;
         --pace) pace="$2"; shift 2 ;;
+        --no-pin) pin=0; shift ;;
         *) usage ;;
     esac
 done
@@ -41,6 +43,12 @@ if [ "$in_process" = 1 ]; then
 fi
 
 run_id="r$(printf '%s' "$name-$stamp-$$" | cksum | cut -d' ' -f1)"
+# Plant and controller alternate, so they share core 0 (an event round trip costs ~14 µs on one
+# core against ~24 µs across, scripts/bench-bus.sh); the monitor takes core 1.
+core0=(); core1=()
+if [ "$pin" = 1 ] && command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then
+    core0=(taskset -c 0); core1=(taskset -c 1)
+fi
 echo "run $run_id → $out" >&2
 pids=()
 cleanup() {
@@ -49,14 +57,14 @@ cleanup() {
 }
 trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; cleanup; exit 130' INT TERM
 
-"$bin/monitor-proc" --run-id "$run_id" --out "$out" 2>> "$out/monitor.log" &
+"${core1[@]}" "$bin/monitor-proc" --run-id "$run_id" --out "$out" 2>> "$out/monitor.log" &
 monitor=$!; pids+=("$monitor")
 start_controller() {
-    "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
+    "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
     controller_pid=$!; pids+=("$controller_pid")
 }
 start_controller
-"$bin/plant-proc" run "$scenario" --run-id "$run_id" --out "$out" ${pace:+--pace "$pace"} > "$out/summary.stdout" 2>> "$out/plant.log" &
+"${core0[@]}" "$bin/plant-proc" run "$scenario" --run-id "$run_id" --out "$out" ${pace:+--pace "$pace"} > "$out/summary.stdout" 2>> "$out/plant.log" &
 plant=$!; pids+=("$plant")
 
 # Supervise: restart a controller that died while the plant still runs.
