@@ -52,7 +52,7 @@ pub fn state_of(c: &Checkpoint) -> ControllerState {
 }
 
 /// Serves a run until the plant says it is over (or disappears for `plant_timeout`).
-pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeout: Duration, protocol: Option<u32>) -> Result<String> {
+pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bool, plant_timeout: Duration, protocol: Option<u32>) -> Result<String> {
     let m = bus::Membership::join(run_id, bus::node::CONTROLLER).map_err(|e| anyhow!(e))?;
     let (state, command, state_ev, command_ev) = (&m.state, &m.command, &m.state_event, &m.command_event);
     let state_sub = state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
@@ -63,6 +63,9 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
     let run = bus::run_number(run_id);
     let variant = controller.config.variant;
     let mut expected: Option<u64> = None;
+    // The epoch this controller answers under: the plant's when it joins, one more when it takes
+    // over from a running controller (the plant then follows the new epoch and drops the old).
+    let mut epoch: Option<u32> = None;
     let mut silent_since = Instant::now();
     loop {
         match state_listen.timed_wait(|_| {}, bus::POLL) {
@@ -89,8 +92,15 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
             return Ok(format!("run over after tick {}", st.header.tick.saturating_sub(1)));
         }
         let k = st.header.tick;
+        if epoch.is_some_and(|e| st.header.epoch > e) {
+            return Ok(format!("superseded at tick {k} by a controller of epoch {}", st.header.epoch));
+        }
         if expected.is_some_and(|e| k < e) {
             continue; // already answered
+        }
+        let my_epoch = *epoch.get_or_insert(st.header.epoch + u32::from(takeover));
+        if takeover && expected.is_none() {
+            eprintln!("controller-proc: taking over at tick {k} as {} under epoch {my_epoch}", controller.config.variant.name());
         }
         if expected.is_none() && k > 0 {
             let c = &st.checkpoint;
@@ -106,7 +116,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, plant_timeou
         let m = Measurement { x_p: Vec5::from_column_slice(&st.x_p), velocity_fps: st.velocity_fps, altitude_ft: st.altitude_ft };
         let cmd = Command { velocity_fps: st.velocity_cmd_fps, altitude_ft: st.altitude_cmd_ft };
         let o = controller.step(&m, &cmd, st.dt_s);
-        let mut header = Header::new(run, st.header.epoch, k);
+        let mut header = Header::new(run, my_epoch, k);
         if let Some(p) = protocol {
             header.protocol = p;
         }

@@ -44,6 +44,10 @@ enum Command {
         /// Start from a fresh state instead of the last checkpoint.
         #[arg(long)]
         cold: bool,
+        /// Take over from the running controller at the next tick, under a new epoch (a swap:
+        /// usually with another --controller variant); the plant then ignores the old one.
+        #[arg(long)]
+        takeover: bool,
         /// Give up when the plant has been silent and gone this long, s.
         #[arg(long, default_value_t = 5.0)]
         plant_timeout_s: f64,
@@ -86,7 +90,7 @@ fn eigen(e: &[Complex<f64>]) -> Value {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { run_id, scenario, controller, cold, plant_timeout_s, protocol_version } => {
+        Command::Run { run_id, scenario, controller, cold, takeover, plant_timeout_s, protocol_version } => {
             let sc = Scenario::load(&scenario)?;
             let model = control::scenario::plant_model(&sc)?;
             let schedule = Schedule::design(&model, Grid::default(), Weights::default());
@@ -97,7 +101,7 @@ fn run(cli: Cli) -> Result<()> {
             });
             let config = control::scenario::controller_config(&sc, variant, &model.config.actuators.limits);
             let mut c = control::controller::Controller::new(config, &schedule);
-            let how = bus::serve(&run_id, &mut c, cold, std::time::Duration::from_secs_f64(plant_timeout_s), protocol_version)?;
+            let how = bus::serve(&run_id, &mut c, cold, takeover, std::time::Duration::from_secs_f64(plant_timeout_s), protocol_version)?;
             eprintln!("controller-proc: {how}");
             Ok(())
         }

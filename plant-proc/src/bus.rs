@@ -164,9 +164,11 @@ impl ControlLink for BusLink {
             while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
                 let c = *sample.payload();
                 match c.header.check(self.run, self.epoch, Some(i.tick)) {
+                    // Of this tick's valid commands the newest epoch wins.
+                    Ok(()) if found.is_some_and(|f: ControlCommand| f.header.epoch > c.header.epoch) => self.rejected += 1,
                     Ok(()) => {
                         let port = format!("{:?}", sample.header().publisher_id());
-                        if self.controller_port.as_ref().is_some_and(|p| *p != port) {
+                        if c.header.epoch == self.epoch && self.controller_port.as_ref().is_some_and(|p| *p != port) {
                             self.controller_restarts += 1;
                         }
                         self.controller_port = Some(port);
@@ -225,6 +227,13 @@ impl ControlLink for BusLink {
             let waited = started.elapsed().as_secs_f64();
             self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "answered", "waited_s": waited}));
             self.hung = false;
+        }
+        if found.header.epoch > self.epoch {
+            let variant = ["nominal", "adaptive", "adaptive-only"].get(found.checkpoint.variant as usize).copied().unwrap_or("?");
+            let line = format!("tick {}: controller swapped: epoch {} → {} ({variant})", i.tick, self.epoch, found.header.epoch);
+            self.log(line);
+            self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "swap", "epoch": found.header.epoch, "variant": variant}));
+            self.epoch = found.header.epoch;
         }
         self.last_command = Some(found);
         let waited = started.elapsed().as_secs_f64();

@@ -219,3 +219,46 @@ fn a_controller_stopped_for_two_seconds_is_detected_and_the_run_goes_on() {
     // Under the default policy the plant waited: nothing changed.
     assert!(same_trajectory(&reference, &out));
 }
+
+#[test]
+fn a_swap_from_nominal_to_adaptive_at_35_s_is_recorded_and_the_aircraft_flies_on() {
+    let (run_id, out) = (run_id("swap"), scratch("swap"));
+    let spawn_controller = |variant: &str, takeover: bool| {
+        let mut c = Command::new(bin("controller-proc"));
+        c.args(["run", "--run-id", &run_id, "--scenario", SCENARIO, "--controller", variant]).current_dir(root()).stderr(Stdio::null());
+        if takeover {
+            c.arg("--takeover");
+        }
+        c.spawn().unwrap()
+    };
+    let mut monitor = Command::new(bin("monitor-proc")).args(["--run-id", &run_id, "--out"]).arg(&out).stderr(Stdio::null()).spawn().unwrap();
+    let mut nominal = spawn_controller("nominal", false);
+    let mut plant = Command::new(bin("plant-proc"))
+        .args(["run", SCENARIO, "--run-id", &run_id, "--pace", "20", "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // 35 s of simulation at 20× is 1.75 s after tick 0; tick 0 comes once the plant has trimmed.
+    let csv = out.join("trajectory.csv");
+    let t0 = Instant::now();
+    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) == 0 && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(1_750));
+    let mut adaptive = spawn_controller("adaptive", true);
+    assert!(plant.wait().unwrap().success());
+    let _ = nominal.wait();
+    let _ = adaptive.wait();
+    let _ = monitor.wait();
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], true);
+    assert_eq!(s["controller"], "adaptive");
+    let swap = s["controller_events"].as_array().unwrap().iter().find(|e| e["kind"] == "swap").expect("the swap is recorded").clone();
+    assert_eq!(swap["variant"], "adaptive");
+    let at = swap["t_s"].as_f64().unwrap();
+    assert!(at > 30.0 && at < 60.0, "swap at {at} s");
+    assert!(s["rms_error_after_fault"]["h_ft"].as_f64().unwrap() < 2_000.0, "{s}");
+}
