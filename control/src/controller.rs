@@ -28,27 +28,9 @@ use crate::schedule::{Mat5, Schedule, Vec3, Vec5};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
-/// Which control law drives U1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Variant {
-    /// The gain-scheduled LQR alone.
-    Nominal,
-    /// LQR plus the adaptive augmentation (the paper's controller).
-    Adaptive,
-    /// The adaptive law alone, around the scheduled trim.
-    AdaptiveOnly,
-}
-
-impl Variant {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Variant::Nominal => "nominal",
-            Variant::Adaptive => "adaptive",
-            Variant::AdaptiveOnly => "adaptive-only",
-        }
-    }
-}
+/// Which control law drives U1, and what drives the reference model: the scenario's own types
+/// (`simbus_shared::scenario`), so a scenario names them exactly as the controller knows them.
+pub use simbus_shared::scenario::{ReferenceInput, Variant};
 
 /// The adaptive law's design constants.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -63,18 +45,6 @@ pub struct AdaptiveGains {
     /// Per-channel rates Γ_u = diag(γ_a, γ_e, γ_r) on the right of the law,
     /// θ̇ = −Γ ω eᵀ P B Γ_u sign(Λ) − …; all ones is the paper's law exactly.
     pub channel_rates: [f64; 3],
-}
-
-/// What drives the reference model besides its own state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ReferenceInput {
-    /// ẋ_m = A_m x_m, the paper's eq. (17) exactly.
-    None,
-    /// ẋ_m = A_m x_m + B_p,e δe1: the reference model also answers the altitude loop's elevator,
-    /// as the nominal closed loop would, so e measures only what the nominal design did not
-    /// expect (a fault), not the climb the outer loop asked for.
-    OuterLoop,
 }
 
 /// Everything that shapes the controller apart from the schedule.

@@ -22,11 +22,7 @@ pub fn plant_model(s: &Scenario) -> Result<X15> {
 /// variant if given.
 pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits) -> ControllerConfig {
     let c = &s.controller;
-    let v = variant.or(c.variant.map(|v| match v {
-        simbus_shared::scenario::Variant::Nominal => Variant::Nominal,
-        simbus_shared::scenario::Variant::Adaptive => Variant::Adaptive,
-        simbus_shared::scenario::Variant::AdaptiveOnly => Variant::AdaptiveOnly,
-    }));
+    let v = variant.or(c.variant);
     let mut cfg = ControllerConfig::defaults(v.unwrap_or(Variant::Adaptive));
     if let Some(g) = c.gamma_x {
         cfg.adaptive.gamma_x = g;
@@ -41,10 +37,7 @@ pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits
         cfg.adaptive.channel_rates = r;
     }
     if let Some(r) = c.reference_input {
-        cfg.reference_input = match r {
-            simbus_shared::scenario::ReferenceInput::None => crate::controller::ReferenceInput::None,
-            simbus_shared::scenario::ReferenceInput::OuterLoop => crate::controller::ReferenceInput::OuterLoop,
-        };
+        cfg.reference_input = r;
     }
     for (pid, over) in [(&mut cfg.speed_pid, c.speed_pid), (&mut cfg.altitude_pid, c.altitude_pid)] {
         if let Some(o) = over {

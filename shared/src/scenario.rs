@@ -81,13 +81,26 @@ pub struct CommandProfile {
     pub waypoints: Vec<Waypoint>,
 }
 
-/// The controller variant.
+/// Which control law drives U1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {
+    /// The gain-scheduled LQR alone.
     Nominal,
+    /// LQR plus the adaptive augmentation (the paper's controller).
     Adaptive,
+    /// The adaptive law alone, around the scheduled trim.
     AdaptiveOnly,
+}
+
+impl Variant {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Variant::Nominal => "nominal",
+            Variant::Adaptive => "adaptive",
+            Variant::AdaptiveOnly => "adaptive-only",
+        }
+    }
 }
 
 /// A PID's gains (limits come from the plant).
@@ -104,9 +117,11 @@ pub struct Pid {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ReferenceInput {
-    /// ẋ_m = A_m x_m, the paper's eq. (17).
+    /// ẋ_m = A_m x_m, the paper's eq. (17) exactly.
     None,
-    /// ẋ_m = A_m x_m + B_p,e δe1 (the default).
+    /// ẋ_m = A_m x_m + B_p,e δe1 (the default): the reference model also answers the altitude
+    /// loop's elevator, as the nominal closed loop would, so e measures only what the nominal
+    /// design did not expect (a fault), not the climb the outer loop asked for.
     OuterLoop,
 }
 
