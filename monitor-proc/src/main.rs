@@ -40,6 +40,7 @@ fn run(cli: Cli) -> Result<()> {
     let (state, command, command_ev) = (&m.state, &m.command, &m.command_event);
     let state_sub = state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
     let command_sub = command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
+    let progress = m.progress.publisher_builder().create().map_err(|e| anyhow!("progress publisher: {e:?}"))?;
     let listen = command_ev.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
 
     std::fs::create_dir_all(&cli.out).with_context(|| format!("creating {}", cli.out.display()))?;
@@ -94,6 +95,9 @@ fn run(cli: Cli) -> Result<()> {
                     control.remove(&next);
                     written += 1;
                     next += 1;
+                    if written % 256 == 0 {
+                        let _ = progress.send_copy(bus::MonitorProgress { header: bus::Header::new(run, 0, next), written });
+                    }
                 }
                 _ if end.is_some_and(|e| next >= e) => break,
                 _ if plant.keys().next().is_some_and(|&k| k > next) && control.keys().next().is_some_and(|&k| k > next) => {

@@ -33,6 +33,11 @@ pub struct BusLink {
     state_notify: iceoryx2::port::notifier::Notifier<Svc>,
     command_sub: iceoryx2::port::subscriber::Subscriber<Svc, ControlCommand, ()>,
     command_listen: iceoryx2::port::listener::Listener<Svc>,
+    progress_sub: iceoryx2::port::subscriber::Subscriber<Svc, bus::MonitorProgress, ()>,
+    /// Record mode: stay within the window of a monitor; `monitor_written` is its last report.
+    record: bool,
+    monitor_written: u64,
+    record_waits: u64,
     policy: WaitPolicy,
     rejected: u64,
     waits_over_deadline: u64,
@@ -63,6 +68,7 @@ impl BusLink {
         let state_pub = state.publisher_builder().create().map_err(|e| anyhow!("state publisher: {e:?}"))?;
         let state_notify = m.state_event.notifier_builder().create().map_err(|e| anyhow!("state notifier: {e:?}"))?;
         let command_sub = command.subscriber_builder().create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
+        let progress_sub = m.progress.subscriber_builder().create().map_err(|e| anyhow!("progress subscriber: {e:?}"))?;
         let command_listen = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
         Ok(Self {
             bus: m,
@@ -72,6 +78,10 @@ impl BusLink {
             state_notify,
             command_sub,
             command_listen,
+            progress_sub,
+            record: false,
+            monitor_written: 0,
+            record_waits: 0,
             policy,
             rejected: 0,
             waits_over_deadline: 0,
@@ -113,6 +123,35 @@ impl BusLink {
         }
     }
 
+    /// Recording: wait until the monitor is within the window of `tick` (bounded by max_wait_s;
+    /// a monitor gone for good is logged and the run goes on without it).
+    fn keep_within_monitor(&mut self, tick: u64) -> Result<()> {
+        if !self.record {
+            return Ok(());
+        }
+        let started = Instant::now();
+        let mut waited = false;
+        loop {
+            while let Some(p) = self.progress_sub.receive().map_err(|e| anyhow!("progress receive: {e:?}"))? {
+                if p.header.check(self.run, 0, None).is_ok() {
+                    self.monitor_written = self.monitor_written.max(p.written);
+                }
+            }
+            if tick < self.monitor_written + bus::RECORD_WINDOW {
+                self.record_waits += u64::from(waited);
+                return Ok(());
+            }
+            waited = true;
+            if started.elapsed().as_secs_f64() > self.policy.max_wait_s || !self.bus.present(bus::node::MONITOR) {
+                let line = format!("tick {tick}: the monitor is {} ticks behind and not catching up; recording stops", tick - self.monitor_written);
+                self.log(line);
+                self.record = false;
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
+    }
+
     fn publish(&self, msg: PlantState) -> Result<()> {
         let sample = self.state_pub.loan_uninit().map_err(|e| anyhow!("loan: {e:?}"))?;
         sample.write_payload(msg).send().map_err(|e| anyhow!("send state: {e:?}"))?;
@@ -135,6 +174,7 @@ impl ControlLink for BusLink {
                 std::thread::sleep(rest);
             }
         }
+        self.keep_within_monitor(i.tick)?;
         let msg = PlantState {
             header: Header::new(self.run, self.epoch, i.tick),
             dt_s: i.dt_s,
@@ -264,6 +304,7 @@ impl ControlLink for BusLink {
         m.insert("bus_log".into(), self.log.clone().into());
         m.insert("controller_events".into(), self.events.clone().into());
         m.insert("held_ticks".into(), self.held_ticks.into());
+        m.insert("waits_for_monitor".into(), self.record_waits.into());
         // The variant the controller process actually ran (it chooses; the plant only learns it
         // from the checkpoints).
         let variant = match self.checkpoint.variant {
@@ -287,5 +328,6 @@ pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, m
     let policy = WaitPolicy { max_wait_s: max_wait_s.unwrap_or(b.max_wait_s), deadline_s: b.controller_deadline_s, on_silent: b.on_controller_silent, pace };
     let mut link = BusLink::connect(run_id, policy).context("joining the bus")?;
     link.wait_for_peers(need_monitor, Duration::from_secs_f64(policy.max_wait_s.max(5.0)))?;
+    link.record = need_monitor;
     crate::run::fly(&prepared, &mut link, out, false)
 }

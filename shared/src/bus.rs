@@ -123,8 +123,23 @@ pub struct Checkpoint {
     pub variant: u32,
 }
 
+/// How far the monitor has written: the plant, recording, stays within [`RECORD_WINDOW`] ticks of
+/// it, so the monitor's buffers never overflow and nothing is lost.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[type_name("simbus::MonitorProgress")]
+pub struct MonitorProgress {
+    pub header: Header,
+    /// Rows written so far (the next tick it needs is `written`).
+    pub written: u64,
+}
+
+/// Most ticks the plant runs ahead of a recording monitor (its buffers hold 4096).
+pub const RECORD_WINDOW: u64 = 2048;
+
 /// Service names inside a run's domain.
 pub mod service {
+    pub const PROGRESS: &str = "simbus/monitor/progress";
     pub const STATE: &str = "simbus/plant/state";
     pub const COMMAND: &str = "simbus/controller/command";
 }
@@ -167,6 +182,7 @@ pub type Svc = ipc::Service;
 pub type StateService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, PlantState, ()>;
 pub type CommandService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, ControlCommand, ()>;
 pub type EventService = iceoryx2::service::port_factory::event::PortFactory<Svc>;
+pub type ProgressService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, MonitorProgress, ()>;
 
 /// A process's place in a run: its node and the run's services. Every process opens the services
 /// with this one builder chain, because iceoryx2 checks each opener's settings against the
@@ -178,6 +194,7 @@ pub struct Membership {
     pub command: CommandService,
     pub state_event: EventService,
     pub command_event: EventService,
+    pub progress: ProgressService,
 }
 
 impl Membership {
@@ -212,7 +229,15 @@ impl Membership {
             .map_err(|e| format!("command service: {e:?}"))?;
         let state_event = node.service_builder(&name(service::STATE)?).event().open_or_create().map_err(|e| format!("state event: {e:?}"))?;
         let command_event = node.service_builder(&name(service::COMMAND)?).event().open_or_create().map_err(|e| format!("command event: {e:?}"))?;
-        Ok(Self { cfg, node, state, command, state_event, command_event })
+        let progress = node
+            .service_builder(&name(service::PROGRESS)?)
+            .publish_subscribe::<MonitorProgress>()
+            .history_size(1)
+            .subscriber_max_buffer_size(4)
+            .max_publishers(2)
+            .open_or_create()
+            .map_err(|e| format!("progress service: {e:?}"))?;
+        Ok(Self { cfg, node, state, command, state_event, command_event, progress })
     }
 
     /// Whether a node of that name is in the domain and not known dead.

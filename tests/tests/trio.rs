@@ -262,3 +262,24 @@ fn a_swap_from_nominal_to_adaptive_at_35_s_is_recorded_and_the_aircraft_flies_on
     assert!(at > 30.0 && at < 60.0, "swap at {at} s");
     assert!(s["rms_error_after_fault"]["h_ft"].as_f64().unwrap() < 2_000.0, "{s}");
 }
+
+#[test]
+fn recording_waits_for_a_stalled_monitor_and_loses_nothing() {
+    let reference = scratch("reference-record");
+    in_process(&reference);
+    let trio = start("record", Some(20.0));
+    let csv = trio.out.join("trajectory.csv");
+    let t0 = Instant::now();
+    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 100_000 && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    signal(&trio.monitor, "-STOP");
+    std::thread::sleep(Duration::from_secs(2));
+    signal(&trio.monitor, "-CONT");
+    let (out, summary) = trio.wait();
+    assert_eq!(summary["completed"], true);
+    assert!(summary["waits_for_monitor"].as_u64().unwrap() >= 1, "{summary}");
+    let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
+    assert_eq!(monitor["ticks_missed"], 0);
+    assert!(same_trajectory(&reference, &out));
+}
