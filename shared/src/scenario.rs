@@ -199,9 +199,9 @@ pub enum SilentPolicy {
     Abort,
 }
 
-/// How the plant treats its controller on the bus.
+/// How the plant treats its controller on the bus. Keys left out take their defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct BusSection {
     /// A command later than this after its state counts as a missed deadline, s.
     pub controller_deadline_s: f64,
@@ -375,6 +375,15 @@ lambda = [1.0, 0.8, 1.0]
         let s = Scenario::parse(GOOD, Path::new("s.toml")).unwrap();
         assert_eq!(s.aircraft.weight_lb, 15_560.0);
         assert!(s.faults[0].is_active(5.0) && !s.faults[0].is_active(4.99));
+    }
+
+    #[test]
+    fn a_partial_bus_section_keeps_the_other_defaults() {
+        let s = Scenario::parse(&format!("{GOOD}\n[bus]\non_controller_silent = \"abort\"\n"), Path::new("s.toml")).unwrap();
+        assert_eq!(s.bus.on_controller_silent, SilentPolicy::Abort);
+        assert_eq!((s.bus.controller_deadline_s, s.bus.max_wait_s), (0.5, 10.0));
+        let e = err(&format!("{GOOD}\n[bus]\nmax_wait_s = -1.0\n"));
+        assert!(e.contains("bus.max_wait_s"), "{e}");
     }
 
     #[test]

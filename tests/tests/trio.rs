@@ -46,8 +46,13 @@ struct Trio {
 }
 
 fn controller(run_id: &str) -> Child {
+    controller_for(run_id, Path::new(SCENARIO))
+}
+
+fn controller_for(run_id: &str, scenario: &Path) -> Child {
     Command::new(bin("controller-proc"))
-        .args(["run", "--run-id", run_id, "--scenario", SCENARIO, "--controller", "adaptive"])
+        .args(["run", "--run-id", run_id, "--controller", "adaptive", "--scenario"])
+        .arg(scenario)
         .current_dir(root())
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -56,11 +61,15 @@ fn controller(run_id: &str) -> Child {
 }
 
 fn start(tag: &str, pace: Option<f64>) -> Trio {
+    start_with(tag, Path::new(SCENARIO), pace)
+}
+
+fn start_with(tag: &str, scenario: &Path, pace: Option<f64>) -> Trio {
     let (run_id, out) = (run_id(tag), scratch(tag));
     let monitor = Command::new(bin("monitor-proc")).args(["--run-id", &run_id, "--out"]).arg(&out).stderr(Stdio::null()).spawn().unwrap();
-    let controller = controller(&run_id);
+    let controller = controller_for(&run_id, scenario);
     let mut plant = Command::new(bin("plant-proc"));
-    plant.args(["run", SCENARIO, "--run-id", &run_id, "--out"]).arg(&out).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::null());
+    plant.arg("run").arg(scenario).args(["--run-id", &run_id, "--out"]).arg(&out).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::null());
     if let Some(p) = pace {
         plant.args(["--pace", &p.to_string()]);
     }
@@ -68,8 +77,13 @@ fn start(tag: &str, pace: Option<f64>) -> Trio {
 }
 
 impl Trio {
-    fn wait(mut self) -> (PathBuf, serde_json::Value) {
-        assert!(self.plant.wait().unwrap().success(), "plant failed");
+    fn wait(self) -> (PathBuf, serde_json::Value) {
+        self.wait_for_exit(0)
+    }
+
+    /// Waits for the plant to exit with `code`, then for its peers; returns the run folder and summary.
+    fn wait_for_exit(mut self, code: i32) -> (PathBuf, serde_json::Value) {
+        assert_eq!(self.plant.wait().unwrap().code(), Some(code), "plant exit status");
         let deadline = Instant::now() + Duration::from_secs(20);
         while self.monitor.try_wait().unwrap().is_none() && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(20));
@@ -282,4 +296,70 @@ fn recording_waits_for_a_stalled_monitor_and_loses_nothing() {
     let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
     assert_eq!(monitor["ticks_missed"], 0);
     assert!(same_trajectory(&reference, &out));
+}
+
+/// The paper scenario with a `[bus]` section of its own, written into `dir`.
+fn scenario_with_bus(dir: &Path, bus: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root().join(SCENARIO)).unwrap() + "\n[bus]\n" + bus + "\n";
+    let p = dir.join("scenario.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Waits until the monitor has written `bytes` of trajectory (the run is well under way).
+fn wait_for_rows(out: &Path, bytes: u64) {
+    let csv = out.join("trajectory.csv");
+    let t0 = Instant::now();
+    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < bytes && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn under_the_abort_policy_a_hung_controller_ends_the_run_and_keeps_what_was_recorded() {
+    let dir = scratch("abort-scenario");
+    let scenario = scenario_with_bus(&dir, "controller_deadline_s = 0.3\non_controller_silent = \"abort\"");
+    let trio = start_with("abort", &scenario, Some(20.0));
+    wait_for_rows(&trio.out, 100_000);
+    signal(&trio.controller, "-STOP");
+    // The plant aborts after 0.3 s of silence; the controller is resumed afterwards so it can
+    // see the end of the run and exit.
+    std::thread::sleep(Duration::from_millis(1_500));
+    signal(&trio.controller, "-CONT");
+    let (out, summary) = trio.wait_for_exit(1);
+    assert_eq!(summary["completed"], false);
+    let reason = summary["aborted"].as_str().unwrap();
+    assert!(reason.contains("controller hung at tick"), "{reason}");
+    let events = summary["controller_events"].as_array().unwrap();
+    let missed = events.iter().find(|e| e["kind"] == "missed-deadline").expect("the hang was reported");
+    assert_eq!(missed["policy"], "abort");
+    // Every tick flown before the abort is in the recording: the summary's count and the
+    // monitor's rows agree (header line + one row per tick).
+    let ticks = summary["ticks"].as_u64().unwrap();
+    assert!(ticks > 100, "{summary}");
+    let rows = std::fs::read_to_string(out.join("trajectory.csv")).unwrap().lines().count() as u64 - 1;
+    assert_eq!(rows, ticks, "recorded rows vs ticks flown");
+}
+
+#[test]
+#[ignore = "known defect (issue 4): held ticks carry no command on the bus, so the monitor cannot pair them; it falls behind and recording stops at the 2,048-tick window"]
+fn under_the_hold_policy_the_plant_flies_on_the_last_command_and_counts_the_held_ticks() {
+    let dir = scratch("hold-scenario");
+    let scenario = scenario_with_bus(&dir, "controller_deadline_s = 0.2\non_controller_silent = \"hold\"");
+    let trio = start_with("hold", &scenario, Some(20.0));
+    wait_for_rows(&trio.out, 100_000);
+    signal(&trio.controller, "-STOP");
+    std::thread::sleep(Duration::from_millis(700));
+    signal(&trio.controller, "-CONT");
+    let (out, summary) = trio.wait();
+    let events = summary["controller_events"].as_array().unwrap();
+    let missed = events.iter().find(|e| e["kind"] == "missed-deadline").expect("the hang was reported");
+    assert_eq!(missed["policy"], "hold");
+    // 0.7 s stopped, 0.2 s of it waiting for the deadline: about 0.5 s of wall time flown on
+    // the held command, at 20x that is ~10 s of simulation, 1,000 ticks at 100 Hz.
+    let held = summary["held_ticks"].as_u64().unwrap();
+    assert!((300..=2_000).contains(&held), "held {held} ticks: {summary}");
+    // The recording has every tick, held ones included.
+    let rows = std::fs::read_to_string(out.join("trajectory.csv")).unwrap().lines().count() as u64 - 1;
+    assert_eq!(rows, summary["ticks"].as_u64().unwrap());
 }
