@@ -336,7 +336,8 @@ fn under_the_abort_policy_a_hung_controller_ends_the_run_and_keeps_what_was_reco
     // Every tick flown before the abort is in the recording: the summary's count and the
     // monitor's rows agree (header line + one row per tick).
     let ticks = summary["ticks"].as_u64().unwrap();
-    assert!(ticks > 100, "{summary}");
+    // The hang came after the monitor had written 100,000 bytes (~73 rows of ~1.4 kB).
+    assert!(ticks >= 50, "{summary}");
     let rows = std::fs::read_to_string(out.join("trajectory.csv")).unwrap().lines().count() as u64 - 1;
     assert_eq!(rows, ticks, "recorded rows vs ticks flown");
 }
