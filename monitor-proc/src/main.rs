@@ -51,6 +51,8 @@ fn run(cli: Cli) -> Result<()> {
     let run = bus::run_number(&cli.run_id);
     let (mut plant, mut control): (BTreeMap<u64, PlantSample>, BTreeMap<u64, ControlSample>) = (BTreeMap::new(), BTreeMap::new());
     let (mut next, mut written, mut missed) = (0u64, 0u64, 0u64);
+    // Ticks the plant flew on a held command, with that command's sample (from the next state).
+    let mut held: BTreeMap<u64, ControlSample> = BTreeMap::new();
     let mut end: Option<u64> = None;
     let mut last_activity = Instant::now();
     // Whether the plant has been seen at all (a node, or its states): only then is its absence news.
@@ -68,6 +70,9 @@ fn run(cli: Cli) -> Result<()> {
                 continue;
             }
             got = true;
+            if st.previous_held == 1 && st.header.tick > 0 {
+                held.insert(st.header.tick - 1, st.held);
+            }
             if st.last == 2 {
                 end = Some(st.header.tick);
             } else {
@@ -76,7 +81,8 @@ fn run(cli: Cli) -> Result<()> {
         }
         while let Some(s) = command_sub.receive().map_err(|e| anyhow!("command receive: {e:?}"))? {
             let c = *s.payload();
-            if c.header.check(run, 0, None).is_ok() {
+            // A late answer to a tick already written (a resumed controller) is not news.
+            if c.header.check(run, 0, None).is_ok() && c.header.tick >= next {
                 got = true;
                 // A restarted controller may answer a tick twice; the plant applied the first.
                 control.entry(c.header.tick).or_insert(c.sample);
@@ -86,13 +92,17 @@ fn run(cli: Cli) -> Result<()> {
             last_activity = Instant::now();
         }
         // Write every complete row in order; a tick missing one side once both sides have moved
-        // past it is lost and counted.
+        // past it is lost and counted. A row waits for the next state (or the end), which says
+        // whether the plant flew that tick on a held command instead of the controller's.
         loop {
-            match (plant.get(&next), control.get(&next)) {
-                (Some(p), Some(c)) => {
+            let settled = plant.contains_key(&(next + 1)) || end.is_some_and(|e| next + 1 >= e);
+            let c = held.get(&next).or(control.get(&next));
+            match (plant.get(&next), c) {
+                (Some(p), Some(c)) if settled => {
                     writeln!(csv, "{}", csv_line(p, c))?;
                     plant.remove(&next);
                     control.remove(&next);
+                    held.remove(&next);
                     written += 1;
                     next += 1;
                     if written % 256 == 0 {
@@ -100,6 +110,7 @@ fn run(cli: Cli) -> Result<()> {
                     }
                 }
                 _ if end.is_some_and(|e| next >= e) => break,
+                (Some(_), Some(_)) => break,
                 _ if plant.keys().next().is_some_and(|&k| k > next) && control.keys().next().is_some_and(|&k| k > next) => {
                     missed += 1;
                     next += 1;

@@ -6,7 +6,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use flight::actuators::Controls;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use simbus_shared::bus::{self, ControlCommand, Header, PlantState, Rejection};
+use simbus_shared::bus::{self, ControlCommand, ControlSample, Header, PlantState, Rejection};
 use simbus_shared::scenario::SilentPolicy;
 use std::time::{Duration, Instant};
 
@@ -51,6 +51,8 @@ pub struct BusLink {
     events: Vec<serde_json::Value>,
     /// Ticks flown on a held command.
     held_ticks: u64,
+    /// The sample of the command held at the tick just flown, for the next state to carry.
+    held_sample: Option<ControlSample>,
     last_command: Option<ControlCommand>,
     /// The controller missed its deadline and has not answered since.
     hung: bool,
@@ -92,6 +94,7 @@ impl BusLink {
             log: Vec::new(),
             events: Vec::new(),
             held_ticks: 0,
+            held_sample: None,
             last_command: None,
             hung: false,
             checkpoint: bus::Checkpoint::default(),
@@ -184,7 +187,8 @@ impl ControlLink for BusLink {
             velocity_cmd_fps: i.command.velocity_fps,
             altitude_cmd_ft: i.command.altitude_ft,
             last: u32::from(i.last),
-            _pad: 0,
+            previous_held: u32::from(self.held_sample.is_some()),
+            held: self.held_sample.take().unwrap_or_default(),
             sample: i.plant,
             checkpoint: self.checkpoint,
         };
@@ -195,7 +199,13 @@ impl ControlLink for BusLink {
         let found = loop {
             // Sleep until the controller notifies, at most one poll period (no busy spinning).
             let mut woke = false;
-            match self.command_listen.timed_wait(|_| woke = true, bus::POLL) {
+            // Holding: a tick is flown at once on the last command unless an answer is already here.
+            let wait = if self.hung && self.policy.on_silent == SilentPolicy::Hold {
+                self.command_listen.try_wait(|_| woke = true)
+            } else {
+                self.command_listen.timed_wait(|_| woke = true, bus::POLL)
+            };
+            match wait {
                 // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
                 Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
                 Err(e) => return Err(anyhow!("waiting for a command: {e:?}")),
@@ -243,6 +253,7 @@ impl ControlLink for BusLink {
             if self.hung && self.policy.on_silent == SilentPolicy::Hold && controller_was_alive {
                 if let Some(last) = self.last_command {
                     self.held_ticks += 1;
+                    self.held_sample = Some(last.sample);
                     let controls = Controls { aileron_rad: last.aileron_rad, elevator_rad: last.elevator_rad, rudder_rad: last.rudder_rad, throttle: last.throttle, speed_brake: last.speed_brake };
                     return Ok(TickOutput { controls, sample: last.sample });
                 }
@@ -289,7 +300,8 @@ impl ControlLink for BusLink {
 
     fn finish(&mut self, tick: u64) -> Result<()> {
         // An end marker past the last tick: peers stop waiting.
-        let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, ..PlantState::default() };
+        let held = self.held_sample.take();
+        let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, previous_held: u32::from(held.is_some()), held: held.unwrap_or_default(), ..PlantState::default() };
         self.publish(msg)?;
         Ok(())
     }

@@ -19,7 +19,7 @@ use std::time::Duration;
 pub use crate::trajectory::{ControlSample, PlantSample};
 
 /// Version of the message layouts; a peer of another version is refused.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Every message starts with this.
 #[repr(C)]
@@ -81,7 +81,10 @@ pub struct PlantState {
     pub altitude_cmd_ft: f64,
     /// 1 on the last tick: the run ends after it (completed or diverged).
     pub last: u32,
-    pub _pad: u32,
+    /// 1 when tick k − 1 was flown on a held command (hang policy `hold`): then `held` is that
+    /// command's sample, which the recording uses instead of any late answer to tick k − 1.
+    pub previous_held: u32,
+    pub held: ControlSample,
     pub sample: PlantSample,
     /// The controller's checkpoint that came with the last applied command (tick k − 1), for a
     /// restarted controller; its header's tick says which tick it belongs to.

@@ -343,7 +343,7 @@ fn under_the_abort_policy_a_hung_controller_ends_the_run_and_keeps_what_was_reco
 }
 
 #[test]
-#[ignore = "known defect (issue 4): held ticks carry no command on the bus, so the monitor cannot pair them; it falls behind and recording stops at the 2,048-tick window"]
+
 fn under_the_hold_policy_the_plant_flies_on_the_last_command_and_counts_the_held_ticks() {
     let dir = scratch("hold-scenario");
     let scenario = scenario_with_bus(&dir, "controller_deadline_s = 0.2\non_controller_silent = \"hold\"");
@@ -356,11 +356,21 @@ fn under_the_hold_policy_the_plant_flies_on_the_last_command_and_counts_the_held
     let events = summary["controller_events"].as_array().unwrap();
     let missed = events.iter().find(|e| e["kind"] == "missed-deadline").expect("the hang was reported");
     assert_eq!(missed["policy"], "hold");
-    // 0.7 s stopped, 0.2 s of it waiting for the deadline: about 0.5 s of wall time flown on
-    // the held command, at 20x that is ~10 s of simulation, 1,000 ticks at 100 Hz.
+    // 0.7 s stopped at 20x pace is 14 s of simulation, 1,400 ticks, plus the catch-up on the
+    // 0.2 s waited before the deadline (not frozen time under hold): ~1,800 measured.
     let held = summary["held_ticks"].as_u64().unwrap();
-    assert!((300..=2_000).contains(&held), "held {held} ticks: {summary}");
-    // The recording has every tick, held ones included.
-    let rows = std::fs::read_to_string(out.join("trajectory.csv")).unwrap().lines().count() as u64 - 1;
-    assert_eq!(rows, summary["ticks"].as_u64().unwrap());
+    assert!((300..=3_000).contains(&held), "held {held} ticks: {summary}");
+    // The recording has every tick, held ones included, each with the command actually flown:
+    // the last one applied before the hang, unchanged through the held ticks.
+    let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
+    assert_eq!(monitor["ticks_missed"], 0);
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let col = lines.next().unwrap().split(',').position(|c| c == "elevator_cmd_deg").unwrap();
+    let elevator: Vec<f64> = lines.map(|l| l.split(',').nth(col).unwrap().parse().unwrap()).collect();
+    assert_eq!(elevator.len() as u64, summary["ticks"].as_u64().unwrap());
+    let from = missed["tick"].as_u64().unwrap() as usize;
+    let flown = &elevator[from - 1..from + held as usize];
+    assert!(flown.iter().all(|&e| e == flown[0]), "held ticks changed the elevator command");
+    assert_ne!(elevator[from + held as usize], flown[0], "the resumed controller answers anew");
 }
