@@ -279,3 +279,29 @@ pub fn node_present(cfg: &Config, name: &str) -> bool {
     });
     present
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_numbers_are_fnv1a_64() {
+        // FNV-1a test vectors (Fowler, Noll, Vo: draft-eastlake-fnv, 64-bit, "" and "a").
+        assert_eq!(run_number(""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(run_number("a"), 0xaf63_dc4c_8601_ec8c);
+        assert_ne!(run_number("run-1"), run_number("run-2"));
+    }
+
+    #[test]
+    fn a_header_from_another_run_version_epoch_or_tick_is_refused_for_that_reason() {
+        let (run, other) = (run_number("alpha"), run_number("beta"));
+        let h = Header::new(run, 1, 7);
+        assert_eq!(h.check(run, 1, Some(7)), Ok(()));
+        assert_eq!(Header::new(other, 1, 7).check(run, 1, Some(7)), Err(Rejection::ForeignRun { got: other }));
+        assert_eq!(Header { protocol: 0, ..h }.check(run, 1, Some(7)), Err(Rejection::Protocol { got: 0 }));
+        assert_eq!(h.check(run, 2, Some(7)), Err(Rejection::StaleEpoch { got: 1, current: 2 }));
+        assert_eq!(h.check(run, 1, Some(8)), Err(Rejection::WrongTick { got: 7, expected: 8 }));
+        // A newer epoch is accepted (a takeover), any tick when none is expected.
+        assert_eq!(Header::new(run, 3, 9).check(run, 1, None), Ok(()));
+    }
+}
