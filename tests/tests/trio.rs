@@ -188,11 +188,7 @@ fn a_controller_of_another_protocol_version_is_refused_with_a_clear_log_line() {
 fn when_the_plant_is_killed_controller_and_monitor_exit_in_bounded_time() {
     let mut trio = start("plant-killed", Some(20.0));
     // Kill it mid-flight: once the monitor has written rows.
-    let csv = trio.out.join("trajectory.csv");
-    let t0 = Instant::now();
-    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 100_000 && t0.elapsed() < Duration::from_secs(30) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_rows(&trio.out, 100_000);
     trio.plant.kill().unwrap();
     let _ = trio.plant.wait();
     let deadline = Instant::now() + Duration::from_secs(15);
@@ -215,11 +211,7 @@ fn a_controller_stopped_for_two_seconds_is_detected_and_the_run_goes_on() {
     let reference = scratch("reference-stop");
     in_process(&reference);
     let trio = start("stopped", Some(20.0));
-    let csv = trio.out.join("trajectory.csv");
-    let t0 = Instant::now();
-    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 100_000 && t0.elapsed() < Duration::from_secs(30) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_rows(&trio.out, 100_000);
     signal(&trio.controller, "-STOP");
     std::thread::sleep(Duration::from_secs(2));
     signal(&trio.controller, "-CONT");
@@ -256,11 +248,7 @@ fn a_swap_from_nominal_to_adaptive_at_35_s_is_recorded_and_the_aircraft_flies_on
         .spawn()
         .unwrap();
     // 35 s of simulation at 20× is 1.75 s after tick 0; tick 0 comes once the plant has trimmed.
-    let csv = out.join("trajectory.csv");
-    let t0 = Instant::now();
-    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) == 0 && t0.elapsed() < Duration::from_secs(30) {
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_rows(&out, 1);
     std::thread::sleep(Duration::from_millis(1_750));
     let mut adaptive = spawn_controller("adaptive", true);
     assert!(plant.wait().unwrap().success());
@@ -282,11 +270,7 @@ fn recording_waits_for_a_stalled_monitor_and_loses_nothing() {
     let reference = scratch("reference-record");
     in_process(&reference);
     let trio = start("record", Some(20.0));
-    let csv = trio.out.join("trajectory.csv");
-    let t0 = Instant::now();
-    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 100_000 && t0.elapsed() < Duration::from_secs(30) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_rows(&trio.out, 100_000);
     signal(&trio.monitor, "-STOP");
     std::thread::sleep(Duration::from_secs(2));
     signal(&trio.monitor, "-CONT");
