@@ -168,6 +168,12 @@ impl BusLink {
     }
 }
 
+/// What the plant flies on a command from the bus.
+fn applied(c: &ControlCommand) -> TickOutput {
+    let controls = Controls { aileron_rad: c.aileron_rad, elevator_rad: c.elevator_rad, rudder_rad: c.rudder_rad, throttle: c.throttle, speed_brake: c.speed_brake };
+    TickOutput { controls, sample: c.sample }
+}
+
 impl ControlLink for BusLink {
     fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
         if let Some(pace) = self.policy.pace {
@@ -254,8 +260,7 @@ impl ControlLink for BusLink {
                 if let Some(last) = self.last_command {
                     self.held_ticks += 1;
                     self.held_sample = Some(last.sample);
-                    let controls = Controls { aileron_rad: last.aileron_rad, elevator_rad: last.elevator_rad, rudder_rad: last.rudder_rad, throttle: last.throttle, speed_brake: last.speed_brake };
-                    return Ok(TickOutput { controls, sample: last.sample });
+                    return Ok(applied(&last));
                 }
             }
             if waited > self.policy.deadline_s && controller_was_alive && !reported_silent && !self.hung {
@@ -294,8 +299,7 @@ impl ControlLink for BusLink {
             self.frozen_s += waited;
         }
         self.checkpoint = found.checkpoint;
-        let controls = Controls { aileron_rad: found.aileron_rad, elevator_rad: found.elevator_rad, rudder_rad: found.rudder_rad, throttle: found.throttle, speed_brake: found.speed_brake };
-        Ok(TickOutput { controls, sample: found.sample })
+        Ok(applied(&found))
     }
 
     fn finish(&mut self, tick: u64) -> Result<()> {
