@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
 # Fly a scenario through the three processes — plant, controller, monitor — over iceoryx2.
 #   scripts/run.sh SCENARIO [--controller nominal|adaptive|adaptive-only] [--out DIR] [--in-process]
+#                  [--viewer save|spawn|connect[=URL]|none] [--monitor record|live] [--pace FACTOR]
+# --viewer: where the monitor streams to Rerun besides <out>/recording.rrd (always written unless
+# --viewer none): spawn starts a viewer (`pip install rerun-sdk==0.36.3`), connect streams to a
+# running one. Repeatable.
+# --monitor live: the plant never waits for the monitor (what it misses is counted); default record.
 # --pace FACTOR paces simulation time against the wall clock (1 = real time) so a person can watch.
 # Plant and controller are pinned to core 0 and the monitor to core 1 (--no-pin to leave it to the OS).
 # Builds in release if needed, makes a run id and an output folder (default runs/<scenario>-<time>),
-# starts the trio, restarts the controller warm if it crashes, stops all three on Ctrl-C, prints
+# starts the trio, restarts the controller warm (and the monitor) if it crashes, stops all three on Ctrl-C, prints
 # the summary, and exits non-zero when the run did not complete.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
 
-usage() { echo "usage: scripts/run.sh SCENARIO [--controller VARIANT] [--out DIR] [--in-process] [--pace FACTOR] [--max-restarts N] [--no-pin]" >&2; exit 2; }
+usage() { echo "usage: scripts/run.sh SCENARIO [--controller VARIANT] [--out DIR] [--in-process] [--viewer SINK]... [--monitor record|live] [--pace FACTOR] [--max-restarts N] [--no-pin]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 scenario="$1"; shift
-controller=""; out=""; in_process=0; max_restarts=3; pace=""; pin=1
+controller=""; out=""; in_process=0; max_restarts=3; pace=""; pin=1; viewers=(); save=1; monitor_mode=
 while [ $# -gt 0 ]; do
     case "$1" in
         --controller) controller="$2"; shift 2 ;;
@@ -21,6 +26,8 @@ while [ $# -gt 0 ]; do
         --in-process) in_process=1; shift ;;
         --max-restarts) max_restarts="$2"; shift 2 ;;
         --pace) pace="$2"; shift 2 ;;
+        --viewer) case "$2" in none) save=0 ;; save) ;; *) viewers+=(--viewer "$2") ;; esac; shift 2 ;;
+        --monitor) case "$2" in record|live) monitor_mode="$2" ;; *) usage ;; esac; shift 2 ;;
         --no-pin) pin=0; shift ;;
         *) usage ;;
     esac
@@ -57,19 +64,33 @@ cleanup() {
 }
 trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; cleanup; exit 130' INT TERM
 
-"${core1[@]}" "$bin/monitor-proc" --run-id "$run_id" --out "$out" 2>> "$out/monitor.log" &
-monitor=$!; pids+=("$monitor")
+if [ "$save" = 1 ]; then viewers+=(--viewer save); fi
+[ ${#viewers[@]} -gt 0 ] || viewers=(--viewer none)
+start_monitor() {
+    "${core1[@]}" "$bin/monitor-proc" --run-id "$run_id" --out "$out" --scenario "$scenario" "${viewers[@]}" ${monitor_mode:+--mode "$monitor_mode"} 2>> "$out/monitor.log" &
+    monitor=$!; pids+=("$monitor")
+}
+start_monitor
 start_controller() {
     "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
     controller_pid=$!; pids+=("$controller_pid")
 }
 start_controller
-"${core0[@]}" "$bin/plant-proc" run "$scenario" --run-id "$run_id" --out "$out" ${pace:+--pace "$pace"} > "$out/summary.stdout" 2>> "$out/plant.log" &
+"${core0[@]}" "$bin/plant-proc" run "$scenario" --run-id "$run_id" --out "$out" ${pace:+--pace "$pace"} ${monitor_mode:+--monitor "$monitor_mode"} > "$out/summary.stdout" 2>> "$out/plant.log" &
 plant=$!; pids+=("$plant")
 
-# Supervise: restart a controller that died while the plant still runs.
-restarts=0
+# Supervise: restart a controller (warm) or a monitor (it rejoins) that died while the plant runs.
+restarts=0; monitor_restarts=0; monitor_done=0
 while kill -0 "$plant" 2>/dev/null; do
+    if [ "$monitor_done" = 0 ] && ! kill -0 "$monitor" 2>/dev/null; then
+        if wait "$monitor" || [ "$monitor_restarts" -ge "$max_restarts" ]; then
+            monitor_done=1
+        else
+            monitor_restarts=$((monitor_restarts + 1))
+            echo "scripts/run.sh: monitor crashed; restart $monitor_restarts (it rejoins and logs the gap)" >&2
+            start_monitor
+        fi
+    fi
     if ! kill -0 "$controller_pid" 2>/dev/null; then
         if wait "$controller_pid"; then break; fi
         if [ "$restarts" -ge "$max_restarts" ]; then

@@ -68,11 +68,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
     let mut epoch: Option<u32> = None;
     let mut silent_since = Instant::now();
     loop {
-        match state_listen.timed_wait(|_| {}, bus::POLL) {
-                // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
-                Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
-                Err(e) => return Err(anyhow!("waiting for the plant: {e:?}")),
-            }
+        bus::wait_for_event(&state_listen, bus::POLL).map_err(|e| anyhow!("waiting for the plant: {e}"))?;
         let mut latest = None;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();

@@ -1,25 +1,50 @@
-//! `monitor-proc`: subscribes to a run on the bus and writes `trajectory.csv`, one row a tick,
-//! pairing each tick's plant state with the controller's command. (Streaming to Rerun comes with
-//! issue 5.) It reads from buffers large enough for a whole run's burst, so it never holds the
-//! loop back; ticks it did not see are counted and reported.
+//! `monitor-proc`: subscribes to a run on the bus, writes `trajectory.csv` (one row a tick,
+//! each tick's plant state paired with the controller's command) and streams the same rows to
+//! Rerun: a recording file, a spawned viewer, a running viewer, or several at once.
+//!
+//! Record mode (default): the plant stays within a window of this monitor, and rows are handed to
+//! the Rerun logger blocking, so nothing is lost. Live mode: the plant never waits; ticks that
+//! overflow the buffers, or rows the logger cannot take, are counted and reported. A monitor
+//! started while a run is under way (a restart) appends to the run's `trajectory.csv`, writes its
+//! own `recording.N.rrd` beside the first, and logs the gap it could not see.
 
-use anyhow::{anyhow, Context, Result};
-use clap::Parser;
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Parser, ValueEnum};
+use monitor_proc::recorder::{self, Event, Recorder, Row, Sink};
+use monitor_proc::signals::events;
 use simbus_shared::bus;
+use simbus_shared::scenario::{Fault, Scenario};
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, CSV_HEADER};
 use std::collections::BTreeMap;
-use std::io::Write;
-use std::path::PathBuf;
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Mode {
+    /// The plant waits for this monitor: every tick is recorded.
+    Record,
+    /// The plant never waits; what is missed is counted.
+    Live,
+}
 
 #[derive(Parser)]
-#[command(name = "monitor-proc", version, about = "Watches a simbus run and writes its trajectory")]
+#[command(name = "monitor-proc", version, about = "Watches a simbus run: trajectory.csv and a Rerun stream")]
 struct Cli {
     #[arg(long)]
     run_id: String,
     #[arg(long)]
     out: PathBuf,
+    /// Rerun sink: save[=FILE] (default FILE: <out>/recording.rrd), spawn (a viewer from PATH),
+    /// connect[=URL] (a running viewer; default rerun+http://127.0.0.1:9876/proxy), or none.
+    /// Repeat to combine, e.g. --viewer spawn --viewer save.
+    #[arg(long = "viewer", value_name = "SINK", default_value = "save")]
+    viewer: Vec<String>,
+    #[arg(long, value_enum, default_value_t = Mode::Record)]
+    mode: Mode,
+    /// The run's scenario file, to name its faults in the event log.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
     /// Give up when nothing has arrived for this long, s.
     #[arg(long, default_value_t = 30.0)]
     idle_timeout_s: f64,
@@ -35,34 +60,137 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
-    let m = bus::Membership::join(&cli.run_id, bus::node::MONITOR).map_err(|e| anyhow!(e))?;
-    let (state, command, command_ev) = (&m.state, &m.command, &m.command_event);
-    let state_sub = state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
-    let command_sub = command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
-    let progress = m.progress.publisher_builder().create().map_err(|e| anyhow!("progress publisher: {e:?}"))?;
-    let listen = command_ev.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+/// The `--viewer` values as sinks.
+fn sinks(values: &[String], out: &Path) -> Result<Vec<Sink>> {
+    let mut v = Vec::new();
+    for s in values.iter().flat_map(|s| s.split(',')) {
+        let (kind, arg) = s.split_once('=').map_or((s, None), |(k, a)| (k, Some(a)));
+        v.push(match (kind, arg) {
+            ("none", None) => continue,
+            ("save", None) => Sink::Save(recorder::recording_path(out)),
+            ("save", Some(p)) => Sink::Save(PathBuf::from(p)),
+            ("spawn", None) => Sink::Spawn,
+            ("connect", None) => Sink::Connect(recorder::local_url(recorder::DEFAULT_PORT)),
+            ("connect", Some(url)) => Sink::Connect(url.to_owned()),
+            _ => bail!("--viewer {s}: expected save[=FILE], spawn, connect[=URL] or none"),
+        });
+    }
+    if values.iter().any(|s| s == "none") && !v.is_empty() {
+        bail!("--viewer none cannot be combined with other sinks");
+    }
+    Ok(v)
+}
 
+/// Opens `trajectory.csv` for writing. A file a previous monitor of this run left is continued:
+/// a line cut off by that monitor's death is removed, and the returned tick is the one after its
+/// last full row.
+fn open_trajectory(path: &Path) -> Result<(std::fs::File, Option<u64>)> {
+    if let Ok(mut f) = std::fs::OpenOptions::new().read(true).write(true).open(path) {
+        let mut text = String::new();
+        f.read_to_string(&mut text).with_context(|| format!("reading {}", path.display()))?;
+        if !text.is_empty() {
+            let header = text.lines().next().unwrap_or("");
+            if header != CSV_HEADER {
+                bail!("{}: exists with another header; not appending to it (move it away or choose another --out)", path.display());
+            }
+            let keep = text.rfind('\n').map_or(0, |i| i + 1);
+            f.set_len(keep as u64).with_context(|| format!("truncating {}", path.display()))?;
+            f.seek(std::io::SeekFrom::End(0))?;
+            let last = text[..keep].lines().skip(1).last().and_then(|l| l.split(',').next()).and_then(|t| t.parse::<u64>().ok());
+            return Ok((f, Some(last.map_or(0, |t| t + 1))));
+        }
+    }
+    let mut f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    writeln!(f, "{CSV_HEADER}")?;
+    Ok((f, None))
+}
+
+/// Who answered a tick, to log restarts and swaps.
+#[derive(Default)]
+struct ControllerSeen {
+    port: Option<String>,
+    epoch: Option<u32>,
+    variant: Option<u32>,
+}
+
+fn variant_name(v: u32) -> &'static str {
+    match v {
+        0 => "nominal",
+        1 => "adaptive",
+        _ => "adaptive-only",
+    }
+}
+
+impl ControllerSeen {
+    /// The event a command from `port` under `epoch` means, if any.
+    fn note(&mut self, port: String, c: &bus::ControlCommand) -> Option<(&'static str, String)> {
+        let (epoch, variant) = (c.header.epoch, c.checkpoint.variant);
+        let e = match (&self.port, self.epoch) {
+            (None, _) => Some(("INFO", format!("controller {} answering (epoch {epoch})", variant_name(variant)))),
+            (Some(_), Some(old)) if epoch > old => Some(("WARN", format!("swap: controller {} takes over under epoch {epoch} (was {} under {old})", variant_name(variant), self.variant.map_or("?", variant_name)))),
+            (Some(p), _) if *p != port && epoch == self.epoch.unwrap_or(epoch) => Some(("WARN", format!("controller restarted: a new {} process answers (epoch {epoch})", variant_name(variant)))),
+            _ => None,
+        };
+        if self.epoch.is_none_or(|old| epoch >= old) {
+            (self.port, self.epoch, self.variant) = (Some(port), Some(epoch), Some(variant));
+        }
+        e
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let record = cli.mode == Mode::Record;
+    let faults: Vec<Fault> = match &cli.scenario {
+        Some(p) => Scenario::load(p).map_err(|e| anyhow!(e))?.faults,
+        None => Vec::new(),
+    };
     std::fs::create_dir_all(&cli.out).with_context(|| format!("creating {}", cli.out.display()))?;
+    let sinks = sinks(&cli.viewer, &cli.out)?;
+    let recording_files: Vec<String> = sinks.iter().filter_map(|s| if let Sink::Save(p) = s { Some(p.display().to_string()) } else { None }).collect();
+
+    let m = bus::Membership::join(&cli.run_id, bus::node::MONITOR).map_err(|e| anyhow!(e))?;
+    let state_sub = m.state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
+    let command_sub = m.command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
+    let progress = m.progress.publisher_builder().create().map_err(|e| anyhow!("progress publisher: {e:?}"))?;
+    let listen = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+
     let path = cli.out.join("trajectory.csv");
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?);
-    writeln!(csv, "{CSV_HEADER}")?;
+    let (file, resumed_at) = open_trajectory(&path)?;
+    let mut csv = std::io::BufWriter::new(file);
+    // Rerun after the bus and the file: a sink error then leaves nothing half-made behind.
+    let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, &sinks)?) };
+    let event = |tick: u64, t_s: f64, entity: &'static str, level: &'static str, text: String| -> Result<()> {
+        eprintln!("monitor-proc: tick {tick}: {text}");
+        match &rec {
+            Some(r) => r.event(Event { tick, t_s, entity, level, text }),
+            None => Ok(()),
+        }
+    };
 
     let run = bus::run_number(&cli.run_id);
     let (mut plant, mut control): (BTreeMap<u64, PlantSample>, BTreeMap<u64, ControlSample>) = (BTreeMap::new(), BTreeMap::new());
-    let (mut next, mut written, mut missed) = (0u64, 0u64, 0u64);
+    let mut next = resumed_at.unwrap_or(0);
+    let (mut written, mut missed, mut dropped) = (0u64, 0u64, 0u64);
+    let mut first_written: Option<u64> = None;
+    // The first tick of a run of ticks not seen, until the next row is written.
+    let mut gap_from: Option<u64> = None;
     // Ticks the plant flew on a held command, with that command's sample (from the next state).
     let mut held: BTreeMap<u64, ControlSample> = BTreeMap::new();
     let mut end: Option<u64> = None;
     let mut last_activity = Instant::now();
+    let mut controller = ControllerSeen::default();
+    let mut fault_on: Vec<bool> = vec![false; faults.len()];
+    let mut fault_flag = false;
     // Whether the plant has been seen at all (a node, or its states): only then is its absence news.
     let mut plant_seen = false;
+    let send_progress = |next: u64, written: u64, missed: u64, dropped: u64, finished: bool| {
+        let p = bus::MonitorProgress { header: bus::Header::new(run, 0, next), written, missed, dropped, finished: u32::from(finished), record: u32::from(record) };
+        let _ = progress.send_copy(p);
+    };
+    send_progress(next, 0, 0, 0, false);
+    let (mut reported, mut last_report) = (next, Instant::now());
     loop {
-        match listen.timed_wait(|_| {}, bus::POLL) {
-                // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
-                Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
-                Err(e) => return Err(anyhow!("waiting: {e:?}")),
-            }
+        bus::wait_for_event(&listen, bus::POLL).map_err(|e| anyhow!(e))?;
         let mut got = false;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();
@@ -75,7 +203,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             if st.last == 2 {
                 end = Some(st.header.tick);
-            } else {
+            } else if st.header.tick >= next {
                 plant.insert(st.header.tick, st.sample);
             }
         }
@@ -84,6 +212,10 @@ fn run(cli: Cli) -> Result<()> {
             // A late answer to a tick already written (a resumed controller) is not news.
             if c.header.check(run, 0, None).is_ok() && c.header.tick >= next {
                 got = true;
+                if let Some((level, text)) = controller.note(format!("{:?}", s.header().publisher_id()), &c) {
+                    let t = plant.get(&c.header.tick).map_or(0.0, |p| p.t_s);
+                    event(c.header.tick, t, events::CONTROLLER, level, text)?;
+                }
                 // A restarted controller may answer a tick twice; the plant applied the first.
                 control.entry(c.header.tick).or_insert(c.sample);
             }
@@ -91,32 +223,75 @@ fn run(cli: Cli) -> Result<()> {
         if got {
             last_activity = Instant::now();
         }
-        // Write every complete row in order; a tick missing one side once both sides have moved
-        // past it is lost and counted. A row waits for the next state (or the end), which says
-        // whether the plant flew that tick on a held command instead of the controller's.
+        // Write every complete row in order. A row waits for a later state (or the end): the
+        // next one says whether the plant flew that tick on a held command instead of the
+        // controller's (if the next one was lost, neither is known, and the controller's is
+        // taken). Once a later state is here, whatever of a tick is missing never comes (the
+        // plant publishes state k + 1 only after command k, and commands are read after
+        // states): the tick is lost and counted.
         loop {
-            let settled = plant.contains_key(&(next + 1)) || end.is_some_and(|e| next + 1 >= e);
+            let settled = end.is_some() || plant.range(next + 1..).next().is_some();
             let c = held.get(&next).or(control.get(&next));
             match (plant.get(&next), c) {
                 (Some(p), Some(c)) if settled => {
-                    writeln!(csv, "{}", csv_line(p, c))?;
+                    let (p, c) = (*p, *c);
+                    if let Some(from) = gap_from.take() {
+                        let why = if first_written.is_none() && resumed_at.is_some() {
+                            "while no monitor was running (this one rejoined)"
+                        } else if first_written.is_none() {
+                            "before this monitor joined"
+                        } else {
+                            "lost from a full buffer (live mode)"
+                        };
+                        event(next, p.t_s, events::MONITOR, "WARN", format!("ticks {from}–{} not recorded ({} ticks, {why})", next - 1, next - from))?;
+                    }
+                    if first_written.is_none() {
+                        first_written = Some(next);
+                        let how = if resumed_at.is_some() { "rejoined" } else { "recording" };
+                        event(next, p.t_s, events::MONITOR, "INFO", format!("monitor {how} from tick {next} ({} mode)", if record { "record" } else { "live" }))?;
+                    }
+                    for (i, f) in faults.iter().enumerate() {
+                        let on = f.is_active(p.t_s);
+                        if on != fault_on[i] {
+                            let text = if on { format!("fault starts: {}", f.describe()) } else { format!("fault ends: {}", f.describe()) };
+                            event(next, p.t_s, events::FAULT, if on { "WARN" } else { "INFO" }, text)?;
+                            fault_on[i] = on;
+                        }
+                    }
+                    let flag = p.fault_active != 0;
+                    if faults.is_empty() && flag != fault_flag {
+                        event(next, p.t_s, events::FAULT, if flag { "WARN" } else { "INFO" }, (if flag { "a fault starts" } else { "faults end" }).to_owned())?;
+                    }
+                    fault_flag = flag;
+                    writeln!(csv, "{}", csv_line(&p, &c))?;
+                    if let Some(r) = &rec {
+                        if !r.row(Row { plant: p, control: c }, record)? {
+                            dropped += 1;
+                        }
+                    }
                     plant.remove(&next);
                     control.remove(&next);
                     held.remove(&next);
                     written += 1;
                     next += 1;
-                    if written % 256 == 0 {
-                        let _ = progress.send_copy(bus::MonitorProgress { header: bus::Header::new(run, 0, next), written });
-                    }
                 }
                 _ if end.is_some_and(|e| next >= e) => break,
                 (Some(_), Some(_)) => break,
-                _ if plant.keys().next().is_some_and(|&k| k > next) && control.keys().next().is_some_and(|&k| k > next) => {
+                _ if settled => {
+                    gap_from.get_or_insert(next);
                     missed += 1;
                     next += 1;
                 }
                 _ => break,
             }
+        }
+        // Samples older than what is written are of no use (a rejoined monitor's history).
+        held.retain(|&k, _| k >= next);
+        // Report every 256 ticks of progress (written or skipped) — a recording plant waits on
+        // it — and at least every 50 ms, so the plant knows of this monitor early.
+        if next >= reported + 256 || (next > reported && last_report.elapsed() > Duration::from_millis(50)) {
+            send_progress(next, written, missed, dropped, false);
+            (reported, last_report) = (next, Instant::now());
         }
         if end.is_some_and(|e| next >= e) {
             break;
@@ -138,8 +313,28 @@ fn run(cli: Cli) -> Result<()> {
         }
     }
     csv.flush()?;
-    let report = format!("{{\n  \"rows_written\": {written},\n  \"ticks_missed\": {missed}\n}}\n");
-    std::fs::write(cli.out.join("monitor.json"), report)?;
-    eprintln!("monitor-proc: {written} rows written, {missed} ticks missed");
+    // The plant's summary takes the monitor's account from this last report.
+    send_progress(next, written, missed, dropped, end.is_some());
+    let logged = match rec {
+        Some(r) => Some(r.finish()?),
+        None => None,
+    };
+    let report = serde_json::json!({
+        "mode": if record { "record" } else { "live" },
+        "rows_written": written,
+        "first_tick": first_written,
+        "rejoined": resumed_at.is_some(),
+        "ticks_missed": missed,
+        "rerun_rows_logged": logged.map(|l| l.rows_logged),
+        "rerun_rows_dropped": dropped,
+        "rerun_batches": logged.map(|l| l.batches),
+        "rerun_events": logged.map(|l| l.events),
+        "recordings": recording_files,
+        "saw_end": end.is_some(),
+    });
+    // A rejoined monitor keeps the report of the one before it.
+    let name = std::iter::once("monitor.json".to_owned()).chain((1..).map(|n| format!("monitor.{n}.json"))).find(|n| resumed_at.is_none() || !cli.out.join(n).exists()).expect("a free name");
+    std::fs::write(cli.out.join(&name), serde_json::to_string_pretty(&report)? + "\n")?;
+    eprintln!("monitor-proc: {written} rows written, {missed} ticks missed, {dropped} dropped from the Rerun stream");
     Ok(())
 }

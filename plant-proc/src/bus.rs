@@ -7,7 +7,8 @@ use flight::actuators::Controls;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use simbus_shared::bus::{self, ControlCommand, ControlSample, Header, PlantState, Rejection};
-use simbus_shared::scenario::SilentPolicy;
+use simbus_shared::scenario::{MonitorMode, SilentPolicy};
+use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use bus::Svc;
@@ -34,9 +35,15 @@ pub struct BusLink {
     command_sub: iceoryx2::port::subscriber::Subscriber<Svc, ControlCommand, ()>,
     command_listen: iceoryx2::port::listener::Listener<Svc>,
     progress_sub: iceoryx2::port::subscriber::Subscriber<Svc, bus::MonitorProgress, ()>,
-    /// Record mode: stay within the window of a monitor; `monitor_written` is its last report.
-    record: bool,
-    monitor_written: u64,
+    /// How the monitor is treated (None: there is none).
+    monitor: Option<MonitorMode>,
+    /// Record mode: the plant stays within the window of the monitor's last reported tick while
+    /// it follows one; a monitor that falls silent or dies is let go until one reports again.
+    following_monitor: bool,
+    monitor_next: u64,
+    /// Each monitor process's latest report, by publisher: the summary's account of what the
+    /// monitors missed.
+    monitor_reports: BTreeMap<String, bus::MonitorProgress>,
     record_waits: u64,
     policy: WaitPolicy,
     rejected: u64,
@@ -81,8 +88,10 @@ impl BusLink {
             command_sub,
             command_listen,
             progress_sub,
-            record: false,
-            monitor_written: 0,
+            monitor: None,
+            following_monitor: false,
+            monitor_next: 0,
+            monitor_reports: BTreeMap::new(),
             record_waits: 0,
             policy,
             rejected: 0,
@@ -103,7 +112,8 @@ impl BusLink {
         })
     }
 
-    /// Waits until a controller and a monitor are attached, so that no tick is missed.
+    /// Waits until a controller and (`need_monitor`) a monitor are attached, so that no tick is
+    /// missed.
     pub fn wait_for_peers(&mut self, need_monitor: bool, timeout: Duration) -> Result<()> {
         let start = Instant::now();
         loop {
@@ -126,33 +136,71 @@ impl BusLink {
         }
     }
 
-    /// Recording: wait until the monitor is within the window of `tick` (bounded by max_wait_s;
-    /// a monitor gone for good is logged and the run goes on without it).
+    /// Takes the monitors' progress reports; a record-mode monitor reporting again (a rejoined
+    /// one) is followed again.
+    fn read_progress(&mut self) -> Result<()> {
+        while let Some(p) = self.progress_sub.receive().map_err(|e| anyhow!("progress receive: {e:?}"))? {
+            let r = *p.payload();
+            if r.header.check(self.run, 0, None).is_err() {
+                continue;
+            }
+            let port = format!("{:?}", p.header().publisher_id());
+            if !self.monitor_reports.contains_key(&port) && !self.monitor_reports.is_empty() {
+                let line = format!("a monitor (re)joined; it needs tick {} next", r.header.tick);
+                self.log(line);
+            }
+            self.monitor_reports.insert(port, r);
+            self.monitor_next = r.header.tick;
+            if self.monitor == Some(MonitorMode::Record) && r.record == 1 && r.finished == 0 {
+                self.following_monitor = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// Recording: wait until the monitor is within the window of `tick`, bounded by max_wait_s.
+    /// A monitor that is gone or not catching up is logged and let go: the loop goes on.
     fn keep_within_monitor(&mut self, tick: u64) -> Result<()> {
-        if !self.record {
+        self.read_progress()?;
+        if !self.following_monitor {
             return Ok(());
         }
         let started = Instant::now();
         let mut waited = false;
         loop {
-            while let Some(p) = self.progress_sub.receive().map_err(|e| anyhow!("progress receive: {e:?}"))? {
-                if p.header.check(self.run, 0, None).is_ok() {
-                    self.monitor_written = self.monitor_written.max(p.written);
-                }
-            }
-            if tick < self.monitor_written + bus::RECORD_WINDOW {
+            if tick < self.monitor_next + bus::RECORD_WINDOW {
                 self.record_waits += u64::from(waited);
                 return Ok(());
             }
             waited = true;
-            if started.elapsed().as_secs_f64() > self.policy.max_wait_s || !self.bus.present(bus::node::MONITOR) {
-                let line = format!("tick {tick}: the monitor is {} ticks behind and not catching up; recording stops", tick - self.monitor_written);
+            let gone = !self.bus.present(bus::node::MONITOR);
+            if gone || started.elapsed().as_secs_f64() > self.policy.max_wait_s {
+                let why = if gone { "is gone" } else { "is not catching up" };
+                let line = format!("tick {tick}: the monitor {why} ({} ticks behind); the loop goes on without waiting for it until a monitor reports again", tick - self.monitor_next);
                 self.log(line);
-                self.record = false;
+                self.following_monitor = false;
                 return Ok(());
             }
             std::thread::sleep(Duration::from_micros(200));
+            self.read_progress()?;
         }
+    }
+
+    /// After the end marker: give the monitor a moment to send its last report, for the summary.
+    fn await_monitor_account(&mut self) -> Result<()> {
+        if self.monitor.is_none() {
+            return Ok(());
+        }
+        let limit = Duration::from_secs(if self.monitor == Some(MonitorMode::Record) { 5 } else { 1 });
+        let started = Instant::now();
+        while started.elapsed() < limit {
+            self.read_progress()?;
+            if self.monitor_reports.values().any(|r| r.finished == 1) || !self.bus.present(bus::node::MONITOR) {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Ok(())
     }
 
     fn publish(&self, msg: PlantState) -> Result<()> {
@@ -204,18 +252,9 @@ impl ControlLink for BusLink {
         let mut reported_silent = false;
         let found = loop {
             // Sleep until the controller notifies, at most one poll period (no busy spinning).
-            let mut woke = false;
             // Holding: a tick is flown at once on the last command unless an answer is already here.
-            let wait = if self.hung && self.policy.on_silent == SilentPolicy::Hold {
-                self.command_listen.try_wait(|_| woke = true)
-            } else {
-                self.command_listen.timed_wait(|_| woke = true, bus::POLL)
-            };
-            match wait {
-                // SIGSTOP/SIGCONT (a debugger, a test, a pause) interrupt the wait: just wait again.
-                Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => {}
-                Err(e) => return Err(anyhow!("waiting for a command: {e:?}")),
-            }
+            let wait = if self.hung && self.policy.on_silent == SilentPolicy::Hold { Duration::ZERO } else { bus::POLL };
+            let woke = bus::wait_for_event(&self.command_listen, wait).map_err(|e| anyhow!("waiting for a command: {e}"))?;
             let mut found = None;
             while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
                 let c = *sample.payload();
@@ -307,7 +346,7 @@ impl ControlLink for BusLink {
         let held = self.held_sample.take();
         let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, previous_held: u32::from(held.is_some()), held: held.unwrap_or_default(), ..PlantState::default() };
         self.publish(msg)?;
-        Ok(())
+        self.await_monitor_account()
     }
 
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
@@ -321,6 +360,13 @@ impl ControlLink for BusLink {
         m.insert("controller_events".into(), self.events.clone().into());
         m.insert("held_ticks".into(), self.held_ticks.into());
         m.insert("waits_for_monitor".into(), self.record_waits.into());
+        let (missed, dropped): (u64, u64) = self.monitor_reports.values().fold((0, 0), |(a, b), r| (a + r.missed, b + r.dropped));
+        m.insert("monitor_mode".into(), self.monitor.map_or("none", MonitorMode::name).into());
+        m.insert("monitor_processes".into(), self.monitor_reports.len().into());
+        m.insert("monitor_ticks_missed".into(), missed.into());
+        m.insert("monitor_rerun_dropped".into(), dropped.into());
+        m.insert("monitor_dropped".into(), (missed + dropped).into());
+        m.insert("monitor_saw_end".into(), self.monitor_reports.values().any(|r| r.finished == 1).into());
         // The variant the controller process actually ran (it chooses; the plant only learns it
         // from the checkpoints).
         let variant = match self.checkpoint.variant {
@@ -338,12 +384,26 @@ impl ControlLink for BusLink {
 }
 
 /// Connection and run options from the command line.
-pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, max_wait_s: Option<f64>, pace: Option<f64>, need_monitor: bool) -> Result<serde_json::Value> {
+/// `monitor`: None for the scenario's choice, Some(None) to run without a monitor.
+pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, max_wait_s: Option<f64>, pace: Option<f64>, monitor: Option<Option<MonitorMode>>) -> Result<serde_json::Value> {
     let prepared = crate::run::Prepared::load(path, None)?;
     let b = prepared.scenario.bus;
     let policy = WaitPolicy { max_wait_s: max_wait_s.unwrap_or(b.max_wait_s), deadline_s: b.controller_deadline_s, on_silent: b.on_controller_silent, pace };
     let mut link = BusLink::connect(run_id, policy).context("joining the bus")?;
-    link.wait_for_peers(need_monitor, Duration::from_secs_f64(policy.max_wait_s.max(5.0)))?;
-    link.record = need_monitor;
+    let monitor = monitor.unwrap_or(Some(b.monitor));
+    let peers = Duration::from_secs_f64(policy.max_wait_s.max(5.0));
+    match monitor {
+        Some(MonitorMode::Record) => link.wait_for_peers(true, peers)?,
+        // Live: a monitor launched with the plant gets a moment to attach; the run starts anyway.
+        Some(MonitorMode::Live) => {
+            link.wait_for_peers(false, peers)?;
+            if link.wait_for_peers(true, Duration::from_secs(1)).is_err() {
+                link.log("no monitor attached within 1 s; flying live without one (a monitor may join later)".into());
+            }
+        }
+        None => link.wait_for_peers(false, peers)?,
+    }
+    link.monitor = monitor;
+    link.following_monitor = monitor == Some(MonitorMode::Record);
     crate::run::fly(&prepared, &mut link, out, false)
 }

@@ -11,6 +11,7 @@ use flight::actuators::{ActuatorConfig, Limits};
 use flight::mass::{MassModel, MassProperties, DEFAULT_WEIGHT_LB};
 use flight::trim::{EngineTrim, TrimRequest};
 use flight::{X15Config, X15};
+use simbus_shared::scenario::MonitorMode;
 
 #[derive(Parser)]
 #[command(name = "plant-proc", version, about = "The X-15 plant: trim, linearize, envelope")]
@@ -73,6 +74,13 @@ enum VariantArg {
     AdaptiveOnly,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum MonitorArg {
+    Record,
+    Live,
+    None,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Fly a scenario: the plant and the controller in lock-step; writes trajectory.csv and
@@ -90,8 +98,13 @@ enum Command {
         /// scenario's bus.max_wait_s).
         #[arg(long)]
         controller_wait_s: Option<f64>,
-        /// Do not wait for a monitor to attach before tick 0.
-        #[arg(long)]
+        /// How the plant treats the monitor: record (stay within its window, so every tick is
+        /// recorded), live (never wait for it) or none (run without one). Default: the scenario's
+        /// bus.monitor, record unless it says otherwise.
+        #[arg(long, value_enum)]
+        monitor: Option<MonitorArg>,
+        /// Same as --monitor none.
+        #[arg(long, hide = true)]
         no_monitor: bool,
         /// Pace simulation time against the wall clock (1 = real time); default: as fast as possible.
         #[arg(long)]
@@ -182,7 +195,7 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { scenario, in_process, run_id, controller_wait_s, no_monitor, pace, controller, out } => {
+        Command::Run { scenario, in_process, run_id, controller_wait_s, monitor, no_monitor, pace, controller, out } => {
             if !in_process {
                 let Some(run_id) = run_id else { anyhow::bail!("--run-id is required on the bus (or use --in-process)") };
                 if let Some(p) = pace {
@@ -193,7 +206,13 @@ fn run(cli: Cli) -> Result<()> {
                 if controller.is_some() {
                     anyhow::bail!("--controller picks the variant in-process; on the bus the controller process chooses it");
                 }
-                let summary = bus::run_on_bus(&scenario, &run_id, &out, controller_wait_s, pace, !no_monitor)?;
+                let monitor = if no_monitor { Some(MonitorArg::None) } else { monitor };
+                let monitor = monitor.map(|m| match m {
+                    MonitorArg::Record => Some(MonitorMode::Record),
+                    MonitorArg::Live => Some(MonitorMode::Live),
+                    MonitorArg::None => None,
+                });
+                let summary = bus::run_on_bus(&scenario, &run_id, &out, controller_wait_s, pace, monitor)?;
                 println!("{}", serde_json::to_string_pretty(&summary)?);
                 if summary["completed"] != true {
                     std::process::exit(1);

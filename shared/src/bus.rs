@@ -19,7 +19,7 @@ use std::time::Duration;
 pub use crate::trajectory::{ControlSample, PlantSample};
 
 /// Version of the message layouts; a peer of another version is refused.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Every message starts with this.
 #[repr(C)]
@@ -126,15 +126,25 @@ pub struct Checkpoint {
     pub variant: u32,
 }
 
-/// How far the monitor has written: the plant, recording, stays within [`RECORD_WINDOW`] ticks of
-/// it, so the monitor's buffers never overflow and nothing is lost.
+/// How far the monitor has got, in its header's tick: the next tick it needs. The plant,
+/// recording, stays within [`RECORD_WINDOW`] ticks of it, so the monitor's buffers never
+/// overflow and nothing is lost; the last report (`finished` = 1, after the end marker) gives
+/// the plant's summary what the monitor missed.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
 #[type_name("simbus::MonitorProgress")]
 pub struct MonitorProgress {
     pub header: Header,
-    /// Rows written so far (the next tick it needs is `written`).
+    /// Rows this monitor process wrote (a rejoined monitor counts from its own start).
     pub written: u64,
+    /// Ticks it never saw (before it joined, or lost from a full buffer in live mode).
+    pub missed: u64,
+    /// Rows written to `trajectory.csv` but dropped from the Rerun stream (live mode, logger behind).
+    pub dropped: u64,
+    /// 1 for the last report of a monitor that saw the run's end.
+    pub finished: u32,
+    /// 1 in record mode (the plant may wait for it), 0 live.
+    pub record: u32,
 }
 
 /// Most ticks the plant runs ahead of a recording monitor (its buffers hold 4096).
@@ -246,6 +256,19 @@ impl Membership {
     /// Whether a node of that name is in the domain and not known dead.
     pub fn present(&self, name: &str) -> bool {
         node_present(&self.cfg, name)
+    }
+}
+
+/// Waits up to `timeout` for a notification on `listener`; true when one came. A signal that
+/// interrupts the wait (SIGSTOP/SIGCONT from a debugger, a test, a pause) counts as a wake-up
+/// with nothing to read: the caller looks at its subscribers and waits again. A zero timeout
+/// only looks (no sleep at all).
+pub fn wait_for_event(listener: &iceoryx2::port::listener::Listener<Svc>, timeout: Duration) -> Result<bool, String> {
+    let mut woke = false;
+    let result = if timeout.is_zero() { listener.try_wait(|_| woke = true) } else { listener.timed_wait(|_| woke = true, timeout) };
+    match result {
+        Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => Ok(woke),
+        Err(e) => Err(format!("waiting for an event: {e:?}")),
     }
 }
 

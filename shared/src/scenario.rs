@@ -151,6 +151,16 @@ pub enum Surface {
     Rudder,
 }
 
+impl Surface {
+    pub fn name(self) -> &'static str {
+        match self {
+            Surface::LeftStabilizer => "left-stabilizer",
+            Surface::RightStabilizer => "right-stabilizer",
+            Surface::Rudder => "rudder",
+        }
+    }
+}
+
 /// A fault, active from `start_s` until `end_s` (or the end of the run).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -177,6 +187,21 @@ impl Fault {
         t_s >= start && end.is_none_or(|e| t_s < e)
     }
 
+    /// One line for an event log: the kind, its size and its window, in the scenario's terms.
+    pub fn describe(&self) -> String {
+        let (start, end) = self.window();
+        let window = match end {
+            Some(e) => format!("from {start} s to {e} s"),
+            None => format!("from {start} s"),
+        };
+        let what = match self {
+            Fault::ChannelEffectiveness { lambda, .. } => format!("Λ = diag({}, {}, {})", lambda[0], lambda[1], lambda[2]),
+            Fault::SurfaceEffectiveness { surface, effectiveness, .. } => format!("{} effectiveness {effectiveness}", surface.name()),
+            Fault::StuckSurface { surface, .. } => format!("{} stuck", surface.name()),
+        };
+        format!("{}: {what} {window}", self.name())
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Fault::ChannelEffectiveness { .. } => "channel-effectiveness",
@@ -199,7 +224,28 @@ pub enum SilentPolicy {
     Abort,
 }
 
-/// How the plant treats its controller on the bus. Keys left out take their defaults.
+/// How the monitor relates to the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MonitorMode {
+    /// The plant stays within a window of the monitor, so every tick is recorded.
+    #[default]
+    Record,
+    /// The plant never waits for the monitor; what the monitor misses is counted.
+    Live,
+}
+
+impl MonitorMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            MonitorMode::Record => "record",
+            MonitorMode::Live => "live",
+        }
+    }
+}
+
+/// How the plant treats its controller (and its monitor) on the bus. Keys left out take their
+/// defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BusSection {
@@ -208,11 +254,13 @@ pub struct BusSection {
     pub on_controller_silent: SilentPolicy,
     /// Longest the plant waits for any controller (dead or hung) before aborting, s.
     pub max_wait_s: f64,
+    /// Record (default) or live; `plant-proc run --monitor` overrides it.
+    pub monitor: MonitorMode,
 }
 
 impl Default for BusSection {
     fn default() -> Self {
-        Self { controller_deadline_s: 0.5, on_controller_silent: SilentPolicy::Wait, max_wait_s: 10.0 }
+        Self { controller_deadline_s: 0.5, on_controller_silent: SilentPolicy::Wait, max_wait_s: 10.0, monitor: MonitorMode::Record }
     }
 }
 
@@ -381,7 +429,7 @@ lambda = [1.0, 0.8, 1.0]
     fn a_partial_bus_section_keeps_the_other_defaults() {
         let s = Scenario::parse(&format!("{GOOD}\n[bus]\non_controller_silent = \"abort\"\n"), Path::new("s.toml")).unwrap();
         assert_eq!(s.bus.on_controller_silent, SilentPolicy::Abort);
-        assert_eq!((s.bus.controller_deadline_s, s.bus.max_wait_s), (0.5, 10.0));
+        assert_eq!((s.bus.controller_deadline_s, s.bus.max_wait_s, s.bus.monitor), (0.5, 10.0, MonitorMode::Record));
         let e = err(&format!("{GOOD}\n[bus]\nmax_wait_s = -1.0\n"));
         assert!(e.contains("bus.max_wait_s"), "{e}");
     }

@@ -64,15 +64,25 @@ fn start(tag: &str, pace: Option<f64>) -> Trio {
     start_with(tag, Path::new(SCENARIO), pace)
 }
 
+fn monitor(run_id: &str, out: &Path, scenario: &Path, extra: &[&str]) -> Child {
+    Command::new(bin("monitor-proc")).args(["--run-id", run_id, "--out"]).arg(out).arg("--scenario").arg(root().join(scenario)).args(extra).stderr(Stdio::null()).spawn().unwrap()
+}
+
 fn start_with(tag: &str, scenario: &Path, pace: Option<f64>) -> Trio {
+    start_full(tag, scenario, pace, &[], &[])
+}
+
+/// A trio with extra arguments for the monitor and for `plant-proc run`.
+fn start_full(tag: &str, scenario: &Path, pace: Option<f64>, monitor_args: &[&str], plant_args: &[&str]) -> Trio {
     let (run_id, out) = (run_id(tag), scratch(tag));
-    let monitor = Command::new(bin("monitor-proc")).args(["--run-id", &run_id, "--out"]).arg(&out).stderr(Stdio::null()).spawn().unwrap();
+    let monitor = monitor(&run_id, &out, scenario, monitor_args);
     let controller = controller_for(&run_id, scenario);
     let mut plant = Command::new(bin("plant-proc"));
     plant.arg("run").arg(scenario).args(["--run-id", &run_id, "--out"]).arg(&out).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::null());
     if let Some(p) = pace {
         plant.args(["--pace", &p.to_string()]);
     }
+    plant.args(plant_args);
     Trio { plant: plant.spawn().unwrap(), controller, monitor, run_id, out }
 }
 
@@ -94,6 +104,23 @@ impl Trio {
     }
 }
 
+/// `simbus-rrd check`: the run's recording read back with Rerun's decoder against its CSV.
+fn rrd_check(out: &Path) -> serde_json::Value {
+    let o = Command::new(bin("simbus-rrd")).args(["check", "--json"]).arg(out).output().unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "simbus-rrd: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn rrd_events(out: &Path) -> String {
+    let o = Command::new(bin("simbus-rrd")).arg("events").arg(out).output().unwrap();
+    assert!(o.status.success(), "simbus-rrd events: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn json_file(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
 fn same_trajectory(a: &Path, b: &Path) -> bool {
     std::fs::read(a.join("trajectory.csv")).unwrap() == std::fs::read(b.join("trajectory.csv")).unwrap()
 }
@@ -110,6 +137,20 @@ fn the_paper_scenario_through_the_trio_is_bit_identical_to_in_process() {
     let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
     assert_eq!(monitor["ticks_missed"], 0);
     assert_eq!(monitor["rows_written"], 16_001);
+    assert_eq!((summary["monitor_dropped"].as_u64(), summary["monitor_saw_end"].as_bool()), (Some(0), Some(true)), "{summary}");
+    // The Rerun recording, read back with Rerun's own decoder: every entity, one row a tick,
+    // the same numbers as trajectory.csv.
+    let c = rrd_check(&out);
+    assert_eq!(c["missing_entities"], serde_json::json!([]), "{c}");
+    assert_eq!((c["csv_rows"].as_u64(), c["recorded_rows_min"].as_u64(), c["recorded_rows_max"].as_u64()), (Some(16_001), Some(16_001), Some(16_001)), "{c}");
+    assert_eq!(c["values_different"], 0, "{c}");
+    assert!(c["values_compared"].as_u64().unwrap() > 30 * 16_001, "{c}");
+    assert_eq!(c["truncated"], serde_json::json!([]), "{c}");
+    // The fault (λe = 0.8 from 30 s, tick 3000) is an event at the tick it starts.
+    let events = rrd_events(&out);
+    let fault = events.lines().find(|l| l.contains("fault starts")).unwrap_or_else(|| panic!("no fault event in\n{events}"));
+    assert!(fault.trim_start().starts_with("3000 ") && fault.contains("diag(1, 0.8, 1)"), "{fault}");
+    assert!(events.contains("controller adaptive answering"), "{events}");
 }
 
 #[test]
@@ -357,4 +398,75 @@ fn under_the_hold_policy_the_plant_flies_on_the_last_command_and_counts_the_held
     let flown = &elevator[from - 1..from + held as usize];
     assert!(flown.iter().all(|&e| e == flown[0]), "held ticks changed the elevator command");
     assert_ne!(elevator[from + held as usize], flown[0], "the resumed controller answers anew");
+}
+
+#[test]
+fn a_live_monitor_never_holds_the_loop_back_and_counts_what_it_missed() {
+    // Paced at 20×, the run takes 8 s. The monitor is stopped for 3 s (6,000 ticks, more than its
+    // 4,096-sample buffers hold): live, the plant flies on at its pace, and the monitor, resumed,
+    // counts the ticks that overflowed. (Recording, the plant would have waited: see
+    // recording_waits_for_a_stalled_monitor_and_loses_nothing.)
+    let trio = start_full("live-stop", Path::new(SCENARIO), Some(20.0), &["--mode", "live"], &["--monitor", "live"]);
+    wait_for_rows(&trio.out, 100_000);
+    signal(&trio.monitor, "-STOP");
+    std::thread::sleep(Duration::from_secs(3));
+    signal(&trio.monitor, "-CONT");
+    let (out, summary) = trio.wait();
+    assert_eq!(summary["completed"], true);
+    assert_eq!(summary["monitor_mode"], "live");
+    assert_eq!(summary["waits_for_monitor"], 0);
+    let wall = summary["wall_time_s"].as_f64().unwrap();
+    assert!(wall < 8.0 + 0.8, "the plant took {wall} s for an 8 s paced run with its live monitor stopped for 3 s");
+    let m = json_file(&out.join("monitor.json"));
+    let (written, missed) = (m["rows_written"].as_u64().unwrap(), m["ticks_missed"].as_u64().unwrap());
+    // 6,000 ticks flown while stopped, 4,096 buffered: about 1,900 lost.
+    assert!(missed > 1_000, "{m}");
+    assert_eq!(written + missed, 16_001, "{m}");
+    assert_eq!(summary["monitor_ticks_missed"], missed, "the summary has the monitor's account: {summary}");
+    // What it did record is the run's, row for row, and the gap is an event in the recording.
+    let reference = scratch("reference-live");
+    in_process(&reference);
+    let all: std::collections::HashSet<String> = std::fs::read_to_string(reference.join("trajectory.csv")).unwrap().lines().map(str::to_owned).collect();
+    let got = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert!(got.lines().all(|l| all.contains(l)), "a recorded row is not the run's");
+    let events = rrd_events(&out);
+    assert!(events.contains("lost from a full buffer (live mode)"), "{events}");
+    let c = rrd_check(&out);
+    assert_eq!((c["values_different"].as_u64(), c["recorded_rows_min"].as_u64()), (Some(0), Some(written)), "{c}");
+}
+
+#[test]
+fn a_killed_live_monitor_restarted_rejoins_and_the_summary_says_what_it_missed() {
+    let reference = scratch("reference-rejoin");
+    in_process(&reference);
+    let scenario = Path::new(SCENARIO);
+    let mut trio = start_full("rejoin", scenario, Some(20.0), &["--mode", "live"], &["--monitor", "live"]);
+    wait_for_rows(&trio.out, 400_000);
+    trio.monitor.kill().unwrap(); // SIGKILL
+    let _ = trio.monitor.wait();
+    std::thread::sleep(Duration::from_millis(700));
+    trio.monitor = monitor(&trio.run_id, &trio.out, scenario, &["--mode", "live"]);
+    let (out, summary) = trio.wait();
+    assert_eq!(summary["completed"], true, "the loop goes on without its monitor");
+    assert_eq!(summary["monitor_processes"], 2, "{summary}");
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let rows = csv.lines().count() as u64 - 1;
+    let missed = summary["monitor_ticks_missed"].as_u64().unwrap();
+    // 0.7 s at 20× is 14 s of flight, 1,400 ticks, not seen by any monitor.
+    assert!(missed >= 1_000, "{summary}");
+    assert_eq!(rows + missed, 16_001, "rows {rows} + missed {missed}");
+    // One file, both monitors' rows in tick order, each the run's own.
+    let all: std::collections::HashSet<String> = std::fs::read_to_string(reference.join("trajectory.csv")).unwrap().lines().map(str::to_owned).collect();
+    let ticks: Vec<u64> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    assert!(ticks.windows(2).all(|w| w[0] < w[1]), "rows out of order");
+    assert!(csv.lines().all(|l| all.contains(l)), "a recorded row is not the run's");
+    // Two recordings (the first monitor's and the rejoined one's), read together; the gap is
+    // an event at the tick the second monitor starts.
+    assert!(out.join("recording.rrd").exists() && out.join("recording.1.rrd").exists());
+    let c = rrd_check(&out);
+    assert_eq!(c["values_different"], 0, "{c}");
+    assert_eq!(c["missing_entities"], serde_json::json!([]), "{c}");
+    let events = rrd_events(&out);
+    assert!(events.contains("rejoined"), "{events}");
+    assert!(events.contains("while no monitor was running"), "{events}");
 }

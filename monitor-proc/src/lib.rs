@@ -1,0 +1,7 @@
+//! The monitor's parts: what is logged ([`signals`]), the Rerun logger ([`recorder`]) and reading
+//! a recording back ([`readback`]). The `monitor-proc` binary wires them to the bus; `simbus-rrd`
+//! checks a run's recording against its `trajectory.csv`.
+
+pub mod readback;
+pub mod recorder;
+pub mod signals;

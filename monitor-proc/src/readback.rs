@@ -1,0 +1,155 @@
+//! Reading a recording back with Rerun's own decoder, to check it against `trajectory.csv`: what
+//! the viewer will show is what the run flew.
+
+use crate::signals::{timeline, SIGNALS};
+use anyhow::{anyhow, bail, Context, Result};
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::{Scalars, StoreKind, TextLog};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A recording's contents: each entity's scalars by tick, and the text events.
+#[derive(Debug, Default)]
+pub struct Recording {
+    pub scalars: BTreeMap<String, BTreeMap<i64, f64>>,
+    /// (entity, tick, text), in tick order.
+    pub events: Vec<(String, i64, String)>,
+    pub files: Vec<PathBuf>,
+    /// Files whose end could not be decoded, and why.
+    pub truncated: Vec<String>,
+}
+
+impl Recording {
+    /// Reads one or more `.rrd` files of a run (a rejoined monitor's segments together), message
+    /// by message with Rerun's decoder. A file cut short (its monitor was killed mid-write) is
+    /// read up to the damage, which is reported in [`Recording::truncated`].
+    pub fn read(paths: &[PathBuf]) -> Result<Self> {
+        let mut r = Recording::default();
+        let scalars = Scalars::descriptor_scalars().component;
+        let text = TextLog::descriptor_text().component;
+        for path in paths {
+            let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+            let decoder = DecoderApp::decode_eager(std::io::BufReader::new(f)).with_context(|| format!("{}: not a Rerun recording", path.display()))?;
+            for msg in decoder {
+                let msg = match msg {
+                    Ok(m) => m,
+                    Err(e) => {
+                        r.truncated.push(format!("{}: {e}", path.display()));
+                        break;
+                    }
+                };
+                let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
+                if store.kind() != StoreKind::Recording {
+                    continue;
+                }
+                let chunk = Chunk::from_arrow_msg(&arrow).with_context(|| format!("{}: a chunk", path.display()))?;
+                let entity = chunk.entity_path().to_string().trim_start_matches('/').to_owned();
+                let Some(ticks) = chunk.timelines().get(&timeline::TICK.into()) else { continue };
+                let ticks = ticks.times_raw();
+                for (t, v) in ticks.iter().zip(chunk.iter_slices::<f64>(scalars)) {
+                    if let Some(&v) = v.first() {
+                        r.scalars.entry(entity.clone()).or_default().insert(*t, v);
+                    }
+                }
+                for (t, s) in ticks.iter().zip(chunk.iter_slices::<String>(text)) {
+                    if let Some(s) = s.first() {
+                        r.events.push((entity.clone(), *t, s.to_string()));
+                    }
+                }
+            }
+            r.files.push(path.clone());
+        }
+        r.events.sort_by(|a, b| a.1.cmp(&b.1).then_with(|| a.0.cmp(&b.0)));
+        Ok(r)
+    }
+
+    /// Every recording file a run's folder holds (`recording.rrd`, `recording.N.rrd`).
+    pub fn files_in(out: &Path) -> Result<Vec<PathBuf>> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(out)
+            .with_context(|| format!("reading {}", out.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("recording") && n.ends_with(".rrd")))
+            .collect();
+        v.sort();
+        if v.is_empty() {
+            bail!("{}: no recording*.rrd", out.display());
+        }
+        Ok(v)
+    }
+}
+
+/// The outcome of comparing a recording with `trajectory.csv`.
+#[derive(Debug, Default, serde::Serialize)]
+pub struct Comparison {
+    pub csv_rows: usize,
+    /// Rows of each signal in the recording (all equal when nothing was dropped).
+    pub recorded_rows_min: usize,
+    pub recorded_rows_max: usize,
+    pub signals: usize,
+    pub missing_entities: Vec<String>,
+    /// Recorded values compared with the file's, and how many differ beyond 1 ulp-ish (1e-12
+    /// relative).
+    pub values_compared: usize,
+    pub values_different: usize,
+    pub worst_relative_difference: f64,
+    pub worst_signal: String,
+    pub events: usize,
+    pub truncated: Vec<String>,
+}
+
+impl Comparison {
+    pub fn ok(&self) -> bool {
+        self.missing_entities.is_empty() && self.values_different == 0 && self.recorded_rows_min == self.csv_rows && self.recorded_rows_max == self.csv_rows
+    }
+}
+
+/// Compares every signal that has a CSV column, tick by tick. Ticks the CSV has and the
+/// recording lacks count as missing rows (the row counts show them).
+pub fn compare(rec: &Recording, csv_path: &Path) -> Result<Comparison> {
+    let text = std::fs::read_to_string(csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().ok_or_else(|| anyhow!("{}: empty", csv_path.display()))?.split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let tick_col = col("tick").ok_or_else(|| anyhow!("{}: no tick column", csv_path.display()))?;
+    let mut c = Comparison { signals: SIGNALS.len(), recorded_rows_min: usize::MAX, ..Default::default() };
+    let mut rows: Vec<Vec<&str>> = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != header.len() {
+            bail!("{} line {}: {} cells, the header has {}", csv_path.display(), i + 2, cells.len(), header.len());
+        }
+        rows.push(cells);
+    }
+    c.csv_rows = rows.len();
+    for s in SIGNALS {
+        let Some(series) = rec.scalars.get(s.path) else {
+            c.missing_entities.push(s.path.to_owned());
+            continue;
+        };
+        c.recorded_rows_min = c.recorded_rows_min.min(series.len());
+        c.recorded_rows_max = c.recorded_rows_max.max(series.len());
+        let Some(ci) = s.csv.and_then(col) else { continue };
+        for r in &rows {
+            let tick: i64 = r[tick_col].parse().with_context(|| format!("{}: tick {:?}", csv_path.display(), r[tick_col]))?;
+            let want: f64 = r[ci].parse().with_context(|| format!("{}: {} = {:?} at tick {tick}", csv_path.display(), header[ci], r[ci]))?;
+            let Some(&got) = series.get(&tick) else { continue };
+            c.values_compared += 1;
+            let rel = (got - want).abs() / want.abs().max(1e-300);
+            let rel = if got == want { 0.0 } else { rel };
+            if rel > 1e-12 {
+                c.values_different += 1;
+            }
+            if rel > c.worst_relative_difference {
+                c.worst_relative_difference = rel;
+                c.worst_signal = format!("{} at tick {tick}: {got} vs {want}", s.path);
+            }
+        }
+    }
+    if c.recorded_rows_min == usize::MAX {
+        c.recorded_rows_min = 0;
+    }
+    c.events = rec.events.len();
+    c.truncated = rec.truncated.clone();
+    Ok(c)
+}

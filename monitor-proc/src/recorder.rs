@@ -1,0 +1,316 @@
+//! The Rerun side of the monitor: a logger thread fed by a channel, so that the bus reader never
+//! waits on Rerun (a gRPC sink with no viewer yet blocks its `log` calls; a file sink flushes at
+//! its own pace). Rows are batched into columns and sent with `send_columns` — about 100× cheaper
+//! than one `log` call a signal a tick — every [`BATCH_ROWS`] rows, or sooner when the stream is
+//! live so that the viewer stays current.
+
+use crate::signals::{events, timeline, Group, SIGNALS};
+use anyhow::{anyhow, bail, Context, Result};
+use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender, TrySendError};
+use rerun::blueprint::components::{PanelState, PlayState};
+use rerun::blueprint::{Blueprint, BlueprintPanel, Grid, SelectionPanel, TextLogView, TimePanel, TimeSeriesView, Vertical};
+use rerun::sink::{FileSink, GrpcSink, LogSink};
+use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, TextLog, TimeColumn};
+use simbus_shared::trajectory::{ControlSample, PlantSample};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Rows sent per `send_columns` call at most.
+pub const BATCH_ROWS: usize = 1024;
+/// A live stream is flushed at least this often, so the viewer lags the flight by no more.
+pub const LIVE_FLUSH: Duration = Duration::from_millis(100);
+/// Rows the channel between reader and logger holds (a whole 160 s run is 16,000).
+pub const CHANNEL_ROWS: usize = 32_768;
+/// The Rerun viewer's own default gRPC port.
+pub const DEFAULT_PORT: u16 = 9876;
+
+/// Where the recording goes. Several may be combined (a live viewer and a file).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Sink {
+    /// An `.rrd` file.
+    Save(PathBuf),
+    /// Start a viewer (`rerun` on PATH) and stream to it.
+    Spawn,
+    /// Stream to a viewer already listening at this `rerun+http://…/proxy` URL.
+    Connect(String),
+}
+
+impl Sink {
+    /// Whether a person may be watching: then batches are flushed every [`LIVE_FLUSH`].
+    fn is_live(&self) -> bool {
+        !matches!(self, Sink::Save(_))
+    }
+}
+
+/// The URL of a viewer on this machine at `port`.
+pub fn local_url(port: u16) -> String {
+    format!("rerun+http://127.0.0.1:{port}/proxy")
+}
+
+/// One tick as the monitor records it.
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    pub plant: PlantSample,
+    pub control: ControlSample,
+}
+
+/// A text event at a tick.
+#[derive(Debug, Clone)]
+pub struct Event {
+    pub tick: u64,
+    pub t_s: f64,
+    pub entity: &'static str,
+    pub level: &'static str,
+    pub text: String,
+}
+
+enum Message {
+    Row(Box<Row>),
+    Event(Event),
+}
+
+/// What the logger did, for `monitor.json`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Report {
+    pub rows_logged: u64,
+    /// Rows the logger could not take in live mode (the channel was full).
+    pub rows_dropped: u64,
+    pub batches: u64,
+    pub events: u64,
+}
+
+/// Handle of the logger thread.
+pub struct Recorder {
+    tx: Option<Sender<Message>>,
+    thread: Option<JoinHandle<Result<Report>>>,
+    dropped: Arc<AtomicU64>,
+}
+
+impl Recorder {
+    /// Opens the sinks (errors — no viewer to connect to, no `rerun` to spawn, an unwritable
+    /// file — surface here, before the run starts), sends the default layout and the series
+    /// names, and starts the logger thread.
+    pub fn start(run_id: &str, sinks: &[Sink]) -> Result<Self> {
+        let rec = open(run_id, sinks)?;
+        announce(&rec)?;
+        let live = sinks.iter().any(Sink::is_live);
+        let (tx, rx) = bounded(CHANNEL_ROWS);
+        let thread = std::thread::Builder::new().name("rerun-logger".into()).spawn(move || log_loop(rec, rx, live)).context("starting the logger thread")?;
+        Ok(Self { tx: Some(tx), thread: Some(thread), dropped: Arc::new(AtomicU64::new(0)) })
+    }
+
+    /// Hands a row to the logger. `wait`: block while the logger is behind (record mode, where
+    /// nothing may be lost); otherwise a row that does not fit is dropped and counted (live mode,
+    /// where the loop must not be held back). Returns whether the row was taken.
+    pub fn row(&self, row: Row, wait: bool) -> Result<bool> {
+        let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
+        let msg = Message::Row(Box::new(row));
+        if wait {
+            tx.send(msg).map_err(|_| anyhow!("the Rerun logger thread has stopped"))?;
+            return Ok(true);
+        }
+        match tx.try_send(msg) {
+            Ok(()) => Ok(true),
+            Err(TrySendError::Full(_)) => {
+                self.dropped.fetch_add(1, Ordering::Relaxed);
+                Ok(false)
+            }
+            Err(TrySendError::Disconnected(_)) => bail!("the Rerun logger thread has stopped"),
+        }
+    }
+
+    /// Logs a text event (never dropped: events are rare).
+    pub fn event(&self, e: Event) -> Result<()> {
+        let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
+        tx.send(Message::Event(e)).map_err(|_| anyhow!("the Rerun logger thread has stopped"))
+    }
+
+    /// Sends what is left, flushes every sink and reports.
+    pub fn finish(mut self) -> Result<Report> {
+        drop(self.tx.take());
+        let thread = self.thread.take().ok_or_else(|| anyhow!("recorder already finished"))?;
+        let mut report = thread.join().map_err(|_| anyhow!("the Rerun logger thread panicked"))??;
+        report.rows_dropped = self.dropped.load(Ordering::Relaxed);
+        Ok(report)
+    }
+}
+
+/// The recording stream over the requested sinks. Every monitor of one run uses the same
+/// recording id (the run id), so that the viewer merges a rejoined monitor's file with the
+/// first one's.
+fn open(run_id: &str, sinks: &[Sink]) -> Result<RecordingStream> {
+    if sinks.is_empty() {
+        bail!("no Rerun sink (use --viewer none to log nothing)");
+    }
+    let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
+    for s in sinks {
+        match s {
+            Sink::Save(path) => {
+                let sink = FileSink::new(path).with_context(|| format!("opening the recording {}", path.display()))?;
+                boxed.push(Box::new(sink));
+            }
+            Sink::Spawn => {
+                spawn_viewer(DEFAULT_PORT)?;
+                boxed.push(Box::new(GrpcSink::new(local_url(DEFAULT_PORT).parse().map_err(|e| anyhow!("viewer URL: {e}"))?)));
+            }
+            Sink::Connect(url) => {
+                check_listening(url)?;
+                boxed.push(Box::new(GrpcSink::new(url.parse().map_err(|e| anyhow!("--viewer connect={url}: not a Rerun proxy URL ({e}); expected e.g. {}", local_url(DEFAULT_PORT)))?)));
+            }
+        }
+    }
+    RecordingStreamBuilder::new("simbus")
+        .recording_id(run_id)
+        .recording_name(format!("simbus run {run_id}"))
+        .set_sinks(boxed)
+        .map_err(|e| anyhow!("opening the Rerun stream: {e}"))
+}
+
+/// Starts a viewer from PATH unless one already listens on `port`.
+fn spawn_viewer(port: u16) -> Result<()> {
+    if listening(&format!("127.0.0.1:{port}")) {
+        return Ok(());
+    }
+    if !on_path("rerun") {
+        bail!("--viewer spawn: no `rerun` viewer on PATH; install the one matching this SDK with `pip install rerun-sdk==0.36.3`");
+    }
+    let opts = rerun::SpawnOptions { port, wait_for_bind: true, ..Default::default() };
+    rerun::spawn(&opts).map_err(|e| anyhow!("--viewer spawn: starting `rerun`: {e}"))?;
+    Ok(())
+}
+
+fn on_path(exe: &str) -> bool {
+    std::env::var_os("PATH").is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(exe).is_file()))
+}
+
+/// A gRPC sink with nobody listening accepts everything and then blocks; say so at once instead.
+fn check_listening(url: &str) -> Result<()> {
+    let host = url.split("://").nth(1).and_then(|rest| rest.split('/').next()).unwrap_or("");
+    if host.is_empty() {
+        bail!("--viewer connect={url}: expected a URL like {}", local_url(DEFAULT_PORT));
+    }
+    if !listening(host) {
+        bail!("--viewer connect={url}: no Rerun viewer is listening at {host} (start one with `rerun`, or use --viewer spawn)");
+    }
+    Ok(())
+}
+
+fn listening(host: &str) -> bool {
+    use std::net::ToSocketAddrs;
+    host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_millis(300)).is_ok())
+}
+
+/// The default layout: one time-series plot a group, events beside them.
+pub fn layout() -> Blueprint {
+    let plots = Group::ALL.iter().map(|&g| {
+        let contents: Vec<String> = SIGNALS.iter().filter(|s| s.group == g).map(|s| format!("+ /{}", s.path)).collect();
+        TimeSeriesView::new(g.title()).with_contents(contents).into()
+    });
+    let events_view = TextLogView::new("events: faults, controller, monitor").with_contents(events::ALL.iter().map(|e| format!("+ /{e}"))).into();
+    let grid = Grid::new(plots).with_grid_columns(3).into();
+    // Following: the time cursor stays on the newest tick, so a live viewer shows the flight as
+    // it happens and a finished recording opens on the whole run. The side panels start
+    // collapsed: the plots are the point.
+    Blueprint::new(Vertical::new([grid, events_view]).with_row_shares([5.0, 1.0]))
+        .with_time_panel(TimePanel::new().with_timeline(timeline::SIM_TIME).with_play_state(PlayState::Following))
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+}
+
+/// The layout and the static series names, sent once at the start.
+fn announce(rec: &RecordingStream) -> Result<()> {
+    layout().send(rec, Default::default()).map_err(|e| anyhow!("sending the layout: {e}"))?;
+    for s in SIGNALS {
+        rec.log_static(s.path, &SeriesLines::new().with_names([s.label])).map_err(|e| anyhow!("{}: {e}", s.path))?;
+    }
+    Ok(())
+}
+
+/// Column buffers for one batch.
+struct Batch {
+    ticks: Vec<i64>,
+    times: Vec<f64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl Batch {
+    fn new() -> Self {
+        Self { ticks: Vec::with_capacity(BATCH_ROWS), times: Vec::with_capacity(BATCH_ROWS), values: SIGNALS.iter().map(|_| Vec::with_capacity(BATCH_ROWS)).collect() }
+    }
+
+    fn push(&mut self, r: &Row) {
+        self.ticks.push(r.plant.tick as i64);
+        self.times.push(r.plant.t_s);
+        for (v, s) in self.values.iter_mut().zip(SIGNALS) {
+            v.push((s.value)(&r.plant, &r.control));
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.ticks.len()
+    }
+
+    fn send(&mut self, rec: &RecordingStream) -> Result<()> {
+        if self.ticks.is_empty() {
+            return Ok(());
+        }
+        let tick = TimeColumn::new_sequence(timeline::TICK, self.ticks.drain(..));
+        let time = TimeColumn::new_duration_secs(timeline::SIM_TIME, self.times.drain(..));
+        for (v, s) in self.values.iter_mut().zip(SIGNALS) {
+            let columns = Scalars::new(v.drain(..)).columns_of_unit_batches().map_err(|e| anyhow!("{}: {e}", s.path))?;
+            rec.send_columns(s.path, [tick.clone(), time.clone()], columns).map_err(|e| anyhow!("{}: {e}", s.path))?;
+        }
+        Ok(())
+    }
+}
+
+fn log_loop(rec: RecordingStream, rx: Receiver<Message>, live: bool) -> Result<Report> {
+    let mut report = Report::default();
+    let mut batch = Batch::new();
+    let mut last_flush = Instant::now();
+    loop {
+        let msg = match rx.recv_timeout(LIVE_FLUSH) {
+            Ok(m) => Some(m),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => break,
+        };
+        match msg {
+            Some(Message::Row(r)) => {
+                batch.push(&r);
+                report.rows_logged += 1;
+            }
+            Some(Message::Event(e)) => {
+                rec.set_time_sequence(timeline::TICK, e.tick as i64);
+                rec.set_duration_secs(timeline::SIM_TIME, e.t_s);
+                rec.log(e.entity, &TextLog::new(e.text).with_level(e.level)).map_err(|err| anyhow!("{}: {err}", e.entity))?;
+                report.events += 1;
+            }
+            None => {}
+        }
+        if batch.len() >= BATCH_ROWS || (live && batch.len() > 0 && last_flush.elapsed() >= LIVE_FLUSH) {
+            batch.send(&rec)?;
+            report.batches += 1;
+            last_flush = Instant::now();
+        }
+    }
+    if batch.len() > 0 {
+        batch.send(&rec)?;
+        report.batches += 1;
+    }
+    rec.flush_blocking().map_err(|e| anyhow!("flushing the recording: {e}"))?;
+    Ok(report)
+}
+
+/// The file a monitor writes: `recording.rrd`, or, when a monitor of this run already wrote
+/// that (a restarted monitor rejoining), the first free `recording.N.rrd`. The viewer merges
+/// them (one recording id); nothing a previous monitor recorded is overwritten.
+pub fn recording_path(out: &Path) -> PathBuf {
+    let first = out.join("recording.rrd");
+    if !first.exists() {
+        return first;
+    }
+    (1..).map(|n| out.join(format!("recording.{n}.rrd"))).find(|p| !p.exists()).expect("some recording.N.rrd is free")
+}

@@ -1,0 +1,175 @@
+//! What the monitor logs: one Rerun entity a signal, named as `design.md` lays the tree out
+//! (`flight/…` the aircraft, `control/…` the controller, `command/…` what it is asked to fly), each
+//! with its unit in the series name and the `trajectory.csv` column it equals.
+//!
+//! One table serves the logger (what to send), the layout (which plot a signal goes in) and the
+//! read-back check (which column a recorded series must equal), so the three cannot drift apart.
+
+use simbus_shared::trajectory::{ControlSample, PlantSample};
+
+/// The plot a signal belongs to in the default layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Group {
+    Angles,
+    Rates,
+    ThetaNorms,
+    Speed,
+    Altitude,
+    Mach,
+    Qbar,
+    Attitude,
+    Control,
+    Surfaces,
+    Engine,
+    Errors,
+}
+
+impl Group {
+    pub const ALL: [Group; 12] = [
+        Group::Angles,
+        Group::Rates,
+        Group::ThetaNorms,
+        Group::Errors,
+        Group::Speed,
+        Group::Altitude,
+        Group::Mach,
+        Group::Qbar,
+        Group::Attitude,
+        Group::Control,
+        Group::Surfaces,
+        Group::Engine,
+    ];
+
+    /// The plot's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Group::Angles => "α, β and reference model (deg)",
+            Group::Rates => "p, q, r and reference model (deg/s)",
+            Group::ThetaNorms => "adaptive gains ‖θ‖",
+            Group::Speed => "V vs command (ft/s)",
+            Group::Altitude => "h vs command (ft)",
+            Group::Mach => "Mach",
+            Group::Qbar => "dynamic pressure q̄ (lbf/ft²)",
+            Group::Attitude => "θ, φ (deg)",
+            Group::Control => "u_nom and u_ad (deg)",
+            Group::Surfaces => "surfaces: commanded and actual (deg)",
+            Group::Engine => "throttle, speed brake, saturation, fault (0–1)",
+            Group::Errors => "tracking errors: ‖e‖, α − α_m (deg)",
+        }
+    }
+}
+
+/// One logged signal.
+pub struct Signal {
+    /// Rerun entity path.
+    pub path: &'static str,
+    /// Series name shown in the plot's legend, with its unit.
+    pub label: &'static str,
+    pub group: Group,
+    /// The `trajectory.csv` column holding the same number, if the file has it.
+    pub csv: Option<&'static str>,
+    /// Its value at a tick.
+    pub value: fn(&PlantSample, &ControlSample) -> f64,
+}
+
+macro_rules! signal {
+    ($path:literal, $label:literal, $group:ident, $csv:expr, |$p:ident, $c:ident| $e:expr) => {
+        Signal { path: $path, label: $label, group: Group::$group, csv: $csv, value: |$p, $c| $e }
+    };
+}
+
+/// Every signal, in plot order.
+#[rustfmt::skip]
+pub const SIGNALS: &[Signal] = &[
+    signal!("flight/state/alpha", "α (deg)", Angles, Some("alpha_deg"), |p, _c| p.alpha_deg),
+    signal!("flight/state/beta", "β (deg)", Angles, Some("beta_deg"), |p, _c| p.beta_deg),
+    signal!("control/reference/alpha", "α_m (deg)", Angles, Some("alpha_m_deg"), |_p, c| c.alpha_m_deg),
+    signal!("control/reference/beta", "β_m (deg)", Angles, Some("beta_m_deg"), |_p, c| c.beta_m_deg),
+    signal!("flight/state/p", "p (deg/s)", Rates, Some("p_dps"), |p, _c| p.p_dps),
+    signal!("flight/state/q", "q (deg/s)", Rates, Some("q_dps"), |p, _c| p.q_dps),
+    signal!("flight/state/r", "r (deg/s)", Rates, Some("r_dps"), |p, _c| p.r_dps),
+    signal!("control/reference/p", "p_m (deg/s)", Rates, Some("p_m_dps"), |_p, c| c.p_m_dps),
+    signal!("control/reference/q", "q_m (deg/s)", Rates, Some("q_m_dps"), |_p, c| c.q_m_dps),
+    signal!("control/reference/r", "r_m (deg/s)", Rates, Some("r_m_dps"), |_p, c| c.r_m_dps),
+    signal!("control/theta_norm", "‖θ‖", ThetaNorms, Some("theta_norm"), |_p, c| c.theta_norm),
+    signal!("control/theta_x_norm", "‖θ_x‖", ThetaNorms, Some("theta_x_norm"), |_p, c| c.theta_x_norm),
+    signal!("control/theta_d_norm", "‖θ_d‖", ThetaNorms, Some("theta_d_norm"), |_p, c| c.theta_d_norm),
+    signal!("control/e_norm", "‖e‖ (rad, rad/s)", Errors, Some("e_norm"), |_p, c| c.e_norm),
+    signal!("control/e_alpha", "α − α_m (deg)", Errors, None, |_p, c| c.e_alpha_deg),
+    signal!("flight/state/velocity", "V (ft/s)", Speed, Some("velocity_fps"), |p, _c| p.velocity_fps),
+    signal!("command/velocity", "V_cmd (ft/s)", Speed, Some("velocity_cmd_fps"), |p, _c| p.velocity_cmd_fps),
+    signal!("flight/state/altitude", "h (ft)", Altitude, Some("altitude_ft"), |p, _c| p.altitude_ft),
+    signal!("command/altitude", "h_cmd (ft)", Altitude, Some("altitude_cmd_ft"), |p, _c| p.altitude_cmd_ft),
+    signal!("flight/state/mach", "Mach", Mach, Some("mach"), |p, _c| p.mach),
+    signal!("flight/state/qbar", "q̄ (lbf/ft²)", Qbar, Some("qbar_psf"), |p, _c| p.qbar_psf),
+    signal!("flight/state/theta", "θ pitch (deg)", Attitude, Some("theta_deg"), |p, _c| p.theta_deg),
+    signal!("flight/state/phi", "φ roll (deg)", Attitude, Some("phi_deg"), |p, _c| p.phi_deg),
+    signal!("control/u_nom/aileron", "u_nom δa (deg)", Control, Some("u_nom_a_deg"), |_p, c| c.u_nom_deg[0]),
+    signal!("control/u_nom/elevator", "u_nom δe2 (deg)", Control, Some("u_nom_e_deg"), |_p, c| c.u_nom_deg[1]),
+    signal!("control/u_nom/rudder", "u_nom δr (deg)", Control, Some("u_nom_r_deg"), |_p, c| c.u_nom_deg[2]),
+    signal!("control/u_ad/aileron", "u_ad δa (deg)", Control, Some("u_ad_a_deg"), |_p, c| c.u_ad_deg[0]),
+    signal!("control/u_ad/elevator", "u_ad δe2 (deg)", Control, Some("u_ad_e_deg"), |_p, c| c.u_ad_deg[1]),
+    signal!("control/u_ad/rudder", "u_ad δr (deg)", Control, Some("u_ad_r_deg"), |_p, c| c.u_ad_deg[2]),
+    signal!("control/elevator_outer", "δe1 outer loop (deg)", Control, Some("elevator_outer_deg"), |_p, c| c.elevator_outer_deg),
+    signal!("command/surface/aileron", "δa cmd (deg)", Surfaces, Some("aileron_cmd_deg"), |_p, c| c.aileron_cmd_deg),
+    signal!("command/surface/elevator", "δe cmd (deg)", Surfaces, Some("elevator_cmd_deg"), |_p, c| c.elevator_cmd_deg),
+    signal!("command/surface/rudder", "δr cmd (deg)", Surfaces, Some("rudder_cmd_deg"), |_p, c| c.rudder_cmd_deg),
+    signal!("flight/surface/left", "left stabilizer (deg)", Surfaces, Some("left_deg"), |p, _c| p.left_deg),
+    signal!("flight/surface/right", "right stabilizer (deg)", Surfaces, Some("right_deg"), |p, _c| p.right_deg),
+    signal!("flight/surface/rudder", "rudder (deg)", Surfaces, Some("rudder_deg"), |p, _c| p.rudder_deg),
+    signal!("command/throttle", "throttle (0–1)", Engine, Some("throttle"), |_p, c| c.throttle),
+    signal!("command/speed_brake", "speed brake (0–1)", Engine, Some("speed_brake"), |_p, c| c.speed_brake),
+    signal!("control/saturated", "a surface command saturated (0/1)", Engine, Some("saturated"), |_p, c| f64::from(u8::from(c.saturated != 0))),
+    signal!("fault/active", "a fault is active (0/1)", Engine, Some("fault_active"), |p, _c| f64::from(u8::from(p.fault_active != 0))),
+];
+
+/// Text-log entities: events at the tick they happen.
+pub mod events {
+    /// Faults starting and ending.
+    pub const FAULT: &str = "fault/events";
+    /// Controller restarts, swaps (epochs), variants.
+    pub const CONTROLLER: &str = "control/events";
+    /// The monitor itself: joins, rejoins, gaps, drops.
+    pub const MONITOR: &str = "monitor/events";
+    pub const ALL: [&str; 3] = [FAULT, CONTROLLER, MONITOR];
+}
+
+/// The two timelines every sample is logged on.
+pub mod timeline {
+    /// Simulation time, s (a duration timeline).
+    pub const SIM_TIME: &str = "sim_time";
+    /// The plant's tick number (a sequence timeline).
+    pub const TICK: &str = "tick";
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use simbus_shared::trajectory::CSV_HEADER;
+
+    #[test]
+    fn paths_are_unique_and_every_csv_column_named_exists() {
+        let mut paths: Vec<_> = SIGNALS.iter().map(|s| s.path).collect();
+        paths.sort();
+        let n = paths.len();
+        paths.dedup();
+        assert_eq!(paths.len(), n, "duplicate entity paths");
+        let header: Vec<&str> = CSV_HEADER.split(',').collect();
+        for s in SIGNALS {
+            if let Some(c) = s.csv {
+                assert!(header.contains(&c), "{}: no column {c} in trajectory.csv", s.path);
+            }
+        }
+    }
+
+    #[test]
+    fn every_group_has_a_signal_and_the_design_entities_are_there() {
+        for g in Group::ALL {
+            assert!(SIGNALS.iter().any(|s| s.group == g), "{g:?} is empty");
+        }
+        // design.md: flight/state/alpha, control/theta_norm, control/u_ad/…, command/, fault/.
+        for p in ["flight/state/alpha", "control/theta_norm", "control/u_ad/elevator", "command/altitude", "fault/active"] {
+            assert!(SIGNALS.iter().any(|s| s.path == p), "{p} missing");
+        }
+    }
+}
