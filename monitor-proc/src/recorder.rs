@@ -8,9 +8,14 @@ use crate::signals::{events, timeline, Group, SIGNALS};
 use anyhow::{anyhow, bail, Context, Result};
 use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender, TrySendError};
 use rerun::blueprint::components::{PanelState, PlayState};
-use rerun::blueprint::{Blueprint, BlueprintPanel, Grid, SelectionPanel, TextLogView, TimePanel, TimeSeriesView, Vertical};
+use rerun::blueprint::{Blueprint, BlueprintActivation, BlueprintPanel, Grid, SelectionPanel, TextLogView, TimePanel, TimeSeriesView, Vertical};
 use rerun::sink::{FileSink, GrpcSink, LogSink};
-use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, TextLog, TimeColumn};
+use rerun::external::re_sdk_types::blueprint::archetypes::{TimeAxis, ViewBlueprint};
+use rerun::external::re_sdk_types::blueprint::components::TimeRange;
+use rerun::external::re_sdk_types::datatypes::TimeRangeBoundary;
+use rerun::log::{Chunk, LogMsg, RowId};
+use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
 use simbus_shared::trajectory::{ControlSample, PlantSample};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -215,14 +220,55 @@ pub fn layout() -> Blueprint {
     // it happens and a finished recording opens on the whole run. The side panels start
     // collapsed: the plots are the point.
     Blueprint::new(Vertical::new([grid, events_view]).with_row_shares([5.0, 1.0]))
-        .with_time_panel(TimePanel::new().with_timeline(timeline::SIM_TIME).with_play_state(PlayState::Following))
+        .with_time_panel(TimePanel::new().with_timeline(timeline::SIM_TIME).with_play_state(PlayState::Following).with_state(PanelState::Collapsed))
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
 
+/// The layout as blueprint messages, with every time-series plot's X axis set to the whole run.
+///
+/// The viewer's default X range for a plot is a window of about a minute around the time
+/// cursor; for a 160 s flight the engineer wants all of it. Rerun 0.36's Rust blueprint API has
+/// no setter for a time-series view's `TimeAxis` property (Python has `axis_x`), so the layout
+/// is rendered into memory, and a `TimeAxis` with an infinite view range is added under each
+/// time-series view's blueprint path — where the API itself logs view properties.
+fn layout_messages() -> Result<(Vec<LogMsg>, Option<BlueprintActivationCommand>)> {
+    let (scratch, storage) = RecordingStreamBuilder::new("simbus").memory().map_err(|e| anyhow!("layout: {e}"))?;
+    layout().send(&scratch, BlueprintActivation { make_active: true, make_default: true }).map_err(|e| anyhow!("layout: {e}"))?;
+    scratch.flush_blocking().map_err(|e| anyhow!("layout: {e}"))?;
+    let class = ViewBlueprint::descriptor_class_identifier().component;
+    let (mut msgs, mut activation, mut views) = (Vec::new(), None, Vec::new());
+    for msg in storage.take() {
+        match msg {
+            LogMsg::BlueprintActivationCommand(c) => activation = Some(c),
+            LogMsg::ArrowMsg(ref store, ref arrow) if store.kind() == StoreKind::Blueprint => {
+                let chunk = Chunk::from_arrow_msg(arrow).map_err(|e| anyhow!("layout: {e}"))?;
+                if chunk.iter_slices::<String>(class).any(|c| c.first().is_some_and(|c| c.as_str() == "TimeSeries")) {
+                    views.push((store.clone(), chunk.entity_path().clone()));
+                }
+                msgs.push(msg);
+            }
+            LogMsg::SetStoreInfo(ref info) if info.info.store_id.kind() == StoreKind::Blueprint => msgs.push(msg),
+            _ => {}
+        }
+    }
+    let whole_run = TimeAxis::new().with_view_range(TimeRange(rerun::datatypes::TimeRange { start: TimeRangeBoundary::Infinite, end: TimeRangeBoundary::Infinite }));
+    for (store, view) in views {
+        let chunk = Chunk::builder(view.join(&"TimeAxis".into()))
+            .with_archetype(RowId::new(), TimePoint::default().with(Timeline::new_sequence("blueprint"), 0), &whole_run)
+            .build()
+            .map_err(|e| anyhow!("layout: {e}"))?;
+        msgs.push(LogMsg::ArrowMsg(store, chunk.to_arrow_msg().map_err(|e| anyhow!("layout: {e}"))?));
+    }
+    Ok((msgs, activation))
+}
+
 /// The layout and the static series names, sent once at the start.
 fn announce(rec: &RecordingStream) -> Result<()> {
-    layout().send(rec, Default::default()).map_err(|e| anyhow!("sending the layout: {e}"))?;
+    match layout_messages()? {
+        (msgs, Some(activation)) => rec.send_blueprint(msgs, activation),
+        _ => bail!("the layout produced no blueprint activation"),
+    }
     for s in SIGNALS {
         rec.log_static(s.path, &SeriesLines::new().with_names([s.label])).map_err(|e| anyhow!("{}: {e}", s.path))?;
     }

@@ -470,3 +470,35 @@ fn a_killed_live_monitor_restarted_rejoins_and_the_summary_says_what_it_missed()
     assert!(events.contains("rejoined"), "{events}");
     assert!(events.contains("while no monitor was running"), "{events}");
 }
+
+/// The share of a PNG's pixels in plot colours (saturated: max − min channel > 80 of 255). The
+/// viewer's own chrome is grey; plotted lines are coloured.
+fn coloured_fraction(png_path: &Path) -> (u32, u32, f64) {
+    let decoder = png::Decoder::new(std::fs::File::open(png_path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert!(channels >= 3 && info.bit_depth == png::BitDepth::Eight, "{:?} {:?}", info.color_type, info.bit_depth);
+    let pixels = buf[..info.buffer_size()].chunks(channels);
+    let n = (info.width * info.height) as f64;
+    let coloured = pixels.filter(|p| p[..3].iter().max().unwrap() - p[..3].iter().min().unwrap() > 80).count() as f64;
+    (info.width, info.height, coloured / n)
+}
+
+#[test]
+fn the_viewer_opens_the_paper_recording_under_xvfb_and_shows_the_flight() {
+    let (out, summary) = start("viewer", None).wait();
+    assert_eq!(summary["completed"], true);
+    // The real viewer (pip rerun-sdk==0.36.3) under Xvfb with software Vulkan: scripts/test.sh
+    // installs them; the screenshot stays in the run folder as the test's artefact.
+    let shot = out.join("viewer.png");
+    let o = Command::new(root().join("scripts/screenshot.sh")).arg(&out).arg(&shot).output().unwrap();
+    assert!(o.status.success(), "scripts/screenshot.sh: {}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let (w, h, coloured) = coloured_fraction(&shot);
+    assert!(w >= 1600 && h >= 1000, "{w}×{h}");
+    // Measured here: the paper run's screenshot is 0.85 % plot colour, the same layout with no
+    // data 0.08 %. Half the former is the bar.
+    assert!(coloured > 0.004, "the viewer shows no flight: {:.4} % of pixels in plot colours ({})", coloured * 100.0, shot.display());
+    eprintln!("viewer screenshot {} ({w}×{h}), {:.2} % plot colour", shot.display(), coloured * 100.0);
+}
