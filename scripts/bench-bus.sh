@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The bus's cost: the paper scenario (16,001 ticks) in one process, through plant + controller,
-# and through the full trio, with and without pinning plant and controller to one core; and the
-# floor, a raw iceoryx2 event ping-pong between two processes. Prints one table.
+# and through the full trio (monitor writing the CSV only, or the CSV and the Rerun recording),
+# with and without pinning plant and controller to one core; and the floor, a raw iceoryx2 event
+# ping-pong between two processes. Prints one table: the plant's loop wall time (tick 0 to the
+# end marker, as summary.json has it) and the end-to-end time from starting the processes until
+# the last one has exited (for the monitor: its files, recording.rrd included, complete).
 #   scripts/bench-bus.sh [ROUNDS]      (median of ROUNDS runs each, default 5)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,16 +21,23 @@ wall() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_t
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
 inproc() { "$bin/plant-proc" run "$sc" --in-process --controller adaptive --out "$tmp/in" >/dev/null; wall "$tmp/in"; }
-trio() { # $1: monitor yes/no, $2: pin yes/no
+trio() { # $1: monitor no/csv/rrd, $2: pin yes/no; prints "loop_s end_to_end_s"
     local id="bench$RANDOM" pin0="" pin1=""
     [ "$2" = yes ] && { pin0="taskset -c 0"; pin1="taskset -c 1"; }
-    local mon=""
-    if [ "$1" = yes ]; then $pin1 "$bin/monitor-proc" --run-id "$id" --out "$tmp/$id" 2>/dev/null & mon=$!; fi
+    local mon="" t0; t0=$(date +%s.%N)
+    case "$1" in
+        csv) $pin1 "$bin/monitor-proc" --run-id "$id" --out "$tmp/$id" --viewer none 2>/dev/null & mon=$! ;;
+        rrd) $pin1 "$bin/monitor-proc" --run-id "$id" --out "$tmp/$id" 2>/dev/null & mon=$! ;;
+    esac
     $pin0 "$bin/controller-proc" run --run-id "$id" --scenario "$sc" --controller adaptive 2>/dev/null &
     local ctl=$!
-    $pin0 "$bin/plant-proc" run "$sc" --run-id "$id" --out "$tmp/$id" $([ "$1" = yes ] || echo --no-monitor) >/dev/null 2>&1
+    $pin0 "$bin/plant-proc" run "$sc" --run-id "$id" --out "$tmp/$id" $([ "$1" = no ] && echo --monitor none) >/dev/null 2>&1
     wait $ctl; [ -n "$mon" ] && wait $mon
-    wall "$tmp/$id"
+    echo "$(wall "$tmp/$id") $(echo "$(date +%s.%N) - $t0" | bc -l)"
+    if [ "$1" = rrd ]; then
+        python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d['monitor_dropped'] == 0 else 1)" "$tmp/$id/summary.json" || echo "bench-bus: the recording monitor dropped rows" >&2
+    fi
+    rm -rf "${tmp:?}/$id"
 }
 pingpong() { # $1: pin yes/no
     local id="pp$RANDOM" pin=""
@@ -39,15 +49,16 @@ pingpong() { # $1: pin yes/no
 }
 
 ticks=16001
-row() { printf '%-52s %10.3f %12.0f %14s\n' "$1" "$2" "$(echo "$ticks / $2" | bc -l)" "$3"; }
+row() { printf '%-58s %8.3f %10.0f %12s %12s\n' "$1" "$2" "$(echo "$ticks / $2" | bc -l)" "$3" "$4"; }
 in_s=$(for i in $(seq "$rounds"); do inproc; done | median)
-printf '\n%-52s %10s %12s %14s\n' "paper scenario, 16,001 ticks (median of $rounds)" "wall s" "ticks/s" "µs/tick of bus"
-printf '%-52s %10s %12s %14s\n' "----------------------------------------------------" "------" "-------" "--------------"
-row "in one process" "$in_s" "-"
-for mode in "no no:plant + controller" "no yes:plant + controller, one core" "yes no:trio (monitor recording)" "yes yes:trio, plant + controller on core 0, monitor core 1"; do
+printf '\n%-58s %8s %10s %12s %12s\n' "paper scenario, 16,001 ticks (median of $rounds)" "loop s" "ticks/s" "bus µs/tick" "end-to-end s"
+printf '%-58s %8s %10s %12s %12s\n' "----------------------------------------------------------" "------" "-------" "-----------" "------------"
+row "in one process (writing the CSV)" "$in_s" "-" "-"
+for mode in "no no:plant + controller" "no yes:plant + controller, one core" "csv no:trio, monitor writing the CSV" "csv yes:trio, CSV, pinned (plant + controller core 0, monitor 1)" "rrd no:trio, monitor writing CSV + recording.rrd" "rrd yes:trio, CSV + recording.rrd, pinned"; do
     args=${mode%%:*}; label=${mode#*:}
-    s=$(for i in $(seq "$rounds"); do trio $args; done | median)
-    row "$label" "$s" "$(printf '%.1f' "$(echo "($s - $in_s) * 1000000 / $ticks" | bc -l)")"
+    out=$(for i in $(seq "$rounds"); do trio $args; done)
+    s=$(echo "$out" | awk '{print $1}' | median); e=$(echo "$out" | awk '{print $2}' | median)
+    row "$label" "$s" "$(printf '%.1f' "$(echo "($s - $in_s) * 1000000 / $ticks" | bc -l)")" "$(printf '%.3f' "$e")"
 done
 printf '%-52s %10s %12s %14s\n' "raw iceoryx2 event ping-pong, two processes" "" "" "$(pingpong no) µs"
 printf '%-52s %10s %12s %14s\n' "raw ping-pong, both on one core" "" "" "$(pingpong yes) µs"

@@ -244,6 +244,10 @@ fn run(cli: Cli) -> Result<()> {
                             "lost from a full buffer (live mode)"
                         };
                         event(next, p.t_s, events::MONITOR, "WARN", format!("ticks {from}–{} not recorded ({} ticks, {why})", next - 1, next - from))?;
+                        if let Some(r) = &rec {
+                            // Tick k flies at k·dt, so the gap's start time follows from this row's.
+                            r.gap(from, p.t_s * from as f64 / next as f64)?;
+                        }
                     }
                     if first_written.is_none() {
                         first_written = Some(next);

@@ -1,8 +1,9 @@
 //! The Rerun side of the monitor: a logger thread fed by a channel, so that the bus reader never
 //! waits on Rerun (a gRPC sink with no viewer yet blocks its `log` calls; a file sink flushes at
 //! its own pace). Rows are batched into columns and sent with `send_columns` — about 100× cheaper
-//! than one `log` call a signal a tick — every [`BATCH_ROWS`] rows, or sooner when the stream is
-//! live so that the viewer stays current.
+//! than one `log` call a signal a tick — every [`BATCH_ROWS`] rows, and at least every
+//! [`FLUSH_EVERY`], so that a viewer stays current and a monitor killed mid-run leaves a
+//! recording that ends where its trajectory does (give or take that interval).
 
 use crate::signals::{events, timeline, Group, SIGNALS};
 use anyhow::{anyhow, bail, Context, Result};
@@ -15,7 +16,7 @@ use rerun::external::re_sdk_types::blueprint::components::TimeRange;
 use rerun::external::re_sdk_types::datatypes::TimeRangeBoundary;
 use rerun::log::{Chunk, LogMsg, RowId};
 use rerun::external::re_log_types::BlueprintActivationCommand;
-use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
+use rerun::{Clear, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
 use simbus_shared::trajectory::{ControlSample, PlantSample};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -25,8 +26,8 @@ use std::time::{Duration, Instant};
 
 /// Rows sent per `send_columns` call at most.
 pub const BATCH_ROWS: usize = 1024;
-/// A live stream is flushed at least this often, so the viewer lags the flight by no more.
-pub const LIVE_FLUSH: Duration = Duration::from_millis(100);
+/// Rows are sent at least this often: a viewer lags the flight by no more.
+pub const FLUSH_EVERY: Duration = Duration::from_millis(100);
 /// Rows the channel between reader and logger holds (a whole 160 s run is 16,000).
 pub const CHANNEL_ROWS: usize = 32_768;
 /// The Rerun viewer's own default gRPC port.
@@ -41,13 +42,6 @@ pub enum Sink {
     Spawn,
     /// Stream to a viewer already listening at this `rerun+http://…/proxy` URL.
     Connect(String),
-}
-
-impl Sink {
-    /// Whether a person may be watching: then batches are flushed every [`LIVE_FLUSH`].
-    fn is_live(&self) -> bool {
-        !matches!(self, Sink::Save(_))
-    }
 }
 
 /// The URL of a viewer on this machine at `port`.
@@ -75,6 +69,9 @@ pub struct Event {
 enum Message {
     Row(Box<Row>),
     Event(Event),
+    /// Ticks from here on were not seen: break every plotted line (a `Clear`), so that the plot
+    /// shows the gap instead of a straight line across it.
+    Gap { tick: u64, t_s: f64 },
 }
 
 /// What the logger did, for `monitor.json`.
@@ -101,9 +98,8 @@ impl Recorder {
     pub fn start(run_id: &str, sinks: &[Sink]) -> Result<Self> {
         let rec = open(run_id, sinks)?;
         announce(&rec)?;
-        let live = sinks.iter().any(Sink::is_live);
         let (tx, rx) = bounded(CHANNEL_ROWS);
-        let thread = std::thread::Builder::new().name("rerun-logger".into()).spawn(move || log_loop(rec, rx, live)).context("starting the logger thread")?;
+        let thread = std::thread::Builder::new().name("rerun-logger".into()).spawn(move || log_loop(rec, rx)).context("starting the logger thread")?;
         Ok(Self { tx: Some(tx), thread: Some(thread), dropped: Arc::new(AtomicU64::new(0)) })
     }
 
@@ -131,6 +127,12 @@ impl Recorder {
     pub fn event(&self, e: Event) -> Result<()> {
         let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
         tx.send(Message::Event(e)).map_err(|_| anyhow!("the Rerun logger thread has stopped"))
+    }
+
+    /// Marks the start of ticks not recorded (never dropped).
+    pub fn gap(&self, tick: u64, t_s: f64) -> Result<()> {
+        let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
+        tx.send(Message::Gap { tick, t_s }).map_err(|_| anyhow!("the Rerun logger thread has stopped"))
     }
 
     /// Sends what is left, flushes every sink and reports.
@@ -313,12 +315,12 @@ impl Batch {
     }
 }
 
-fn log_loop(rec: RecordingStream, rx: Receiver<Message>, live: bool) -> Result<Report> {
+fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
     let mut report = Report::default();
     let mut batch = Batch::new();
     let mut last_flush = Instant::now();
     loop {
-        let msg = match rx.recv_timeout(LIVE_FLUSH) {
+        let msg = match rx.recv_timeout(FLUSH_EVERY) {
             Ok(m) => Some(m),
             Err(RecvTimeoutError::Timeout) => None,
             Err(RecvTimeoutError::Disconnected) => break,
@@ -334,9 +336,16 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>, live: bool) -> Result<R
                 rec.log(e.entity, &TextLog::new(e.text).with_level(e.level)).map_err(|err| anyhow!("{}: {err}", e.entity))?;
                 report.events += 1;
             }
+            Some(Message::Gap { tick, t_s }) => {
+                rec.set_time_sequence(timeline::TICK, tick as i64);
+                rec.set_duration_secs(timeline::SIM_TIME, t_s);
+                for s in SIGNALS {
+                    rec.log(s.path, &Clear::flat()).map_err(|e| anyhow!("{}: {e}", s.path))?;
+                }
+            }
             None => {}
         }
-        if batch.len() >= BATCH_ROWS || (live && batch.len() > 0 && last_flush.elapsed() >= LIVE_FLUSH) {
+        if batch.len() >= BATCH_ROWS || (batch.len() > 0 && last_flush.elapsed() >= FLUSH_EVERY) {
             batch.send(&rec)?;
             report.batches += 1;
             last_flush = Instant::now();

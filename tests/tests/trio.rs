@@ -466,6 +466,10 @@ fn a_killed_live_monitor_restarted_rejoins_and_the_summary_says_what_it_missed()
     let c = rrd_check(&out);
     assert_eq!(c["values_different"], 0, "{c}");
     assert_eq!(c["missing_entities"], serde_json::json!([]), "{c}");
+    // The killed monitor's recording ends within its last flush interval (100 ms: 200 ticks at
+    // 20×, plus what the file sink had not written) of its trajectory.
+    let lost = c["csv_rows"].as_u64().unwrap() - c["recorded_rows_min"].as_u64().unwrap();
+    assert!(lost <= 400, "{lost} rows of the killed monitor's trajectory are not in its recording: {c}");
     let events = rrd_events(&out);
     assert!(events.contains("rejoined"), "{events}");
     assert!(events.contains("while no monitor was running"), "{events}");
