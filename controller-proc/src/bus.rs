@@ -57,6 +57,8 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
     let (state, command, state_ev, command_ev) = (&m.state, &m.command, &m.state_event, &m.command_event);
     let state_sub = state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
     let state_listen = state_ev.listener_builder().create().map_err(|e| anyhow!("state listener: {e:?}"))?;
+    let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
+    let waiter = bus::Waiter::new(&waitset, &state_listen, bus::POLL).map_err(|e| anyhow!(e))?;
     let command_pub = command.publisher_builder().create().map_err(|e| anyhow!("command publisher: {e:?}"))?;
     let command_notify = command_ev.notifier_builder().create().map_err(|e| anyhow!("command notifier: {e:?}"))?;
 
@@ -68,7 +70,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
     let mut epoch: Option<u32> = None;
     let mut silent_since = Instant::now();
     loop {
-        bus::wait_for_event(&state_listen, bus::POLL).map_err(|e| anyhow!("waiting for the plant: {e}"))?;
+        waiter.wait().map_err(|e| anyhow!("waiting for the plant: {e}"))?;
         let mut latest = None;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();

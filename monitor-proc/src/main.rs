@@ -153,6 +153,8 @@ fn run(cli: Cli) -> Result<()> {
     let command_sub = m.command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
     let progress = m.progress.publisher_builder().create().map_err(|e| anyhow!("progress publisher: {e:?}"))?;
     let listen = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+    let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
+    let waiter = bus::Waiter::new(&waitset, &listen, bus::POLL).map_err(|e| anyhow!(e))?;
 
     let path = cli.out.join("trajectory.csv");
     let (file, resumed_at) = open_trajectory(&path)?;
@@ -190,7 +192,7 @@ fn run(cli: Cli) -> Result<()> {
     send_progress(next, 0, 0, 0, false);
     let (mut reported, mut last_report) = (next, Instant::now());
     loop {
-        bus::wait_for_event(&listen, bus::POLL).map_err(|e| anyhow!(e))?;
+        waiter.wait().map_err(|e| anyhow!(e))?;
         let mut got = false;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();

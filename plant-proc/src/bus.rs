@@ -25,7 +25,7 @@ pub struct WaitPolicy {
     pub pace: Option<f64>,
 }
 
-pub struct BusLink {
+pub struct BusLink<'w> {
     run: u64,
     epoch: u32,
     /// The node and services; kept for the whole run (ports need them alive).
@@ -33,7 +33,8 @@ pub struct BusLink {
     state_pub: iceoryx2::port::publisher::Publisher<Svc, PlantState, ()>,
     state_notify: iceoryx2::port::notifier::Notifier<Svc>,
     command_sub: iceoryx2::port::subscriber::Subscriber<Svc, ControlCommand, ()>,
-    command_listen: iceoryx2::port::listener::Listener<Svc>,
+    /// Sleeps until the controller notifies, at most [`bus::POLL`] without a notification.
+    waiter: bus::Waiter<'w>,
     progress_sub: iceoryx2::port::subscriber::Subscriber<Svc, bus::MonitorProgress, ()>,
     /// How the monitor is treated (None: there is none).
     monitor: Option<MonitorMode>,
@@ -70,15 +71,14 @@ pub struct BusLink {
     frozen_s: f64,
 }
 
-impl BusLink {
-    pub fn connect(run_id: &str, policy: WaitPolicy) -> Result<Self> {
-        let m = bus::Membership::join(run_id, bus::node::PLANT).map_err(|e| anyhow!(e))?;
+impl<'w> BusLink<'w> {
+    /// The plant's ports on a run it has joined as `m`; `waiter` watches the command event.
+    pub fn connect(m: bus::Membership, run_id: &str, waiter: bus::Waiter<'w>, policy: WaitPolicy) -> Result<Self> {
         let (state, command) = (&m.state, &m.command);
         let state_pub = state.publisher_builder().create().map_err(|e| anyhow!("state publisher: {e:?}"))?;
         let state_notify = m.state_event.notifier_builder().create().map_err(|e| anyhow!("state notifier: {e:?}"))?;
         let command_sub = command.subscriber_builder().create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
         let progress_sub = m.progress.subscriber_builder().create().map_err(|e| anyhow!("progress subscriber: {e:?}"))?;
-        let command_listen = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
         Ok(Self {
             bus: m,
             run: bus::run_number(run_id),
@@ -86,7 +86,7 @@ impl BusLink {
             state_pub,
             state_notify,
             command_sub,
-            command_listen,
+            waiter,
             progress_sub,
             monitor: None,
             following_monitor: false,
@@ -222,7 +222,7 @@ fn applied(c: &ControlCommand) -> TickOutput {
     TickOutput { controls, sample: c.sample }
 }
 
-impl ControlLink for BusLink {
+impl ControlLink for BusLink<'_> {
     fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
         if let Some(pace) = self.policy.pace {
             let start = *self.started.get_or_insert_with(Instant::now);
@@ -251,10 +251,14 @@ impl ControlLink for BusLink {
         let mut controller_was_alive = true;
         let mut reported_silent = false;
         let found = loop {
-            // Sleep until the controller notifies, at most one poll period (no busy spinning).
-            // Holding: a tick is flown at once on the last command unless an answer is already here.
-            let wait = if self.hung && self.policy.on_silent == SilentPolicy::Hold { Duration::ZERO } else { bus::POLL };
-            let woke = bus::wait_for_event(&self.command_listen, wait).map_err(|e| anyhow!("waiting for a command: {e}"))?;
+            // Sleep until the controller notifies, or one poll period passes without (no busy
+            // spinning). Holding: a tick is flown at once on the last command unless an answer
+            // is already here.
+            let woke = if self.hung && self.policy.on_silent == SilentPolicy::Hold {
+                self.waiter.drain().map_err(|e| anyhow!("reading the command event: {e}"))?
+            } else {
+                self.waiter.wait().map_err(|e| anyhow!("waiting for a command: {e}"))? == bus::Wake::Notified
+            };
             let mut found = None;
             while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
                 let c = *sample.payload();
@@ -389,7 +393,11 @@ pub fn run_on_bus(path: &std::path::Path, run_id: &str, out: &std::path::Path, m
     let prepared = crate::run::Prepared::load(path, None)?;
     let b = prepared.scenario.bus;
     let policy = WaitPolicy { max_wait_s: max_wait_s.unwrap_or(b.max_wait_s), deadline_s: b.controller_deadline_s, on_silent: b.on_controller_silent, pace };
-    let mut link = BusLink::connect(run_id, policy).context("joining the bus")?;
+    let m = bus::Membership::join(run_id, bus::node::PLANT).map_err(|e| anyhow!(e)).context("joining the bus")?;
+    let listener = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+    let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
+    let waiter = bus::Waiter::new(&waitset, &listener, bus::POLL).map_err(|e| anyhow!(e))?;
+    let mut link = BusLink::connect(m, run_id, waiter, policy)?;
     let monitor = monitor.unwrap_or(Some(b.monitor));
     let peers = Duration::from_secs_f64(policy.max_wait_s.max(5.0));
     match monitor {

@@ -14,6 +14,7 @@
 //! ([`run_config`]): its own resource prefix and root directory. No config file is ever read.
 
 use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
 use std::time::Duration;
 
 pub use crate::trajectory::{ControlSample, PlantSample};
@@ -259,16 +260,64 @@ impl Membership {
     }
 }
 
-/// Waits up to `timeout` for a notification on `listener`; true when one came. A signal that
-/// interrupts the wait (SIGSTOP/SIGCONT from a debugger, a test, a pause) counts as a wake-up
-/// with nothing to read: the caller looks at its subscribers and waits again. A zero timeout
-/// only looks (no sleep at all).
-pub fn wait_for_event(listener: &iceoryx2::port::listener::Listener<Svc>, timeout: Duration) -> Result<bool, String> {
-    let mut woke = false;
-    let result = if timeout.is_zero() { listener.try_wait(|_| woke = true) } else { listener.timed_wait(|_| woke = true, timeout) };
-    match result {
-        Ok(_) | Err(iceoryx2::port::listener::ListenerWaitError::InterruptSignal) => Ok(woke),
-        Err(e) => Err(format!("waiting for an event: {e:?}")),
+/// How a [`Waiter`]'s wait ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wake {
+    /// The peer notified: there is something to read.
+    Notified,
+    /// Nothing came within the deadline: time to look at the peer's health.
+    Deadline,
+    /// A signal interrupted the wait (SIGSTOP/SIGCONT from a debugger, a test, a pause): look,
+    /// then wait again.
+    Interrupted,
+}
+
+/// Sleeping until a peer notifies, bounded: an iceoryx2 `WaitSet` with the peer's event
+/// listener attached under a deadline (iceoryx2's `health_monitoring` pattern). The wait ends
+/// on a notification or when the deadline passes without one — never a busy spin, never an
+/// unbounded sleep. The waitset and the listener are borrowed, so that a process keeps them
+/// (and the node) alive for as long as it waits on them.
+pub struct Waiter<'w> {
+    waitset: &'w WaitSet<Svc>,
+    listener: &'w iceoryx2::port::listener::Listener<Svc>,
+    guard: WaitSetGuard<'w, 'w, Svc>,
+}
+
+impl<'w> Waiter<'w> {
+    /// A waitset for [`Waiter::new`]. Signals stay the operating system's (as for the node).
+    pub fn waitset() -> Result<WaitSet<Svc>, String> {
+        WaitSetBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(|e| format!("creating a waitset: {e:?}"))
+    }
+
+    pub fn new(waitset: &'w WaitSet<Svc>, listener: &'w iceoryx2::port::listener::Listener<Svc>, deadline: Duration) -> Result<Self, String> {
+        let guard = waitset.attach_deadline(listener, deadline).map_err(|e| format!("attaching a listener to the waitset: {e:?}"))?;
+        Ok(Self { waitset, listener, guard })
+    }
+
+    /// Sleeps until the listener is notified or the deadline passes.
+    pub fn wait(&self) -> Result<Wake, String> {
+        let mut wake = Wake::Deadline;
+        let result = self.waitset.wait_and_process_once(|id| {
+            if id.has_event_from(&self.guard) {
+                wake = Wake::Notified;
+            }
+            CallbackProgression::Continue
+        });
+        match result {
+            Ok(WaitSetRunResult::Interrupt) => wake = Wake::Interrupted,
+            Ok(_) => {}
+            Err(e) => return Err(format!("waiting: {e:?}")),
+        }
+        // Take the notifications, or the (level-triggered) waitset would wake at once again.
+        self.drain()?;
+        Ok(wake)
+    }
+
+    /// Takes the notifications already there without sleeping; true when there were any.
+    pub fn drain(&self) -> Result<bool, String> {
+        let mut any = false;
+        self.listener.try_wait(|_| any = true).map_err(|e| format!("reading notifications: {e:?}"))?;
+        Ok(any)
     }
 }
 
