@@ -146,6 +146,7 @@ fn run(cli: Cli) -> Result<()> {
     };
     std::fs::create_dir_all(&cli.out).with_context(|| format!("creating {}", cli.out.display()))?;
     let sinks = sinks(&cli.viewer, &cli.out)?;
+    recorder::preflight(&sinks)?;
     let recording_files: Vec<String> = sinks.iter().filter_map(|s| if let Sink::Save(p) = s { Some(p.display().to_string()) } else { None }).collect();
 
     let m = bus::Membership::join(&cli.run_id, bus::node::MONITOR).map_err(|e| anyhow!(e))?;

@@ -176,14 +176,27 @@ fn open(run_id: &str, sinks: &[Sink]) -> Result<RecordingStream> {
         .map_err(|e| anyhow!("opening the Rerun stream: {e}"))
 }
 
+/// Checks what the sinks need before anything is opened or written: a viewer to spawn on PATH,
+/// a viewer listening where the stream is to connect.
+pub fn preflight(sinks: &[Sink]) -> Result<()> {
+    for s in sinks {
+        match s {
+            Sink::Spawn if !listening(&format!("127.0.0.1:{DEFAULT_PORT}")) && !on_path("rerun") => {
+                bail!("--viewer spawn: no `rerun` viewer on PATH; install the one matching this SDK with `pip install rerun-sdk==0.36.3`")
+            }
+            Sink::Connect(url) => check_listening(url)?,
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Starts a viewer from PATH unless one already listens on `port`.
 fn spawn_viewer(port: u16) -> Result<()> {
     if listening(&format!("127.0.0.1:{port}")) {
         return Ok(());
     }
-    if !on_path("rerun") {
-        bail!("--viewer spawn: no `rerun` viewer on PATH; install the one matching this SDK with `pip install rerun-sdk==0.36.3`");
-    }
+    preflight(&[Sink::Spawn])?;
     let opts = rerun::SpawnOptions { port, wait_for_bind: true, ..Default::default() };
     rerun::spawn(&opts).map_err(|e| anyhow!("--viewer spawn: starting `rerun`: {e}"))?;
     Ok(())

@@ -1,4 +1,5 @@
-//! `monitor-proc` refuses a bad run id before touching the bus.
+//! `monitor-proc` refuses bad input before touching the bus or the run folder: a bad run id, an
+//! unknown sink, a viewer it cannot spawn or reach.
 
 use std::process::Command;
 
@@ -8,4 +9,40 @@ fn a_bad_run_id_is_refused_with_the_rule() {
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("--run-id") && e.contains("a-z, 0-9"), "{e}");
+}
+
+fn monitor(args: &[&str], path_env: Option<&str>) -> (Option<i32>, String) {
+    let out = std::env::temp_dir().join(format!("simbus-monitor-cli-{}", std::process::id()));
+    let mut c = Command::new(env!("CARGO_BIN_EXE_monitor-proc"));
+    c.args(["--run-id", "cli-test", "--out"]).arg(&out).args(args);
+    if let Some(p) = path_env {
+        c.env("PATH", p);
+    }
+    let o = c.output().unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn spawning_a_viewer_that_is_not_installed_says_how_to_install_it() {
+    let (code, e) = monitor(&["--viewer", "spawn"], Some("/nonexistent"));
+    assert_eq!(code, Some(2), "{e}");
+    assert!(e.contains("pip install rerun-sdk==0.36.3"), "{e}");
+}
+
+#[test]
+fn connecting_where_no_viewer_listens_is_refused_at_once() {
+    // Port 9 (discard) is not a Rerun viewer; nothing listens there.
+    let (code, e) = monitor(&["--viewer", "connect=rerun+http://127.0.0.1:9/proxy"], None);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(e.contains("no Rerun viewer is listening at 127.0.0.1:9"), "{e}");
+}
+
+#[test]
+fn an_unknown_sink_or_none_with_another_is_refused() {
+    let (code, e) = monitor(&["--viewer", "screen"], None);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("expected save[=FILE], spawn, connect[=URL] or none"), "{e}");
+    let (code, e) = monitor(&["--viewer", "none", "--viewer", "save"], None);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("cannot be combined"), "{e}");
 }
