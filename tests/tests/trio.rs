@@ -506,3 +506,57 @@ fn the_viewer_opens_the_paper_recording_under_xvfb_and_shows_the_flight() {
     assert!(coloured > 0.004, "the viewer shows no flight: {:.4} % of pixels in plot colours ({})", coloured * 100.0, shot.display());
     eprintln!("viewer screenshot {} ({w}×{h}), {:.2} % plot colour", shot.display(), coloured * 100.0);
 }
+
+/// The Rerun binary itself (the `rerun` on PATH is a Python wrapper that runs it as a child, so
+/// a signal to the wrapper would not reach it).
+fn rerun_binary() -> PathBuf {
+    let o = Command::new("python3")
+        .args(["-c", "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))"])
+        .output()
+        .expect("python3");
+    assert!(o.status.success(), "the Rerun viewer is not installed (pip install rerun-sdk==0.36.3; scripts/test.sh does it)");
+    PathBuf::from(String::from_utf8(o.stdout).unwrap().trim())
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+#[test]
+fn the_live_stream_to_a_viewer_carries_the_same_flight_as_the_recording() {
+    // `rerun --port P --save FILE` is a viewer-less gRPC server that writes what it receives:
+    // the live path (--viewer connect), checked headless.
+    let (port, cap) = (free_port(), scratch("live-viewer-capture"));
+    let mut server = Command::new(rerun_binary())
+        .args(["--port", &port.to_string(), "--save"])
+        .arg(cap.join("recording.rrd"))
+        .env("RERUN_ANALYTICS", "0")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(t0.elapsed() < Duration::from_secs(20), "the Rerun server did not listen on {port}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let url = format!("connect=rerun+http://127.0.0.1:{port}/proxy");
+    let (out, summary) = start_full("live-viewer", Path::new(SCENARIO), None, &["--viewer", &url, "--viewer", "save"], &[]).wait();
+    assert_eq!(summary["completed"], true);
+    std::fs::copy(out.join("trajectory.csv"), cap.join("trajectory.csv")).unwrap();
+    // The server writes as it receives; give it a moment to have everything on disk.
+    let t0 = Instant::now();
+    let c = loop {
+        let c = rrd_check(&cap);
+        if c["recorded_rows_min"] == 16_001 || t0.elapsed() > Duration::from_secs(10) {
+            break c;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    signal(&server, "-INT");
+    let _ = server.wait();
+    assert_eq!(c["missing_entities"], serde_json::json!([]), "{c}");
+    assert_eq!((c["recorded_rows_min"].as_u64(), c["values_different"].as_u64()), (Some(16_001), Some(0)), "what the viewer received: {c}");
+    // And the file the monitor saved beside it is the same flight.
+    assert_eq!(rrd_check(&out)["values_different"], 0);
+}
