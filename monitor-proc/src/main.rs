@@ -20,6 +20,9 @@ use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+/// How often the monitor reads the bus.
+const READ_EVERY: Duration = Duration::from_millis(1);
+
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Mode {
     /// The plant waits for this monitor: every tick is recorded.
@@ -153,9 +156,11 @@ fn run(cli: Cli) -> Result<()> {
     let state_sub = m.state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
     let command_sub = m.command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
     let progress = m.progress.publisher_builder().create().map_err(|e| anyhow!("progress publisher: {e:?}"))?;
-    let listen = m.command_event.listener_builder().create().map_err(|e| anyhow!("command listener: {e:?}"))?;
+    // The monitor wakes on a timer and drains what arrived, rather than on every command: the
+    // controller's notification then wakes the plant alone, which keeps the monitor off the
+    // loop's critical path (its buffers hold 4,096 ticks; a millisecond is ~30).
     let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
-    let waiter = bus::Waiter::new(&waitset, &listen, bus::POLL).map_err(|e| anyhow!(e))?;
+    let _timer = waitset.attach_interval(READ_EVERY).map_err(|e| anyhow!("attaching a timer to the waitset: {e:?}"))?;
 
     let path = cli.out.join("trajectory.csv");
     let (file, resumed_at) = open_trajectory(&path)?;
@@ -193,7 +198,11 @@ fn run(cli: Cli) -> Result<()> {
     send_progress(next, 0, 0, 0, false);
     let (mut reported, mut last_report) = (next, Instant::now());
     loop {
-        waiter.wait().map_err(|e| anyhow!(e))?;
+        // Interrupted by a signal (SIGSTOP/SIGCONT) or woken by the timer: either way, look.
+        match waitset.wait_and_process_once(|_| iceoryx2::prelude::CallbackProgression::Continue) {
+            Ok(_) => {}
+            Err(e) => bail!("waiting: {e:?}"),
+        }
         let mut got = false;
         while let Some(s) = state_sub.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             let st = *s.payload();
