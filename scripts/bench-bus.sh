@@ -2,7 +2,8 @@
 # The bus's cost: the paper scenario (16,001 ticks) in one process, through plant + controller,
 # and through the full trio (monitor writing the CSV only, or the CSV and the Rerun recording),
 # with and without pinning plant and controller to one core; and the floor, a raw iceoryx2 event
-# ping-pong between two processes. Prints one table: the plant's loop wall time (tick 0 to the
+# ping-pong between two processes; and how soon a SIGKILLed controller, restarted at once, answers
+# again (its schedule designed at start, or loaded). Prints one table: the plant's loop wall time (tick 0 to the
 # end marker, as summary.json has it) and the end-to-end time from starting the processes until
 # the last one has exited (for the monitor: its files, recording.rrd included, complete).
 #   scripts/bench-bus.sh [ROUNDS]      (median of ROUNDS runs each, default 5)
@@ -48,6 +49,22 @@ pingpong() { # $1: pin yes/no
     wait $p
 }
 
+restart() { # $1: fresh (design at start) or loaded (--schedule); prints the plant's longest wait, s
+    local id="restart$RANDOM" sched=()
+    [ "$1" = loaded ] && sched=(--schedule "$tmp/schedule.json")
+    taskset -c 0 "$bin/controller-proc" run --run-id "$id" --scenario "$sc" --controller adaptive "${sched[@]}" 2>/dev/null &
+    local ctl=$!
+    taskset -c 0 "$bin/plant-proc" run "$sc" --run-id "$id" --out "$tmp/$id" --monitor none --pace 20 >/dev/null 2>&1 &
+    local plant=$!
+    sleep 2
+    kill -9 $ctl; wait $ctl 2>/dev/null || true
+    taskset -c 0 "$bin/controller-proc" run --run-id "$id" --scenario "$sc" --controller adaptive "${sched[@]}" 2>/dev/null &
+    ctl=$!
+    wait $plant; wait $ctl
+    python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['longest_wait_s'])" "$tmp/$id/summary.json"
+    rm -rf "${tmp:?}/$id"
+}
+
 ticks=16001
 row() { printf '%-58s %8.3f %10.0f %12s %12s\n' "$1" "$2" "$(echo "$ticks / $2" | bc -l)" "$3" "$4"; }
 in_s=$(for i in $(seq "$rounds"); do inproc; done | median)
@@ -62,4 +79,11 @@ for mode in "no no:plant + controller" "no yes:plant + controller, one core" "cs
 done
 printf '%-52s %10s %12s %14s\n' "raw iceoryx2 event ping-pong, two processes" "" "" "$(pingpong no) µs"
 printf '%-52s %10s %12s %14s\n' "raw ping-pong, both on one core" "" "" "$(pingpong yes) µs"
+"$bin/controller-proc" design --scenario "$sc" --out "$tmp/schedule.json" > /dev/null
+for how in fresh loaded; do
+    ms=$(for i in $(seq "$rounds"); do restart "$how"; done | median | awk '{printf "%.0f", $1 * 1000}')
+    label="SIGKILLed controller restarted at once, schedule $([ "$how" = fresh ] && echo designed || echo loaded)"
+    printf '%-58s %8s %10s %12s %12s\n' "$label" "" "" "" "${ms} ms"
+done
+echo "(restart rows: the plant's longest wait for a command, from the kill to the new process's first answer)"
 printf 'load average: %s\n' "$(cut -d' ' -f1-3 /proc/loadavg)"

@@ -71,8 +71,11 @@ start_monitor() {
     monitor=$!; pids+=("$monitor")
 }
 start_monitor
+# The gain schedule is designed once, and every controller process of the run (a restarted one
+# too) loads it rather than designing it again: a restart is answered sooner.
+"$bin/controller-proc" design --scenario "$scenario" --out "$out/schedule.json" > /dev/null
 start_controller() {
-    "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
+    "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" --schedule "$out/schedule.json" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
     controller_pid=$!; pids+=("$controller_pid")
 }
 start_controller

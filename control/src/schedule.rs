@@ -95,7 +95,7 @@ impl Default for Grid {
 }
 
 /// One designed operating point.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OperatingPoint {
     pub velocity_fps: f64,
     pub altitude_ft: f64,
@@ -119,15 +119,16 @@ pub struct OperatingPoint {
 }
 
 /// A grid point that did not make it into the schedule, and why.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Excluded {
     pub velocity_fps: f64,
     pub altitude_ft: f64,
     pub reason: String,
 }
 
-/// The designed schedule.
-#[derive(Debug, Clone)]
+/// The designed schedule. It serialises exactly (serde_json's float round trip), so a schedule
+/// designed once and loaded from its file gives the same numbers as a fresh design.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Schedule {
     pub grid: Grid,
     pub weights: Weights,

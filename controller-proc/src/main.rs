@@ -51,6 +51,11 @@ enum Command {
         /// Give up when the plant has been silent and gone this long, s.
         #[arg(long, default_value_t = 5.0)]
         plant_timeout_s: f64,
+        /// The gain schedule from `controller-proc design --out FILE`, instead of designing it at
+        /// start (0.08 s): a restarted controller then answers sooner. It must have been designed
+        /// for the scenario's aircraft (weight, limits).
+        #[arg(long)]
+        schedule: Option<PathBuf>,
         /// Speak another protocol version (to test that the plant refuses it).
         #[arg(long, hide = true)]
         protocol_version: Option<u32>,
@@ -90,10 +95,13 @@ fn eigen(e: &[Complex<f64>]) -> Value {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { run_id, scenario, controller, cold, takeover, plant_timeout_s, protocol_version } => {
+        Command::Run { run_id, scenario, controller, cold, takeover, plant_timeout_s, schedule, protocol_version } => {
             let sc = Scenario::load(&scenario)?;
             let model = control::scenario::plant_model(&sc)?;
-            let schedule = Schedule::design(&model, Grid::default(), Weights::default());
+            let schedule = match schedule {
+                Some(path) => load_schedule(&path, &sc)?,
+                None => Schedule::design(&model, Grid::default(), Weights::default()),
+            };
             let variant = controller.map(|v| match v {
                 VariantArg::Nominal => control::controller::Variant::Nominal,
                 VariantArg::Adaptive => control::controller::Variant::Adaptive,
@@ -158,6 +166,8 @@ fn run(cli: Cli) -> Result<()> {
                 "points": points,
                 "excluded": schedule.excluded.iter().map(|e| json!({"velocity_fps": e.velocity_fps, "altitude_ft": e.altitude_ft, "reason": e.reason})).collect::<Vec<_>>(),
                 "assumption3": assumption3,
+                // The whole schedule, exactly, for `controller-proc run --schedule`.
+                "schedule": schedule,
             });
             let text = serde_json::to_string_pretty(&table)? + "\n";
             std::fs::write(&out, &text).with_context(|| format!("writing {}", out.display()))?;
@@ -177,6 +187,23 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// A schedule written by `controller-proc design`, checked against the scenario's aircraft.
+fn load_schedule(path: &std::path::Path, sc: &Scenario) -> Result<Schedule> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading the schedule {}", path.display()))?;
+    let table: Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+    let inputs = &table["design_inputs"];
+    let weight = inputs["weight_lb"].as_f64().ok_or_else(|| anyhow::anyhow!("{}: no design_inputs.weight_lb (not a `controller-proc design` file?)", path.display()))?;
+    if weight != sc.aircraft.weight_lb {
+        anyhow::bail!("{}: design_inputs.weight_lb = {weight}, but the scenario's aircraft weighs {} lb; design a schedule for it (controller-proc design --scenario …)", path.display(), sc.aircraft.weight_lb);
+    }
+    let limits = format!("{:?}", sc.aircraft.limits).to_lowercase();
+    if inputs["limits"].as_str() != Some(limits.as_str()) {
+        anyhow::bail!("{}: design_inputs.limits = {}, but the scenario's are {limits:?}", path.display(), inputs["limits"]);
+    }
+    let schedule = table.get("schedule").ok_or_else(|| anyhow::anyhow!("{}: no `schedule` (written by an older controller-proc design?)", path.display()))?;
+    serde_json::from_value(schedule.clone()).with_context(|| format!("{}: schedule", path.display()))
 }
 
 /// Assumption 3 of the paper along the scenario's command: ‖Ṗ(t)‖₂ ≤ ε₃ < q₀ = min eig Q, with

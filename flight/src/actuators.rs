@@ -28,7 +28,7 @@ pub const RIGHT: usize = 1;
 pub const RUDDER: usize = 2;
 
 /// Commands from the controller: channel deflections (rad) and throttle (fraction).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Controls {
     /// δe, positive leading edge up (nose down).
     pub elevator_rad: f64,

@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 pub const STATE_LEN: usize = 17;
 
 /// Everything the plant integrates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct State {
     /// Position in the inertial frame, ft.
     pub position_ft: Vector3<f64>,

@@ -28,7 +28,7 @@ use nalgebra::{Matrix2, Vector2, Vector3};
 pub const MAX_VELOCITY_FPS: f64 = 10_000.0;
 
 /// What the engine does in trim.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum EngineTrim {
     /// Lit, 50–100 %: V̇ = 0 if the lit range allows, else quasi-steady at the nearest bound.
     Lit,
@@ -37,7 +37,7 @@ pub enum EngineTrim {
 }
 
 /// A trim request.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrimRequest {
     pub velocity_fps: f64,
     pub altitude_ft: f64,
@@ -46,7 +46,7 @@ pub struct TrimRequest {
 }
 
 /// Whether V̇ = 0 was achieved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum SpeedHold {
     /// V̇ = 0.
     Steady,
@@ -75,7 +75,7 @@ impl SpeedHold {
 }
 
 /// A trimmed operating point.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrimPoint {
     pub request: TrimRequest,
     pub state: State,

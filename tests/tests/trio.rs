@@ -560,3 +560,33 @@ fn the_live_stream_to_a_viewer_carries_the_same_flight_as_the_recording() {
     // And the file the monitor saved beside it is the same flight.
     assert_eq!(rrd_check(&out)["values_different"], 0);
 }
+
+#[test]
+fn a_controller_on_a_schedule_loaded_from_its_design_file_flies_the_same_trajectory() {
+    let reference = scratch("reference-schedule");
+    in_process(&reference);
+    let (run_id, out) = (run_id("schedule"), scratch("schedule"));
+    let file = out.join("schedule.json");
+    let d = Command::new(bin("controller-proc")).args(["design", "--scenario", SCENARIO, "--out"]).arg(&file).current_dir(root()).output().unwrap();
+    assert!(d.status.success(), "{}", String::from_utf8_lossy(&d.stderr));
+    let mut monitor = monitor(&run_id, &out, Path::new(SCENARIO), &[]);
+    let mut controller = Command::new(bin("controller-proc"))
+        .args(["run", "--run-id", &run_id, "--controller", "adaptive", "--scenario", SCENARIO, "--schedule"])
+        .arg(&file)
+        .current_dir(root())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let plant = Command::new(bin("plant-proc")).args(["run", SCENARIO, "--run-id", &run_id, "--out"]).arg(&out).current_dir(root()).output().unwrap();
+    assert!(plant.status.success(), "{}", String::from_utf8_lossy(&plant.stderr));
+    let _ = controller.wait();
+    let _ = monitor.wait();
+    assert!(same_trajectory(&reference, &out), "the loaded schedule flies differently from a fresh design");
+    // A schedule for another aircraft is refused, naming the file and the field.
+    let other = out.join("other.toml");
+    std::fs::write(&other, std::fs::read_to_string(root().join(SCENARIO)).unwrap().replace("weight_lb = 15560.0", "weight_lb = 14000.0")).unwrap();
+    let o = Command::new(bin("controller-proc")).args(["run", "--run-id", "never", "--scenario"]).arg(&other).arg("--schedule").arg(&file).current_dir(root()).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("schedule.json") && e.contains("design_inputs.weight_lb = 15560"), "{e}");
+}
