@@ -69,6 +69,8 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
     // over from a running controller (the plant then follows the new epoch and drops the old).
     let mut epoch: Option<u32> = None;
     let mut silent_since = Instant::now();
+    // Joined a run under way without resuming its checkpoint: said in every checkpoint it sends.
+    let mut joined_cold = false;
     loop {
         waiter.wait().map_err(|e| anyhow!("waiting for the plant: {e}"))?;
         let mut latest = None;
@@ -104,11 +106,13 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
             let c = &st.checkpoint;
             if cold {
                 eprintln!("controller-proc: joined at tick {k} cold (as asked)");
+                joined_cold = true;
             } else if c.header.tick + 1 == k && c.header.run_id == run && c.header.protocol == bus::PROTOCOL_VERSION {
                 controller.state = state_of(c);
                 eprintln!("controller-proc: resumed at tick {k} from the checkpoint of tick {}", c.header.tick);
             } else {
                 eprintln!("controller-proc: joined at tick {k} cold (the plant holds no checkpoint for tick {})", k - 1);
+                joined_cold = true;
             }
         }
         let m = Measurement { x_p: Vec5::from_column_slice(&st.x_p), velocity_fps: st.velocity_fps, altitude_ft: st.altitude_ft };
@@ -118,6 +122,10 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
         if let Some(p) = protocol {
             header.protocol = p;
         }
+        let mut checkpoint = checkpoint_of(&controller.state, header, variant);
+        if joined_cold {
+            checkpoint.flags |= bus::COLD_JOIN;
+        }
         let msg = ControlCommand {
             header,
             aileron_rad: o.aileron_rad,
@@ -126,7 +134,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
             throttle: o.throttle,
             speed_brake: o.speed_brake,
             sample: o.sample(&m, controller.config.surface_limits_rad),
-            checkpoint: checkpoint_of(&controller.state, header, variant),
+            checkpoint,
         };
         command_pub.send_copy(msg).map_err(|e| anyhow!("command send: {e:?}"))?;
         let _ = command_notify.notify();

@@ -131,7 +131,10 @@ impl ControllerSeen {
         let e = match (&self.port, self.epoch) {
             (None, _) => Some(("INFO", format!("controller {} answering (epoch {epoch})", variant_name(variant)))),
             (Some(_), Some(old)) if epoch > old => Some(("WARN", format!("swap: controller {} takes over under epoch {epoch} (was {} under {old})", variant_name(variant), self.variant.map_or("?", variant_name)))),
-            (Some(p), _) if *p != port && epoch == self.epoch.unwrap_or(epoch) => Some(("WARN", format!("controller restarted: a new {} process answers (epoch {epoch})", variant_name(variant)))),
+            (Some(p), _) if *p != port && epoch == self.epoch.unwrap_or(epoch) => {
+                let start = if c.checkpoint.flags & bus::COLD_JOIN != 0 { "cold: its own fresh state, the trajectory changes" } else { "warm: from the checkpoint" };
+                Some(("WARN", format!("controller restarted: a new {} process answers (epoch {epoch}, {start})", variant_name(variant))))
+            }
             _ => None,
         };
         if self.epoch.is_none_or(|old| epoch >= old) {

@@ -269,6 +269,10 @@ impl ControlLink for BusLink<'_> {
                         let port = format!("{:?}", sample.header().publisher_id());
                         if c.header.epoch == self.epoch && self.controller_port.as_ref().is_some_and(|p| *p != port) {
                             self.controller_restarts += 1;
+                            let start = if c.checkpoint.flags & bus::COLD_JOIN != 0 { "cold" } else { "warm" };
+                            self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "restart", "start": start}));
+                            let line = format!("tick {}: a new controller process answers ({start} start)", i.tick);
+                            self.log(line);
                         }
                         self.controller_port = Some(port);
                         found = Some(c);

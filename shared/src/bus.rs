@@ -127,6 +127,10 @@ pub struct Checkpoint {
     pub variant: u32,
 }
 
+/// [`Checkpoint::flags`] bit of a controller that joined a run under way without resuming from
+/// its checkpoint (`--cold`, or none to resume from): its trajectory differs from then on.
+pub const COLD_JOIN: u32 = 1 << 3;
+
 /// How far the monitor has got, in its header's tick: the next tick it needs. The plant,
 /// recording, stays within [`RECORD_WINDOW`] ticks of it, so the monitor's buffers never
 /// overflow and nothing is lost; the last report (`finished` = 1, after the end marker) gives

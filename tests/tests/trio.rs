@@ -168,6 +168,8 @@ fn three_controller_kills_with_warm_restarts_leave_the_trajectory_unchanged() {
     let (out, summary) = trio.wait();
     assert_eq!(summary["completed"], true);
     assert_eq!(summary["controller_restarts"], 3, "{summary}");
+    let starts: Vec<_> = summary["controller_events"].as_array().unwrap().iter().filter(|e| e["kind"] == "restart").map(|e| e["start"].clone()).collect();
+    assert_eq!(starts, vec![serde_json::json!("warm"); 3], "{summary}");
     assert!(same_trajectory(&reference, &out), "trajectory changed by the restarts");
 }
 
@@ -589,4 +591,29 @@ fn a_controller_on_a_schedule_loaded_from_its_design_file_flies_the_same_traject
     let e = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(e.contains("schedule.json") && e.contains("design_inputs.weight_lb = 15560"), "{e}");
+}
+
+#[test]
+fn a_cold_restart_is_recorded_as_cold_and_changes_the_trajectory() {
+    let reference = scratch("reference-cold");
+    in_process(&reference);
+    let mut trio = start("cold", Some(20.0));
+    wait_for_rows(&trio.out, 2_000_000); // ~15 s of flight: the adaptive law has learnt something
+    trio.controller.kill().unwrap();
+    let _ = trio.controller.wait();
+    trio.controller = Command::new(bin("controller-proc"))
+        .args(["run", "--run-id", &trio.run_id, "--controller", "adaptive", "--cold", "--scenario", SCENARIO])
+        .current_dir(root())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (out, summary) = trio.wait();
+    assert_eq!(summary["completed"], true);
+    assert_eq!(summary["controller_restarts"], 1);
+    let restart = summary["controller_events"].as_array().unwrap().iter().find(|e| e["kind"] == "restart").expect("the restart is in the summary").clone();
+    assert_eq!(restart["start"], "cold", "{restart}");
+    // Fresh θ, x_m and PID states: the trajectory is not the uninterrupted one from then on.
+    assert!(!same_trajectory(&reference, &out), "a cold restart flew the uninterrupted trajectory");
+    let events = rrd_events(&out);
+    assert!(events.contains("controller restarted") && events.contains("cold"), "{events}");
 }
