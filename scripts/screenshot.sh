@@ -17,13 +17,15 @@ runtime=$(mktemp -d)
 trap 'rm -rf "$runtime"' EXIT
 # The screen is larger than the window so that the pointer, which starts at the screen centre,
 # hovers over no plot (a tooltip would be in the shot).
+# `--port auto`: a viewer of its own even when another (a user's, a parallel test's) holds the
+# default port — without it the recording would be handed to that one and no shot taken.
 # The viewer takes the shot once the recording is loaded, then quits. Rerun 0.36.3 under X11
 # panics while shutting down after the shot ("Failed to take store hub from the Viewer", exit
 # 102); the PNG is complete by then, so the status that counts is whether it was written.
 set +e
 XDG_RUNTIME_DIR="$runtime" RERUN_ANALYTICS=0 timeout 300 \
     xvfb-run -a -s "-screen 0 7200x4600x24" \
-    rerun --screenshot-to "$png" --window-size 1600x1000 "${files[@]}" > "$dir/viewer.log" 2>&1
+    rerun --port auto --screenshot-to "$png" --window-size 1600x1000 "${files[@]}" > "$dir/viewer.log" 2>&1
 status=$?
 set -e
 if [ ! -s "$png" ]; then

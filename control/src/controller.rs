@@ -147,6 +147,7 @@ impl Output {
             theta_d_norm: self.theta_d_norm,
             e_norm: self.error.norm(),
             e_alpha_deg: d(self.error[0]),
+            p_norm: self.p_norm,
             saturated: u32::from(saturated),
             _pad: 0,
         }

@@ -13,6 +13,7 @@ pub enum Group {
     Angles,
     Rates,
     ThetaNorms,
+    Lyapunov,
     Speed,
     Altitude,
     Mach,
@@ -25,7 +26,7 @@ pub enum Group {
 }
 
 impl Group {
-    pub const ALL: [Group; 12] = [
+    pub const ALL: [Group; 13] = [
         Group::Angles,
         Group::Rates,
         Group::ThetaNorms,
@@ -38,6 +39,7 @@ impl Group {
         Group::Control,
         Group::Surfaces,
         Group::Engine,
+        Group::Lyapunov,
     ];
 
     /// The plot's title.
@@ -46,6 +48,7 @@ impl Group {
             Group::Angles => "α, β and reference model (deg)",
             Group::Rates => "p, q, r and reference model (deg/s)",
             Group::ThetaNorms => "adaptive gains ‖θ‖",
+            Group::Lyapunov => "scheduled Lyapunov matrix ‖P(t)‖",
             Group::Speed => "V vs command (ft/s)",
             Group::Altitude => "h vs command (ft)",
             Group::Mach => "Mach",
@@ -96,6 +99,7 @@ pub const SIGNALS: &[Signal] = &[
     signal!("control/theta_d_norm", "‖θ_d‖", ThetaNorms, Some("theta_d_norm"), |_p, c| c.theta_d_norm),
     signal!("control/e_norm", "‖e‖ (rad, rad/s)", Errors, Some("e_norm"), |_p, c| c.e_norm),
     signal!("control/e_alpha", "α − α_m (deg)", Errors, None, |_p, c| c.e_alpha_deg),
+    signal!("control/p_norm", "‖P‖ Frobenius", Lyapunov, None, |_p, c| c.p_norm),
     signal!("flight/state/velocity", "V (ft/s)", Speed, Some("velocity_fps"), |p, _c| p.velocity_fps),
     signal!("command/velocity", "V_cmd (ft/s)", Speed, Some("velocity_cmd_fps"), |p, _c| p.velocity_cmd_fps),
     signal!("flight/state/altitude", "h (ft)", Altitude, Some("altitude_ft"), |p, _c| p.altitude_ft),

@@ -20,7 +20,7 @@ use std::time::Duration;
 pub use crate::trajectory::{ControlSample, PlantSample};
 
 /// Version of the message layouts; a peer of another version is refused.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Every message starts with this.
 #[repr(C)]

@@ -60,6 +60,9 @@ pub struct ControlSample {
     pub e_norm: f64,
     /// α − α_m, degrees (the inner loop's tracking error).
     pub e_alpha_deg: f64,
+    /// ‖P(t)‖ (Frobenius) of the scheduled Lyapunov matrix (the adaptive law's weighting; Assumption 3
+    /// bounds its rate). Telemetry only: not a `trajectory.csv` column.
+    pub p_norm: f64,
     /// 1 when a surface command hit its limit.
     pub saturated: u32,
     pub _pad: u32,
