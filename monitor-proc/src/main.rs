@@ -14,6 +14,7 @@ use monitor_proc::recorder::{self, Event, Recorder, Row, Sink};
 use monitor_proc::signals::events;
 use simbus_shared::bus;
 use simbus_shared::scenario::{Fault, Scenario};
+use simbus_shared::trajectory::outcome::Outcome;
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, CSV_HEADER};
 use std::collections::BTreeMap;
 use std::io::{Read, Seek, Write};
@@ -183,11 +184,13 @@ fn run(cli: Cli) -> Result<()> {
     let mut next = resumed_at.unwrap_or(0);
     let (mut written, mut missed, mut dropped) = (0u64, 0u64, 0u64);
     let mut first_written: Option<u64> = None;
+    let mut last_t_s = 0.0;
     // The first tick of a run of ticks not seen, until the next row is written.
     let mut gap_from: Option<u64> = None;
     // Ticks the plant flew on a held command, with that command's sample (from the next state).
     let mut held: BTreeMap<u64, ControlSample> = BTreeMap::new();
     let mut end: Option<u64> = None;
+    let mut outcome: Option<Outcome> = None;
     let mut last_activity = Instant::now();
     let mut controller = ControllerSeen::default();
     let mut fault_on: Vec<bool> = vec![false; faults.len()];
@@ -218,6 +221,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             if st.last == 2 {
                 end = Some(st.header.tick);
+                outcome = Outcome::from_code(st.outcome);
             } else if st.header.tick >= next {
                 plant.insert(st.header.tick, st.sample);
             }
@@ -283,6 +287,7 @@ fn run(cli: Cli) -> Result<()> {
                     }
                     fault_flag = flag;
                     writeln!(csv, "{}", csv_line(&p, &c))?;
+                    last_t_s = p.t_s;
                     if let Some(r) = &rec {
                         if !r.row(Row { plant: p, control: c }, record)? {
                             dropped += 1;
@@ -331,6 +336,11 @@ fn run(cli: Cli) -> Result<()> {
             break;
         }
     }
+    if let (Some(e), Some(o)) = (end, outcome) {
+        let t = if next > 0 { last_t_s } else { 0.0 };
+        let level = if o == Outcome::Completed { "INFO" } else { "ERROR" };
+        event(e.saturating_sub(1), t, events::MONITOR, level, format!("the run ends after tick {}: {}", e.saturating_sub(1), o.name()))?;
+    }
     csv.flush()?;
     // The plant's summary takes the monitor's account from this last report.
     send_progress(next, written, missed, dropped, end.is_some());
@@ -350,6 +360,7 @@ fn run(cli: Cli) -> Result<()> {
         "rerun_events": logged.map(|l| l.events),
         "recordings": recording_files,
         "saw_end": end.is_some(),
+        "run_outcome": outcome.map(Outcome::name),
     });
     // A rejoined monitor keeps the report of the one before it.
     let name = std::iter::once("monitor.json".to_owned()).chain((1..).map(|n| format!("monitor.{n}.json"))).find(|n| resumed_at.is_none() || !cli.out.join(n).exists()).expect("a free name");

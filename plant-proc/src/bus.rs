@@ -241,6 +241,7 @@ impl ControlLink for BusLink<'_> {
             velocity_cmd_fps: i.command.velocity_fps,
             altitude_cmd_ft: i.command.altitude_ft,
             last: u32::from(i.last),
+            outcome: 0,
             previous_held: u32::from(self.held_sample.is_some()),
             held: self.held_sample.take().unwrap_or_default(),
             sample: i.plant,
@@ -349,10 +350,10 @@ impl ControlLink for BusLink<'_> {
         Ok(applied(&found))
     }
 
-    fn finish(&mut self, tick: u64) -> Result<()> {
+    fn finish(&mut self, tick: u64, outcome: simbus_shared::trajectory::outcome::Outcome) -> Result<()> {
         // An end marker past the last tick: peers stop waiting.
         let held = self.held_sample.take();
-        let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, previous_held: u32::from(held.is_some()), held: held.unwrap_or_default(), ..PlantState::default() };
+        let msg = PlantState { header: Header::new(self.run, self.epoch, tick + 1), last: 2, outcome: outcome.code(), previous_held: u32::from(held.is_some()), held: held.unwrap_or_default(), ..PlantState::default() };
         self.publish(msg)?;
         self.await_monitor_account()
     }

@@ -13,6 +13,7 @@ use flight::state::State;
 use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::X15;
 use serde_json::json;
+use simbus_shared::trajectory::outcome as bus_outcome;
 use simbus_shared::scenario::{Fault, Scenario, Surface};
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, RunStats, CSV_HEADER};
 use std::io::Write;
@@ -139,8 +140,8 @@ pub struct TickOutput {
 /// How the plant reaches its controller: a function call in one process, or the bus.
 pub trait ControlLink {
     fn exchange(&mut self, input: &TickInput) -> Result<TickOutput>;
-    /// The run is over after `tick` (completed, diverged or aborted): tell the peers.
-    fn finish(&mut self, _tick: u64) -> Result<()> {
+    /// The run is over after `tick` (`outcome`: completed, diverged or aborted): tell the peers.
+    fn finish(&mut self, _tick: u64, _outcome: bus_outcome::Outcome) -> Result<()> {
         Ok(())
     }
     /// Summary fields the link adds (restarts, drops, waits).
@@ -257,7 +258,14 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
             }
         }
     }
-    link.finish(done)?;
+    let outcome = if reason.starts_with("aborted") {
+        bus_outcome::Outcome::Aborted
+    } else if diverged_at.is_some() {
+        bus_outcome::Outcome::Diverged
+    } else {
+        bus_outcome::Outcome::Completed
+    };
+    link.finish(done, outcome)?;
     if let Some(mut w) = csv {
         w.flush()?;
     }

@@ -20,7 +20,7 @@ use std::time::Duration;
 pub use crate::trajectory::{ControlSample, PlantSample};
 
 /// Version of the message layouts; a peer of another version is refused.
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// Every message starts with this.
 #[repr(C)]
@@ -80,8 +80,11 @@ pub struct PlantState {
     /// The command X_gc(t) at this tick.
     pub velocity_cmd_fps: f64,
     pub altitude_cmd_ft: f64,
-    /// 1 on the last tick: the run ends after it (completed or diverged).
+    /// 1 on the last tick: the run ends after it (completed or diverged); 2 on the end marker
+    /// that follows the run's last tick.
     pub last: u32,
+    /// On the end marker: how the run ended ([`crate::trajectory::outcome::Outcome`] code).
+    pub outcome: u32,
     /// 1 when tick k − 1 was flown on a held command (hang policy `hold`): then `held` is that
     /// command's sample, which the recording uses instead of any late answer to tick k − 1.
     pub previous_held: u32,

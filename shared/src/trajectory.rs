@@ -123,6 +123,40 @@ pub fn csv_line(p: &PlantSample, c: &ControlSample) -> String {
     line
 }
 
+/// How a run ended, as the plant's end marker tells its peers.
+pub mod outcome {
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    #[repr(u32)]
+    pub enum Outcome {
+        Completed = 0,
+        Diverged = 1,
+        Aborted = 2,
+    }
+
+    impl Outcome {
+        pub fn code(self) -> u32 {
+            self as u32
+        }
+
+        pub fn from_code(c: u32) -> Option<Self> {
+            match c {
+                0 => Some(Outcome::Completed),
+                1 => Some(Outcome::Diverged),
+                2 => Some(Outcome::Aborted),
+                _ => None,
+            }
+        }
+
+        pub fn name(self) -> &'static str {
+            match self {
+                Outcome::Completed => "completed",
+                Outcome::Diverged => "diverged",
+                Outcome::Aborted => "aborted",
+            }
+        }
+    }
+}
+
 /// The run statistics of `summary.json`, accumulated tick by tick.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RunStats {

@@ -151,6 +151,8 @@ fn the_paper_scenario_through_the_trio_is_bit_identical_to_in_process() {
     let fault = events.lines().find(|l| l.contains("fault starts")).unwrap_or_else(|| panic!("no fault event in\n{events}"));
     assert!(fault.trim_start().starts_with("3000 ") && fault.contains("diag(1, 0.8, 1)"), "{fault}");
     assert!(events.contains("controller adaptive answering"), "{events}");
+    assert!(events.contains("the run ends after tick 16000: completed"), "{events}");
+    assert_eq!(monitor["run_outcome"], "completed");
 }
 
 #[test]
