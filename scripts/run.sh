@@ -71,6 +71,18 @@ start_monitor() {
     monitor=$!; pids+=("$monitor")
 }
 start_monitor
+# A monitor that cannot start (a sink it cannot open: no viewer to spawn, none to connect to)
+# ends the launch at once with its reason, before plant and controller start.
+for _ in $(seq 200); do
+    [ -s "$out/trajectory.csv" ] && break
+    if ! kill -0 "$monitor" 2>/dev/null; then
+        wait "$monitor" || true
+        echo "scripts/run.sh: the monitor did not start:" >&2
+        tail -n 3 "$out/monitor.log" >&2
+        exit 2
+    fi
+    sleep 0.05
+done
 # The gain schedule is designed once, and every controller process of the run (a restarted one
 # too) loads it rather than designing it again: a restart is answered sooner.
 "$bin/controller-proc" design --scenario "$scenario" --out "$out/schedule.json" > /dev/null
@@ -86,7 +98,9 @@ plant=$!; pids+=("$plant")
 restarts=0; monitor_restarts=0; monitor_done=0
 while kill -0 "$plant" 2>/dev/null; do
     if [ "$monitor_done" = 0 ] && ! kill -0 "$monitor" 2>/dev/null; then
-        if wait "$monitor" || [ "$monitor_restarts" -ge "$max_restarts" ]; then
+        mstatus=0; wait "$monitor" || mstatus=$?
+        # 0: finished; 2: refused its input (restarting would not help).
+        if [ "$mstatus" = 0 ] || [ "$mstatus" = 2 ] || [ "$monitor_restarts" -ge "$max_restarts" ]; then
             monitor_done=1
         else
             monitor_restarts=$((monitor_restarts + 1))

@@ -358,6 +358,7 @@ fn run(cli: Cli) -> Result<()> {
         "rerun_rows_dropped": dropped,
         "rerun_batches": logged.map(|l| l.batches),
         "rerun_events": logged.map(|l| l.events),
+        "rerun_live_flush_failed": logged.map(|l| l.live_flush_failed),
         "recordings": recording_files,
         "saw_end": end.is_some(),
         "run_outcome": outcome.map(Outcome::name),

@@ -30,6 +30,8 @@ pub const BATCH_ROWS: usize = 1024;
 pub const FLUSH_EVERY: Duration = Duration::from_millis(100);
 /// Rows the channel between reader and logger holds (a whole 160 s run is 16,000).
 pub const CHANNEL_ROWS: usize = 32_768;
+/// Longest the monitor waits at the end for its sinks to take the rest of the stream.
+pub const FINAL_FLUSH: Duration = Duration::from_secs(10);
 /// The Rerun viewer's own default gRPC port.
 pub const DEFAULT_PORT: u16 = 9876;
 
@@ -82,6 +84,8 @@ pub struct Report {
     pub rows_dropped: u64,
     pub batches: u64,
     pub events: u64,
+    /// A live sink did not take the end of the stream within [`FINAL_FLUSH`].
+    pub live_flush_failed: bool,
 }
 
 /// Handle of the logger thread.
@@ -153,7 +157,10 @@ fn open(run_id: &str, sinks: &[Sink]) -> Result<RecordingStream> {
         bail!("no Rerun sink (use --viewer none to log nothing)");
     }
     let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
-    for s in sinks {
+    // Files first: whatever a live viewer does, the recording on disk is written.
+    let mut ordered: Vec<&Sink> = sinks.iter().filter(|s| matches!(s, Sink::Save(_))).collect();
+    ordered.extend(sinks.iter().filter(|s| !matches!(s, Sink::Save(_))));
+    for s in ordered {
         match s {
             Sink::Save(path) => {
                 let sink = FileSink::new(path).with_context(|| format!("opening the recording {}", path.display()))?;
@@ -181,8 +188,13 @@ fn open(run_id: &str, sinks: &[Sink]) -> Result<RecordingStream> {
 pub fn preflight(sinks: &[Sink]) -> Result<()> {
     for s in sinks {
         match s {
-            Sink::Spawn if !listening(&format!("127.0.0.1:{DEFAULT_PORT}")) && !on_path("rerun") => {
-                bail!("--viewer spawn: no `rerun` viewer on PATH; install the one matching this SDK with `pip install rerun-sdk==0.36.3`")
+            Sink::Spawn if !listening(&format!("127.0.0.1:{DEFAULT_PORT}")) => {
+                if !on_path("rerun") {
+                    bail!("--viewer spawn: no `rerun` viewer on PATH; install the one matching this SDK with `pip install rerun-sdk==0.36.3`");
+                }
+                if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+                    bail!("--viewer spawn: no display (neither DISPLAY nor WAYLAND_DISPLAY is set), so a viewer cannot open; record with --viewer save and open the file later with `rerun <out>/recording.rrd`");
+                }
             }
             Sink::Connect(url) => check_listening(url)?,
             _ => {}
@@ -199,6 +211,15 @@ fn spawn_viewer(port: u16) -> Result<()> {
     preflight(&[Sink::Spawn])?;
     let opts = rerun::SpawnOptions { port, wait_for_bind: true, ..Default::default() };
     rerun::spawn(&opts).map_err(|e| anyhow!("--viewer spawn: starting `rerun`: {e}"))?;
+    // A viewer that dies on start (no usable display, no GPU driver) must not leave the stream
+    // waiting for it: the gRPC sink would block the logger, and the run's end, forever.
+    let started = Instant::now();
+    while !listening(&format!("127.0.0.1:{port}")) {
+        if started.elapsed() > Duration::from_secs(10) {
+            bail!("--viewer spawn: `rerun` started but is not listening on port {port} after 10 s (did it fail to open a window?); record with --viewer save instead");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
     Ok(())
 }
 
@@ -368,7 +389,12 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
         batch.send(&rec)?;
         report.batches += 1;
     }
-    rec.flush_blocking().map_err(|e| anyhow!("flushing the recording: {e}"))?;
+    // Bounded: a live viewer closed mid-run must not hold the monitor (and the run) forever.
+    // The file sinks are flushed either way.
+    if let Err(e) = rec.flush_with_timeout(FINAL_FLUSH) {
+        eprintln!("monitor-proc: warning: a live viewer did not take the end of the stream within {} s ({e}); the recording file is complete", FINAL_FLUSH.as_secs());
+        report.live_flush_failed = true;
+    }
     Ok(report)
 }
 

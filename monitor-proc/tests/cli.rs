@@ -30,6 +30,20 @@ fn spawning_a_viewer_that_is_not_installed_says_how_to_install_it() {
 }
 
 #[test]
+fn spawning_a_viewer_without_a_display_is_refused_with_what_to_do_instead() {
+    let o = Command::new(env!("CARGO_BIN_EXE_monitor-proc"))
+        .args(["--run-id", "cli-test", "--out", "/tmp/never", "--viewer", "spawn"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    // Which check speaks depends on whether a viewer is installed; both say what to do.
+    assert!(e.contains("no display") || e.contains("pip install rerun-sdk==0.36.3"), "{e}");
+}
+
+#[test]
 fn connecting_where_no_viewer_listens_is_refused_at_once() {
     // Port 9 (discard) is not a Rerun viewer; nothing listens there.
     let (code, e) = monitor(&["--viewer", "connect=rerun+http://127.0.0.1:9/proxy"], None);
