@@ -350,7 +350,9 @@ pub fn node_present(cfg: &Config, name: &str) -> bool {
     let mut present = false;
     let _ = Node::<Svc>::list(cfg, |state| {
         match &state {
-            NodeState::Alive(v) => present |= v.details().as_ref().is_some_and(|d| d.name().as_str() == name),
+            // An alive node whose details cannot be read right now (busy, being written) may be
+            // the one asked for: it counts as there, as the inaccessible ones do.
+            NodeState::Alive(v) => present |= v.details().as_ref().is_none_or(|d| d.name().as_str() == name),
             NodeState::Inaccessible(_) | NodeState::Undefined(_) => present = true,
             NodeState::Dead(_) => {}
         }
