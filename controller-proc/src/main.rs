@@ -21,13 +21,6 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum VariantArg {
-    Nominal,
-    Adaptive,
-    AdaptiveOnly,
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// Serve a run on the bus: answer each tick of the plant with the controller's command.
@@ -40,7 +33,7 @@ enum Command {
         scenario: PathBuf,
         /// Controller variant (overrides the scenario's).
         #[arg(long, value_enum)]
-        controller: Option<VariantArg>,
+        controller: Option<simbus_shared::scenario::Variant>,
         /// Start from a fresh state instead of the last checkpoint.
         #[arg(long)]
         cold: bool,
@@ -102,12 +95,7 @@ fn run(cli: Cli) -> Result<()> {
                 Some(path) => load_schedule(&path, &sc)?,
                 None => Schedule::design(&model, Grid::default(), Weights::default()),
             };
-            let variant = controller.map(|v| match v {
-                VariantArg::Nominal => control::controller::Variant::Nominal,
-                VariantArg::Adaptive => control::controller::Variant::Adaptive,
-                VariantArg::AdaptiveOnly => control::controller::Variant::AdaptiveOnly,
-            });
-            let config = control::scenario::controller_config(&sc, variant, &model.config.actuators.limits);
+            let config = control::scenario::controller_config(&sc, controller, &model.config.actuators.limits);
             let mut c = control::controller::Controller::new(config, &schedule);
             let how = bus::serve(&run_id, &mut c, cold, takeover, std::time::Duration::from_secs_f64(plant_timeout_s), protocol_version)?;
             eprintln!("controller-proc: {how}");

@@ -67,13 +67,6 @@ struct AircraftArgs {
     json: bool,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum VariantArg {
-    Nominal,
-    Adaptive,
-    AdaptiveOnly,
-}
-
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum MonitorArg {
     Record,
@@ -111,7 +104,7 @@ enum Command {
         pace: Option<f64>,
         /// Controller variant (overrides the scenario's).
         #[arg(long, value_enum)]
-        controller: Option<VariantArg>,
+        controller: Option<simbus_shared::scenario::Variant>,
         /// Output folder.
         #[arg(long)]
         out: std::path::PathBuf,
@@ -219,12 +212,7 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 return Ok(());
             }
-            let variant = controller.map(|v| match v {
-                VariantArg::Nominal => control::controller::Variant::Nominal,
-                VariantArg::Adaptive => control::controller::Variant::Adaptive,
-                VariantArg::AdaptiveOnly => control::controller::Variant::AdaptiveOnly,
-            });
-            let summary = run::run_in_process(&scenario, variant, &out)?;
+            let summary = run::run_in_process(&scenario, controller, &out)?;
             println!("{}", serde_json::to_string_pretty(&summary)?);
             if summary["completed"] != true {
                 std::process::exit(1);

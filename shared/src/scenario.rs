@@ -83,6 +83,7 @@ pub struct CommandProfile {
 
 /// Which control law drives U1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Variant {
     /// The gain-scheduled LQR alone.
