@@ -112,7 +112,7 @@ fn open_trajectory(path: &Path) -> Result<(std::fs::File, Option<u64>)> {
 /// Who answered a tick, to log restarts and swaps.
 #[derive(Default)]
 struct ControllerSeen {
-    port: Option<String>,
+    port: Option<bus::PublisherId>,
     epoch: Option<u32>,
     variant: Option<u32>,
 }
@@ -127,7 +127,7 @@ fn variant_name(v: u32) -> &'static str {
 
 impl ControllerSeen {
     /// The event a command from `port` under `epoch` means, if any.
-    fn note(&mut self, port: String, c: &bus::ControlCommand) -> Option<(&'static str, String)> {
+    fn note(&mut self, port: bus::PublisherId, c: &bus::ControlCommand) -> Option<(&'static str, String)> {
         let (epoch, variant) = (c.header.epoch, c.checkpoint.variant);
         let e = match (&self.port, self.epoch) {
             (None, _) => Some(("INFO", format!("controller {} answering (epoch {epoch})", variant_name(variant)))),
@@ -231,7 +231,7 @@ fn run(cli: Cli) -> Result<()> {
             // A late answer to a tick already written (a resumed controller) is not news.
             if c.header.check(run, 0, None).is_ok() && c.header.tick >= next {
                 got = true;
-                if let Some((level, text)) = controller.note(format!("{:?}", s.header().publisher_id()), &c) {
+                if let Some((level, text)) = controller.note(s.header().publisher_id(), &c) {
                     let t = plant.get(&c.header.tick).map_or(0.0, |p| p.t_s);
                     event(c.header.tick, t, events::CONTROLLER, level, text)?;
                 }
@@ -295,7 +295,6 @@ fn run(cli: Cli) -> Result<()> {
                     }
                     plant.remove(&next);
                     control.remove(&next);
-                    held.remove(&next);
                     written += 1;
                     next += 1;
                 }
@@ -309,7 +308,7 @@ fn run(cli: Cli) -> Result<()> {
                 _ => break,
             }
         }
-        // Samples older than what is written are of no use (a rejoined monitor's history).
+        // Held samples of ticks written or lost are of no use any more.
         held.retain(|&k, _| k >= next);
         // Report every 256 ticks of progress (written or skipped) — a recording plant waits on
         // it — and at least every 50 ms, so the plant knows of this monitor early.
@@ -337,9 +336,8 @@ fn run(cli: Cli) -> Result<()> {
         }
     }
     if let (Some(e), Some(o)) = (end, outcome) {
-        let t = if next > 0 { last_t_s } else { 0.0 };
         let level = if o == Outcome::Completed { "INFO" } else { "ERROR" };
-        event(e.saturating_sub(1), t, events::MONITOR, level, format!("the run ends after tick {}: {}", e.saturating_sub(1), o.name()))?;
+        event(e.saturating_sub(1), last_t_s, events::MONITOR, level, format!("the run ends after tick {}: {}", e.saturating_sub(1), o.name()))?;
     }
     csv.flush()?;
     // The plant's summary takes the monitor's account from this last report.

@@ -113,13 +113,15 @@ pub fn compare(rec: &Recording, csv_path: &Path) -> Result<Comparison> {
     let col = |name: &str| header.iter().position(|h| *h == name);
     let tick_col = col("tick").ok_or_else(|| anyhow!("{}: no tick column", csv_path.display()))?;
     let mut c = Comparison { signals: SIGNALS.len(), recorded_rows_min: usize::MAX, ..Default::default() };
-    let mut rows: Vec<Vec<&str>> = Vec::new();
+    // Each row with its tick, parsed once for all signals.
+    let mut rows: Vec<(i64, Vec<&str>)> = Vec::new();
     for (i, line) in lines.enumerate() {
         let cells: Vec<&str> = line.split(',').collect();
         if cells.len() != header.len() {
             bail!("{} line {}: {} cells, the header has {}", csv_path.display(), i + 2, cells.len(), header.len());
         }
-        rows.push(cells);
+        let tick: i64 = cells[tick_col].parse().with_context(|| format!("{} line {}: tick {:?}", csv_path.display(), i + 2, cells[tick_col]))?;
+        rows.push((tick, cells));
     }
     c.csv_rows = rows.len();
     for s in SIGNALS {
@@ -130,8 +132,7 @@ pub fn compare(rec: &Recording, csv_path: &Path) -> Result<Comparison> {
         c.recorded_rows_min = c.recorded_rows_min.min(series.len());
         c.recorded_rows_max = c.recorded_rows_max.max(series.len());
         let Some(ci) = s.csv.and_then(col) else { continue };
-        for r in &rows {
-            let tick: i64 = r[tick_col].parse().with_context(|| format!("{}: tick {:?}", csv_path.display(), r[tick_col]))?;
+        for &(tick, ref r) in &rows {
             let want: f64 = r[ci].parse().with_context(|| format!("{}: {} = {:?} at tick {tick}", csv_path.display(), header[ci], r[ci]))?;
             let Some(&got) = series.get(&tick) else { continue };
             c.values_compared += 1;

@@ -19,8 +19,6 @@ use rerun::external::re_log_types::BlueprintActivationCommand;
 use rerun::{Clear, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
 use simbus_shared::trajectory::{ControlSample, PlantSample};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -80,8 +78,6 @@ enum Message {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Report {
     pub rows_logged: u64,
-    /// Rows the logger could not take in live mode (the channel was full).
-    pub rows_dropped: u64,
     pub batches: u64,
     pub events: u64,
     /// A live sink did not take the end of the stream within [`FINAL_FLUSH`].
@@ -90,62 +86,56 @@ pub struct Report {
 
 /// Handle of the logger thread.
 pub struct Recorder {
-    tx: Option<Sender<Message>>,
-    thread: Option<JoinHandle<Result<Report>>>,
-    dropped: Arc<AtomicU64>,
+    tx: Sender<Message>,
+    thread: JoinHandle<Result<Report>>,
 }
 
 impl Recorder {
-    /// Opens the sinks (errors — no viewer to connect to, no `rerun` to spawn, an unwritable
-    /// file — surface here, before the run starts), sends the default layout and the series
-    /// names, and starts the logger thread.
+    /// Opens the sinks, sends the default layout and the series names, and starts the logger
+    /// thread. The sinks are to have passed [`preflight`] (the monitor checks them before it
+    /// touches the bus or the run folder); an unwritable file is an error here.
     pub fn start(run_id: &str, sinks: &[Sink]) -> Result<Self> {
         let rec = open(run_id, sinks)?;
         announce(&rec)?;
         let (tx, rx) = bounded(CHANNEL_ROWS);
         let thread = std::thread::Builder::new().name("rerun-logger".into()).spawn(move || log_loop(rec, rx)).context("starting the logger thread")?;
-        Ok(Self { tx: Some(tx), thread: Some(thread), dropped: Arc::new(AtomicU64::new(0)) })
+        Ok(Self { tx, thread })
     }
 
     /// Hands a row to the logger. `wait`: block while the logger is behind (record mode, where
-    /// nothing may be lost); otherwise a row that does not fit is dropped and counted (live mode,
-    /// where the loop must not be held back). Returns whether the row was taken.
+    /// nothing may be lost); otherwise a row that does not fit is dropped (live mode, where the
+    /// loop must not be held back). Returns whether the row was taken; the caller counts drops.
     pub fn row(&self, row: Row, wait: bool) -> Result<bool> {
-        let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
         let msg = Message::Row(Box::new(row));
         if wait {
-            tx.send(msg).map_err(|_| anyhow!("the Rerun logger thread has stopped"))?;
+            self.send(msg)?;
             return Ok(true);
         }
-        match tx.try_send(msg) {
+        match self.tx.try_send(msg) {
             Ok(()) => Ok(true),
-            Err(TrySendError::Full(_)) => {
-                self.dropped.fetch_add(1, Ordering::Relaxed);
-                Ok(false)
-            }
+            Err(TrySendError::Full(_)) => Ok(false),
             Err(TrySendError::Disconnected(_)) => bail!("the Rerun logger thread has stopped"),
         }
     }
 
     /// Logs a text event (never dropped: events are rare).
     pub fn event(&self, e: Event) -> Result<()> {
-        let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
-        tx.send(Message::Event(e)).map_err(|_| anyhow!("the Rerun logger thread has stopped"))
+        self.send(Message::Event(e))
     }
 
     /// Marks the start of ticks not recorded (never dropped).
     pub fn gap(&self, tick: u64, t_s: f64) -> Result<()> {
-        let tx = self.tx.as_ref().ok_or_else(|| anyhow!("recorder already finished"))?;
-        tx.send(Message::Gap { tick, t_s }).map_err(|_| anyhow!("the Rerun logger thread has stopped"))
+        self.send(Message::Gap { tick, t_s })
+    }
+
+    fn send(&self, msg: Message) -> Result<()> {
+        self.tx.send(msg).map_err(|_| anyhow!("the Rerun logger thread has stopped"))
     }
 
     /// Sends what is left, flushes every sink and reports.
-    pub fn finish(mut self) -> Result<Report> {
-        drop(self.tx.take());
-        let thread = self.thread.take().ok_or_else(|| anyhow!("recorder already finished"))?;
-        let mut report = thread.join().map_err(|_| anyhow!("the Rerun logger thread panicked"))??;
-        report.rows_dropped = self.dropped.load(Ordering::Relaxed);
-        Ok(report)
+    pub fn finish(self) -> Result<Report> {
+        drop(self.tx);
+        self.thread.join().map_err(|_| anyhow!("the Rerun logger thread panicked"))?
     }
 }
 
@@ -171,7 +161,6 @@ fn open(run_id: &str, sinks: &[Sink]) -> Result<RecordingStream> {
                 boxed.push(Box::new(GrpcSink::new(local_url(DEFAULT_PORT).parse().map_err(|e| anyhow!("viewer URL: {e}"))?)));
             }
             Sink::Connect(url) => {
-                check_listening(url)?;
                 boxed.push(Box::new(GrpcSink::new(url.parse().map_err(|e| anyhow!("--viewer connect={url}: not a Rerun proxy URL ({e}); expected e.g. {}", local_url(DEFAULT_PORT)))?)));
             }
         }
@@ -208,7 +197,6 @@ fn spawn_viewer(port: u16) -> Result<()> {
     if listening(&format!("127.0.0.1:{port}")) {
         return Ok(());
     }
-    preflight(&[Sink::Spawn])?;
     let opts = rerun::SpawnOptions { port, wait_for_bind: true, ..Default::default() };
     rerun::spawn(&opts).map_err(|e| anyhow!("--viewer spawn: starting `rerun`: {e}"))?;
     // A viewer that dies on start (no usable display, no GPU driver) must not leave the stream

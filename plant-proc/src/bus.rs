@@ -44,7 +44,7 @@ pub struct BusLink<'w> {
     monitor_next: u64,
     /// Each monitor process's latest report, by publisher: the summary's account of what the
     /// monitors missed.
-    monitor_reports: BTreeMap<String, bus::MonitorProgress>,
+    monitor_reports: BTreeMap<bus::PublisherId, bus::MonitorProgress>,
     record_waits: u64,
     policy: WaitPolicy,
     rejected: u64,
@@ -52,7 +52,7 @@ pub struct BusLink<'w> {
     longest_wait_s: f64,
     controller_seen_dead: u64,
     /// The publisher behind the last accepted command: a new one means a new controller process.
-    controller_port: Option<String>,
+    controller_port: Option<bus::PublisherId>,
     controller_restarts: u64,
     log: Vec<String>,
     /// Controller events: missed deadlines (hangs) and deaths, with tick and wait.
@@ -144,7 +144,7 @@ impl<'w> BusLink<'w> {
             if r.header.check(self.run, 0, None).is_err() {
                 continue;
             }
-            let port = format!("{:?}", p.header().publisher_id());
+            let port = p.header().publisher_id();
             if !self.monitor_reports.contains_key(&port) && !self.monitor_reports.is_empty() {
                 let line = format!("a monitor (re)joined; it needs tick {} next", r.header.tick);
                 self.log(line);
@@ -258,7 +258,7 @@ impl ControlLink for BusLink<'_> {
             let woke = if self.hung && self.policy.on_silent == SilentPolicy::Hold {
                 self.waiter.drain().map_err(|e| anyhow!("reading the command event: {e}"))?
             } else {
-                self.waiter.wait().map_err(|e| anyhow!("waiting for a command: {e}"))? == bus::Wake::Notified
+                self.waiter.wait().map_err(|e| anyhow!("waiting for a command: {e}"))?
             };
             let mut found = None;
             while let Some(sample) = self.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
@@ -267,8 +267,8 @@ impl ControlLink for BusLink<'_> {
                     // Of this tick's valid commands the newest epoch wins.
                     Ok(()) if found.is_some_and(|f: ControlCommand| f.header.epoch > c.header.epoch) => self.rejected += 1,
                     Ok(()) => {
-                        let port = format!("{:?}", sample.header().publisher_id());
-                        if c.header.epoch == self.epoch && self.controller_port.as_ref().is_some_and(|p| *p != port) {
+                        let port = sample.header().publisher_id();
+                        if c.header.epoch == self.epoch && self.controller_port.is_some_and(|p| p != port) {
                             self.controller_restarts += 1;
                             let start = if c.checkpoint.flags & bus::COLD_JOIN != 0 { "cold" } else { "warm" };
                             self.events.push(serde_json::json!({"tick": i.tick, "t_s": i.t_s, "kind": "restart", "start": start}));

@@ -14,10 +14,11 @@
 //! ([`run_config`]): its own resource prefix and root directory. No config file is ever read.
 
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::WaitSetRunResult;
 use std::time::Duration;
 
 pub use crate::trajectory::{ControlSample, PlantSample};
+/// Which publisher sent a sample: a new one means a new process (a restarted peer).
+pub use iceoryx2::identifiers::UniquePublisherId as PublisherId;
 
 /// Version of the message layouts; a peer of another version is refused.
 pub const PROTOCOL_VERSION: u32 = 5;
@@ -267,18 +268,6 @@ impl Membership {
     }
 }
 
-/// How a [`Waiter`]'s wait ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Wake {
-    /// The peer notified: there is something to read.
-    Notified,
-    /// Nothing came within the deadline: time to look at the peer's health.
-    Deadline,
-    /// A signal interrupted the wait (SIGSTOP/SIGCONT from a debugger, a test, a pause): look,
-    /// then wait again.
-    Interrupted,
-}
-
 /// Sleeping until a peer notifies, bounded: an iceoryx2 `WaitSet` with the peer's event
 /// listener attached under a deadline (iceoryx2's `health_monitoring` pattern). The wait ends
 /// on a notification or when the deadline passes without one — never a busy spin, never an
@@ -301,23 +290,21 @@ impl<'w> Waiter<'w> {
         Ok(Self { waitset, listener, guard })
     }
 
-    /// Sleeps until the listener is notified or the deadline passes.
-    pub fn wait(&self) -> Result<Wake, String> {
-        let mut wake = Wake::Deadline;
-        let result = self.waitset.wait_and_process_once(|id| {
-            if id.has_event_from(&self.guard) {
-                wake = Wake::Notified;
-            }
-            CallbackProgression::Continue
-        });
-        match result {
-            Ok(WaitSetRunResult::Interrupt) => wake = Wake::Interrupted,
-            Ok(_) => {}
-            Err(e) => return Err(format!("waiting: {e:?}")),
-        }
+    /// Sleeps until the listener is notified or the deadline passes; true when notified. False
+    /// means nothing came within the deadline — or a signal (SIGSTOP/SIGCONT from a debugger, a
+    /// test, a pause) interrupted the wait: either way the caller looks at its peer's health and
+    /// waits again.
+    pub fn wait(&self) -> Result<bool, String> {
+        let mut notified = false;
+        self.waitset
+            .wait_and_process_once(|id| {
+                notified |= id.has_event_from(&self.guard);
+                CallbackProgression::Continue
+            })
+            .map_err(|e| format!("waiting: {e:?}"))?;
         // Take the notifications, or the (level-triggered) waitset would wake at once again.
         self.drain()?;
-        Ok(wake)
+        Ok(notified)
     }
 
     /// Takes the notifications already there without sleeping; true when there were any.

@@ -99,7 +99,7 @@ impl Trio {
             std::thread::sleep(Duration::from_millis(20));
         }
         let _ = self.controller.wait();
-        let summary = serde_json::from_str(&std::fs::read_to_string(self.out.join("summary.json")).unwrap()).unwrap();
+        let summary = json_file(&self.out.join("summary.json"));
         (self.out, summary)
     }
 }
@@ -134,7 +134,7 @@ fn the_paper_scenario_through_the_trio_is_bit_identical_to_in_process() {
     assert_eq!(summary["mode"], "bus");
     assert!(same_trajectory(&reference, &out), "trajectories differ");
     // The monitor saw every tick.
-    let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
+    let monitor = json_file(&out.join("monitor.json"));
     assert_eq!(monitor["ticks_missed"], 0);
     assert_eq!(monitor["rows_written"], 16_001);
     assert_eq!((summary["monitor_dropped"].as_u64(), summary["monitor_saw_end"].as_bool()), (Some(0), Some(true)), "{summary}");
@@ -223,7 +223,7 @@ fn a_controller_of_another_protocol_version_is_refused_with_a_clear_log_line() {
     assert_eq!(o.status.code(), Some(1), "the run must not complete");
     let log = String::from_utf8_lossy(&o.stderr);
     assert!(log.contains("refused a command") && log.contains("Protocol"), "{log}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = json_file(&out.join("summary.json"));
     assert_eq!(summary["completed"], false);
     assert!(summary["aborted"].as_str().unwrap().contains("no command for tick 0"), "{summary}");
     assert!(summary["rejected_messages"].as_u64().unwrap() >= 1);
@@ -251,15 +251,20 @@ fn signal(child: &Child, sig: &str) {
     assert!(Command::new("kill").args([sig, &child.id().to_string()]).status().unwrap().success());
 }
 
+/// Stops a process (SIGSTOP) for `d`, then lets it go on (SIGCONT): a hang of that length.
+fn pause(child: &Child, d: Duration) {
+    signal(child, "-STOP");
+    std::thread::sleep(d);
+    signal(child, "-CONT");
+}
+
 #[test]
 fn a_controller_stopped_for_two_seconds_is_detected_and_the_run_goes_on() {
     let reference = scratch("reference-stop");
     in_process(&reference);
     let trio = start("stopped", Some(20.0));
     wait_for_rows(&trio.out, 100_000);
-    signal(&trio.controller, "-STOP");
-    std::thread::sleep(Duration::from_secs(2));
-    signal(&trio.controller, "-CONT");
+    pause(&trio.controller, Duration::from_secs(2));
     let (out, summary) = trio.wait();
     assert_eq!(summary["completed"], true);
     let events = summary["controller_events"].as_array().unwrap();
@@ -282,7 +287,7 @@ fn a_swap_from_nominal_to_adaptive_at_35_s_is_recorded_and_the_aircraft_flies_on
         }
         c.spawn().unwrap()
     };
-    let mut monitor = Command::new(bin("monitor-proc")).args(["--run-id", &run_id, "--out"]).arg(&out).stderr(Stdio::null()).spawn().unwrap();
+    let mut monitor = monitor(&run_id, &out, Path::new(SCENARIO), &[]);
     let mut nominal = spawn_controller("nominal", false);
     let mut plant = Command::new(bin("plant-proc"))
         .args(["run", SCENARIO, "--run-id", &run_id, "--pace", "20", "--out"])
@@ -300,7 +305,7 @@ fn a_swap_from_nominal_to_adaptive_at_35_s_is_recorded_and_the_aircraft_flies_on
     let _ = nominal.wait();
     let _ = adaptive.wait();
     let _ = monitor.wait();
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = json_file(&out.join("summary.json"));
     assert_eq!(s["completed"], true);
     assert_eq!(s["controller"], "adaptive");
     let swap = s["controller_events"].as_array().unwrap().iter().find(|e| e["kind"] == "swap").expect("the swap is recorded").clone();
@@ -316,13 +321,11 @@ fn recording_waits_for_a_stalled_monitor_and_loses_nothing() {
     in_process(&reference);
     let trio = start("record", Some(20.0));
     wait_for_rows(&trio.out, 100_000);
-    signal(&trio.monitor, "-STOP");
-    std::thread::sleep(Duration::from_secs(2));
-    signal(&trio.monitor, "-CONT");
+    pause(&trio.monitor, Duration::from_secs(2));
     let (out, summary) = trio.wait();
     assert_eq!(summary["completed"], true);
     assert!(summary["waits_for_monitor"].as_u64().unwrap() >= 1, "{summary}");
-    let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
+    let monitor = json_file(&out.join("monitor.json"));
     assert_eq!(monitor["ticks_missed"], 0);
     assert!(same_trajectory(&reference, &out));
 }
@@ -378,9 +381,7 @@ fn under_the_hold_policy_the_plant_flies_on_the_last_command_and_counts_the_held
     let scenario = scenario_with_bus(&dir, "controller_deadline_s = 0.2\non_controller_silent = \"hold\"");
     let trio = start_with("hold", &scenario, Some(20.0));
     wait_for_rows(&trio.out, 100_000);
-    signal(&trio.controller, "-STOP");
-    std::thread::sleep(Duration::from_millis(700));
-    signal(&trio.controller, "-CONT");
+    pause(&trio.controller, Duration::from_millis(700));
     let (out, summary) = trio.wait();
     let events = summary["controller_events"].as_array().unwrap();
     let missed = events.iter().find(|e| e["kind"] == "missed-deadline").expect("the hang was reported");
@@ -391,7 +392,7 @@ fn under_the_hold_policy_the_plant_flies_on_the_last_command_and_counts_the_held
     assert!((300..=3_000).contains(&held), "held {held} ticks: {summary}");
     // The recording has every tick, held ones included, each with the command actually flown:
     // the last one applied before the hang, unchanged through the held ticks.
-    let monitor: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("monitor.json")).unwrap()).unwrap();
+    let monitor = json_file(&out.join("monitor.json"));
     assert_eq!(monitor["ticks_missed"], 0);
     let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let mut lines = text.lines();
@@ -412,9 +413,7 @@ fn a_live_monitor_never_holds_the_loop_back_and_counts_what_it_missed() {
     // recording_waits_for_a_stalled_monitor_and_loses_nothing.)
     let trio = start_full("live-stop", Path::new(SCENARIO), Some(20.0), &["--mode", "live"], &["--monitor", "live"]);
     wait_for_rows(&trio.out, 100_000);
-    signal(&trio.monitor, "-STOP");
-    std::thread::sleep(Duration::from_secs(3));
-    signal(&trio.monitor, "-CONT");
+    pause(&trio.monitor, Duration::from_secs(3));
     let (out, summary) = trio.wait();
     assert_eq!(summary["completed"], true);
     assert_eq!(summary["monitor_mode"], "live");
