@@ -13,9 +13,7 @@ fn root() -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("simbus-closed-loop-{}", std::process::id())).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    simbus_tests::scratch("simbus-closed-loop", name)
 }
 
 fn plant(args: &[&str]) -> Output {

@@ -20,8 +20,7 @@ fn bin(name: &str) -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("simbus-trio-{}", std::process::id())).join(name);
-    let _ = std::fs::remove_dir_all(&d);
+    let d = simbus_tests::scratch("simbus-trio", name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
