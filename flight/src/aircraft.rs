@@ -111,7 +111,8 @@ impl X15 {
                 rudder_rad: effective.rudder_rad,
                 speed_brake: controls.speed_brake,
             };
-            aero = self.aero.coefficients_with_trig(&input, u.z / uw, u.x / uw);
+            let inverse_uw = 1.0 / uw;
+            aero = self.aero.coefficients_with_trig(&input, u.z * inverse_uw, u.x * inverse_uw);
             let qs = flight.qbar_psf * S_REF_FT2;
             loads.force_lbf = Vector3::new(-aero.axial * qs, aero.side * qs, -aero.normal * qs);
             loads.moment_ft_lbf = Vector3::new(aero.roll * qs * SPAN_FT, aero.pitch * qs * CHORD_FT, aero.yaw * qs * SPAN_FT);

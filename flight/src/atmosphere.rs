@@ -100,8 +100,9 @@ pub fn at_altitude_ft(altitude_ft: f64) -> Air {
     let dh = h - H_BASE[i];
     let t_molecular = b.t[i] + LAPSE[i] * dh;
     let p = layer_pressure(b.p[i], b.t[i], LAPSE[i], dh);
-    let rho = p * M0 / (R_STAR * t_molecular);
-    let a = (GAMMA * R_STAR * t_molecular / M0).sqrt();
+    // Constant factors folded: one division for ρ, one square root for a.
+    let rho = p * (M0 / R_STAR) / t_molecular;
+    let a = (t_molecular * (GAMMA * R_STAR / M0)).sqrt();
     Air {
         temperature_k: t_molecular * molecular_weight_ratio(z),
         pressure_psf: p * PSF_PER_PA,

@@ -29,7 +29,10 @@ pub fn gravity_inertial(position_ft: &Vector3<f64>) -> Vector3<f64> {
 
 /// [`gravity_inertial`] when |position| is already known.
 pub fn gravity_at(position_ft: &Vector3<f64>, radius_ft: f64) -> Vector3<f64> {
-    -position_ft * (gravity_fps2(radius_ft) / radius_ft)
+    // g₀ (R/r)² along −r/r, with one division: the plant evaluates this four times a step.
+    let inverse_radius = 1.0 / radius_ft;
+    let ratio = RADIUS_FT * inverse_radius;
+    -position_ft * (G0_FPS2 * ratio * ratio * inverse_radius)
 }
 
 /// Geometric altitude above the sphere, ft.

@@ -101,21 +101,8 @@ impl Grid {
         Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside }
     }
 
-    /// The basis at `xq` and the basis of the first derivative d/dx (zero outside the grid,
-    /// where values are held).
-    #[inline]
-    pub fn basis_with_derivative(&self, xq: f64) -> (Basis, Basis) {
-        let (k, t, h, inside) = self.locate(xq);
-        let (t2, t3) = (t * t, t * t * t);
-        let value = Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside };
-        let s = if inside { 1.0 } else { 0.0 };
-        let inv_h = s * self.inverse_width[k];
-        let d = [(6.0 * t2 - 6.0 * t) * inv_h, s * (3.0 * t2 - 4.0 * t + 1.0), (6.0 * t - 6.0 * t2) * inv_h, s * (3.0 * t2 - 2.0 * t)];
-        (value, Basis { k, w: d, inside })
-    }
-
     /// Segment k, local coordinate t ∈ [0, 1], segment width, and whether `xq` was inside.
-    #[inline]
+    #[inline(always)]
     fn locate(&self, xq: f64) -> (usize, f64, f64, bool) {
         let x = &self.x;
         let n = x.len();
@@ -201,9 +188,10 @@ pub const MAX_CURVES: usize = 48;
 pub struct CurveSet {
     grid: Grid,
     n: usize,
-    /// Segment-major: for segment k and curve c, `[y_k, m_k, y_k+1, m_k+1]` at (k·n + c), so an
-    /// evaluation is one 4-wide dot product per curve over contiguous memory.
-    segments: Vec<[f64; 4]>,
+    /// Segment-major, and within a segment four rows of n: y_k, m_k, y_k+1, m_k+1 of every
+    /// curve. An evaluation is then four multiply-adds of whole rows (vectorised across curves,
+    /// no horizontal sums) over one contiguous block.
+    segments: Vec<f64>,
 }
 
 impl CurveSet {
@@ -219,7 +207,7 @@ impl CurveSet {
                 segments.push([c.y[k], c.m[k], c.y[k + 1], c.m[k + 1]]);
             }
         }
-        Self { grid, n, segments }
+        Self::from_segments(grid, n, &segments)
     }
 
     /// Curves tabulated on different grids, represented *exactly* on the union of their
@@ -242,7 +230,39 @@ impl CurveSet {
                 segments.push([ya, ma, yb, mb]);
             }
         }
+        Self::from_segments(grid, n, &segments)
+    }
+
+    /// The set from per-(segment, curve) Hermite data `[y_k, m_k, y_k+1, m_k+1]`, segment-major.
+    fn from_segments(grid: Grid, n: usize, data: &[[f64; 4]]) -> Self {
+        let mut segments = Vec::with_capacity(data.len() * 4);
+        for block in data.chunks(n) {
+            for row in 0..4 {
+                segments.extend(block.iter().map(|d| d[row]));
+            }
+        }
         Self { grid, n, segments }
+    }
+
+    /// The four rows (y_k, m_k, y_k+1, m_k+1 of every curve) of segment `k`.
+    #[inline(always)]
+    fn rows(&self, k: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
+        let n = self.n;
+        let block = &self.segments[4 * n * k..4 * n * (k + 1)];
+        let (y0, rest) = block.split_at(n);
+        let (m0, rest) = rest.split_at(n);
+        let (y1, m1) = rest.split_at(n);
+        (y0, m0, y1, m1)
+    }
+
+    /// `out[c]` for the first `out.len()` curves at a basis.
+    #[inline(always)]
+    fn fill(&self, b: &Basis, out: &mut [f64]) {
+        let (y0, m0, y1, m1) = self.rows(b.k);
+        let [w0, w1, w2, w3] = b.w;
+        for ((((o, &a), &b), &c), &d) in out.iter_mut().zip(y0).zip(m0).zip(y1).zip(m1) {
+            *o = w0 * a + w1 * b + w2 * c + w3 * d;
+        }
     }
 
     /// Number of curves.
@@ -260,10 +280,7 @@ impl CurveSet {
     #[inline]
     pub fn eval_into(&self, x: f64, out: &mut [f64]) -> bool {
         let b = self.grid.basis(x);
-        let segment = &self.segments[b.k * self.n..(b.k + 1) * self.n];
-        for (o, s) in out.iter_mut().zip(segment) {
-            *o = b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3];
-        }
+        self.fill(&b, out);
         b.inside
     }
 
@@ -276,17 +293,7 @@ impl CurveSet {
     /// The first `out.len()` curves at a basis.
     #[inline]
     pub fn eval_first(&self, b: &Basis, out: &mut [f64]) {
-        let segment = &self.segments[b.k * self.n..(b.k + 1) * self.n];
-        for (o, s) in out.iter_mut().zip(segment) {
-            *o = b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3];
-        }
-    }
-
-    /// One curve at a basis: for curves needed only sometimes (the drag polar's CL nodes).
-    #[inline]
-    pub fn value(&self, b: &Basis, curve: usize) -> f64 {
-        let s = &self.segments[b.k * self.n + curve];
-        b.w[0] * s[0] + b.w[1] * s[1] + b.w[2] * s[2] + b.w[3] * s[3]
+        self.fill(b, out);
     }
 
     /// All curves at `x`, as an array (see [`CurveSet::eval_into`]).
@@ -416,17 +423,6 @@ mod tests {
             let k = g.basis(q).segment();
             assert!(x[k] <= qc && (qc < x[k + 1] || k == x.len() - 2), "{q} in segment {k}");
         }
-    }
-
-    #[test]
-    fn derivative_basis_differentiates_the_curve() {
-        let x = [0.0, 0.1, 0.2, 0.3, 0.4];
-        let g = Grid::new(&x);
-        let c = g.curve(&[0.06, 0.068, 0.09, 0.125, 0.18]);
-        let (_, d) = g.basis_with_derivative(0.23);
-        let e = 1e-6;
-        let numeric = (c.at(&g.basis(0.23 + e)) - c.at(&g.basis(0.23 - e))) / (2.0 * e);
-        assert!((c.at(&d) - numeric).abs() < 1e-8);
     }
 
     #[test]

@@ -28,7 +28,7 @@
 
 pub mod data;
 
-use crate::interp::{hold_missing, slopes, Basis, Curve, CurveSet, Grid, MAX_CURVES};
+use crate::interp::{hold_missing, slopes, Curve, CurveSet, Grid, MAX_CURVES};
 use data::{BandTable, MachTable};
 
 /// Angle-of-attack range of the flight data (TN D-2532: to α = 25°), degrees.
@@ -105,6 +105,9 @@ struct Bands {
     /// 1/(c_k+1 − c_k) between band centres: interpolation multiplies instead of dividing.
     inverse_width: [f64; 3],
     first: usize,
+    /// The set's curve holding ∫_{c₀}^0 (the antiderivative at α = 0, a function of Mach only),
+    /// when the set has one: the integral from zero then costs one antiderivative, not two.
+    at_zero: Option<usize>,
 }
 
 impl Bands {
@@ -130,7 +133,11 @@ impl Bands {
     /// ∫₀^α of the derivative, degrees × (1/deg): the coefficient it builds up.
     fn integral(&self, set: &[f64], alpha_deg: f64) -> f64 {
         let v = self.values(set);
-        self.antiderivative(v, alpha_deg) - self.antiderivative(v, 0.0)
+        let at_zero = match self.at_zero {
+            Some(c) => set[c],
+            None => self.antiderivative(v, 0.0),
+        };
+        self.antiderivative(v, alpha_deg) - at_zero
     }
 
     /// ∫_{c₀}^x of the piecewise-linear derivative (negative for x < c₀).
@@ -153,6 +160,13 @@ impl Bands {
     }
 }
 
+/// The k-th unit vector of length n.
+fn unit(n: usize, k: usize) -> Vec<f64> {
+    let mut e = vec![0.0; n];
+    e[k] = 1.0;
+    e
+}
+
 /// Collects Mach tables from several sources (each on its own grid) into one [`CurveSet`] on
 /// the union grid, which represents every table exactly and evaluates them all in one pass.
 /// One curve to be: its Mach breakpoints, values, and node slopes if not PCHIP's.
@@ -164,6 +178,28 @@ struct SetBuilder {
 }
 
 impl SetBuilder {
+    /// Adds a band table that is integrated over α (a force or moment built up from its slope),
+    /// with its antiderivative at α = 0 as a curve of its own.
+    fn integrated_bands(&mut self, t: &BandTable) -> Bands {
+        let mut bands = self.bands(t);
+        let rows: Vec<Vec<f64>> = t.values.iter().map(|row| hold_missing(row)).collect();
+        // ∫_{c₀}^0 is linear in the band values, Σ_k w_k·v_k(M); on one Mach grid the same
+        // combination of the bands' Hermite data (values and PCHIP slopes) is that curve exactly.
+        let n = rows.len();
+        let weights: Vec<f64> = (0..n).map(|k| bands.antiderivative(&unit(n, k), 0.0)).collect();
+        let (mut y, mut m) = (vec![0.0; t.mach.len()], vec![0.0; t.mach.len()]);
+        for (row, w) in rows.iter().zip(&weights) {
+            let mut d = vec![0.0; row.len()];
+            slopes(t.mach, row, &mut d);
+            for i in 0..y.len() {
+                y[i] += w * row[i];
+                m[i] += w * d[i];
+            }
+        }
+        bands.at_zero = Some(self.curve_with_slopes(t.mach, y, m));
+        bands
+    }
+
     /// Adds a band table; a band's missing cells hold its nearest datum.
     fn bands(&mut self, t: &BandTable) -> Bands {
         let first = self.curves.len();
@@ -173,7 +209,7 @@ impl SetBuilder {
         for (w, c) in inverse_width.iter_mut().zip(t.alpha_deg.windows(2)) {
             *w = 1.0 / (c[1] - c[0]);
         }
-        Bands { alpha_deg: t.alpha_deg, inverse_width, first }
+        Bands { alpha_deg: t.alpha_deg, inverse_width, first, at_zero: None }
     }
 
     /// Adds a Mach table; returns its index in the set.
@@ -215,9 +251,11 @@ impl SetBuilder {
 /// PCHIP of that line). Grouped by CL node j the surface is Σ_j [H_j(CL)·F_j(M) + H̃_j(CL)·G_j(M)]
 /// with F_j the CD along node j (a Mach curve with PCHIP slopes) and G_j its CL slope (a Mach
 /// curve with zero Mach slopes, which is what zero twist means). So the Mach part joins the
-/// shared curve set and the CL part costs one basis per Newton step.
+/// shared curve set, and at one Mach number the polar is a cubic in CL per CL segment.
 struct Drag {
-    cl: Grid,
+    /// CL nodes, evenly spaced (TN D-3343: 0 to 0.6 by 0.1).
+    cl: &'static [f64],
+    inverse_cl_step: f64,
     values: usize,
     slopes: usize,
     k: usize,
@@ -225,12 +263,13 @@ struct Drag {
     cl_max: f64,
 }
 
-/// The polar at one Mach number: its curves are evaluated on demand at the Mach basis, since a
-/// Newton step needs only the two CL nodes around it.
+/// The polar at one Mach number: the set's values there, which hold the CD and CL slope of
+/// every CL node. The lift solve's Newton steps are a serial chain, so each step turns only the
+/// two nodes around its CL into a power-basis cubic in u = |CL| − CL_k (two Horner evaluations
+/// then give CD and its slope).
 struct PolarAtMach<'a> {
     drag: &'a Drag,
-    tables: &'a CurveSet,
-    mach: Basis,
+    at_mach: &'a [f64],
 }
 
 impl Drag {
@@ -268,8 +307,15 @@ impl Drag {
             (0..t.cl.len()).map(|j| set.curve_with_slopes(t.mach, column(&cl_slopes, j), vec![0.0; t.mach.len()])).collect();
         let edge = set.curve(t.mach, column(&rows, t.cl.len() - 1));
         let k = set.curve(t.mach, t.k.to_vec());
+        let step = t.cl[1] - t.cl[0];
+        assert!(
+            t.cl[0] == 0.0 && t.cl.windows(2).all(|w| ((w[1] - w[0]) - step).abs() < 1e-12),
+            "{}: the polar's CL nodes must be evenly spaced from 0",
+            t.source
+        );
         Self {
-            cl: Grid::new(t.cl),
+            cl: t.cl,
+            inverse_cl_step: 1.0 / step,
             values: values[0],
             slopes: slopes[0],
             k,
@@ -278,38 +324,46 @@ impl Drag {
         }
     }
 
-    fn at<'a>(&'a self, tables: &'a CurveSet, mach: Basis) -> PolarAtMach<'a> {
-        PolarAtMach { drag: self, tables, mach }
+    /// The polar at the Mach number whose curve-set values are `at_mach`.
+    fn at<'a>(&'a self, at_mach: &'a [f64]) -> PolarAtMach<'a> {
+        PolarAtMach { drag: self, at_mach }
     }
 }
 
 impl PolarAtMach<'_> {
     /// CD at zero lift.
     fn zero_lift(&self) -> f64 {
-        self.tables.value(&self.mach, self.drag.values)
+        self.at_mach[self.drag.values]
     }
 
     /// The report's drag-due-to-lift factor K = ΔCD/ΔCL².
     fn k(&self) -> f64 {
-        self.tables.value(&self.mach, self.drag.k)
+        self.at_mach[self.drag.k]
     }
 
     /// CD and dCD/dCL at a lift coefficient; the polar is taken symmetric in CL, and beyond the
     /// measured CL it follows the report's K. Also says whether CL was inside the measured range.
+    #[inline]
     fn cd(&self, cl: f64) -> (f64, f64, bool) {
-        let d = self.drag;
+        let (d, t) = (self.drag, self.at_mach);
         let a = cl.abs();
-        if a <= d.cl_max {
-            let (b, db) = d.cl.basis_with_derivative(a);
-            let k = b.segment();
-            let node = |c: usize| self.tables.value(&self.mach, c);
-            let (f0, g0, f1, g1) = (node(d.values + k), node(d.slopes + k), node(d.values + k + 1), node(d.slopes + k + 1));
-            let at = |w: &[f64; 4]| w[0] * f0 + w[1] * g0 + w[2] * f1 + w[3] * g1;
-            (at(&b.w), cl.signum() * at(&db.w), true)
+        let last = d.cl.len() - 1;
+        let j = ((a * d.inverse_cl_step) as usize).min(last);
+        let u = a - d.cl[j];
+        let [c0, c1, c2, c3] = if j < last {
+            // Hermite data (f0, g0, f1, g1) over the node step h to c0 + c1·u + c2·u² + c3·u³.
+            let inv_h = d.inverse_cl_step;
+            let (f0, g0, f1, g1) = (t[d.values + j], t[d.slopes + j], t[d.values + j + 1], t[d.slopes + j + 1]);
+            let secant = (f1 - f0) * inv_h;
+            [f0, g0, (3.0 * secant - 2.0 * g0 - g1) * inv_h, (g0 + g1 - 2.0 * secant) * inv_h * inv_h]
         } else {
-            let (k, edge) = (self.tables.value(&self.mach, d.k), self.tables.value(&self.mach, d.edge));
-            (edge + k * (a * a - d.cl_max * d.cl_max), 2.0 * k * cl, false)
-        }
+            // Beyond the last node: CD = CD_edge + K·(CL² − CL_max²), in u = |CL| − CL_max.
+            let k = t[d.k];
+            [t[d.edge], 2.0 * k * d.cl_max, k, 0.0]
+        };
+        let cd = c0 + u * (c1 + u * (c2 + u * c3));
+        let slope = c1 + u * (2.0 * c2 + u * (3.0 * c3));
+        (cd, cl.signum() * slope, a <= d.cl_max)
     }
 }
 
@@ -335,8 +389,6 @@ struct Index {
 /// ~45 tables (the drag polar's Mach part among them) in a single pass.
 pub struct Aerodynamics {
     tables: CurveSet,
-    /// Curves `0..eager` are evaluated on every call; the drag polar's only as needed.
-    eager: usize,
     cn_alpha: Bands,
     cm_alpha: Bands,
     cm_delta_h: Bands,
@@ -356,7 +408,7 @@ impl Default for Aerodynamics {
 impl Aerodynamics {
     pub fn new() -> Self {
         let mut set = SetBuilder::default();
-        let (cn_alpha, cm_alpha, cm_delta_h) = (set.bands(&data::CN_ALPHA), set.bands(&data::CM_ALPHA), set.bands(&data::CM_DELTA_H));
+        let (cn_alpha, cm_alpha, cm_delta_h) = (set.integrated_bands(&data::CN_ALPHA), set.integrated_bands(&data::CM_ALPHA), set.bands(&data::CM_DELTA_H));
         let cm_q = set.table(&data::CM_Q);
         let (cn_beta, cl_beta, cy_beta) = (set.bands(&data::CN_BETA), set.bands(&data::CL_BETA), set.bands(&data::CY_BETA));
         let (cn_r, cn_delta_v, cl_delta_v) = (set.table(&data::CN_R), set.table(&data::CN_DELTA_V), set.table(&data::CL_DELTA_V));
@@ -366,11 +418,8 @@ impl Aerodynamics {
         // Cm0 is fitted from the other tables, then joins them.
         let cm0 = fit_cm0(&set.build(), &cm_alpha, &cm_delta_h);
         let cm0 = set.curve(data::TRIM_ALPHA_W62.mach, cm0);
-        // The drag polar's curves come last: they are evaluated on demand, the rest eagerly.
-        let eager = set.curves.len();
         let drag = Drag::add_to(&mut set, &data::DRAG);
         Self {
-            eager,
             tables: set.build(),
             cn_alpha,
             cm_alpha,
@@ -398,6 +447,8 @@ impl Aerodynamics {
     /// has them from the body velocity: w/√(u²+w²), u/√(u²+w²)), sparing a `sin_cos` per call.
     pub fn coefficients_with_trig(&self, x: &AeroInput, sin_alpha: f64, cos_alpha: f64) -> AeroCoefficients {
         let m = x.mach;
+        // Needed deep in the lift solve's serial chain; divided here, where it costs no waiting.
+        let inverse_cos_alpha = 1.0 / cos_alpha;
         let a = x.alpha_rad.to_degrees();
         let b = x.beta_rad.to_degrees();
         let de = x.elevator_rad.to_degrees();
@@ -407,7 +458,7 @@ impl Aerodynamics {
         let dr = x.rudder_rad.to_degrees();
         let mach_basis = self.tables.basis(m);
         let mut t = [0.0; MAX_CURVES];
-        self.tables.eval_first(&mach_basis, &mut t[..self.eager]);
+        self.tables.eval_first(&mach_basis, &mut t[..self.tables.len()]);
         let ix = &self.index;
         let mut flags = AeroFlags {
             mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
@@ -431,11 +482,11 @@ impl Aerodynamics {
         // and within ~1e-10 at cruise α. The drag is carried to the final CL along its slope. A
         // fixed step count keeps the map smooth; CN is honoured exactly. (A third step reaches
         // 4e-12 everywhere but costs 12 % of the whole model's step rate.)
-        let polar = self.drag.at(&self.tables, mach_basis);
+        let polar = self.drag.at(&t);
         let (sa, ca) = (sin_alpha, cos_alpha);
         let guess = normal * ca;
         let drag_estimate = polar.zero_lift() + polar.k() * guess * guess;
-        let mut lift = (normal - drag_estimate * sa) / ca;
+        let mut lift = (normal - drag_estimate * sa) * inverse_cos_alpha;
         let (mut drag, mut inside) = (0.0, true);
         for _ in 0..2 {
             let (cd, dcd, ins) = polar.cd(lift);
@@ -534,7 +585,7 @@ mod tests {
 
     #[test]
     fn band_integral_is_exact() {
-        let bands = Bands { alpha_deg: &[4.0, 12.0], inverse_width: [1.0 / 8.0, 0.0, 0.0], first: 0 };
+        let bands = Bands { alpha_deg: &[4.0, 12.0], inverse_width: [1.0 / 8.0, 0.0, 0.0], first: 0, at_zero: None };
         let v = [1.0, 3.0];
         // ∫₀^12 : 4·1 + 8·2 = 20 ; ∫₀^14 adds 2·3 ; ∫₀^−2 = −2.
         assert!((bands.integral(&v, 12.0) - 20.0).abs() < 1e-12);
@@ -568,7 +619,7 @@ mod tests {
                     let c = aero.coefficients(&x);
                     let (s, k) = x.alpha_rad.sin_cos();
                     assert!((c.lift * k + c.drag * s - c.normal).abs() < 1e-12, "CN not honoured");
-                    let on_polar = aero.drag.at(&aero.tables, aero.tables.basis(mach)).cd(c.lift).0;
+                    let on_polar = aero.drag.at(&aero.tables.eval(mach).0).cd(c.lift).0;
                     let e = ((c.drag - on_polar) / on_polar).abs();
                     worst = worst.max(e);
                 }
@@ -584,7 +635,7 @@ mod tests {
         for (row, &m) in data::DRAG.cd.iter().zip(data::DRAG.mach) {
             for (&cd, &cl) in row.iter().zip(data::DRAG.cl) {
                 if cd.is_finite() {
-                    let got = aero.drag.at(&aero.tables, aero.tables.basis(m)).cd(cl).0;
+                    let got = aero.drag.at(&aero.tables.eval(m).0).cd(cl).0;
                     assert!((got - cd).abs() < 1e-12, "M {m} CL {cl}: {got} vs {cd}");
                 }
             }
