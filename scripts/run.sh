@@ -67,7 +67,7 @@ trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; cleanup; exit 1
 if [ "$save" = 1 ]; then viewers+=(--viewer save); fi
 [ ${#viewers[@]} -gt 0 ] || viewers=(--viewer none)
 start_monitor() {
-    "${core1[@]}" "$bin/monitor-proc" --run-id "$run_id" --out "$out" --scenario "$scenario" "${viewers[@]}" ${monitor_mode:+--mode "$monitor_mode"} 2>> "$out/monitor.log" &
+    "${core1[@]}" "$bin/monitor-proc" --run-id "$run_id" --out "$out" --scenario "$scenario" "${viewers[@]}" ${monitor_mode:+--mode "$monitor_mode"} "$@" 2>> "$out/monitor.log" &
     monitor=$!; pids+=("$monitor")
 }
 start_monitor
@@ -86,8 +86,9 @@ done
 # The gain schedule is designed once, and every controller process of the run (a restarted one
 # too) loads it rather than designing it again: a restart is answered sooner.
 "$bin/controller-proc" design --scenario "$scenario" --out "$out/schedule.json" > /dev/null
+# start_controller [EXTRA ARGS...]: --restarted (and --cold) for a controller after a crash.
 start_controller() {
-    "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" --schedule "$out/schedule.json" ${controller:+--controller "$controller"} 2>> "$out/controller.log" &
+    "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" --schedule "$out/schedule.json" ${controller:+--controller "$controller"} "$@" 2>> "$out/controller.log" &
     controller_pid=$!; pids+=("$controller_pid")
 }
 start_controller
@@ -95,30 +96,69 @@ start_controller
 plant=$!; pids+=("$plant")
 
 # Supervise: restart a controller (warm) or a monitor (it rejoins) that died while the plant runs.
-restarts=0; monitor_restarts=0; monitor_done=0
+# A scenario's process faults are acted out by the processes themselves: before a scheduled crash
+# a process writes one "scheduled crash:" line to its log, which says how to restart it (warm,
+# cold or not; after how many wall-clock seconds). Scheduled crashes do not count as restarts.
+restarts=0; monitor_restarts=0; monitor_done=0; controller_done=0
+controller_crashes=0; monitor_crashes=0
+controller_restart_at=""; controller_restart_args=(); monitor_restart_at=""; monitor_restart_args=()
+# Wall-clock deadlines in microseconds (bash's EPOCHREALTIME).
+now() { echo "${EPOCHREALTIME/[.,]/}"; }
+later() { awk -v a="$1" -v n="$(now)" 'BEGIN { printf "%d", n + a * 1e6 }'; }
+due() { [ -n "$1" ] && [ "$(now)" -ge "$1" ]; }
+# The last "scheduled crash:" line of a log, if there are more of them than `seen`.
+scheduled() { local n; n=$(grep -c 'scheduled crash:' "$1" 2>/dev/null || true); [ "${n:-0}" -gt "$2" ] && grep 'scheduled crash:' "$1" | tail -n 1; }
+field() { sed -n "s/.*$1=\([^ ]*\).*/\1/p" <<< "$2"; }
 while kill -0 "$plant" 2>/dev/null; do
-    if [ "$monitor_done" = 0 ] && ! kill -0 "$monitor" 2>/dev/null; then
+    if [ "$monitor_done" = 0 ] && [ -z "$monitor_restart_at" ] && ! kill -0 "$monitor" 2>/dev/null; then
         mstatus=0; wait "$monitor" || mstatus=$?
+        if line=$(scheduled "$out/monitor.log" "$monitor_crashes"); then
+            monitor_crashes=$((monitor_crashes + 1))
+            after=$(field restart_after_s "$line"); tick=$(sed -n 's/.* tick \([0-9]*\) .*/\1/p' <<< "$line")
+            if [ "$after" = none ]; then
+                echo "scripts/run.sh: monitor crashed as scheduled (tick $tick); not restarting" >&2; monitor_done=1
+            else
+                echo "scripts/run.sh: monitor crashed as scheduled (tick $tick); restart in $after s" >&2
+                monitor_restart_at=$(later "$after"); monitor_restart_args=(--faults-done-through "$tick")
+            fi
         # 0: finished; 2: refused its input (restarting would not help).
-        if [ "$mstatus" = 0 ] || [ "$mstatus" = 2 ] || [ "$monitor_restarts" -ge "$max_restarts" ]; then
+        elif [ "$mstatus" = 0 ] || [ "$mstatus" = 2 ] || [ "$monitor_restarts" -ge "$max_restarts" ]; then
             monitor_done=1
         else
             monitor_restarts=$((monitor_restarts + 1))
             echo "scripts/run.sh: monitor crashed; restart $monitor_restarts (it rejoins and logs the gap)" >&2
-            start_monitor
+            monitor_restart_at=$(now); monitor_restart_args=(--faults-done-through "${tick:-0}")
         fi
     fi
-    if ! kill -0 "$controller_pid" 2>/dev/null; then
+    if due "$monitor_restart_at"; then
+        monitor_restart_at=""; start_monitor "${monitor_restart_args[@]}"
+    fi
+    if [ "$controller_done" = 0 ] && [ -z "$controller_restart_at" ] && ! kill -0 "$controller_pid" 2>/dev/null; then
         if wait "$controller_pid"; then break; fi
-        if [ "$restarts" -ge "$max_restarts" ]; then
+        if line=$(scheduled "$out/controller.log" "$controller_crashes"); then
+            controller_crashes=$((controller_crashes + 1))
+            how=$(field restart "$line"); after=$(field restart_after_s "$line")
+            if [ "$how" = none ]; then
+                echo "scripts/run.sh: controller crashed as scheduled; not restarting (the plant's bus policy decides)" >&2
+                controller_done=1
+            else
+                echo "scripts/run.sh: controller crashed as scheduled; $how restart in $after s" >&2
+                controller_restart_at=$(later "$after"); controller_restart_args=(--restarted)
+                [ "$how" = cold ] && controller_restart_args+=(--cold)
+            fi
+        elif [ "$restarts" -ge "$max_restarts" ]; then
             echo "scripts/run.sh: controller crashed $restarts times; not restarting" >&2
-            break
+            controller_done=1
+        else
+            restarts=$((restarts + 1))
+            echo "scripts/run.sh: controller crashed; warm restart $restarts" >&2
+            controller_restart_at=$(now); controller_restart_args=(--restarted)
         fi
-        restarts=$((restarts + 1))
-        echo "scripts/run.sh: controller crashed; warm restart $restarts" >&2
-        start_controller
     fi
-    sleep 0.05
+    if due "$controller_restart_at"; then
+        controller_restart_at=""; start_controller "${controller_restart_args[@]}"
+    fi
+    sleep 0.02
 done
 set +e
 wait "$plant"; status=$?

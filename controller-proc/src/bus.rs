@@ -6,6 +6,7 @@ use control::controller::{Command, Controller, ControllerState, Measurement, Var
 use control::pid::PidState;
 use control::schedule::Vec5;
 use simbus_shared::bus::{self, Checkpoint, ControlCommand, Header};
+use simbus_shared::scenario::Fault;
 use std::time::{Duration, Instant};
 
 
@@ -51,8 +52,46 @@ pub fn state_of(c: &Checkpoint) -> ControllerState {
     }
 }
 
+/// The scenario's faults of this process (crash, hang), acted out by the process itself at the
+/// tick the plant marks them active (bit i of the state's fault mask for `fault[i]`).
+pub struct ProcessFaults {
+    pub faults: Vec<(usize, Fault)>,
+    /// This process was started after a crash: the faults at or before its first tick already
+    /// happened to its predecessor.
+    pub restarted: bool,
+}
+
+impl ProcessFaults {
+    pub fn of(faults: &[Fault], restarted: bool) -> Self {
+        let faults = faults.iter().cloned().enumerate().filter(|(_, f)| matches!(f, Fault::ControllerCrash { .. } | Fault::ControllerHang { .. })).collect();
+        Self { faults, restarted }
+    }
+
+    /// Acts out the fault due at tick `k` (mask `mask`), if any; `first` is this process's first tick.
+    fn act(&self, k: u64, first: u64, mask: u32) {
+        for (i, f) in &self.faults {
+            if mask & (1 << i) == 0 || (self.restarted && k <= first) {
+                continue;
+            }
+            match *f {
+                Fault::ControllerCrash { restart, restart_after_s, .. } => {
+                    // One line the launcher reads to restart as asked, then a real crash (SIGABRT).
+                    eprintln!("controller-proc: scheduled crash: fault[{i}] tick {k} restart={} restart_after_s={restart_after_s}", restart.name());
+                    std::process::abort();
+                }
+                Fault::ControllerHang { duration_s, .. } => {
+                    eprintln!("controller-proc: scheduled hang: fault[{i}] tick {k} for {duration_s} s");
+                    std::thread::sleep(Duration::from_secs_f64(duration_s));
+                    eprintln!("controller-proc: hang over (fault[{i}])");
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
 /// Serves a run until the plant says it is over (or disappears for `plant_timeout`).
-pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bool, plant_timeout: Duration, protocol: Option<u32>) -> Result<String> {
+pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bool, plant_timeout: Duration, protocol: Option<u32>, faults: &ProcessFaults) -> Result<String> {
     let m = bus::Membership::join(run_id, bus::node::CONTROLLER).map_err(|e| anyhow!(e))?;
     let (state, command, state_ev, command_ev) = (&m.state, &m.command, &m.state_event, &m.command_event);
     let state_sub = state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
@@ -71,6 +110,7 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
     let mut silent_since = Instant::now();
     // Joined a run under way without resuming its checkpoint: said in every checkpoint it sends.
     let mut joined_cold = false;
+    let mut first_tick: Option<u64> = None;
     loop {
         waiter.wait().map_err(|e| anyhow!("waiting for the plant: {e}"))?;
         let mut latest = None;
@@ -115,6 +155,8 @@ pub fn serve(run_id: &str, controller: &mut Controller, cold: bool, takeover: bo
                 joined_cold = true;
             }
         }
+        let first = *first_tick.get_or_insert(k);
+        faults.act(k, first, st.sample.fault_active);
         let m = Measurement { x_p: Vec5::from_column_slice(&st.x_p), velocity_fps: st.velocity_fps, altitude_ft: st.altitude_ft };
         let cmd = Command { velocity_fps: st.velocity_cmd_fps, altitude_ft: st.altitude_cmd_ft };
         let o = controller.step(&m, &cmd, st.dt_s);

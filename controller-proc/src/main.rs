@@ -49,6 +49,10 @@ enum Command {
         /// for the scenario's aircraft (weight, limits).
         #[arg(long)]
         schedule: Option<PathBuf>,
+        /// This process replaces one that crashed (the launcher says so): the scenario's process
+        /// faults up to the tick it joins at happened to its predecessor, and are not repeated.
+        #[arg(long)]
+        restarted: bool,
         /// Speak another protocol version (to test that the plant refuses it).
         #[arg(long, hide = true)]
         protocol_version: Option<u32>,
@@ -88,7 +92,7 @@ fn eigen(e: &[Complex<f64>]) -> Value {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { run_id, scenario, controller, cold, takeover, plant_timeout_s, schedule, protocol_version } => {
+        Command::Run { run_id, scenario, controller, cold, takeover, plant_timeout_s, schedule, restarted, protocol_version } => {
             let sc = Scenario::load(&scenario)?;
             let model = control::scenario::plant_model(&sc)?;
             let schedule = match schedule {
@@ -97,7 +101,8 @@ fn run(cli: Cli) -> Result<()> {
             };
             let config = control::scenario::controller_config(&sc, controller, &model.config.actuators.limits);
             let mut c = control::controller::Controller::new(config, &schedule);
-            let how = bus::serve(&run_id, &mut c, cold, takeover, std::time::Duration::from_secs_f64(plant_timeout_s), protocol_version)?;
+            let faults = bus::ProcessFaults::of(&sc.faults, restarted);
+            let how = bus::serve(&run_id, &mut c, cold, takeover, std::time::Duration::from_secs_f64(plant_timeout_s), protocol_version, &faults)?;
             eprintln!("controller-proc: {how}");
             Ok(())
         }

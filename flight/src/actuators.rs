@@ -113,11 +113,25 @@ pub struct SurfaceFaults {
     pub surface_effectiveness: [f64; 3],
     /// A stuck surface's actuator does not move (its position is held where it is).
     pub stuck: [bool; 3],
+    /// A surface jammed at an angle (a runaway that stops there): its actuator drives it to the
+    /// angle at its rate limit, whatever the command, and holds it, rad.
+    pub jammed_at_rad: [Option<f64>; 3],
+    /// A reduced actuator rate limit, rad/s (the lower of this and the configured one applies).
+    pub rate_limit_rad_s: [Option<f64>; 3],
+    /// A reduced travel: the surface is held within ±this, rad (inside its configured limits).
+    pub travel_limit_rad: [Option<f64>; 3],
 }
 
 impl Default for SurfaceFaults {
     fn default() -> Self {
-        Self { channel_effectiveness: [1.0; 3], surface_effectiveness: [1.0; 3], stuck: [false; 3] }
+        Self {
+            channel_effectiveness: [1.0; 3],
+            surface_effectiveness: [1.0; 3],
+            stuck: [false; 3],
+            jammed_at_rad: [None; 3],
+            rate_limit_rad_s: [None; 3],
+            travel_limit_rad: [None; 3],
+        }
     }
 }
 
@@ -141,22 +155,34 @@ impl ActuatorConfig {
     }
 
     /// Surface rates, rad/s: first-order lag toward the command, rate-limited; zero if stuck.
+    /// A jammed surface is driven to its angle instead of the command; a reduced travel limits
+    /// the command the actuator follows.
     pub fn surface_rates(&self, positions: &[f64; 3], commands: &[f64; 3], faults: &SurfaceFaults) -> [f64; 3] {
         let mut rates = [0.0; 3];
         let bandwidth = 1.0 / self.time_constant_s;
         for i in 0..3 {
-            if !faults.stuck[i] {
-                let lim = self.rate_limit_rad_s[i];
-                rates[i] = ((commands[i] - positions[i]) * bandwidth).clamp(-lim, lim);
+            if faults.stuck[i] {
+                continue;
             }
+            let target = match (faults.jammed_at_rad[i], faults.travel_limit_rad[i]) {
+                (Some(angle), _) => angle,
+                (None, Some(travel)) => commands[i].clamp(-travel, travel),
+                (None, None) => commands[i],
+            };
+            let lim = faults.rate_limit_rad_s[i].map_or(self.rate_limit_rad_s[i], |f| f.min(self.rate_limit_rad_s[i]));
+            rates[i] = ((target - positions[i]) * bandwidth).clamp(-lim, lim);
         }
         rates
     }
 
-    /// Clamps positions into the surface limits (after an integration step).
-    pub fn clamp_positions(&self, positions: &mut [f64; 3]) {
-        for (p, (lo, hi)) in positions.iter_mut().zip(self.limits.surface_bounds()) {
+    /// Clamps positions into the surface limits (after an integration step), and into a
+    /// reduced travel where a fault imposes one.
+    pub fn clamp_positions(&self, positions: &mut [f64; 3], faults: &SurfaceFaults) {
+        for (i, (p, (lo, hi))) in positions.iter_mut().zip(self.limits.surface_bounds()).enumerate() {
             *p = p.clamp(lo, hi);
+            if let Some(travel) = faults.travel_limit_rad[i] {
+                *p = p.clamp(-travel, travel);
+            }
         }
     }
 }
@@ -210,5 +236,30 @@ mod tests {
         assert_eq!(r[LEFT], 30.0 * DEG);
         assert_eq!(r[RIGHT], 0.0);
         assert!((r[RUDDER] - 1e-4 / 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn jam_rate_and_travel_faults_act_on_their_surface_only() {
+        let cfg = ActuatorConfig::default();
+        let f = SurfaceFaults {
+            jammed_at_rad: [Some(-0.1), None, None],
+            rate_limit_rad_s: [None, Some(5.0 * DEG), None],
+            travel_limit_rad: [None, None, Some(2.0 * DEG)],
+            ..Default::default()
+        };
+        // The jammed left tail runs to −0.1 rad whatever the command; the right tail moves at 5°/s
+        // at most; the rudder's command is cut to ±2°.
+        let r = cfg.surface_rates(&[0.0, 0.0, 1.5 * DEG], &[0.2, 0.2, 0.2], &f);
+        assert_eq!(r[LEFT], -30.0 * DEG);
+        assert_eq!(r[RIGHT], 5.0 * DEG);
+        assert!((r[RUDDER] - 0.5 * DEG / 0.05).abs() < 1e-12);
+        let near = cfg.surface_rates(&[-0.1, 0.0, 2.0 * DEG], &[0.2, 0.0, 0.2], &f);
+        assert_eq!((near[LEFT], near[RUDDER]), (0.0, 0.0));
+        let mut p = [0.5, 0.5, 0.1];
+        cfg.clamp_positions(&mut p, &f);
+        assert_eq!(p, [0.5, 0.5, 2.0 * DEG]);
+        // Without faults nothing changes.
+        let none = cfg.surface_rates(&[0.0; 3], &[0.2, 0.2, 0.2], &SurfaceFaults::default());
+        assert_eq!(none, [30.0 * DEG, 30.0 * DEG, 30.0 * DEG]);
     }
 }

@@ -167,7 +167,7 @@ impl X15 {
     /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
     pub fn step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
         let mut next = rk4_step(s, dt, |x| self.derivative(x, controls, faults));
-        self.config.actuators.clamp_positions(&mut next.surfaces_rad);
+        self.config.actuators.clamp_positions(&mut next.surfaces_rad, faults);
         next
     }
 }

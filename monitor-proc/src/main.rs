@@ -52,6 +52,10 @@ struct Cli {
     /// Give up when nothing has arrived for this long, s.
     #[arg(long, default_value_t = 30.0)]
     idle_timeout_s: f64,
+    /// A restarted monitor: the scenario's monitor crashes up to this tick happened to its
+    /// predecessor (the launcher passes the tick of the crash it restarts after).
+    #[arg(long)]
+    faults_done_through: Option<u64>,
 }
 
 fn main() -> std::process::ExitCode {
@@ -171,10 +175,10 @@ fn run(cli: Cli) -> Result<()> {
     let mut csv = std::io::BufWriter::new(file);
     // Rerun after the bus and the file: a sink error then leaves nothing half-made behind.
     let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, &sinks)?) };
-    let event = |tick: u64, t_s: f64, entity: &'static str, level: &'static str, text: String| -> Result<()> {
+    let event = |tick: u64, t_s: f64, entity: &str, level: &'static str, text: String| -> Result<()> {
         eprintln!("monitor-proc: tick {tick}: {text}");
         match &rec {
-            Some(r) => r.event(Event { tick, t_s, entity, level, text }),
+            Some(r) => r.event(Event { tick, t_s, entity: entity.to_owned(), level, text }),
             None => Ok(()),
         }
     };
@@ -194,7 +198,6 @@ fn run(cli: Cli) -> Result<()> {
     let mut last_activity = Instant::now();
     let mut controller = ControllerSeen::default();
     let mut fault_on: Vec<bool> = vec![false; faults.len()];
-    let mut fault_flag = false;
     // Whether the plant has been seen at all (a node, or its states): only then is its absence news.
     let mut plant_seen = false;
     let send_progress = |next: u64, written: u64, missed: u64, dropped: u64, finished: bool| {
@@ -273,19 +276,39 @@ fn run(cli: Cli) -> Result<()> {
                         let how = if resumed_at.is_some() { "rejoined" } else { "recording" };
                         event(next, p.t_s, events::MONITOR, "INFO", format!("monitor {how} from tick {next} ({} mode)", if record { "record" } else { "live" }))?;
                     }
-                    for (i, f) in faults.iter().enumerate() {
-                        let on = f.is_active(p.t_s);
+                    // A scheduled monitor crash: one line for the launcher, then a real crash
+                    // (SIGABRT; what is buffered is lost, as in any crash). The restarted monitor is
+                    // told which crashes are behind it.
+                    for (i, f) in faults.iter().enumerate().take(32) {
+                        if let Fault::MonitorCrash { restart_after_s, .. } = f {
+                            if p.fault_active & (1 << i) != 0 && cli.faults_done_through.is_none_or(|done| next > done) {
+                                let restart = restart_after_s.map_or("none".to_string(), |d| d.to_string());
+                                eprintln!("monitor-proc: scheduled crash: fault[{i}] tick {next} restart_after_s={restart}");
+                                std::process::abort();
+                            }
+                        }
+                    }
+                    // The plant's mask says which faults act (bit i: fault[i]): each start and end
+                    // goes to the fault log and to the fault's own entity.
+                    for (i, f) in faults.iter().enumerate().take(32) {
+                        let on = p.fault_active & (1 << i) != 0;
                         if on != fault_on[i] {
-                            let text = if on { format!("fault starts: {}", f.describe()) } else { format!("fault ends: {}", f.describe()) };
-                            event(next, p.t_s, events::FAULT, if on { "WARN" } else { "INFO" }, text)?;
+                            let text = match (on, f.is_process()) {
+                                (true, true) => format!("fault happens: {}", f.describe()),
+                                (true, false) => format!("fault starts: {}", f.describe()),
+                                (false, true) => String::new(),
+                                (false, false) => format!("fault ends: {}", f.describe()),
+                            };
+                            if !text.is_empty() {
+                                let level = if on { "WARN" } else { "INFO" };
+                                if let Some(r) = &rec {
+                                    r.event(Event { tick: next, t_s: p.t_s, entity: events::fault_entity(i, f.name()), level, text: text.clone() })?;
+                                }
+                                event(next, p.t_s, events::FAULT, level, text)?;
+                            }
                             fault_on[i] = on;
                         }
                     }
-                    let flag = p.fault_active != 0;
-                    if faults.is_empty() && flag != fault_flag {
-                        event(next, p.t_s, events::FAULT, if flag { "WARN" } else { "INFO" }, (if flag { "a fault starts" } else { "faults end" }).to_owned())?;
-                    }
-                    fault_flag = flag;
                     writeln!(csv, "{}", csv_line(&p, &c))?;
                     last_t_s = p.t_s;
                     if let Some(r) = &rec {

@@ -61,7 +61,7 @@ pub struct Row {
 pub struct Event {
     pub tick: u64,
     pub t_s: f64,
-    pub entity: &'static str,
+    pub entity: String,
     pub level: &'static str,
     pub text: String,
 }
@@ -238,7 +238,9 @@ pub fn layout() -> Blueprint {
         let contents: Vec<String> = SIGNALS.iter().filter(|s| s.group == g).map(|s| format!("+ /{}", s.path)).collect();
         TimeSeriesView::new(g.title()).with_contents(contents).into()
     });
-    let events_view = TextLogView::new("events: faults, controller, monitor").with_contents(events::ALL.iter().map(|e| format!("+ /{e}"))).into();
+    let events_view = TextLogView::new("events: faults, controller, monitor")
+        .with_contents(events::ALL.iter().map(|e| format!("+ /{e}")).chain([format!("+ /{}/**", events::FAULT_ENTITIES)]))
+        .into();
     let grid = Grid::new(plots).with_grid_columns(3).into();
     // Following: the time cursor stays on the newest tick, so a live viewer shows the flight as
     // it happens and a finished recording opens on the whole run. The side panels start
@@ -355,7 +357,7 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
             Some(Message::Event(e)) => {
                 rec.set_time_sequence(timeline::TICK, e.tick as i64);
                 rec.set_duration_secs(timeline::SIM_TIME, e.t_s);
-                rec.log(e.entity, &TextLog::new(e.text).with_level(e.level)).map_err(|err| anyhow!("{}: {err}", e.entity))?;
+                rec.log(e.entity.as_str(), &TextLog::new(e.text).with_level(e.level)).map_err(|err| anyhow!("{}: {err}", e.entity))?;
                 report.events += 1;
             }
             Some(Message::Gap { tick, t_s }) => {

@@ -56,7 +56,7 @@ impl Group {
             Group::Attitude => "θ, φ (deg)",
             Group::Control => "u_nom and u_ad (deg)",
             Group::Surfaces => "surfaces: commanded and actual (deg)",
-            Group::Engine => "throttle, speed brake, saturation, fault (0–1)",
+            Group::Engine => "throttle, speed brake, saturation, faults, command status",
             Group::Errors => "tracking errors: ‖e‖, α − α_m (deg)",
         }
     }
@@ -124,7 +124,15 @@ pub const SIGNALS: &[Signal] = &[
     signal!("command/throttle", "throttle (0–1)", Engine, Some("throttle"), |_p, c| c.throttle),
     signal!("command/speed_brake", "speed brake (0–1)", Engine, Some("speed_brake"), |_p, c| c.speed_brake),
     signal!("control/saturated", "a surface command saturated (0/1)", Engine, Some("saturated"), |_p, c| f64::from(u8::from(c.saturated != 0))),
-    signal!("fault/active", "a fault is active (0/1)", Engine, Some("fault_active"), |p, _c| f64::from(u8::from(p.fault_active != 0))),
+    signal!("fault/active", "active faults (bit i: fault[i])", Engine, Some("fault_active"), |p, _c| f64::from(p.fault_active)),
+    signal!("command/status", "command flown: 0 fresh, 1 dropped (held), 2 delayed", Engine, Some("command_status"), |p, _c| f64::from(p.command_status)),
+    signal!("flight/measured/alpha", "α measured (deg)", Angles, Some("alpha_measured_deg"), |p, _c| p.measured[0]),
+    signal!("flight/measured/beta", "β measured (deg)", Angles, Some("beta_measured_deg"), |p, _c| p.measured[1]),
+    signal!("flight/measured/p", "p measured (deg/s)", Rates, Some("p_measured_dps"), |p, _c| p.measured[2]),
+    signal!("flight/measured/q", "q measured (deg/s)", Rates, Some("q_measured_dps"), |p, _c| p.measured[3]),
+    signal!("flight/measured/r", "r measured (deg/s)", Rates, Some("r_measured_dps"), |p, _c| p.measured[4]),
+    signal!("flight/measured/velocity", "V measured (ft/s)", Speed, Some("velocity_measured_fps"), |p, _c| p.measured[5]),
+    signal!("flight/measured/altitude", "h measured (ft)", Altitude, Some("altitude_measured_ft"), |p, _c| p.measured[6]),
 ];
 
 /// Text-log entities: events at the tick they happen.
@@ -136,6 +144,13 @@ pub mod events {
     /// The monitor itself: joins, rejoins, gaps, drops.
     pub const MONITOR: &str = "monitor/events";
     pub const ALL: [&str; 3] = [FAULT, CONTROLLER, MONITOR];
+    /// Each scenario fault's own entity, `fault/<i>-<kind>` under this: its start and end.
+    pub const FAULT_ENTITIES: &str = "fault/each";
+
+    /// The entity of the scenario's `fault[index]`.
+    pub fn fault_entity(index: usize, kind: &str) -> String {
+        format!("{FAULT_ENTITIES}/{index}-{kind}")
+    }
 }
 
 /// The two timelines every sample is logged on.

@@ -2,6 +2,7 @@
 //! model; later the owner of simulation time on the bus.
 
 mod bus;
+mod faults;
 mod report;
 mod run;
 

@@ -6,7 +6,8 @@ use anyhow::{bail, Context, Result};
 use control::controller::{Command, Controller, ControllerConfig, Measurement, Variant};
 pub use control::scenario::{controller_config, plant_model};
 use control::schedule::{Grid, Schedule, Vec5, Weights};
-use flight::actuators::{Controls, SurfaceFaults, LEFT, RIGHT, RUDDER};
+use crate::faults::{measurement_of, signals_of, Injector, Signals};
+use flight::actuators::{Controls, LEFT, RIGHT, RUDDER};
 use flight::airdata::FlightData;
 use flight::interp::Pchip;
 use flight::state::State;
@@ -14,7 +15,7 @@ use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::X15;
 use serde_json::json;
 use simbus_shared::trajectory::outcome as bus_outcome;
-use simbus_shared::scenario::{Fault, Scenario, Surface};
+use simbus_shared::scenario::Scenario;
 use simbus_shared::trajectory::{csv_line, ControlSample, PlantSample, RunStats, CSV_HEADER};
 use std::io::Write;
 use std::path::Path;
@@ -37,28 +38,6 @@ impl CommandProfile {
     pub fn at(&self, t_s: f64) -> Command {
         Command { velocity_fps: self.velocity.eval(t_s).0, altitude_ft: self.altitude.eval(t_s).0 }
     }
-}
-
-/// Surface faults active at `t_s`.
-pub fn faults_at(s: &Scenario, t_s: f64) -> SurfaceFaults {
-    let mut f = SurfaceFaults::default();
-    for fault in s.faults.iter().filter(|f| f.is_active(t_s)) {
-        let index = |surface: &Surface| match surface {
-            Surface::LeftStabilizer => LEFT,
-            Surface::RightStabilizer => RIGHT,
-            Surface::Rudder => RUDDER,
-        };
-        match fault {
-            Fault::ChannelEffectiveness { lambda, .. } => {
-                for (c, l) in f.channel_effectiveness.iter_mut().zip(lambda) {
-                    *c *= l;
-                }
-            }
-            Fault::SurfaceEffectiveness { surface, effectiveness, .. } => f.surface_effectiveness[index(surface)] *= effectiveness,
-            Fault::StuckSurface { surface, .. } => f.stuck[index(surface)] = true,
-        }
-    }
-    f
 }
 
 /// The measured fast and slow states.
@@ -91,8 +70,14 @@ pub fn check_command(s: &Scenario, schedule: &Schedule, path: &Path) -> Result<(
     Ok(())
 }
 
+/// The measured signals as a trajectory row shows them (degrees, deg/s, ft/s, ft).
+pub fn measured_sample(seen: &Signals) -> [f64; 7] {
+    let d = f64::to_degrees;
+    [d(seen[0]), d(seen[1]), d(seen[2]), d(seen[3]), d(seen[4]), seen[5], seen[6]]
+}
+
 /// The plant's part of a trajectory row.
-pub fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Command, fault_active: bool) -> PlantSample {
+pub fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Command) -> PlantSample {
     let d = f64::to_degrees;
     let w = s.rates_body_rad_s;
     PlantSample {
@@ -114,8 +99,7 @@ pub fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Comman
         left_deg: d(s.surfaces_rad[LEFT]),
         right_deg: d(s.surfaces_rad[RIGHT]),
         rudder_deg: d(s.surfaces_rad[RUDDER]),
-        fault_active: u32::from(fault_active),
-        _pad: 0,
+        ..Default::default()
     }
 }
 
@@ -219,6 +203,8 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
     let mut stats = RunStats::default();
     let (mut diverged_at, mut reason) = (None::<f64>, String::new());
     let mut done = 0u64;
+    let mut injector = Injector::new(scenario);
+    let mut command_status = simbus_shared::trajectory::command::FRESH;
     for k in 0..=ticks {
         let t = k as f64 * dt;
         let (m, f) = measure(&state);
@@ -232,9 +218,12 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
             (diverged_at, reason) = (Some(t), format!("altitude {:.0} ft < {} ft", f.altitude_ft, div.min_altitude_ft));
         }
         let last = diverged_at.is_some() || k == ticks;
-        let faults = faults_at(scenario, t);
-        let plant = plant_sample(k, t, &f, &state, &cmd, faults != SurfaceFaults::default());
-        let input = TickInput { tick: k, t_s: t, dt_s: dt, measurement: m, command: cmd, last, plant };
+        let seen = injector.sense(t, &signals_of(&m));
+        let mut plant = plant_sample(k, t, &f, &state, &cmd);
+        plant.fault_active = injector.active_mask(t);
+        plant.command_status = command_status;
+        plant.measured = measured_sample(&seen);
+        let input = TickInput { tick: k, t_s: t, dt_s: dt, measurement: measurement_of(&seen), command: cmd, last, plant };
         let output = match link.exchange(&input) {
             Ok(o) => o,
             Err(e) => {
@@ -250,7 +239,9 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
         if last {
             break;
         }
-        match model.try_step(&state, &output.controls, &faults, dt) {
+        let (applied, status) = injector.command(t, output.controls);
+        command_status = status;
+        match model.try_step(&state, &applied, &injector.surfaces(t), dt) {
             Ok(next) => state = next,
             Err(e) => {
                 (diverged_at, reason) = (Some(t + dt), format!("plant: {e}"));
@@ -293,7 +284,9 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
         "rms_error_after_fault": {"h_ft": rms_h, "V_fps": rms_v, "alpha_deg": rms_a, "from_s": rms_from},
         "theta_norm_max": stats.theta_norm_max,
         "saturated_ticks": stats.saturated_ticks,
-        "faults": scenario.faults.iter().map(|f| { let (s, e) = f.window(); json!({"kind": f.name(), "start_s": s, "end_s": e}) }).collect::<Vec<_>>(),
+        "faults": scenario.faults.iter().enumerate().map(|(i, f)| { let (s, e) = f.window(); json!({"index": i, "kind": f.name(), "start_s": s, "end_s": e, "description": f.describe(), "process": f.is_process()}) }).collect::<Vec<_>>(),
+        "commands_dropped": injector.dropped_commands,
+        "commands_delayed": injector.delayed_commands,
         "schedule_points": p.schedule.kept().count(),
     });
     for (k, v) in link.report() {
@@ -307,6 +300,9 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
 /// Runs a scenario in one process; writes the run folder; returns the summary.
 pub fn run_in_process(path: &Path, variant: Option<Variant>, out: &Path) -> Result<serde_json::Value> {
     let p = Prepared::load(path, variant)?;
+    if let Some((i, f)) = p.scenario.faults.iter().enumerate().find(|(_, f)| f.is_process()) {
+        bail!("{}: fault[{i}] ({}) is a process fault: it needs the three processes (scripts/run.sh without --in-process)", path.display(), f.describe());
+    }
     let mut link = InProcess { controller: Controller::new(p.config, &p.schedule) };
     fly(&p, &mut link, out, true)
 }

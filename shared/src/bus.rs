@@ -21,7 +21,7 @@ pub use crate::trajectory::{ControlSample, PlantSample};
 pub use iceoryx2::identifiers::UniquePublisherId as PublisherId;
 
 /// Version of the message layouts; a peer of another version is refused.
-pub const PROTOCOL_VERSION: u32 = 5;
+pub const PROTOCOL_VERSION: u32 = 6;
 
 /// Every message starts with this.
 #[repr(C)]

@@ -162,7 +162,83 @@ impl Surface {
     }
 }
 
-/// A fault, active from `start_s` until `end_s` (or the end of the run).
+/// A measured signal, as the controller sees it. A sensor fault's size is in the signal's unit
+/// at the user's edge: degrees for α and β, degrees per second for p, q and r, ft/s, ft.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Signal {
+    Alpha,
+    Beta,
+    P,
+    Q,
+    R,
+    Velocity,
+    Altitude,
+}
+
+impl Signal {
+    pub const ALL: [Signal; 7] = [Signal::Alpha, Signal::Beta, Signal::P, Signal::Q, Signal::R, Signal::Velocity, Signal::Altitude];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::Alpha => "alpha",
+            Signal::Beta => "beta",
+            Signal::P => "p",
+            Signal::Q => "q",
+            Signal::R => "r",
+            Signal::Velocity => "velocity",
+            Signal::Altitude => "altitude",
+        }
+    }
+
+    /// The unit a fault's size on this signal is given in.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Signal::Alpha | Signal::Beta => "deg",
+            Signal::P | Signal::Q | Signal::R => "deg/s",
+            Signal::Velocity => "ft/s",
+            Signal::Altitude => "ft",
+        }
+    }
+
+    /// Index in the measurement vector [α β p q r V h].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Factor from the user's unit to the model's (rad, rad/s, ft/s, ft).
+    pub fn to_model(self) -> f64 {
+        match self {
+            Signal::Alpha | Signal::Beta | Signal::P | Signal::Q | Signal::R => std::f64::consts::PI / 180.0,
+            Signal::Velocity | Signal::Altitude => 1.0,
+        }
+    }
+}
+
+/// How a crashed controller comes back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Restart {
+    /// From the last checkpoint: the trajectory goes on as if nothing happened.
+    Warm,
+    /// From a fresh controller state at the current tick (adaptive gains lost).
+    Cold,
+    /// Not at all: the plant's `bus.on_controller_silent` policy and `bus.max_wait_s` decide.
+    None,
+}
+
+impl Restart {
+    pub fn name(self) -> &'static str {
+        match self {
+            Restart::Warm => "warm",
+            Restart::Cold => "cold",
+            Restart::None => "none",
+        }
+    }
+}
+
+/// A fault. Plant faults (actuators, sensors, bus) act from `start_s` until `end_s` (or the end
+/// of the run); process faults happen once, at `start_s`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Fault {
@@ -170,44 +246,158 @@ pub enum Fault {
     ChannelEffectiveness { start_s: f64, end_s: Option<f64>, lambda: [f64; 3] },
     /// One surface's effectiveness η.
     SurfaceEffectiveness { start_s: f64, end_s: Option<f64>, surface: Surface, effectiveness: f64 },
-    /// A surface whose actuator stops where it is.
-    StuckSurface { start_s: f64, end_s: Option<f64>, surface: Surface },
+    /// A surface whose actuator stops where it is, or, with `at_deg`, runs to that angle (at its
+    /// rate limit) and jams there.
+    StuckSurface { start_s: f64, end_s: Option<f64>, surface: Surface, at_deg: Option<f64> },
+    /// A surface that floats free: it makes no force or moment (effectiveness 0).
+    FloatingSurface { start_s: f64, end_s: Option<f64>, surface: Surface },
+    /// A slower actuator: rate limit `rate_dps` (if below the configured one).
+    RateLimit { start_s: f64, end_s: Option<f64>, surface: Surface, rate_dps: f64 },
+    /// Reduced travel: the surface is held within ±`limit_deg`.
+    Saturation { start_s: f64, end_s: Option<f64>, surface: Surface, limit_deg: f64 },
+    /// The controller sees the signal plus `bias` (the signal's unit).
+    SensorBias { start_s: f64, end_s: Option<f64>, signal: Signal, bias: f64 },
+    /// The controller sees the signal plus Gaussian noise of standard deviation `sigma`, drawn
+    /// from a generator seeded with `seed` (the same seed gives the same noise).
+    SensorNoise { start_s: f64, end_s: Option<f64>, signal: Signal, sigma: f64, seed: u64 },
+    /// The controller sees the signal as it was `ticks` ticks earlier.
+    SensorDelay { start_s: f64, end_s: Option<f64>, signal: Signal, ticks: u32 },
+    /// The controller sees the signal's value at `start_s` until the fault ends.
+    SensorFrozen { start_s: f64, end_s: Option<f64>, signal: Signal },
+    /// The plant applies the command of `ticks` ticks earlier.
+    CommandDelay { start_s: f64, end_s: Option<f64>, ticks: u32 },
+    /// Each command is lost with `probability` (seeded); the plant holds the last one applied.
+    CommandDrop { start_s: f64, end_s: Option<f64>, probability: f64, seed: u64 },
+    /// The controller process dies at `start_s` (SIGABRT) and the launcher restarts it
+    /// `restart_after_s` wall-clock seconds later, warm, cold or not at all.
+    ControllerCrash { start_s: f64, restart: Restart, #[serde(default)] restart_after_s: f64 },
+    /// The controller process stops answering at `start_s` for `duration_s` wall-clock seconds;
+    /// the plant's `bus.on_controller_silent` policy decides what the aircraft does meanwhile.
+    ControllerHang { start_s: f64, duration_s: f64 },
+    /// The monitor process dies at `start_s`; restarted after `restart_after_s` wall-clock
+    /// seconds (it rejoins and records the gap), or never when left out.
+    MonitorCrash { start_s: f64, restart_after_s: Option<f64> },
+}
+
+/// Where a fault acts: faults with the same target that overlap in time contradict each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Target {
+    SurfacePosition(Surface),
+    SurfaceRate(Surface),
+    SurfaceTravel(Surface),
+    SensorSource(Signal),
+    CommandDelay,
+    CommandDrop,
+    ControllerProcess,
+    MonitorProcess,
 }
 
 impl Fault {
+    /// Start and end in simulation time; process faults are instants (end = start).
     pub fn window(&self) -> (f64, Option<f64>) {
+        use Fault::*;
         match *self {
-            Fault::ChannelEffectiveness { start_s, end_s, .. }
-            | Fault::SurfaceEffectiveness { start_s, end_s, .. }
-            | Fault::StuckSurface { start_s, end_s, .. } => (start_s, end_s),
+            ChannelEffectiveness { start_s, end_s, .. }
+            | SurfaceEffectiveness { start_s, end_s, .. }
+            | StuckSurface { start_s, end_s, .. }
+            | FloatingSurface { start_s, end_s, .. }
+            | RateLimit { start_s, end_s, .. }
+            | Saturation { start_s, end_s, .. }
+            | SensorBias { start_s, end_s, .. }
+            | SensorNoise { start_s, end_s, .. }
+            | SensorDelay { start_s, end_s, .. }
+            | SensorFrozen { start_s, end_s, .. }
+            | CommandDelay { start_s, end_s, .. }
+            | CommandDrop { start_s, end_s, .. } => (start_s, end_s),
+            ControllerCrash { start_s, .. } | ControllerHang { start_s, .. } | MonitorCrash { start_s, .. } => (start_s, Some(start_s)),
         }
     }
 
-    pub fn is_active(&self, t_s: f64) -> bool {
+    /// Whether the fault is one of the processes (acted out by the processes themselves and the
+    /// launcher, so only on the bus).
+    pub fn is_process(&self) -> bool {
+        matches!(self, Fault::ControllerCrash { .. } | Fault::ControllerHang { .. } | Fault::MonitorCrash { .. })
+    }
+
+    /// Whether the fault acts at `t_s`. A plant fault acts over [start, end); a process fault
+    /// on the one tick of length `dt_s` where it happens.
+    pub fn is_active(&self, t_s: f64, dt_s: f64) -> bool {
         let (start, end) = self.window();
+        if self.is_process() {
+            return t_s >= start && t_s < start + dt_s;
+        }
         t_s >= start && end.is_none_or(|e| t_s < e)
     }
 
     /// One line for an event log: the kind, its size and its window, in the scenario's terms.
     pub fn describe(&self) -> String {
+        use Fault::*;
         let (start, end) = self.window();
-        let window = match end {
-            Some(e) => format!("from {start} s to {e} s"),
-            None => format!("from {start} s"),
+        let window = match (self.is_process(), end) {
+            (true, _) => format!("at {start} s"),
+            (false, Some(e)) => format!("from {start} s to {e} s"),
+            (false, None) => format!("from {start} s"),
         };
         let what = match self {
-            Fault::ChannelEffectiveness { lambda, .. } => format!("Λ = diag({}, {}, {})", lambda[0], lambda[1], lambda[2]),
-            Fault::SurfaceEffectiveness { surface, effectiveness, .. } => format!("{} effectiveness {effectiveness}", surface.name()),
-            Fault::StuckSurface { surface, .. } => format!("{} stuck", surface.name()),
+            ChannelEffectiveness { lambda, .. } => format!("Λ = diag({}, {}, {})", lambda[0], lambda[1], lambda[2]),
+            SurfaceEffectiveness { surface, effectiveness, .. } => format!("{} effectiveness {effectiveness}", surface.name()),
+            StuckSurface { surface, at_deg: None, .. } => format!("{} stuck where it is", surface.name()),
+            StuckSurface { surface, at_deg: Some(a), .. } => format!("{} jammed at {a}°", surface.name()),
+            FloatingSurface { surface, .. } => format!("{} floating (no moment)", surface.name()),
+            RateLimit { surface, rate_dps, .. } => format!("{} rate limit {rate_dps}°/s", surface.name()),
+            Saturation { surface, limit_deg, .. } => format!("{} travel ±{limit_deg}°", surface.name()),
+            SensorBias { signal, bias, .. } => format!("{} sensor bias {bias} {}", signal.name(), signal.unit()),
+            SensorNoise { signal, sigma, seed, .. } => format!("{} sensor noise σ = {sigma} {} (seed {seed})", signal.name(), signal.unit()),
+            SensorDelay { signal, ticks, .. } => format!("{} sensor delayed {ticks} ticks", signal.name()),
+            SensorFrozen { signal, .. } => format!("{} sensor frozen", signal.name()),
+            CommandDelay { ticks, .. } => format!("commands delayed {ticks} ticks"),
+            CommandDrop { probability, seed, .. } => format!("commands dropped with probability {probability} (seed {seed})"),
+            ControllerCrash { restart, restart_after_s, .. } => match restart {
+                Restart::None => "controller crash, no restart".to_string(),
+                r => format!("controller crash, {} restart after {restart_after_s} s", r.name()),
+            },
+            ControllerHang { duration_s, .. } => format!("controller hangs for {duration_s} s"),
+            MonitorCrash { restart_after_s: Some(d), .. } => format!("monitor crash, restart after {d} s"),
+            MonitorCrash { restart_after_s: None, .. } => "monitor crash, no restart".to_string(),
         };
         format!("{}: {what} {window}", self.name())
     }
 
     pub fn name(&self) -> &'static str {
+        use Fault::*;
         match self {
-            Fault::ChannelEffectiveness { .. } => "channel-effectiveness",
-            Fault::SurfaceEffectiveness { .. } => "surface-effectiveness",
-            Fault::StuckSurface { .. } => "stuck-surface",
+            ChannelEffectiveness { .. } => "channel-effectiveness",
+            SurfaceEffectiveness { .. } => "surface-effectiveness",
+            StuckSurface { .. } => "stuck-surface",
+            FloatingSurface { .. } => "floating-surface",
+            RateLimit { .. } => "rate-limit",
+            Saturation { .. } => "saturation",
+            SensorBias { .. } => "sensor-bias",
+            SensorNoise { .. } => "sensor-noise",
+            SensorDelay { .. } => "sensor-delay",
+            SensorFrozen { .. } => "sensor-frozen",
+            CommandDelay { .. } => "command-delay",
+            CommandDrop { .. } => "command-drop",
+            ControllerCrash { .. } => "controller-crash",
+            ControllerHang { .. } => "controller-hang",
+            MonitorCrash { .. } => "monitor-crash",
+        }
+    }
+
+    /// What the fault sets, for the contradiction check (effectiveness, bias and noise compose:
+    /// they multiply or add, so any number may overlap).
+    fn target(&self) -> Option<Target> {
+        use Fault::*;
+        match *self {
+            StuckSurface { surface, .. } | FloatingSurface { surface, .. } => Some(Target::SurfacePosition(surface)),
+            RateLimit { surface, .. } => Some(Target::SurfaceRate(surface)),
+            Saturation { surface, .. } => Some(Target::SurfaceTravel(surface)),
+            SensorDelay { signal, .. } | SensorFrozen { signal, .. } => Some(Target::SensorSource(signal)),
+            CommandDelay { .. } => Some(Target::CommandDelay),
+            CommandDrop { .. } => Some(Target::CommandDrop),
+            ControllerCrash { .. } | ControllerHang { .. } => Some(Target::ControllerProcess),
+            MonitorCrash { .. } => Some(Target::MonitorProcess),
+            ChannelEffectiveness { .. } | SurfaceEffectiveness { .. } | SensorBias { .. } | SensorNoise { .. } => None,
         }
     }
 }
@@ -373,22 +563,47 @@ impl Scenario {
                 positive(&format!("{name}.derivative_filter_s"), p.derivative_filter_s, 100.0, "s")?;
             }
         }
+        if self.faults.len() > MAX_FAULTS {
+            return Err(ScenarioError::Range { path: path.into(), key: "fault".into(), value: format!("{} faults", self.faults.len()), allowed: format!("at most {MAX_FAULTS}") });
+        }
         for (i, f) in self.faults.iter().enumerate() {
             let (start, end) = f.window();
-            range(&format!("fault[{i}].start_s"), start, 0.0, self.duration_s, "s (inside the run)")?;
-            if let Some(e) = end {
-                range(&format!("fault[{i}].end_s"), e, start, self.duration_s, "s (after start_s, inside the run)")?;
+            let key = |field: &str| format!("fault[{i}].{field}");
+            if f.is_process() {
+                range(&key("start_s"), start, 0.0, self.duration_s - self.dt_s, "s (a tick inside the run)")?;
+            } else {
+                range(&key("start_s"), start, 0.0, self.duration_s, "s (inside the run)")?;
+                if let Some(e) = end {
+                    range(&key("end_s"), e, start, self.duration_s, "s (after start_s, inside the run)")?;
+                }
             }
             match f {
                 Fault::ChannelEffectiveness { lambda, .. } => {
                     for (j, l) in lambda.iter().enumerate() {
-                        range(&format!("fault[{i}].lambda[{j}]"), *l, 0.01, 2.0, "(effectiveness; sign changes are not modelled)")?;
+                        range(&key(&format!("lambda[{j}]")), *l, 0.01, 2.0, "(effectiveness; sign changes are not modelled)")?;
                     }
                 }
-                Fault::SurfaceEffectiveness { effectiveness, .. } => range(&format!("fault[{i}].effectiveness"), *effectiveness, 0.0, 2.0, "")?,
-                Fault::StuckSurface { .. } => {}
+                Fault::SurfaceEffectiveness { effectiveness, .. } => range(&key("effectiveness"), *effectiveness, 0.0, 2.0, "")?,
+                Fault::StuckSurface { at_deg: Some(a), .. } => range(&key("at_deg"), *a, -60.0, 60.0, "deg (inside the surface's travel)")?,
+                Fault::StuckSurface { at_deg: None, .. } | Fault::FloatingSurface { .. } | Fault::SensorFrozen { .. } => {}
+                Fault::RateLimit { rate_dps, .. } => positive(&key("rate_dps"), *rate_dps, 1_000.0, "deg/s")?,
+                Fault::Saturation { limit_deg, .. } => range(&key("limit_deg"), *limit_deg, 0.0, 60.0, "deg")?,
+                Fault::SensorBias { signal, bias, .. } => range(&key("bias"), *bias, -1e5, 1e5, signal.unit())?,
+                Fault::SensorNoise { signal, sigma, .. } => range(&key("sigma"), *sigma, 0.0, 1e5, signal.unit())?,
+                Fault::SensorDelay { ticks, .. } | Fault::CommandDelay { ticks, .. } => {
+                    range(&key("ticks"), f64::from(*ticks), 1.0, MAX_DELAY_TICKS as f64, "ticks")?
+                }
+                Fault::CommandDrop { probability, .. } => range(&key("probability"), *probability, 0.0, 1.0, "")?,
+                Fault::ControllerCrash { restart_after_s, .. } => range(&key("restart_after_s"), *restart_after_s, 0.0, 3_600.0, "s (wall clock)")?,
+                Fault::ControllerHang { duration_s, .. } => positive(&key("duration_s"), *duration_s, 3_600.0, "s (wall clock)")?,
+                Fault::MonitorCrash { restart_after_s, .. } => {
+                    if let Some(d) = restart_after_s {
+                        range(&key("restart_after_s"), *d, 0.0, 3_600.0, "s (wall clock)")?;
+                    }
+                }
             }
         }
+        self.check_contradictions(path)?;
         positive("bus.controller_deadline_s", self.bus.controller_deadline_s, 60.0, "s")?;
         positive("bus.max_wait_s", self.bus.max_wait_s, 3_600.0, "s")?;
         let d = &self.divergence;
@@ -398,6 +613,52 @@ impl Scenario {
         Ok(())
     }
 }
+
+impl Scenario {
+    /// Faults that set the same thing (a surface's position, a signal's source, the command
+    /// path, a process) must not overlap in time; a process that crashed with no restart can
+    /// take no later fault.
+    fn check_contradictions(&self, path: &Path) -> Result<(), ScenarioError> {
+        let end_of = |f: &Fault| f.window().1.unwrap_or(f64::INFINITY);
+        for (i, a) in self.faults.iter().enumerate() {
+            for (j, b) in self.faults.iter().enumerate().skip(i + 1) {
+                let (Some(ta), Some(tb)) = (a.target(), b.target()) else { continue };
+                if ta != tb {
+                    continue;
+                }
+                let (sa, sb) = (a.window().0, b.window().0);
+                let overlap = if a.is_process() { sa == sb } else { sa < end_of(b) && sb < end_of(a) };
+                let dead = |f: &Fault| matches!(f, Fault::ControllerCrash { restart: Restart::None, .. } | Fault::MonitorCrash { restart_after_s: None, .. });
+                let (first, later) = if sa <= sb { (a, b) } else { (b, a) };
+                let after_death = a.is_process() && dead(first) && later.window().0 > first.window().0;
+                if overlap || after_death {
+                    let why = if after_death {
+                        format!("the process is gone after the {} (no restart)", first.describe())
+                    } else {
+                        "they act on the same thing at the same time".to_string()
+                    };
+                    return Err(ScenarioError::Range {
+                        path: path.into(),
+                        key: format!("fault[{j}]"),
+                        value: b.describe(),
+                        allowed: format!("no overlap with fault[{i}] ({}): {why}", a.describe()),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether any fault needs the three processes (process faults cannot be acted out in one).
+    pub fn has_process_faults(&self) -> bool {
+        self.faults.iter().any(Fault::is_process)
+    }
+}
+
+/// Most faults in one scenario (the trajectory's `fault_active` column is a bit mask of them).
+pub const MAX_FAULTS: usize = 32;
+/// Longest sensor or command delay, ticks.
+pub const MAX_DELAY_TICKS: u32 = 10_000;
 
 #[cfg(test)]
 mod tests {
@@ -423,7 +684,7 @@ lambda = [1.0, 0.8, 1.0]
     fn parses_a_good_scenario_with_defaults() {
         let s = Scenario::parse(GOOD, Path::new("s.toml")).unwrap();
         assert_eq!(s.aircraft.weight_lb, 15_560.0);
-        assert!(s.faults[0].is_active(5.0) && !s.faults[0].is_active(4.99));
+        assert!(s.faults[0].is_active(5.0, 0.01) && !s.faults[0].is_active(4.99, 0.01));
     }
 
     #[test]
@@ -451,5 +712,105 @@ lambda = [1.0, 0.8, 1.0]
         assert!(e.contains("gremlins"), "{e}");
         let e = err(&GOOD.replace("start_s = 5.0", "start_s = 50.0"));
         assert!(e.contains("fault[0].start_s") && e.contains("inside the run"), "{e}");
+    }
+
+    fn with_faults(faults: &str) -> Result<Scenario, ScenarioError> {
+        let base = GOOD.split("[[fault]]").next().unwrap();
+        Scenario::parse(&format!("{base}{faults}"), Path::new("s.toml"))
+    }
+
+    #[test]
+    fn every_fault_kind_parses() {
+        let s = with_faults(
+            r#"
+[[fault]]
+kind = "stuck-surface"
+start_s = 1.0
+surface = "right-stabilizer"
+at_deg = -5.0
+[[fault]]
+kind = "floating-surface"
+start_s = 1.0
+surface = "rudder"
+[[fault]]
+kind = "rate-limit"
+start_s = 1.0
+surface = "left-stabilizer"
+rate_dps = 5.0
+[[fault]]
+kind = "saturation"
+start_s = 1.0
+end_s = 2.0
+surface = "left-stabilizer"
+limit_deg = 4.0
+[[fault]]
+kind = "sensor-bias"
+start_s = 1.0
+signal = "alpha"
+bias = 2.0
+[[fault]]
+kind = "sensor-noise"
+start_s = 1.0
+signal = "q"
+sigma = 0.1
+seed = 7
+[[fault]]
+kind = "sensor-delay"
+start_s = 1.0
+signal = "alpha"
+ticks = 5
+[[fault]]
+kind = "sensor-frozen"
+start_s = 1.0
+signal = "altitude"
+[[fault]]
+kind = "command-delay"
+start_s = 1.0
+ticks = 3
+[[fault]]
+kind = "command-drop"
+start_s = 1.0
+probability = 0.2
+seed = 1
+[[fault]]
+kind = "controller-crash"
+start_s = 4.0
+restart = "cold"
+restart_after_s = 0.5
+[[fault]]
+kind = "controller-hang"
+start_s = 8.0
+duration_s = 1.0
+[[fault]]
+kind = "monitor-crash"
+start_s = 3.0
+"#,
+        )
+        .unwrap();
+        assert_eq!(s.faults.len(), 13);
+        assert!(s.has_process_faults());
+        assert_eq!(s.faults[0].describe(), "stuck-surface: right-stabilizer jammed at -5° from 1 s");
+        // A process fault is an instant: active on its own tick only.
+        let crash = &s.faults[10];
+        assert!(crash.is_active(4.0, 0.01) && !crash.is_active(4.01, 0.01) && !crash.is_active(3.99, 0.01));
+    }
+
+    #[test]
+    fn contradictory_faults_are_refused_before_the_run() {
+        let stuck = |start: f64, end: &str| format!("[[fault]]\nkind = \"stuck-surface\"\nstart_s = {start}\n{end}surface = \"rudder\"\n");
+        let e = with_faults(&(stuck(1.0, "") + &stuck(5.0, ""))).unwrap_err().to_string();
+        assert!(e.contains("fault[1]") && e.contains("fault[0]") && e.contains("same thing"), "{e}");
+        // Back to back is fine.
+        assert!(with_faults(&(stuck(1.0, "end_s = 5.0\n") + &stuck(5.0, ""))).is_ok());
+        let e = with_faults("[[fault]]\nkind = \"controller-crash\"\nstart_s = 2.0\nrestart = \"none\"\n[[fault]]\nkind = \"controller-hang\"\nstart_s = 4.0\nduration_s = 1.0\n").unwrap_err().to_string();
+        assert!(e.contains("no restart"), "{e}");
+        let e = with_faults("[[fault]]\nkind = \"sensor-delay\"\nstart_s = 2.0\nsignal = \"beta\"\nticks = 0\n").unwrap_err().to_string();
+        assert!(e.contains("fault[0].ticks") && e.contains("1 to 10000"), "{e}");
+        let e = with_faults("[[fault]]\nkind = \"sensor-bias\"\nstart_s = 2.0\nsignal = \"gamma\"\nbias = 1.0\n").unwrap_err().to_string();
+        assert!(e.contains("gamma"), "{e}");
+        let e = with_faults("[[fault]]\nkind = \"controller-crash\"\nstart_s = 20.0\nrestart = \"warm\"\n").unwrap_err().to_string();
+        assert!(e.contains("fault[0].start_s") && e.contains("a tick inside the run"), "{e}");
+        let e = with_faults("[[fault]]\nkind = \"command-drop\"\nstart_s = 2.0\nprobability = 1.5\nseed = 1\n").unwrap_err().to_string();
+        assert!(e.contains("fault[0].probability") && e.contains("0 to 1"), "{e}");
     }
 }

@@ -30,9 +30,23 @@ pub struct PlantSample {
     pub left_deg: f64,
     pub right_deg: f64,
     pub rudder_deg: f64,
-    /// 1 while any fault is active.
+    /// Bit i set while the scenario's `fault[i]` acts (0: no fault).
     pub fault_active: u32,
-    pub _pad: u32,
+    /// How the command flown from the previous tick to this one was obtained: [`command::FRESH`]
+    /// (the controller's answer), [`command::DROPPED`] (the answer lost, the last applied command
+    /// held) or [`command::DELAYED`] (an older answer). It is known only once that answer has
+    /// come, hence one tick late; 0 on the first tick.
+    pub command_status: u32,
+    /// What the controller was given (after sensor faults), in the same units as the truth:
+    /// α, β (deg), p, q, r (deg/s), V (ft/s), h (ft).
+    pub measured: [f64; 7],
+}
+
+/// Values of [`PlantSample::command_status`].
+pub mod command {
+    pub const FRESH: u32 = 0;
+    pub const DROPPED: u32 = 1;
+    pub const DELAYED: u32 = 2;
 }
 
 /// The controller's side of a tick.
@@ -68,7 +82,7 @@ pub struct ControlSample {
     pub _pad: u32,
 }
 
-pub const CSV_HEADER: &str = "tick,t_s,velocity_fps,altitude_ft,velocity_cmd_fps,altitude_cmd_ft,mach,qbar_psf,alpha_deg,beta_deg,p_dps,q_dps,r_dps,alpha_m_deg,beta_m_deg,p_m_dps,q_m_dps,r_m_dps,theta_deg,phi_deg,aileron_cmd_deg,elevator_cmd_deg,rudder_cmd_deg,elevator_outer_deg,throttle,speed_brake,left_deg,right_deg,rudder_deg,u_nom_a_deg,u_nom_e_deg,u_nom_r_deg,u_ad_a_deg,u_ad_e_deg,u_ad_r_deg,theta_norm,theta_x_norm,theta_d_norm,e_norm,saturated,fault_active";
+pub const CSV_HEADER: &str = "tick,t_s,velocity_fps,altitude_ft,velocity_cmd_fps,altitude_cmd_ft,mach,qbar_psf,alpha_deg,beta_deg,p_dps,q_dps,r_dps,alpha_m_deg,beta_m_deg,p_m_dps,q_m_dps,r_m_dps,theta_deg,phi_deg,aileron_cmd_deg,elevator_cmd_deg,rudder_cmd_deg,elevator_outer_deg,throttle,speed_brake,left_deg,right_deg,rudder_deg,u_nom_a_deg,u_nom_e_deg,u_nom_r_deg,u_ad_a_deg,u_ad_e_deg,u_ad_r_deg,theta_norm,theta_x_norm,theta_d_norm,e_norm,saturated,fault_active,command_status,alpha_measured_deg,beta_measured_deg,p_measured_dps,q_measured_dps,r_measured_dps,velocity_measured_fps,altitude_measured_ft";
 
 /// One `trajectory.csv` line (no newline). Numbers in Rust's shortest round-trip form, so the
 /// file holds the exact f64 values.
@@ -119,7 +133,14 @@ pub fn csv_line(p: &PlantSample, c: &ControlSample) -> String {
         line.push_str(&v.to_string());
     }
     line.push_str(if c.saturated != 0 { ",1" } else { ",0" });
-    line.push_str(if p.fault_active != 0 { ",1" } else { ",0" });
+    line.push(',');
+    line.push_str(&p.fault_active.to_string());
+    line.push(',');
+    line.push_str(&p.command_status.to_string());
+    for v in &p.measured {
+        line.push(',');
+        line.push_str(&v.to_string());
+    }
     line
 }
 
