@@ -8,7 +8,7 @@
 # --monitor live: the plant never waits for the monitor (what it misses is counted); default record.
 # --pace FACTOR paces simulation time against the wall clock (1 = real time) so a person can watch.
 # Plant and controller are pinned to core 0 and the monitor to core 1 (--no-pin to leave it to the OS).
-# Builds in release if needed, makes a run id and an output folder (default runs/<scenario>-<time>),
+# Builds in release if needed (or uses $SIMBUS_BIN), makes a run id and an output folder (default runs/<scenario>-<time>),
 # starts the trio, restarts the controller warm (and the monitor) if it crashes, stops all three on Ctrl-C, prints
 # the summary, and exits non-zero when the run did not complete.
 set -euo pipefail
@@ -38,8 +38,14 @@ stamp=$(date +%Y%m%d-%H%M%S)
 out="${out:-runs/$name-$stamp}"
 mkdir -p "$out"
 
-cargo build -q --release -p plant-proc -p controller-proc -p monitor-proc
-bin="$CARGO_TARGET_DIR/release"
+# SIMBUS_BIN: a folder with the three binaries already built (the tests' and campaigns' way);
+# otherwise they are built in release here.
+if [ -n "${SIMBUS_BIN:-}" ]; then
+    bin="$SIMBUS_BIN"
+else
+    cargo build -q --release -p plant-proc -p controller-proc -p monitor-proc
+    bin="$CARGO_TARGET_DIR/release"
+fi
 
 if [ "$in_process" = 1 ]; then
     set +e

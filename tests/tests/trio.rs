@@ -4,20 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
-}
-
-/// The workspace's binaries, next to this test's own executable (cargo builds them for the
-/// integration tests of their packages).
-fn bin(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap().parent().unwrap();
-    let p = dir.join(name);
-    assert!(p.exists(), "{} not built; run the tests with `cargo test --workspace`", p.display());
-    p
-}
+use simbus_tests::{bin, json_file, root};
 
 fn scratch(name: &str) -> PathBuf {
     let d = simbus_tests::scratch("simbus-trio", name);
@@ -114,10 +101,6 @@ fn rrd_events(out: &Path) -> String {
     let o = Command::new(bin("simbus-rrd")).arg("events").arg(out).output().unwrap();
     assert!(o.status.success(), "simbus-rrd events: {}", String::from_utf8_lossy(&o.stderr));
     String::from_utf8(o.stdout).unwrap()
-}
-
-fn json_file(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
 }
 
 fn same_trajectory(a: &Path, b: &Path) -> bool {
