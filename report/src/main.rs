@@ -4,8 +4,10 @@
 //! simbus-report design SCHEDULE.json [--scenario FILE] --out DIR     # figs. 2 and 3
 //! simbus-report paper --run nominal=DIR --run adaptive=DIR --run adaptive-only=DIR
 //!                     [--case NAME:VARIANT=DIR ...] --out DIR        # figs. 4–6, REPORT.md
+//! simbus-report campaign DIR                                         # a campaign's REPORT.md
 //! ```
 
+mod campaign;
 mod plot;
 
 use anyhow::{bail, Context, Result};
@@ -48,6 +50,8 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// REPORT.md and figures of a campaign folder (its campaign.csv and campaign.json).
+    Campaign { dir: PathBuf },
 }
 
 fn parse_pair(s: &str) -> Result<(String, PathBuf), String> {
@@ -73,6 +77,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Design { schedule, scenario, out } => design(&schedule, scenario.as_deref(), &out),
         Command::Paper { runs, cases, no_fault, out } => paper(&runs, &cases, &no_fault, &out),
+        Command::Campaign { dir } => campaign::report(&dir),
     }
 }
 

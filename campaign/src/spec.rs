@@ -1,0 +1,343 @@
+//! The campaign file and its expansion into cases.
+//!
+//! ```toml
+//! name = "paper-elevator-sweep"
+//! base = "../scenarios/paper-elevator-loss.toml"     # relative to this file
+//! controllers = ["nominal", "adaptive", "adaptive-only"]
+//!
+//! [[parameter]]
+//! name = "lambda_e"                                  # its campaign.csv column
+//! set = "fault[0].lambda[1]"                         # the base scenario's key(s) it sets
+//! values = [1.0, 0.9, 0.8]                           # a grid axis
+//!
+//! [sample]                                           # instead of the grid: a seeded sample
+//! cases = 40                                         # draws, each flown by every controller
+//! seed = 7                                           # parameters then give min/max (uniform)
+//! ```
+//!
+//! A grid is every combination of the parameters' values, flown by every controller. A sample
+//! draws `cases` parameter sets (uniform in [min, max], or one of `values`) from a ChaCha8
+//! stream seeded with `seed`, the same draws for every controller, so variants are compared on
+//! the same faults. Every case's scenario is the base scenario with the keys set, validated as
+//! any scenario is, before anything runs.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use simbus_shared::scenario::{Scenario, Variant};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum SpecError {
+    #[error("{path}: cannot read: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+}
+
+/// A parameter value: a number or a word (a surface, a signal).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Number(f64),
+    Text(String),
+}
+
+impl Value {
+    pub fn to_toml(&self) -> toml::Value {
+        match self {
+            // Whole numbers that are used as integers (ticks, seeds) must stay integers.
+            Value::Number(v) if v.fract() == 0.0 && v.abs() < 9e15 => toml::Value::Integer(*v as i64),
+            Value::Number(v) => toml::Value::Float(*v),
+            Value::Text(t) => toml::Value::String(t.clone()),
+        }
+    }
+
+    /// As a CSV cell and in case names: numbers in their shortest exact form.
+    pub fn cell(&self) -> String {
+        match self {
+            Value::Number(v) => v.to_string(),
+            Value::Text(t) => t.clone(),
+        }
+    }
+
+    #[cfg(test)]
+    pub fn number(&self) -> Option<f64> {
+        match self {
+            Value::Number(v) => Some(*v),
+            Value::Text(_) => None,
+        }
+    }
+}
+
+/// One or several scenario keys.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum Keys {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl Keys {
+    pub fn list(&self) -> Vec<&str> {
+        match self {
+            Keys::One(k) => vec![k.as_str()],
+            Keys::Many(v) => v.iter().map(String::as_str).collect(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    pub name: String,
+    pub set: Keys,
+    pub values: Option<Vec<Value>>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Draw whole numbers (ticks, seeds) in a sample.
+    #[serde(default)]
+    pub integer: bool,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sample {
+    pub cases: usize,
+    pub seed: u64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignFile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub base: PathBuf,
+    pub controllers: Vec<Variant>,
+    #[serde(rename = "parameter")]
+    pub parameters: Vec<Parameter>,
+    pub sample: Option<Sample>,
+}
+
+/// One case: a controller and the parameters' values, with the scenario they make.
+#[derive(Debug, Clone)]
+pub struct Case {
+    pub id: String,
+    pub controller: Variant,
+    pub values: Vec<Value>,
+    pub scenario_text: String,
+}
+
+/// A campaign ready to run.
+#[derive(Debug)]
+pub struct Campaign {
+    pub path: PathBuf,
+    pub file: CampaignFile,
+    pub base_path: PathBuf,
+    pub cases: Vec<Case>,
+}
+
+/// Most cases one campaign may expand to.
+pub const MAX_CASES: usize = 100_000;
+
+impl Campaign {
+    pub fn load(path: &Path) -> Result<Self, SpecError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read { path: path.into(), source })?;
+        let invalid = |message: String| SpecError::Invalid { path: path.into(), message };
+        let file: CampaignFile = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
+        let base_text = std::fs::read_to_string(&base_path).map_err(|e| invalid(format!("`base` = {}: cannot read: {e}", base_path.display())))?;
+        Scenario::parse(&base_text, &base_path).map_err(|e| invalid(format!("`base`: {e}")))?;
+        let base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
+
+        if file.controllers.is_empty() {
+            return Err(invalid("`controllers` is empty: name at least one of nominal, adaptive, adaptive-only".into()));
+        }
+        if file.parameters.is_empty() {
+            return Err(invalid("no [[parameter]]: a campaign sweeps at least one".into()));
+        }
+        for (i, p) in file.parameters.iter().enumerate() {
+            let field = |f: &str| format!("parameter[{i}].{f}");
+            if p.name.is_empty() || !p.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                return Err(invalid(format!("`{}` = {:?}: letters, digits and _ only (it names a campaign.csv column)", field("name"), p.name)));
+            }
+            if file.parameters[..i].iter().any(|q| q.name == p.name) {
+                return Err(invalid(format!("`{}` = {:?} is used twice", field("name"), p.name)));
+            }
+            for key in p.set.list() {
+                if lookup(&mut base.clone(), key).is_none() {
+                    return Err(invalid(format!("`{}` = {key:?}: the base scenario has no such key (e.g. \"fault[0].start_s\", \"fault[0].lambda[1]\")", field("set"))));
+                }
+            }
+            match (&file.sample, &p.values, p.min, p.max) {
+                (None, Some(v), None, None) if !v.is_empty() => {}
+                (None, _, _, _) => return Err(invalid(format!("`{}`: a grid parameter gives a non-empty `values` list (min/max are for a [sample])", field("values")))),
+                (Some(_), Some(v), None, None) if !v.is_empty() => {}
+                (Some(_), None, Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi => {}
+                (Some(_), _, _, _) => return Err(invalid(format!("`{}`: a sampled parameter gives either `values` to choose from or finite `min` ≤ `max`", field("values")))),
+            }
+        }
+        let combos = match &file.sample {
+            None => grid(&file.parameters),
+            Some(s) => {
+                if s.cases == 0 || s.cases > MAX_CASES {
+                    return Err(invalid(format!("`sample.cases` = {}: 1 to {MAX_CASES}", s.cases)));
+                }
+                sample(&file.parameters, s)
+            }
+        };
+        if combos.len() * file.controllers.len() > MAX_CASES {
+            return Err(invalid(format!("{} cases: at most {MAX_CASES}", combos.len() * file.controllers.len())));
+        }
+        let mut cases = Vec::with_capacity(combos.len() * file.controllers.len());
+        for (n, values) in combos.iter().enumerate() {
+            let mut table = base.clone();
+            for (p, v) in file.parameters.iter().zip(values) {
+                for key in p.set.list() {
+                    *lookup(&mut table, key).expect("checked above") = v.to_toml();
+                }
+            }
+            let id_values = match &file.sample {
+                None => file.parameters.iter().zip(values).map(|(p, v)| format!("{}={}", p.name, v.cell())).collect::<Vec<_>>().join("__"),
+                Some(_) => format!("s{n:05}"),
+            };
+            let scenario_name = format!("{}-{}", file.name, sanitize(&id_values));
+            table.insert("name".into(), toml::Value::String(scenario_name.clone()));
+            let scenario_text = toml::to_string(&table).map_err(|e| invalid(format!("case {id_values}: {e}")))?;
+            Scenario::parse(&scenario_text, Path::new(&scenario_name)).map_err(|e| {
+                let what = file.parameters.iter().zip(values).map(|(p, v)| format!("{} = {}", p.name, v.cell())).collect::<Vec<_>>().join(", ");
+                invalid(format!("the case with {what} is not a valid scenario: {e}"))
+            })?;
+            for &controller in &file.controllers {
+                let id = sanitize(&format!("{}__{id_values}", controller.name()));
+                cases.push(Case { id, controller, values: values.clone(), scenario_text: scenario_text.clone() });
+            }
+        }
+        Ok(Self { path: path.into(), file, base_path, cases })
+    }
+
+    pub fn parameter_names(&self) -> Vec<&str> {
+        self.file.parameters.iter().map(|p| p.name.as_str()).collect()
+    }
+}
+
+fn grid(params: &[Parameter]) -> Vec<Vec<Value>> {
+    let mut out: Vec<Vec<Value>> = vec![Vec::new()];
+    for p in params {
+        let values = p.values.as_deref().unwrap_or_default();
+        out = out.iter().flat_map(|head| values.iter().map(move |v| [head.clone(), vec![v.clone()]].concat())).collect();
+    }
+    out
+}
+
+fn sample(params: &[Parameter], s: &Sample) -> Vec<Vec<Value>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    (0..s.cases)
+        .map(|_| {
+            params
+                .iter()
+                .map(|p| match (&p.values, p.min, p.max) {
+                    (Some(v), _, _) => v[rng.random_range(0..v.len())].clone(),
+                    (None, Some(lo), Some(hi)) if p.integer => Value::Number(rng.random_range(lo.ceil() as i64..=hi.floor() as i64) as f64),
+                    (None, Some(lo), Some(hi)) => Value::Number(if lo == hi { lo } else { rng.random_range(lo..hi) }),
+                    _ => unreachable!("checked when loading"),
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A scenario key such as `fault[0].lambda[1]` or `duration_s`, in a TOML table.
+fn lookup<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Value> {
+    let mut parts = key.split('.');
+    let first = parts.next()?;
+    let (name, index) = split_index(first)?;
+    let mut v = table.get_mut(name)?;
+    if let Some(i) = index {
+        v = v.as_array_mut()?.get_mut(i)?;
+    }
+    for part in parts {
+        let (name, index) = split_index(part)?;
+        v = v.as_table_mut()?.get_mut(name)?;
+        if let Some(i) = index {
+            v = v.as_array_mut()?.get_mut(i)?;
+        }
+    }
+    Some(v)
+}
+
+fn split_index(part: &str) -> Option<(&str, Option<usize>)> {
+    match part.split_once('[') {
+        None => Some((part, None)),
+        Some((name, rest)) => Some((name, Some(rest.strip_suffix(']')?.parse().ok()?))),
+    }
+}
+
+/// A case name fit for a folder: letters, digits, `.`, `=`, `_` and `-`.
+fn sanitize(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, campaign: &str) -> PathBuf {
+        std::fs::create_dir_all(dir).unwrap();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        std::fs::copy(root.join("scenarios/paper-elevator-loss.toml"), dir.join("base.toml")).unwrap();
+        let p = dir.join("c.toml");
+        std::fs::write(&p, campaign).unwrap();
+        p
+    }
+
+    fn dir(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("simbus-campaign-spec-{}-{name}", std::process::id()))
+    }
+
+    const GRID: &str = "name = \"g\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\", \"adaptive\"]\n\
+        [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nvalues = [1.0, 0.5, 0.25]\n\
+        [[parameter]]\nname = \"fault_time_s\"\nset = \"fault[0].start_s\"\nvalues = [10.0, 20.0]\n";
+
+    #[test]
+    fn a_grid_is_every_combination_for_every_controller_with_the_keys_set() {
+        let c = Campaign::load(&write(&dir("grid"), GRID)).unwrap();
+        assert_eq!(c.cases.len(), 3 * 2 * 2);
+        let case = c.cases.iter().find(|k| k.id == "adaptive__lambda_e=0.25__fault_time_s=20").unwrap();
+        let s = Scenario::parse(&case.scenario_text, Path::new("x")).unwrap();
+        match &s.faults[0] {
+            simbus_shared::scenario::Fault::ChannelEffectiveness { start_s, lambda, .. } => {
+                assert_eq!((*start_s, *lambda), (20.0, [1.0, 0.25, 1.0]));
+            }
+            f => panic!("{f:?}"),
+        }
+        assert_eq!(s.duration_s, 160.0);
+    }
+
+    #[test]
+    fn a_sample_is_seeded_and_shared_by_the_controllers() {
+        let text = "name = \"s\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\", \"adaptive\"]\n[sample]\ncases = 5\nseed = 3\n\
+            [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nmin = 0.1\nmax = 1.0\n";
+        let (a, b) = (Campaign::load(&write(&dir("s1"), text)).unwrap(), Campaign::load(&write(&dir("s2"), text)).unwrap());
+        assert_eq!(a.cases.len(), 10);
+        let values: Vec<f64> = a.cases.iter().map(|c| c.values[0].number().unwrap()).collect();
+        assert_eq!(values, b.cases.iter().map(|c| c.values[0].number().unwrap()).collect::<Vec<_>>());
+        assert!(values.iter().all(|v| (0.1..1.0).contains(v)));
+        assert_eq!(values[0], values[1], "both controllers fly the same draw");
+        assert_ne!(values[0], values[2]);
+    }
+
+    #[test]
+    fn bad_campaigns_name_the_file_and_the_field() {
+        let e = Campaign::load(&write(&dir("bad1"), &GRID.replace("fault[0].start_s", "fault[3].start_s"))).unwrap_err().to_string();
+        assert!(e.contains("c.toml") && e.contains("parameter[1].set") && e.contains("fault[3].start_s"), "{e}");
+        let e = Campaign::load(&write(&dir("bad2"), &GRID.replace("[1.0, 0.5, 0.25]", "[1.0, 0.5, 5.0]"))).unwrap_err().to_string();
+        assert!(e.contains("lambda_e = 5") && e.contains("fault[0].lambda[1]") && e.contains("0.01 to 2"), "{e}");
+        let e = Campaign::load(&write(&dir("bad3"), &GRID.replace("\"adaptive\"]", "\"fuzzy\"]"))).unwrap_err().to_string();
+        assert!(e.contains("c.toml") && e.contains("fuzzy"), "{e}");
+        let e = Campaign::load(&write(&dir("bad4"), &GRID.replace("values = [10.0, 20.0]", "min = 1.0\nmax = 2.0"))).unwrap_err().to_string();
+        assert!(e.contains("parameter[1].values"), "{e}");
+    }
+}

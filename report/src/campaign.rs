@@ -1,0 +1,324 @@
+//! The campaign report: `REPORT.md` and its figures from a campaign folder's `campaign.csv` and
+//! `campaign.json` (written by `simbus-campaign run`).
+//!
+//! The first swept parameter is the fault's size (e.g. λe) and the second, if any, its time; a
+//! larger value of the first is taken to be the milder fault (as for an effectiveness λ), which
+//! the report says where it uses it. Survival means the run completed: no divergence and no abort.
+
+use crate::plot::{self, Markers, Series};
+use anyhow::{bail, Context, Result};
+use plotters::style::RGBColor;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+const COLORS: [RGBColor; 3] = [RGBColor(200, 30, 30), RGBColor(20, 90, 200), RGBColor(20, 150, 60)];
+const GREEN: RGBColor = RGBColor(30, 150, 60);
+const RED: RGBColor = RGBColor(200, 30, 30);
+
+/// One row of campaign.csv.
+#[derive(Debug, Clone)]
+pub struct CaseRow {
+    pub controller: String,
+    pub params: Vec<String>,
+    pub survived: bool,
+    pub diverged_at_s: Option<f64>,
+    pub rms_alpha_deg: f64,
+    pub rms_altitude_ft: f64,
+    pub rms_velocity_fps: f64,
+}
+
+pub struct Table {
+    pub name: String,
+    pub description: String,
+    pub parameters: Vec<String>,
+    pub controllers: Vec<String>,
+    pub rows: Vec<CaseRow>,
+    pub cases: u64,
+    pub cases_per_minute: Option<f64>,
+    pub jobs: Option<u64>,
+}
+
+fn num(s: &str) -> Option<f64> {
+    s.parse().ok()
+}
+
+pub fn read(dir: &Path) -> Result<Table> {
+    let meta_path = dir.join("campaign.json");
+    let meta: Value = serde_json::from_str(&std::fs::read_to_string(&meta_path).with_context(|| format!("reading {}", meta_path.display()))?)
+        .with_context(|| format!("parsing {}", meta_path.display()))?;
+    let parameters: Vec<String> = meta["parameters"].as_array().map(|a| a.iter().filter_map(|p| p["name"].as_str().map(str::to_owned)).collect()).unwrap_or_default();
+    let controllers: Vec<String> = meta["controllers"].as_array().map(|a| a.iter().filter_map(|c| c.as_str().map(str::to_owned)).collect()).unwrap_or_default();
+    if parameters.is_empty() || controllers.is_empty() {
+        bail!("{}: no `parameters` or `controllers`", meta_path.display());
+    }
+    let csv_path = dir.join("campaign.csv");
+    let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    let header = reader.headers()?.clone();
+    let col = |name: &str| header.iter().position(|h| h == name).with_context(|| format!("{}: no column `{name}`", csv_path.display()));
+    let (c_controller, c_completed, c_div_at) = (col("controller")?, col("completed")?, col("diverged_at_s")?);
+    let (c_alpha, c_h, c_v) = (col("rms_alpha_error_deg")?, col("rms_altitude_error_ft")?, col("rms_velocity_error_fps")?);
+    let c_params: Vec<usize> = parameters.iter().map(|p| col(p)).collect::<Result<_>>()?;
+    let mut rows = Vec::new();
+    for (i, r) in reader.records().enumerate() {
+        let r = r.with_context(|| format!("{}: row {}", csv_path.display(), i + 2))?;
+        rows.push(CaseRow {
+            controller: r[c_controller].to_owned(),
+            params: c_params.iter().map(|&c| r[c].to_owned()).collect(),
+            survived: &r[c_completed] == "true",
+            diverged_at_s: num(&r[c_div_at]),
+            rms_alpha_deg: num(&r[c_alpha]).unwrap_or(f64::NAN),
+            rms_altitude_ft: num(&r[c_h]).unwrap_or(f64::NAN),
+            rms_velocity_fps: num(&r[c_v]).unwrap_or(f64::NAN),
+        });
+    }
+    Ok(Table {
+        name: meta["name"].as_str().unwrap_or("campaign").to_owned(),
+        description: meta["description"].as_str().unwrap_or_default().to_owned(),
+        parameters,
+        controllers,
+        rows,
+        cases: meta["cases"].as_u64().unwrap_or(0),
+        cases_per_minute: meta["cases_per_minute"].as_f64(),
+        jobs: meta["jobs"].as_u64(),
+    })
+}
+
+/// The survival boundary of one controller in the first parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boundary {
+    /// Smallest value at which the controller survived every case (all second-parameter values),
+    /// and every larger value too.
+    pub survives_all_from: Option<f64>,
+    /// Smallest value at which it survived at least one case.
+    pub survives_some_at: Option<f64>,
+    /// Per second-parameter value: the smallest first-parameter value from which every larger
+    /// one survives too.
+    pub by_second: Vec<(String, Option<f64>)>,
+}
+
+impl Table {
+    fn of(&self, controller: &str) -> impl Iterator<Item = &CaseRow> {
+        let c = controller.to_owned();
+        self.rows.iter().filter(move |r| r.controller == c)
+    }
+
+    /// The first parameter's distinct numeric values, descending (mildest first).
+    fn first_values(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self.rows.iter().filter_map(|r| num(&r.params[0])).collect();
+        v.sort_by(|a, b| b.total_cmp(a));
+        v.dedup();
+        v
+    }
+
+    fn second_values(&self) -> Vec<String> {
+        if self.parameters.len() < 2 {
+            return vec![String::new()];
+        }
+        let mut v: Vec<String> = self.rows.iter().map(|r| r.params[1].clone()).collect();
+        v.sort_by(|a, b| match (num(a), num(b)) {
+            (Some(x), Some(y)) => x.total_cmp(&y),
+            _ => a.cmp(b),
+        });
+        v.dedup();
+        v
+    }
+
+    fn second_of(&self, r: &CaseRow) -> String {
+        if self.parameters.len() < 2 { String::new() } else { r.params[1].clone() }
+    }
+
+    pub fn boundary(&self, controller: &str) -> Boundary {
+        let firsts = self.first_values();
+        // Walking down from the mildest value, the last value before the first loss.
+        let walk = |ok: &dyn Fn(f64) -> Option<bool>| {
+            let mut last = None;
+            for &v in &firsts {
+                match ok(v) {
+                    Some(true) => last = Some(v),
+                    Some(false) => break,
+                    None => {}
+                }
+            }
+            last
+        };
+        let all = walk(&|v| {
+            let cases: Vec<&CaseRow> = self.of(controller).filter(|r| num(&r.params[0]) == Some(v)).collect();
+            (!cases.is_empty()).then(|| cases.iter().all(|r| r.survived))
+        });
+        let some = self.of(controller).filter(|r| r.survived).filter_map(|r| num(&r.params[0])).fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))));
+        let by_second = self
+            .second_values()
+            .into_iter()
+            .map(|s| {
+                let b = walk(&|v| self.of(controller).find(|r| num(&r.params[0]) == Some(v) && self.second_of(r) == s).map(|r| r.survived));
+                (s, b)
+            })
+            .collect();
+        Boundary { survives_all_from: all, survives_some_at: some, by_second }
+    }
+
+    /// Mean of a metric over the surviving cases of a controller at a first-parameter value.
+    fn mean_at(&self, controller: &str, v: f64, metric: fn(&CaseRow) -> f64) -> Option<f64> {
+        let xs: Vec<f64> = self.of(controller).filter(|r| r.survived && num(&r.params[0]) == Some(v)).map(metric).filter(|x| x.is_finite()).collect();
+        (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    }
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or("none".to_owned(), |v| format!("{v}"))
+}
+
+fn fmt_metric(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".to_owned(), |v| format!("{v:.digits$}"))
+}
+
+/// Writes REPORT.md and the figures into `dir`.
+pub fn report(dir: &Path) -> Result<()> {
+    let t = read(dir)?;
+    let p1 = &t.parameters[0];
+    let p2 = t.parameters.get(1);
+    let firsts = t.first_values();
+    let seconds = t.second_values();
+    let mut md = String::new();
+    writeln!(md, "# Campaign {}\n", t.name)?;
+    if !t.description.is_empty() {
+        writeln!(md, "{}\n", t.description)?;
+    }
+    writeln!(md, "{} of {} cases finished (`campaign.csv`); survival = the run completed (no divergence, no abort).", t.rows.len(), t.cases)?;
+    if let (Some(rate), Some(jobs)) = (t.cases_per_minute, t.jobs) {
+        writeln!(md, "Throughput of the last run: {rate:.1} cases/min at {jobs} jobs.")?;
+    }
+    writeln!(md, "\n## Outcome by controller\n\n| controller | cases | survived | diverged or aborted |\n|---|---|---|---|")?;
+    for c in &t.controllers {
+        let n = t.of(c).count();
+        let ok = t.of(c).filter(|r| r.survived).count();
+        writeln!(md, "| {c} | {n} | {ok} | {} |", n - ok)?;
+    }
+
+    if firsts.is_empty() {
+        writeln!(md, "\n(The first parameter, `{p1}`, is not numeric: no boundary or plots.)")?;
+    } else {
+        writeln!(md, "\n## Survival boundary in `{p1}` and its cost\n")?;
+        writeln!(md, "Larger `{p1}` is taken as the milder fault. *Survives every case from*: the smallest `{p1}` at which the controller survived every case{}, and every larger value too. RMS errors are after the fault, averaged over the surviving cases at that value.\n", p2.map(|p| format!(" (every `{p}`)")).unwrap_or_default())?;
+        writeln!(md, "| controller | survives every case from `{p1}` = | survives some case down to `{p1}` = | RMS α − α_m there (deg) | RMS h error there (ft) | RMS V error there (ft/s) |\n|---|---|---|---|---|---|")?;
+        for c in &t.controllers {
+            let b = t.boundary(c);
+            let at = b.survives_all_from;
+            let m = |f: fn(&CaseRow) -> f64, d| fmt_metric(at.and_then(|v| t.mean_at(c, v, f)), d);
+            writeln!(md, "| {c} | {} | {} | {} | {} | {} |", fmt_opt(at), fmt_opt(b.survives_some_at), m(|r| r.rms_alpha_deg, 3), m(|r| r.rms_altitude_ft, 1), m(|r| r.rms_velocity_fps, 1))?;
+        }
+        if let Some(p2) = p2 {
+            writeln!(md, "\nThe boundary at each `{p2}` (the smallest `{p1}` from which every milder case survived):\n")?;
+            writeln!(md, "| `{p2}` | {} |\n|---|{}", t.controllers.join(" | "), "---|".repeat(t.controllers.len()))?;
+            let bounds: Vec<Boundary> = t.controllers.iter().map(|c| t.boundary(c)).collect();
+            for (i, s) in seconds.iter().enumerate() {
+                writeln!(md, "| {s} | {} |", bounds.iter().map(|b| fmt_opt(b.by_second[i].1)).collect::<Vec<_>>().join(" | "))?;
+            }
+            // The boundary figure.
+            if seconds.iter().all(|s| num(s).is_some()) {
+                let lines: Vec<Series> = t
+                    .controllers
+                    .iter()
+                    .zip(&bounds)
+                    .enumerate()
+                    .map(|(i, (c, b))| Series {
+                        label: c.clone(),
+                        color: COLORS[i % 3],
+                        dashed: false,
+                        points: b.by_second.iter().filter_map(|(s, v)| Some((num(s)?, (*v)?))).collect(),
+                    })
+                    .collect();
+                let markers: Vec<Markers> = lines.iter().map(|s| Markers { label: String::new(), color: s.color, size: 4, filled: true, points: s.points.clone() }).collect();
+                plot::scatter(&dir.join("boundary.png"), &format!("survival boundary: smallest {p1} survived, by {p2}"), p2, p1, &lines, &markers, (900, 560))?;
+                writeln!(md, "\n![survival boundary](boundary.png)")?;
+            }
+        }
+
+        writeln!(md, "\n## Tracking error vs `{p1}`\n\nMean over the surviving cases at each value (– where none survived).\n")?;
+        writeln!(md, "| `{p1}` | {} |\n|---|{}", t.controllers.iter().map(|c| format!("{c}: RMS α − α_m (deg) / h (ft)")).collect::<Vec<_>>().join(" | "), "---|".repeat(t.controllers.len()))?;
+        for &v in &firsts {
+            let cells: Vec<String> = t
+                .controllers
+                .iter()
+                .map(|c| format!("{} / {}", fmt_metric(t.mean_at(c, v, |r| r.rms_alpha_deg), 3), fmt_metric(t.mean_at(c, v, |r| r.rms_altitude_ft), 1)))
+                .collect();
+            writeln!(md, "| {v} | {} |", cells.join(" | "))?;
+        }
+        for (file, metric, label) in [("rms_alpha.png", (|r: &CaseRow| r.rms_alpha_deg) as fn(&CaseRow) -> f64, "RMS α − α_m after the fault (deg)"), ("rms_altitude.png", |r: &CaseRow| r.rms_altitude_ft, "RMS altitude error after the fault (ft)")] {
+            let lines: Vec<Series> = t
+                .controllers
+                .iter()
+                .enumerate()
+                .map(|(i, c)| Series { label: c.clone(), color: COLORS[i % 3], dashed: false, points: firsts.iter().filter_map(|&v| Some((v, t.mean_at(c, v, metric)?))).collect() })
+                .collect();
+            let markers: Vec<Markers> = lines.iter().map(|s| Markers { label: String::new(), color: s.color, size: 4, filled: true, points: s.points.clone() }).collect();
+            plot::scatter(&dir.join(file), &format!("{label} vs {p1} (surviving cases)"), p1, label, &lines, &markers, (900, 560))?;
+            writeln!(md, "\n![{label}]({file})")?;
+        }
+
+        if let Some(p2) = p2 {
+            writeln!(md, "\n## Divergence map: `{p1}` × `{p2}`\n\n✓ survived; ✗ t: diverged at t s; ✗ aborted.\n")?;
+            for (i, c) in t.controllers.iter().enumerate() {
+                writeln!(md, "**{c}**\n\n| `{p1}` \\ `{p2}` | {} |\n|---|{}", seconds.join(" | "), "---|".repeat(seconds.len()))?;
+                let mut map: BTreeMap<(String, String), &CaseRow> = BTreeMap::new();
+                for r in t.of(c) {
+                    map.insert((r.params[0].clone(), r.params[1].clone()), r);
+                }
+                for &v in &firsts {
+                    let cells: Vec<String> = seconds
+                        .iter()
+                        .map(|s| match t.of(c).find(|r| num(&r.params[0]) == Some(v) && &r.params[1] == s) {
+                            None => " ".to_owned(),
+                            Some(r) if r.survived => "✓".to_owned(),
+                            Some(r) => r.diverged_at_s.map_or("✗ aborted".to_owned(), |d| format!("✗ {d:.0}")),
+                        })
+                        .collect();
+                    writeln!(md, "| {v} | {} |", cells.join(" | "))?;
+                }
+                writeln!(md)?;
+                if seconds.iter().all(|s| num(s).is_some()) {
+                    let pts = |ok: bool| t.of(c).filter(|r| r.survived == ok).filter_map(|r| Some((num(&r.params[1])?, num(&r.params[0])?))).collect::<Vec<_>>();
+                    let markers = [
+                        Markers { label: "survived".into(), color: GREEN, size: 7, filled: true, points: pts(true) },
+                        Markers { label: "lost".into(), color: RED, size: 7, filled: false, points: pts(false) },
+                    ];
+                    let file = format!("map_{}.png", c.replace(|ch: char| !ch.is_ascii_alphanumeric(), "_"));
+                    plot::scatter(&dir.join(&file), &format!("{c}: survived (filled) and lost (open), {p1} × {p2}"), p2, p1, &[], &markers, (800, 560))?;
+                    writeln!(md, "![{c} divergence map]({file})\n")?;
+                    let _ = i;
+                }
+            }
+        }
+    }
+    let path = dir.join("REPORT.md");
+    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(controller: &str, l: f64, t: f64, survived: bool) -> CaseRow {
+        CaseRow { controller: controller.into(), params: vec![l.to_string(), t.to_string()], survived, diverged_at_s: (!survived).then_some(t + 5.0), rms_alpha_deg: l, rms_altitude_ft: 10.0 * l, rms_velocity_fps: 1.0 }
+    }
+
+    #[test]
+    fn the_boundary_is_the_last_value_before_the_first_loss() {
+        // Survives λ ≥ 0.6 at t = 10 (and, by luck, 0.2 there too), λ ≥ 0.4 at t = 20.
+        let mut rows = Vec::new();
+        for &l in &[1.0, 0.8, 0.6, 0.4, 0.2] {
+            rows.push(row("a", l, 10.0, l >= 0.6 || l == 0.2));
+            rows.push(row("a", l, 20.0, l >= 0.4));
+        }
+        let t = Table { name: "x".into(), description: String::new(), parameters: vec!["l".into(), "t".into()], controllers: vec!["a".into()], rows, cases: 10, cases_per_minute: None, jobs: None };
+        let b = t.boundary("a");
+        assert_eq!(b.survives_all_from, Some(0.6));
+        assert_eq!(b.survives_some_at, Some(0.2));
+        assert_eq!(b.by_second, vec![("10".into(), Some(0.6)), ("20".into(), Some(0.4))]);
+        assert_eq!(t.mean_at("a", 0.6, |r| r.rms_alpha_deg), Some(0.6));
+        assert_eq!(t.mean_at("a", 0.4, |r| r.rms_altitude_ft), Some(4.0));
+    }
+}
