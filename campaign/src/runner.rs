@@ -63,8 +63,10 @@ pub fn run(campaign: &Campaign, opt: &Options, stop: Arc<AtomicBool>) -> Result<
     bar.set_prefix(campaign.file.name.clone());
     bar.set_position(finished_before as u64);
     if finished_before > 0 {
-        bar.println(format!("{finished_before} of {} cases already finished: skipped", campaign.cases.len()));
+        eprintln!("{finished_before} of {} cases already finished: skipped", campaign.cases.len());
     }
+    // Without a terminal the bar is hidden: a line a case instead, with the same ETA.
+    let lines = bar.is_hidden();
     bar.reset_eta();
 
     let queue = Mutex::new(todo.into_iter());
@@ -84,10 +86,13 @@ pub fn run(campaign: &Campaign, opt: &Options, stop: Arc<AtomicBool>) -> Result<
                         Ok(true) => {
                             *flown.lock().unwrap() += 1;
                             bar.inc(1);
+                            if lines {
+                                eprintln!("[{}/{}] {} done, ETA {:.0} s", bar.position(), campaign.cases.len(), case.id, bar.eta().as_secs_f64());
+                            }
                         }
                         Ok(false) => {} // stopped
                         Err(e) => {
-                            bar.println(format!("case {} failed: {e:#}", case.id));
+                            bar.suspend(|| eprintln!("case {} failed: {e:#}", case.id));
                             failed.lock().unwrap().push((case.id.clone(), format!("{e:#}")));
                         }
                     }

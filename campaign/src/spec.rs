@@ -116,6 +116,10 @@ pub struct CampaignFile {
     pub description: String,
     pub base: PathBuf,
     pub controllers: Vec<Variant>,
+    /// Keys set the same in every case (e.g. `"divergence.max_altitude_error_ft" = 5000.0`);
+    /// missing tables and keys are created.
+    #[serde(default)]
+    pub fixed: toml::Table,
     #[serde(rename = "parameter")]
     pub parameters: Vec<Parameter>,
     pub sample: Option<Sample>,
@@ -150,7 +154,10 @@ impl Campaign {
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
         let base_text = std::fs::read_to_string(&base_path).map_err(|e| invalid(format!("`base` = {}: cannot read: {e}", base_path.display())))?;
         Scenario::parse(&base_text, &base_path).map_err(|e| invalid(format!("`base`: {e}")))?;
-        let base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
+        let mut base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
+        for (key, value) in &file.fixed {
+            *create(&mut base, key).ok_or_else(|| invalid(format!("`fixed.{key}`: no such place in the base scenario")))? = value.clone();
+        }
 
         if file.controllers.is_empty() {
             return Err(invalid("`controllers` is empty: name at least one of nominal, adaptive, adaptive-only".into()));
@@ -268,6 +275,26 @@ fn lookup<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Val
     Some(v)
 }
 
+/// Like [`lookup`], creating missing tables and the last key (arrays must exist).
+fn create<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Value> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut t = table;
+    for (n, part) in parts.iter().enumerate() {
+        let (name, index) = split_index(part)?;
+        let last = n + 1 == parts.len();
+        let entry = match index {
+            Some(i) => t.get_mut(name)?.as_array_mut()?.get_mut(i)?,
+            None if last => return Some(t.entry(name).or_insert(toml::Value::Boolean(false))),
+            None => t.entry(name).or_insert_with(|| toml::Value::Table(toml::Table::new())),
+        };
+        if last {
+            return Some(entry);
+        }
+        t = entry.as_table_mut()?;
+    }
+    None
+}
+
 fn split_index(part: &str) -> Option<(&str, Option<usize>)> {
     match part.split_once('[') {
         None => Some((part, None)),
@@ -314,6 +341,14 @@ mod tests {
             f => panic!("{f:?}"),
         }
         assert_eq!(s.duration_s, 160.0);
+    }
+
+    #[test]
+    fn fixed_keys_are_set_in_every_case() {
+        let text = GRID.replace("controllers", "fixed = { \"divergence.max_altitude_error_ft\" = 5000.0, \"bus.max_wait_s\" = 5.0 }\ncontrollers");
+        let c = Campaign::load(&write(&dir("fixed"), &text)).unwrap();
+        let s = Scenario::parse(&c.cases[0].scenario_text, Path::new("x")).unwrap();
+        assert_eq!((s.divergence.max_altitude_error_ft, s.bus.max_wait_s, s.divergence.min_altitude_ft), (Some(5000.0), 5.0, 10_000.0));
     }
 
     #[test]

@@ -216,6 +216,8 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, out: &Path, write_trajector
             (diverged_at, reason) = (Some(t), format!("|β| = {:.1}° > {}°", dg(f.beta_rad).abs(), div.max_abs_beta_deg));
         } else if f.altitude_ft < div.min_altitude_ft {
             (diverged_at, reason) = (Some(t), format!("altitude {:.0} ft < {} ft", f.altitude_ft, div.min_altitude_ft));
+        } else if let Some(max) = div.max_altitude_error_ft.filter(|&max| (cmd.altitude_ft - f.altitude_ft).abs() > max) {
+            (diverged_at, reason) = (Some(t), format!("altitude error {:.0} ft > {max} ft (lost track)", (cmd.altitude_ft - f.altitude_ft).abs()));
         }
         let last = diverged_at.is_some() || k == ticks;
         let seen = injector.sense(t, &signals_of(&m));

@@ -116,11 +116,11 @@ pub fn scatter(path: &Path, title: &str, x_label: &str, y_label: &str, lines: &[
     for m in markers {
         let style = ShapeStyle { color: m.color.to_rgba(), filled: m.filled, stroke_width: 2 };
         let size = m.size;
-        chart
-            .draw_series(m.points.iter().map(|&(x, y)| Circle::new((x, y), size, style)))
-            .map_err(|e| anyhow!("{e}"))?
-            .label(m.label.clone())
-            .legend(move |(x, y)| Circle::new((x + 10, y), size, style));
+        let drawn = chart.draw_series(m.points.iter().map(|&(x, y)| Circle::new((x, y), size, style))).map_err(|e| anyhow!("{e}"))?;
+        // Unlabelled markers (points on a labelled line) stay out of the legend.
+        if !m.label.is_empty() {
+            drawn.label(m.label.clone()).legend(move |(x, y)| Circle::new((x + 10, y), size, style));
+        }
     }
     chart
         .configure_series_labels()

@@ -455,19 +455,21 @@ impl Default for BusSection {
     }
 }
 
-/// When a run counts as lost.
+/// When a run counts as lost. Keys left out take their defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Divergence {
     pub max_abs_alpha_deg: f64,
     pub max_abs_beta_deg: f64,
     pub min_altitude_ft: f64,
+    /// Lost track: |h_cmd − h| beyond this, ft (off when left out).
+    pub max_altitude_error_ft: Option<f64>,
 }
 
 impl Default for Divergence {
     /// |α| > 40° (far beyond the aerodynamic data, 25°), |β| > 30°, or below 10,000 ft.
     fn default() -> Self {
-        Self { max_abs_alpha_deg: 40.0, max_abs_beta_deg: 30.0, min_altitude_ft: 10_000.0 }
+        Self { max_abs_alpha_deg: 40.0, max_abs_beta_deg: 30.0, min_altitude_ft: 10_000.0, max_altitude_error_ft: None }
     }
 }
 
@@ -610,6 +612,9 @@ impl Scenario {
         range("divergence.max_abs_alpha_deg", d.max_abs_alpha_deg, 1.0, 90.0, "deg")?;
         range("divergence.max_abs_beta_deg", d.max_abs_beta_deg, 1.0, 90.0, "deg")?;
         range("divergence.min_altitude_ft", d.min_altitude_ft, 0.0, 200_000.0, "ft")?;
+        if let Some(e) = d.max_altitude_error_ft {
+            positive("divergence.max_altitude_error_ft", e, 200_000.0, "ft")?;
+        }
         Ok(())
     }
 }

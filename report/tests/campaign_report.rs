@@ -1,0 +1,42 @@
+//! `simbus-report campaign` on a hand-made campaign table whose answers are known.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+#[test]
+fn the_report_states_each_controllers_smallest_surviving_size_and_its_cost() {
+    let dir: PathBuf = std::env::temp_dir().join(format!("simbus-report-campaign-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("campaign.json"),
+        r#"{"name": "hand", "controllers": ["nominal", "adaptive"], "parameters": [{"name": "lambda_e"}, {"name": "fault_time_s"}], "cases": 8, "jobs": 2, "cases_per_minute": 60.0}"#,
+    )
+    .unwrap();
+    // nominal survives λe = 0.8 only; adaptive survives down to 0.4 at both times.
+    let mut csv = String::from("case,controller,lambda_e,fault_time_s,completed,diverged,diverged_at_s,rms_altitude_error_ft,rms_velocity_error_fps,rms_alpha_error_deg\n");
+    for (c, l, t, ok, rms) in [
+        ("nominal", 0.8, 10, true, 0.3),
+        ("nominal", 0.8, 30, true, 0.5),
+        ("nominal", 0.4, 10, false, 0.0),
+        ("nominal", 0.4, 30, false, 0.0),
+        ("adaptive", 0.8, 10, true, 0.1),
+        ("adaptive", 0.8, 30, true, 0.2),
+        ("adaptive", 0.4, 10, true, 0.6),
+        ("adaptive", 0.4, 30, true, 1.0),
+    ] {
+        let at = if ok { String::new() } else { format!("{}", t + 7) };
+        csv += &format!("{c}__{l}__{t},{c},{l},{t},{ok},{},{at},{},1.0,{rms}\n", !ok, rms * 100.0);
+    }
+    std::fs::write(dir.join("campaign.csv"), csv).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_simbus-report")).arg("campaign").arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    // Boundary rows: nominal from 0.8 (mean RMS α 0.4, h 40), adaptive from 0.4 (mean 0.8, 80).
+    assert!(md.contains("| nominal | 0.8 | 0.8 | 0.400 | 40.0 | 1.0 |"), "{md}");
+    assert!(md.contains("| adaptive | 0.4 | 0.4 | 0.800 | 80.0 | 1.0 |"), "{md}");
+    assert!(md.contains("| 0.4 | ✗ 17 | ✗ 37 |"), "{md}");
+    for f in ["boundary.png", "rms_alpha.png", "rms_altitude.png", "map_nominal.png", "map_adaptive.png"] {
+        assert!(dir.join(f).metadata().map(|m| m.len() > 1000).unwrap_or(false), "{f}");
+    }
+}
