@@ -41,6 +41,10 @@ enum Command {
         /// Keep each case's Rerun recording (≈17 MB per 160 s case).
         #[arg(long)]
         record: bool,
+        /// Keep only each finished case's summary, scenario and logs (its trajectory.csv is ≈22 MB
+        /// per 160 s case).
+        #[arg(long, conflicts_with = "record")]
+        lean: bool,
         /// Folder of plant-proc, controller-proc and monitor-proc (default: this binary's folder).
         #[arg(long)]
         bin: Option<PathBuf>,
@@ -72,7 +76,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Run { campaign, jobs, out, record, bin, launcher } => {
+        Command::Run { campaign, jobs, out, record, lean, bin, launcher } => {
             let c = spec::Campaign::load(&campaign)?;
             let jobs = match jobs {
                 Some(0) => return Err(anyhow!("--jobs 0: at least 1")),
@@ -91,7 +95,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let stop = Arc::new(AtomicBool::new(false));
             let flag = stop.clone();
             ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).map_err(|e| anyhow!("installing the Ctrl-C handler: {e}"))?;
-            let opt = runner::Options { out: out.clone(), jobs, record, bin, launcher };
+            let opt = runner::Options { out: out.clone(), jobs, record, lean, bin, launcher };
             let outcome = runner::run(&c, &opt, stop)?;
             let rows = table::write(&c, &out)?;
             let per_minute = if outcome.wall_s > 0.0 { outcome.flown as f64 / outcome.wall_s * 60.0 } else { 0.0 };

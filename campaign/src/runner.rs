@@ -23,6 +23,9 @@ pub struct Options {
     pub jobs: usize,
     /// Keep each case's Rerun recording (17 MB for the paper's 160 s); off by default.
     pub record: bool,
+    /// Once a case is finished, delete its trajectory.csv and schedule.json (≈22 MB for the
+    /// paper's 160 s): only the summary, the scenario and the logs stay.
+    pub lean: bool,
     /// The folder of plant-proc, controller-proc and monitor-proc.
     pub bin: PathBuf,
     /// scripts/run.sh.
@@ -180,5 +183,10 @@ fn fly(case: &Case, opt: &Options, running: &Mutex<Vec<i32>>, stop: &AtomicBool)
     let tmp = dir.join("case.json.tmp");
     std::fs::write(&tmp, serde_json::to_string_pretty(&record)? + "\n")?;
     std::fs::rename(&tmp, dir.join("case.json"))?;
+    if opt.lean {
+        for f in ["trajectory.csv", "schedule.json"] {
+            let _ = std::fs::remove_file(dir.join("run").join(f));
+        }
+    }
     Ok(true)
 }
