@@ -84,7 +84,7 @@ impl X15 {
     }
 
     /// The full evaluation at a state and inputs.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(&self, s: &State, controls: &Controls, faults: &SurfaceFaults) -> Evaluation {
         let flight = AirData::of(s);
         let mass = self.mass_at(s);
