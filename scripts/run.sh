@@ -106,11 +106,14 @@ plant=$!; pids+=("$plant")
 # a process writes one "scheduled crash:" line to its log, which says how to restart it (warm,
 # cold or not; after how many wall-clock seconds). Scheduled crashes do not count as restarts.
 restarts=0; monitor_restarts=0; monitor_done=0; controller_done=0
-controller_crashes=0; monitor_crashes=0
+# Scheduled crashes already in the logs (a reused --out folder) are not this run's.
+controller_crashes=$(grep -c 'scheduled crash:' "$out/controller.log" 2>/dev/null || true); controller_crashes=${controller_crashes:-0}
+monitor_crashes=$(grep -c 'scheduled crash:' "$out/monitor.log" 2>/dev/null || true); monitor_crashes=${monitor_crashes:-0}
 controller_restart_at=""; controller_restart_args=(); monitor_restart_at=""; monitor_restart_args=()
 # Wall-clock deadlines in microseconds (bash's EPOCHREALTIME).
 now() { echo "${EPOCHREALTIME/[.,]/}"; }
-later() { awk -v a="$1" -v n="$(now)" 'BEGIN { printf "%d", n + a * 1e6 }'; }
+# (awk converts only the delay: mawk's printf %d stops at 2³¹ − 1.)
+later() { echo $(( $(now) + $(awk -v a="$1" 'BEGIN { printf "%.0f", a * 1e6 }') )); }
 due() { [ -n "$1" ] && [ "$(now)" -ge "$1" ]; }
 # The last "scheduled crash:" line of a log, if there are more of them than `seen`.
 scheduled() { local n; n=$(grep -c 'scheduled crash:' "$1" 2>/dev/null || true); [ "${n:-0}" -gt "$2" ] && grep 'scheduled crash:' "$1" | tail -n 1; }

@@ -45,10 +45,13 @@ pub fn case_dir(out: &Path, case: &Case) -> PathBuf {
     out.join("cases").join(&case.id)
 }
 
-/// The record a finished case leaves, if it has one.
+/// The record a finished case leaves, if it has one and it is of this very case: the same
+/// scenario (an edited campaign or base scenario makes its cases new ones) and controller.
 pub fn finished(out: &Path, case: &Case) -> Option<Value> {
-    let text = std::fs::read_to_string(case_dir(out, case).join("case.json")).ok()?;
-    serde_json::from_str(&text).ok()
+    let dir = case_dir(out, case);
+    let record: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("case.json")).ok()?).ok()?;
+    let flown = std::fs::read_to_string(dir.join("scenario.toml")).ok()?;
+    (flown == case.scenario_text && record["controller"] == case.controller.name()).then_some(record)
 }
 
 /// Runs every unfinished case.

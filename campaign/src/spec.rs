@@ -155,8 +155,10 @@ impl Campaign {
         let base_text = std::fs::read_to_string(&base_path).map_err(|e| invalid(format!("`base` = {}: cannot read: {e}", base_path.display())))?;
         Scenario::parse(&base_text, &base_path).map_err(|e| invalid(format!("`base`: {e}")))?;
         let mut base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
-        for (key, value) in &file.fixed {
-            *create(&mut base, key).ok_or_else(|| invalid(format!("`fixed.{key}`: no such place in the base scenario")))? = value.clone();
+        let mut fixed = Vec::new();
+        flatten("", &file.fixed, &mut fixed);
+        for (key, value) in fixed {
+            *create(&mut base, &key).ok_or_else(|| invalid(format!("`fixed.{key}`: no such place in the base scenario")))? = value;
         }
 
         if file.controllers.is_empty() {
@@ -182,6 +184,9 @@ impl Campaign {
                 (None, Some(v), None, None) if !v.is_empty() => {}
                 (None, _, _, _) => return Err(invalid(format!("`{}`: a grid parameter gives a non-empty `values` list (min/max are for a [sample])", field("values")))),
                 (Some(_), Some(v), None, None) if !v.is_empty() => {}
+                (Some(_), None, Some(lo), Some(hi)) if p.integer && lo.is_finite() && hi.is_finite() && lo.ceil() > hi.floor() => {
+                    return Err(invalid(format!("`{}`: min = {lo}, max = {hi} holds no whole number (integer = true)", field("min"))));
+                }
                 (Some(_), None, Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi => {}
                 (Some(_), _, _, _) => return Err(invalid(format!("`{}`: a sampled parameter gives either `values` to choose from or finite `min` ≤ `max`", field("values")))),
             }
@@ -219,6 +224,10 @@ impl Campaign {
             })?;
             for &controller in &file.controllers {
                 let id = sanitize(&format!("{}__{id_values}", controller.name()));
+                if let Some(other) = cases.iter().find(|c: &&Case| c.id == id) {
+                    let show = |v: &[Value]| v.iter().map(Value::cell).collect::<Vec<_>>().join(", ");
+                    return Err(invalid(format!("the parameter sets ({}) and ({}) name the same case {id}: give each value once", show(&other.values), show(values))));
+                }
                 cases.push(Case { id, controller, values: values.clone(), scenario_text: scenario_text.clone() });
             }
         }
@@ -273,6 +282,18 @@ fn lookup<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Val
         }
     }
     Some(v)
+}
+
+/// The leaves of a table as dotted keys: `[fixed] divergence.x = 1` (a nested table) and
+/// `"divergence.x" = 1` (a quoted key) both set `divergence.x` alone.
+fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(t) => flatten(&key, t, out),
+            v => out.push((key, v.clone())),
+        }
+    }
 }
 
 /// Like [`lookup`], creating missing tables and the last key (arrays must exist).
@@ -349,6 +370,24 @@ mod tests {
         let c = Campaign::load(&write(&dir("fixed"), &text)).unwrap();
         let s = Scenario::parse(&c.cases[0].scenario_text, Path::new("x")).unwrap();
         assert_eq!((s.divergence.max_altitude_error_ft, s.bus.max_wait_s, s.divergence.min_altitude_ft), (Some(5000.0), 5.0, 10_000.0));
+    }
+
+    #[test]
+    fn fixed_keys_as_a_nested_table_set_their_leaves_only() {
+        let text = format!("{GRID}[fixed]\ndivergence.max_altitude_error_ft = 4000.0\n");
+        let c = Campaign::load(&write(&dir("nested"), &text)).unwrap();
+        let s = Scenario::parse(&c.cases[0].scenario_text, Path::new("x")).unwrap();
+        assert_eq!((s.divergence.max_altitude_error_ft, s.divergence.max_abs_alpha_deg), (Some(4000.0), 40.0));
+    }
+
+    #[test]
+    fn values_that_name_the_same_case_and_empty_integer_ranges_are_refused() {
+        let e = Campaign::load(&write(&dir("dup"), &GRID.replace("[1.0, 0.5, 0.25]", "[0.5, 0.50]"))).unwrap_err().to_string();
+        assert!(e.contains("name the same case"), "{e}");
+        let text = "name = \"s\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\"]\n[sample]\ncases = 2\nseed = 3\n\
+            [[parameter]]\nname = \"t\"\nset = \"fault[0].start_s\"\nmin = 2.5\nmax = 2.9\ninteger = true\n";
+        let e = Campaign::load(&write(&dir("int"), text)).unwrap_err().to_string();
+        assert!(e.contains("parameter[0].min") && e.contains("no whole number"), "{e}");
     }
 
     #[test]

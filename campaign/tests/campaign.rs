@@ -121,4 +121,15 @@ fn an_interrupted_campaign_resumes_without_flying_finished_cases_again() {
         assert_eq!(std::fs::metadata(p).unwrap().modified().unwrap(), t, "{} was flown again", p.display());
     }
     assert_eq!(std::fs::read_to_string(out.join("campaign.csv")).unwrap().lines().count(), 9);
+
+    // An edited campaign (another seed: other draws) makes new cases: nothing is taken from
+    // the old flights.
+    let table_before = std::fs::read_to_string(out.join("campaign.csv")).unwrap();
+    std::fs::write(&c, std::fs::read_to_string(&c).unwrap().replace("seed = 5", "seed = 6")).unwrap();
+    let o = campaign_sh(&c, &out, 2).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("already finished"));
+    let table_after = std::fs::read_to_string(out.join("campaign.csv")).unwrap();
+    assert_eq!(table_after.lines().count(), 9);
+    assert_ne!(table_after.lines().nth(1), table_before.lines().nth(1));
 }

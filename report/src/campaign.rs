@@ -1,7 +1,8 @@
 //! The campaign report: `REPORT.md` and its figures from a campaign folder's `campaign.csv` and
 //! `campaign.json` (written by `simbus-campaign run`).
 //!
-//! The first swept parameter is the fault's size (e.g. λe) and the second, if any, its time; a
+//! The first swept parameter is the fault's size (e.g. λe) and the second, if any, its time
+//! (further parameters are aggregated over: a cell survives when all its cases do); a
 //! larger value of the first is taken to be the milder fault (as for an effectiveness λ), which
 //! the report says where it uses it. Survival means the run completed: no divergence and no abort.
 
@@ -9,7 +10,6 @@ use crate::plot::{self, Markers, Series};
 use anyhow::{bail, Context, Result};
 use plotters::style::RGBColor;
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -152,7 +152,10 @@ impl Table {
             .second_values()
             .into_iter()
             .map(|s| {
-                let b = walk(&|v| self.of(controller).find(|r| num(&r.params[0]) == Some(v) && self.second_of(r) == s).map(|r| r.survived));
+                let b = walk(&|v| {
+                    let cases: Vec<&CaseRow> = self.of(controller).filter(|r| num(&r.params[0]) == Some(v) && self.second_of(r) == s).collect();
+                    (!cases.is_empty()).then(|| cases.iter().all(|r| r.survived))
+                });
                 (s, b)
             })
             .collect();
@@ -260,19 +263,20 @@ pub fn report(dir: &Path) -> Result<()> {
 
         if let Some(p2) = p2 {
             writeln!(md, "\n## Divergence map: `{p1}` × `{p2}`\n\n✓ survived; ✗ t: diverged at t s; ✗ aborted.\n")?;
-            for (i, c) in t.controllers.iter().enumerate() {
+            for c in &t.controllers {
                 writeln!(md, "**{c}**\n\n| `{p1}` \\ `{p2}` | {} |\n|---|{}", seconds.join(" | "), "---|".repeat(seconds.len()))?;
-                let mut map: BTreeMap<(String, String), &CaseRow> = BTreeMap::new();
-                for r in t.of(c) {
-                    map.insert((r.params[0].clone(), r.params[1].clone()), r);
-                }
                 for &v in &firsts {
                     let cells: Vec<String> = seconds
                         .iter()
-                        .map(|s| match t.of(c).find(|r| num(&r.params[0]) == Some(v) && &r.params[1] == s) {
-                            None => " ".to_owned(),
-                            Some(r) if r.survived => "✓".to_owned(),
-                            Some(r) => r.diverged_at_s.map_or("✗ aborted".to_owned(), |d| format!("✗ {d:.0}")),
+                        .map(|s| {
+                            // Every case in the cell (more than one with further parameters): ✓ only if all survived.
+                            let cell: Vec<&CaseRow> = t.of(c).filter(|r| num(&r.params[0]) == Some(v) && &r.params[1] == s).collect();
+                            let lost: Vec<&&CaseRow> = cell.iter().filter(|r| !r.survived).collect();
+                            match (cell.is_empty(), lost.first()) {
+                                (true, _) => " ".to_owned(),
+                                (false, None) => "✓".to_owned(),
+                                (false, Some(_)) => lost.iter().filter_map(|r| r.diverged_at_s).min_by(f64::total_cmp).map_or("✗ aborted".to_owned(), |d| format!("✗ {d:.0}")),
+                            }
                         })
                         .collect();
                     writeln!(md, "| {v} | {} |", cells.join(" | "))?;
@@ -287,7 +291,6 @@ pub fn report(dir: &Path) -> Result<()> {
                     let file = format!("map_{}.png", c.replace(|ch: char| !ch.is_ascii_alphanumeric(), "_"));
                     plot::scatter(&dir.join(&file), &format!("{c}: survived (filled) and lost (open), {p1} × {p2}"), p2, p1, &[], &markers, (800, 560))?;
                     writeln!(md, "![{c} divergence map]({file})\n")?;
-                    let _ = i;
                 }
             }
         }

@@ -319,12 +319,12 @@ impl Fault {
         matches!(self, Fault::ControllerCrash { .. } | Fault::ControllerHang { .. } | Fault::MonitorCrash { .. })
     }
 
-    /// Whether the fault acts at `t_s`. A plant fault acts over [start, end); a process fault
-    /// on the one tick of length `dt_s` where it happens.
+    /// Whether the fault acts at `t_s` (a tick's time, k·dt). A plant fault acts over
+    /// [start, end); a process fault on exactly one tick, the nearest to its start.
     pub fn is_active(&self, t_s: f64, dt_s: f64) -> bool {
         let (start, end) = self.window();
         if self.is_process() {
-            return t_s >= start && t_s < start + dt_s;
+            return (t_s / dt_s).round() == (start / dt_s).round();
         }
         t_s >= start && end.is_none_or(|e| t_s < e)
     }
@@ -606,6 +606,23 @@ impl Scenario {
             }
         }
         self.check_contradictions(path)?;
+        // A dead or hung controller is waited for at most bus.max_wait_s: a restart or a hang
+        // (under the wait policy) that outlasts it could never be seen.
+        for (i, f) in self.faults.iter().enumerate() {
+            let outlasts = match *f {
+                Fault::ControllerCrash { restart, restart_after_s, .. } if restart != Restart::None => Some(("restart_after_s", restart_after_s)),
+                Fault::ControllerHang { duration_s, .. } if self.bus.on_controller_silent == SilentPolicy::Wait => Some(("duration_s", duration_s)),
+                _ => None,
+            };
+            if let Some((key, v)) = outlasts.filter(|&(_, v)| v >= self.bus.max_wait_s) {
+                return Err(ScenarioError::Range {
+                    path: path.into(),
+                    key: format!("fault[{i}].{key}"),
+                    value: v.to_string(),
+                    allowed: format!("less than bus.max_wait_s = {} s (the plant gives up waiting for a controller after that; raise it to test a longer outage)", self.bus.max_wait_s),
+                });
+            }
+        }
         positive("bus.controller_deadline_s", self.bus.controller_deadline_s, 60.0, "s")?;
         positive("bus.max_wait_s", self.bus.max_wait_s, 3_600.0, "s")?;
         let d = &self.divergence;
@@ -798,6 +815,13 @@ start_s = 3.0
         // A process fault is an instant: active on its own tick only.
         let crash = &s.faults[10];
         assert!(crash.is_active(4.0, 0.01) && !crash.is_active(4.01, 0.01) && !crash.is_active(3.99, 0.01));
+        // One tick exactly, also where k·dt rounds near the start (16.1 s: ticks 1610 and 1611
+        // both lie within dt of it in floating point).
+        let at = |start: f64| Fault::ControllerHang { start_s: start, duration_s: 1.0 };
+        for start in (1..1600).map(|k| k as f64 * 0.1) {
+            let ticks: Vec<u64> = (0..16_001u64).filter(|&k| at(start).is_active(k as f64 * 0.01, 0.01)).collect();
+            assert_eq!(ticks.len(), 1, "{start} s active at ticks {ticks:?}");
+        }
     }
 
     #[test]
@@ -815,6 +839,8 @@ start_s = 3.0
         assert!(e.contains("gamma"), "{e}");
         let e = with_faults("[[fault]]\nkind = \"controller-crash\"\nstart_s = 20.0\nrestart = \"warm\"\n").unwrap_err().to_string();
         assert!(e.contains("fault[0].start_s") && e.contains("a tick inside the run"), "{e}");
+        let e = with_faults("[[fault]]\nkind = \"controller-crash\"\nstart_s = 2.0\nrestart = \"warm\"\nrestart_after_s = 12.0\n").unwrap_err().to_string();
+        assert!(e.contains("fault[0].restart_after_s") && e.contains("bus.max_wait_s = 10"), "{e}");
         let e = with_faults("[[fault]]\nkind = \"command-drop\"\nstart_s = 2.0\nprobability = 1.5\nseed = 1\n").unwrap_err().to_string();
         assert!(e.contains("fault[0].probability") && e.contains("0 to 1"), "{e}");
     }

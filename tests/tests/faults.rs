@@ -230,7 +230,7 @@ fn plant_faults_on_the_bus_fly_bit_for_bit_as_in_one_process() {
 
 #[test]
 fn a_controller_crash_restarts_warm_cold_or_not_as_the_fault_says() {
-    let crash = |restart: &str| format!("[[fault]]\nkind = \"controller-crash\"\nstart_s = 15.0\nrestart = \"{restart}\"\nrestart_after_s = 0.3\n");
+    let crash = |restart: &str| format!("[[fault]]\nkind = \"controller-crash\"\nstart_s = 15.0\nrestart = \"{restart}\"\nrestart_after_s = 1.5\n");
     let reference = fly("crash-reference", "");
     // Warm: the trajectory goes on as if nothing happened.
     let (out, summary, o) = launch("crash-warm", &crash("warm"), "");
@@ -243,7 +243,9 @@ fn a_controller_crash_restarts_warm_cold_or_not_as_the_fault_says() {
     assert_eq!(b.column("fault_active").iter().filter(|&&m| m == 1.0).count(), 1);
     let events = summary["controller_events"].as_array().unwrap();
     assert!(events.iter().any(|e| e["kind"] == "restart" && e["start"] == "warm" && e["tick"] == 1500), "{events:?}");
-    assert!(String::from_utf8_lossy(&o.stderr).contains("crashed as scheduled; warm restart in 0.3 s"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("crashed as scheduled; warm restart in 1.5 s"));
+    // The plant waited the restart delay out (the 40 s flight alone takes ~0.2 s).
+    assert!(summary["wall_time_s"].as_f64().unwrap() > 1.5, "{summary}");
     // Cold: recorded as cold at the fault's tick, and the trajectory changes after it.
     let (out, summary, o) = launch("crash-cold", &crash("cold"), "");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
