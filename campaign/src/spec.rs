@@ -391,6 +391,21 @@ mod tests {
     }
 
     #[test]
+    fn the_committed_campaigns_expand_to_valid_cases() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let sweep = Campaign::load(&root.join("campaigns/paper-elevator-sweep.toml")).unwrap();
+        assert_eq!(sweep.cases.len(), 180);
+        let tails = Campaign::load(&root.join("campaigns/tail-damage-sample.toml")).unwrap();
+        assert_eq!(tails.cases.len(), 90);
+        // A word parameter: both tails drawn, set into the scenario as the surface.
+        let surfaces: std::collections::BTreeSet<String> = tails.cases.iter().map(|c| c.values[2].cell()).collect();
+        assert_eq!(surfaces.into_iter().collect::<Vec<_>>(), ["left-stabilizer", "right-stabilizer"]);
+        let case = tails.cases.iter().find(|c| c.values[2].cell() == "left-stabilizer").unwrap();
+        let s = Scenario::parse(&case.scenario_text, Path::new("x")).unwrap();
+        assert!(matches!(s.faults[0], simbus_shared::scenario::Fault::SurfaceEffectiveness { surface: simbus_shared::scenario::Surface::LeftStabilizer, .. }));
+    }
+
+    #[test]
     fn a_sample_is_seeded_and_shared_by_the_controllers() {
         let text = "name = \"s\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\", \"adaptive\"]\n[sample]\ncases = 5\nseed = 3\n\
             [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nmin = 0.1\nmax = 1.0\n";

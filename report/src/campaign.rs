@@ -14,6 +14,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 const COLORS: [RGBColor; 3] = [RGBColor(200, 30, 30), RGBColor(20, 90, 200), RGBColor(20, 150, 60)];
+/// Most distinct values of a parameter for which the report prints per-value tables.
+const GRID_MAX: usize = 15;
 const GREEN: RGBColor = RGBColor(30, 150, 60);
 const RED: RGBColor = RGBColor(200, 30, 30);
 
@@ -169,8 +171,12 @@ impl Table {
     }
 }
 
+/// A parameter value as the campaign gave it (0.4), or to 3 decimals when drawn (0.193).
 fn fmt_opt(v: Option<f64>) -> String {
-    v.map_or("none".to_owned(), |v| format!("{v}"))
+    v.map_or("none".to_owned(), |v| {
+        let exact = format!("{v}");
+        if exact.len() <= 6 { exact } else { format!("{v:.3}") }
+    })
 }
 
 fn fmt_metric(v: Option<f64>, digits: usize) -> String {
@@ -212,7 +218,9 @@ pub fn report(dir: &Path) -> Result<()> {
             let m = |f: fn(&CaseRow) -> f64, d| fmt_metric(at.and_then(|v| t.mean_at(c, v, f)), d);
             writeln!(md, "| {c} | {} | {} | {} | {} | {} |", fmt_opt(at), fmt_opt(b.survives_some_at), m(|r| r.rms_alpha_deg, 3), m(|r| r.rms_altitude_ft, 1), m(|r| r.rms_velocity_fps, 1))?;
         }
-        if let Some(p2) = p2 {
+        // Per-value tables only for a grid (a sample's values are all different: the figures show it).
+        let grid = firsts.len() <= GRID_MAX && seconds.len() <= GRID_MAX;
+        if let (Some(p2), true) = (p2, grid) {
             writeln!(md, "\nThe boundary at each `{p2}` (the smallest `{p1}` from which every milder case survived):\n")?;
             writeln!(md, "| `{p2}` | {} |\n|---|{}", t.controllers.join(" | "), "---|".repeat(t.controllers.len()))?;
             let bounds: Vec<Boundary> = t.controllers.iter().map(|c| t.boundary(c)).collect();
@@ -240,8 +248,10 @@ pub fn report(dir: &Path) -> Result<()> {
         }
 
         writeln!(md, "\n## Tracking error vs `{p1}`\n\nMean over the surviving cases at each value (– where none survived).\n")?;
-        writeln!(md, "| `{p1}` | {} |\n|---|{}", t.controllers.iter().map(|c| format!("{c}: RMS α − α_m (deg) / h (ft)")).collect::<Vec<_>>().join(" | "), "---|".repeat(t.controllers.len()))?;
-        for &v in &firsts {
+        if grid {
+            writeln!(md, "| `{p1}` | {} |\n|---|{}", t.controllers.iter().map(|c| format!("{c}: RMS α − α_m (deg) / h (ft)")).collect::<Vec<_>>().join(" | "), "---|".repeat(t.controllers.len()))?;
+        }
+        for &v in firsts.iter().take(if grid { usize::MAX } else { 0 }) {
             let cells: Vec<String> = t
                 .controllers
                 .iter()
@@ -262,8 +272,12 @@ pub fn report(dir: &Path) -> Result<()> {
         }
 
         if let Some(p2) = p2 {
-            writeln!(md, "\n## Divergence map: `{p1}` × `{p2}`\n\n✓ survived; ✗ t: diverged at t s; ✗ aborted.\n")?;
+            writeln!(md, "\n## Divergence map: `{p1}` × `{p2}`\n")?;
+            if grid {
+                writeln!(md, "✓ survived; ✗ t: lost at t s; ✗ aborted.\n")?;
+            }
             for c in &t.controllers {
+                if grid {
                 writeln!(md, "**{c}**\n\n| `{p1}` \\ `{p2}` | {} |\n|---|{}", seconds.join(" | "), "---|".repeat(seconds.len()))?;
                 for &v in &firsts {
                     let cells: Vec<String> = seconds
@@ -282,6 +296,7 @@ pub fn report(dir: &Path) -> Result<()> {
                     writeln!(md, "| {v} | {} |", cells.join(" | "))?;
                 }
                 writeln!(md)?;
+                }
                 if seconds.iter().all(|s| num(s).is_some()) {
                     let pts = |ok: bool| t.of(c).filter(|r| r.survived == ok).filter_map(|r| Some((num(&r.params[1])?, num(&r.params[0])?))).collect::<Vec<_>>();
                     let markers = [
