@@ -59,6 +59,28 @@ fn campaign_sh(campaign: &Path, out: &Path, jobs: usize) -> Command {
     c
 }
 
+/// A running process, read from /proc.
+struct Process {
+    pid: i32,
+    parent: i32,
+    cmdline: String,
+}
+
+fn processes() -> Vec<Process> {
+    let mut v = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let (Ok(stat), Ok(cmdline)) = (std::fs::read_to_string(entry.path().join("stat")), std::fs::read(entry.path().join("cmdline"))) else { continue };
+        // "pid (comm) state ppid …": the parent is the second field after the closing parenthesis.
+        let Some(parent) = stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().nth(1)?.parse().ok()) else { continue };
+        let cmdline = String::from_utf8_lossy(&cmdline).replace('\0', " ");
+        if pid != std::process::id() as i32 {
+            v.push(Process { pid, parent, cmdline });
+        }
+    }
+    v
+}
+
 fn finished_cases(out: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(out.join("cases")).into_iter().flatten().flatten().map(|e| e.path().join("case.json")).filter(|p| p.exists()).collect();
     v.sort();
@@ -98,10 +120,8 @@ fn an_interrupted_campaign_resumes_without_flying_finished_cases_again() {
         std::thread::sleep(Duration::from_millis(20));
     }
     // Ctrl-C to the campaign (its runner stops the case in flight).
-    let runner = Command::new("pgrep").args(["-P", &child.id().to_string(), "simbus-campaign"]).output().unwrap();
-    let pid = String::from_utf8_lossy(&runner.stdout).trim().to_string();
-    assert!(!pid.is_empty(), "no simbus-campaign under campaign.sh");
-    Command::new("kill").args(["-INT", &pid]).status().unwrap();
+    let runner = processes().into_iter().find(|p| p.parent == child.id() as i32 && p.cmdline.contains("simbus-campaign")).expect("simbus-campaign under campaign.sh");
+    assert_eq!(unsafe { libc::kill(runner.pid, libc::SIGINT) }, 0);
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "interrupted campaigns exit 130");
     let before = finished_cases(&out);
@@ -109,8 +129,8 @@ fn an_interrupted_campaign_resumes_without_flying_finished_cases_again() {
     let stamps: Vec<_> = before.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
     // No trio of the stopped case is left running.
     std::thread::sleep(Duration::from_millis(500));
-    let left = Command::new("pgrep").args(["-f", &out.display().to_string()]).output().unwrap();
-    assert!(left.stdout.is_empty(), "processes left: {}", String::from_utf8_lossy(&left.stdout));
+    let left: Vec<String> = processes().into_iter().filter(|p| p.cmdline.contains(&out.display().to_string())).map(|p| p.cmdline).collect();
+    assert!(left.is_empty(), "processes left: {left:?}");
 
     let o = campaign_sh(&c, &out, 2).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
