@@ -342,7 +342,7 @@ mod tests {
     }
 
     fn dir(name: &str) -> PathBuf {
-        std::env::temp_dir().join(format!("simbus-campaign-spec-{}-{name}", std::process::id()))
+        simbus_tests::scratch("simbus-campaign-spec", name)
     }
 
     const GRID: &str = "name = \"g\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\", \"adaptive\"]\n\

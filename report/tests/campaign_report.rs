@@ -5,8 +5,7 @@ use std::process::Command;
 
 #[test]
 fn the_report_states_each_controllers_smallest_surviving_size_and_its_cost() {
-    let dir: PathBuf = std::env::temp_dir().join(format!("simbus-report-campaign-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir: PathBuf = simbus_tests::scratch("simbus-report-campaign", "hand");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
         dir.join("campaign.json"),
