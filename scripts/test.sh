@@ -2,7 +2,7 @@
 # The project's tests, on a fresh machine: installs what the viewer tests need when it is
 # missing (the Rerun viewer matching the SDK from PyPI; Xvfb and Mesa's software Vulkan from
 # Debian), then runs every test of the workspace.
-#   scripts/test.sh [cargo test arguments]
+#   scripts/test.sh [cargo test arguments]      # the README's test command; .ci/run is exactly it
 # An install that fails is reported and the tests run anyway: only the viewer tests need these,
 # and they then fail saying what is missing.
 set -uo pipefail
@@ -23,4 +23,12 @@ if ! command -v xvfb-run >/dev/null || ! ldconfig -p | grep -q libvulkan.so.1; t
     echo "scripts/test.sh: installing xvfb libvulkan1 mesa-vulkan-drivers" >&2
     apt_install xvfb libvulkan1 mesa-vulkan-drivers || echo "scripts/test.sh: warning: could not install xvfb and software Vulkan; the viewer test will fail" >&2
 fi
-exec cargo test --workspace "$@"
+# The last line totals every test binary's result (cargo's own last line is a doc-test
+# binary's, often "0 passed", which would read as if nothing ran).
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+status=0
+cargo test --workspace "$@" 2>&1 | tee "$log" || status=$?
+total() { awk -v word="$1" '/^test result:/ {for (i = 1; i <= NF; i++) if ($(i+1) ~ "^" word) s += $i} END {print s + 0}' "$log"; }
+echo "tests: $(total passed) passed, $(total failed) failed"
+exit "$status"
