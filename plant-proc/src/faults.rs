@@ -42,26 +42,10 @@ fn surface_index(surface: Surface) -> usize {
     }
 }
 
-/// Actuator faults active at `t_s` (the paper's Λ among them).
-pub fn surface_faults(faults: &[Fault], t_s: f64, dt_s: f64) -> SurfaceFaults {
-    let mut f = SurfaceFaults::default();
-    for fault in faults.iter().filter(|f| f.is_active(t_s, dt_s)) {
-        match *fault {
-            Fault::ChannelEffectiveness { lambda, .. } => {
-                for (c, l) in f.channel_effectiveness.iter_mut().zip(lambda) {
-                    *c *= l;
-                }
-            }
-            Fault::SurfaceEffectiveness { surface, effectiveness, .. } => f.surface_effectiveness[surface_index(surface)] *= effectiveness,
-            Fault::StuckSurface { surface, at_deg: None, .. } => f.stuck[surface_index(surface)] = true,
-            Fault::StuckSurface { surface, at_deg: Some(a), .. } => f.jammed_at_rad[surface_index(surface)] = Some(a.to_radians()),
-            Fault::FloatingSurface { surface, .. } => f.surface_effectiveness[surface_index(surface)] = 0.0,
-            Fault::RateLimit { surface, rate_dps, .. } => f.rate_limit_rad_s[surface_index(surface)] = Some(rate_dps.to_radians()),
-            Fault::Saturation { surface, limit_deg, .. } => f.travel_limit_rad[surface_index(surface)] = Some(limit_deg.to_radians()),
-            _ => {}
-        }
-    }
-    f
+/// The indices of the set bits of a fault mask (the faults acting), lowest first. A mask is a
+/// plain number, so loops over it may update the injector's state as they go.
+fn bits(mask: u32) -> impl Iterator<Item = usize> {
+    (0..u32::BITS as usize).filter(move |&i| mask & (1 << i) != 0)
 }
 
 /// The plant's fault state over a run.
@@ -111,19 +95,33 @@ impl Injector {
         }
     }
 
-    fn active(&self, t_s: f64) -> impl Iterator<Item = (usize, &Fault)> {
-        let dt = self.dt_s;
-        self.faults.iter().enumerate().filter(move |(_, f)| f.is_active(t_s, dt))
-    }
-
     /// Bit i set while `fault[i]` acts.
     pub fn active_mask(&self, t_s: f64) -> u32 {
-        self.active(t_s).fold(0, |m, (i, _)| m | 1 << i)
+        self.faults.iter().enumerate().filter(|(_, f)| f.is_active(t_s, self.dt_s)).fold(0, |m, (i, _)| m | 1 << i)
     }
 
-    /// Actuator faults for the step from `t_s`.
+
+
+    /// Actuator faults (the paper's Λ among them) for the step from `t_s`.
     pub fn surfaces(&self, t_s: f64) -> SurfaceFaults {
-        surface_faults(&self.faults, t_s, self.dt_s)
+        let mut f = SurfaceFaults::default();
+        for i in bits(self.active_mask(t_s)) {
+            match self.faults[i] {
+                Fault::ChannelEffectiveness { lambda, .. } => {
+                    for (c, l) in f.channel_effectiveness.iter_mut().zip(lambda) {
+                        *c *= l;
+                    }
+                }
+                Fault::SurfaceEffectiveness { surface, effectiveness, .. } => f.surface_effectiveness[surface_index(surface)] *= effectiveness,
+                Fault::StuckSurface { surface, at_deg: None, .. } => f.stuck[surface_index(surface)] = true,
+                Fault::StuckSurface { surface, at_deg: Some(a), .. } => f.jammed_at_rad[surface_index(surface)] = Some(a.to_radians()),
+                Fault::FloatingSurface { surface, .. } => f.surface_effectiveness[surface_index(surface)] = 0.0,
+                Fault::RateLimit { surface, rate_dps, .. } => f.rate_limit_rad_s[surface_index(surface)] = Some(rate_dps.to_radians()),
+                Fault::Saturation { surface, limit_deg, .. } => f.travel_limit_rad[surface_index(surface)] = Some(limit_deg.to_radians()),
+                _ => {}
+            }
+        }
+        f
     }
 
     /// What the controller sees at this tick, given the truth.
@@ -133,8 +131,8 @@ impl Injector {
         }
         self.truth.push_back(*truth);
         let mut seen = *truth;
-        let active: Vec<usize> = self.active(t_s).map(|(i, _)| i).collect();
-        for &i in &active {
+        let mask = self.active_mask(t_s);
+        for i in bits(mask) {
             match self.faults[i] {
                 Fault::SensorDelay { signal, ticks, .. } => {
                     let back = (ticks as usize).min(self.truth.len() - 1);
@@ -147,7 +145,7 @@ impl Injector {
                 _ => {}
             }
         }
-        for &i in &active {
+        for i in bits(mask) {
             match self.faults[i] {
                 Fault::SensorBias { signal, bias, .. } => seen[signal.index()] += bias * signal.to_model(),
                 Fault::SensorNoise { signal, sigma, .. } => {
@@ -160,7 +158,7 @@ impl Injector {
         }
         // A frozen fault that ended lets go of its value (a later one of the same signal freezes anew).
         for (i, f) in self.faults.iter().enumerate() {
-            if matches!(f, Fault::SensorFrozen { .. }) && !active.contains(&i) {
+            if matches!(f, Fault::SensorFrozen { .. }) && mask & (1 << i) == 0 {
                 self.frozen[i] = None;
             }
         }
@@ -175,8 +173,8 @@ impl Injector {
         }
         self.commands.push_back(answer);
         let (mut applied, mut status) = (answer, command::FRESH);
-        let active: Vec<usize> = self.active(t_s).map(|(i, _)| i).collect();
-        for &i in &active {
+        let mask = self.active_mask(t_s);
+        for i in bits(mask) {
             if let Fault::CommandDelay { ticks, .. } = self.faults[i] {
                 let back = (ticks as usize).min(self.commands.len() - 1);
                 applied = self.commands[self.commands.len() - 1 - back];
@@ -184,7 +182,7 @@ impl Injector {
                 self.delayed_commands += 1;
             }
         }
-        for &i in &active {
+        for i in bits(mask) {
             if let Fault::CommandDrop { probability, .. } = self.faults[i] {
                 let stream = self.streams[i].as_mut().expect("a drop fault has its stream");
                 let lost = stream.random::<f64>() < probability;
