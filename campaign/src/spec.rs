@@ -176,7 +176,7 @@ impl Campaign {
                 return Err(invalid(format!("`{}` = {:?} is used twice", field("name"), p.name)));
             }
             for key in p.set.list() {
-                if lookup(&mut base.clone(), key).is_none() {
+                if lookup(&mut base, key).is_none() {
                     return Err(invalid(format!("`{}` = {key:?}: the base scenario has no such key (e.g. \"fault[0].start_s\", \"fault[0].lambda[1]\")", field("set"))));
                 }
             }

@@ -279,7 +279,7 @@ fn run(cli: Cli) -> Result<()> {
                     // A scheduled monitor crash: one line for the launcher, then a real crash
                     // (SIGABRT; what is buffered is lost, as in any crash). The restarted monitor is
                     // told which crashes are behind it.
-                    for (i, f) in faults.iter().enumerate().take(32) {
+                    for (i, f) in faults.iter().enumerate() {
                         if let Fault::MonitorCrash { restart_after_s, .. } = f {
                             if p.fault_active & (1 << i) != 0 && cli.faults_done_through.is_none_or(|done| next > done) {
                                 let restart = restart_after_s.map_or("none".to_string(), |d| d.to_string());
@@ -290,7 +290,7 @@ fn run(cli: Cli) -> Result<()> {
                     }
                     // The plant's mask says which faults act (bit i: fault[i]): each start and end
                     // goes to the fault log and to the fault's own entity.
-                    for (i, f) in faults.iter().enumerate().take(32) {
+                    for (i, f) in faults.iter().enumerate() {
                         let on = p.fault_active & (1 << i) != 0;
                         if on != fault_on[i] {
                             let text = match (on, f.is_process()) {

@@ -182,12 +182,13 @@ impl SetBuilder {
     /// with its antiderivative at α = 0 as a curve of its own.
     fn integrated_bands(&mut self, t: &BandTable) -> Bands {
         let mut bands = self.bands(t);
-        let rows: Vec<Vec<f64>> = t.values.iter().map(|row| hold_missing(row)).collect();
         // ∫_{c₀}^0 is linear in the band values, Σ_k w_k·v_k(M); on one Mach grid the same
         // combination of the bands' Hermite data (values and PCHIP slopes) is that curve exactly.
-        let n = rows.len();
+        let n = t.alpha_deg.len();
         let weights: Vec<f64> = (0..n).map(|k| bands.antiderivative(&unit(n, k), 0.0)).collect();
         let (mut y, mut m) = (vec![0.0; t.mach.len()], vec![0.0; t.mach.len()]);
+        // The band curves just added, missing cells already held.
+        let rows: Vec<Vec<f64>> = self.curves[bands.first..bands.first + n].iter().map(|(_, v, _)| v.clone()).collect();
         for (row, w) in rows.iter().zip(&weights) {
             let mut d = vec![0.0; row.len()];
             slopes(t.mach, row, &mut d);
