@@ -23,12 +23,13 @@ if ! command -v xvfb-run >/dev/null || ! ldconfig -p | grep -q libvulkan.so.1; t
     echo "scripts/test.sh: installing xvfb libvulkan1 mesa-vulkan-drivers" >&2
     apt_install xvfb libvulkan1 mesa-vulkan-drivers || echo "scripts/test.sh: warning: could not install xvfb and software Vulkan; the viewer test will fail" >&2
 fi
-# The last line totals every test binary's result (cargo's own last line is a doc-test
-# binary's, often "0 passed", which would read as if nothing ran).
+# Every test binary runs even after one fails (--no-fail-fast), so one failure cannot hide the
+# others' results. The last line totals every test binary's result (cargo's own last line is a
+# doc-test binary's, often "0 passed", which would read as if nothing ran).
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-cargo test --workspace "$@" 2>&1 | tee "$log" || status=$?
+cargo test --workspace --no-fail-fast "$@" 2>&1 | tee "$log" || status=$?
 total() { awk -v word="$1" '/^test result:/ {for (i = 1; i <= NF; i++) if ($(i+1) ~ "^" word) s += $i} END {print s + 0}' "$log"; }
 echo "tests: $(total passed) passed, $(total failed) failed"
 exit "$status"

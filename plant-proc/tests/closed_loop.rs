@@ -6,7 +6,7 @@ use serde_json::Value;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
@@ -20,18 +20,21 @@ fn plant(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_plant-proc")).args(args).current_dir(root()).output().expect("plant-proc runs")
 }
 
-/// Runs a scenario once per (scenario, variant) for the whole test binary.
+/// Runs a scenario once per (scenario, variant) for the whole test binary. Tests run in
+/// parallel and share runs: each key has its own `OnceLock`, so the first test to ask flies it
+/// and the others wait for that flight instead of flying it again into the same folder (which
+/// would clear the folder under a reader).
 fn run(scenario: &str, variant: &str) -> PathBuf {
-    static RUNS: OnceLock<Mutex<HashMap<(String, String), PathBuf>>> = OnceLock::new();
+    static RUNS: OnceLock<Mutex<HashMap<(String, String), Arc<OnceLock<PathBuf>>>>> = OnceLock::new();
     let key = (scenario.to_string(), variant.to_string());
-    if let Some(d) = RUNS.get_or_init(Default::default).lock().unwrap().get(&key) {
-        return d.clone();
-    }
-    let out = scratch(&format!("{scenario}-{variant}"));
-    let o = plant(&["run", &format!("scenarios/{scenario}.toml"), "--in-process", "--controller", variant, "--out", out.to_str().unwrap()]);
-    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{scenario}/{variant}: {}", String::from_utf8_lossy(&o.stderr));
-    RUNS.get().unwrap().lock().unwrap().insert(key, out.clone());
-    out
+    let once = RUNS.get_or_init(Default::default).lock().unwrap().entry(key).or_default().clone();
+    once.get_or_init(|| {
+        let out = scratch(&format!("{scenario}-{variant}"));
+        let o = plant(&["run", &format!("scenarios/{scenario}.toml"), "--in-process", "--controller", variant, "--out", out.to_str().unwrap()]);
+        assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{scenario}/{variant}: {}", String::from_utf8_lossy(&o.stderr));
+        out
+    })
+    .clone()
 }
 
 fn summary(dir: &Path) -> Value {

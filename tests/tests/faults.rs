@@ -6,6 +6,7 @@
 use simbus_tests::{bin, bin_dir, json_file, root, Trajectory};
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 
 fn scratch(name: &str) -> PathBuf {
     let d = simbus_tests::scratch("simbus-faults", name);
@@ -46,8 +47,11 @@ fn fly(name: &str, faults: &str) -> PathBuf {
     out
 }
 
-fn baseline() -> Trajectory {
-    Trajectory::read(&fly("baseline", ""))
+/// The fault-free run, flown once for the whole binary: tests run in parallel, and a second
+/// flight into the same folder would clear it under a test still reading it.
+fn baseline() -> &'static Trajectory {
+    static BASE: OnceLock<Trajectory> = OnceLock::new();
+    BASE.get_or_init(|| Trajectory::read(&fly("baseline", "")))
 }
 
 /// Tick of time `t_s` at dt 0.01.
