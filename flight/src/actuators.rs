@@ -145,6 +145,7 @@ pub struct EffectiveDeflections {
 
 impl ActuatorConfig {
     /// Surface position commands from channel commands: channel saturation, mixing, surface limits.
+    #[inline(always)]
     pub fn surface_commands(&self, c: &Controls) -> [f64; 3] {
         let l = &self.limits;
         let de = c.elevator_rad.clamp(l.elevator_rad.0, l.elevator_rad.1);
@@ -157,6 +158,7 @@ impl ActuatorConfig {
     /// Surface rates, rad/s: first-order lag toward the command, rate-limited; zero if stuck.
     /// A jammed surface is driven to its angle instead of the command; a reduced travel limits
     /// the command the actuator follows.
+    #[inline(always)]
     pub fn surface_rates(&self, positions: &[f64; 3], commands: &[f64; 3], faults: &SurfaceFaults) -> [f64; 3] {
         let mut rates = [0.0; 3];
         let bandwidth = 1.0 / self.time_constant_s;
@@ -188,6 +190,7 @@ impl ActuatorConfig {
 }
 
 /// Channel deflections the aerodynamics see, after per-surface and per-channel effectiveness.
+#[inline(always)]
 pub fn effective_deflections(positions: &[f64; 3], faults: &SurfaceFaults) -> EffectiveDeflections {
     let [la, le, lr] = faults.channel_effectiveness;
     let eta = faults.surface_effectiveness;

@@ -19,6 +19,7 @@ pub struct AirData {
 }
 
 impl AirData {
+    #[inline(always)]
     pub fn of(s: &State) -> Self {
         let altitude_ft = earth::altitude_ft(&s.position_ft);
         let air = atmosphere::at_altitude_ft(altitude_ft);

@@ -92,22 +92,122 @@ pub fn geopotential_m(geometric_m: f64) -> f64 {
 ///
 /// Outside [`MIN_ALTITUDE_FT`, `MAX_ALTITUDE_FT`] the altitude is clamped to the nearest bound
 /// (the caller flags that; see [`in_range`]), so the result is always finite.
+///
+/// Read from a table of the standard's own formulas ([`exact_at_altitude_ft`]) built at first
+/// use: cubic Hermite segments every [`TABLE_STEP_M`] of geopotential altitude, with the exact
+/// values and slopes at both ends, and the layer boundaries on segment ends so that each
+/// segment lies inside one layer and the lapse-rate kinks are reproduced exactly. It agrees
+/// with the formulas to 1e-9 (relative) everywhere and is C¹ inside each layer, as they are.
+/// Why a table: the formulas need an `exp` or a `powf` per call, and the plant calls this four
+/// times per RK4 step; that was a tenth of the whole model's cost.
+#[inline]
 pub fn at_altitude_ft(altitude_ft: f64) -> Air {
-    let z = (altitude_ft.clamp(MIN_ALTITUDE_FT, MAX_ALTITUDE_FT)) * M_PER_FT;
+    let z = altitude_ft.clamp(MIN_ALTITUDE_FT, MAX_ALTITUDE_FT) * M_PER_FT;
     let h = geopotential_m(z);
+    let [t_molecular, p, rho, a] = table().at(h);
+    air(z, t_molecular, p, rho, a)
+}
+
+/// The standard atmosphere from its formulas (one `exp` or `powf` per call), the reference that
+/// [`at_altitude_ft`]'s table is built from and tested against.
+pub fn exact_at_altitude_ft(altitude_ft: f64) -> Air {
+    let z = altitude_ft.clamp(MIN_ALTITUDE_FT, MAX_ALTITUDE_FT) * M_PER_FT;
+    let [t_molecular, p, rho, a] = exact_si(geopotential_m(z));
+    air(z, t_molecular, p, rho, a)
+}
+
+/// In SI at geopotential altitude `h` (m): molecular-scale temperature T_M (K), pressure (Pa),
+/// density (kg/m³), speed of sound (m/s).
+fn exact_si(h: f64) -> [f64; 4] {
+    exact_in_layer(h, layer_of(h))
+}
+
+/// The layer (0–6) that geopotential altitude `h` (m) lies in; below 0 and above 84,852 m,
+/// the bottom and top layers.
+fn layer_of(h: f64) -> usize {
+    H_BASE[1..7].iter().position(|&hb| h < hb).unwrap_or(6)
+}
+
+/// [`exact_si`] with layer `i`'s formulas (at a boundary, both layers agree to rounding: the
+/// standard is continuous).
+fn exact_in_layer(h: f64, i: usize) -> [f64; 4] {
     let b = layer_bases();
-    let i = H_BASE[1..7].iter().position(|&hb| h < hb).unwrap_or(6);
-    let dh = h - H_BASE[i];
-    let t_molecular = b.t[i] + LAPSE[i] * dh;
-    let p = layer_pressure(b.p[i], b.t[i], LAPSE[i], dh);
+    let t = b.t[i] + LAPSE[i] * (h - H_BASE[i]);
+    let p = layer_pressure(b.p[i], b.t[i], LAPSE[i], h - H_BASE[i]);
     // Constant factors folded: one division for ρ, one square root for a.
-    let rho = p * (M0 / R_STAR) / t_molecular;
-    let a = (t_molecular * (GAMMA * R_STAR / M0)).sqrt();
+    [t, p, p * (M0 / R_STAR) / t, (t * (GAMMA * R_STAR / M0)).sqrt()]
+}
+
+/// d/dh of [`exact_in_layer`]'s four quantities, by layer `i`'s formulas (at a boundary, the
+/// one-sided slope of that layer). Hydrostatics: dp/dh = −p·g₀M₀/(R*·T_M); ρ ∝ p/T_M;
+/// a ∝ √T_M.
+fn slopes_in_layer(h: f64, i: usize) -> [f64; 4] {
+    let [t, p, rho, a] = exact_in_layer(h, i);
+    [LAPSE[i], -p * GMR / t, -rho * (GMR + LAPSE[i]) / t, 0.5 * a * LAPSE[i] / t]
+}
+
+/// Converts SI to the public units and applies the molecular-weight ratio to T.
+#[inline]
+fn air(z_m: f64, t_molecular: f64, p: f64, rho: f64, a: f64) -> Air {
     Air {
-        temperature_k: t_molecular * molecular_weight_ratio(z),
+        temperature_k: t_molecular * molecular_weight_ratio(z_m),
         pressure_psf: p * PSF_PER_PA,
         density_slug_ft3: rho * SLUG_FT3_PER_KG_M3,
         sound_speed_fps: a * FT_PER_M,
+    }
+}
+
+/// Segment length of the atmosphere table, m of geopotential altitude. Every layer boundary is
+/// a multiple of it except the top (84,852 m), which is the table's clamp. The interpolation
+/// error of a cubic Hermite segment on p ∝ exp(−h/H_s) is (step/H_s)⁴/384 relative, 3e-10 at the
+/// smallest scale height (5.6 km, near 84 km).
+pub const TABLE_STEP_M: f64 = 100.0;
+
+/// Power-basis cubics in t ∈ [0, 1] per segment, four quantities (T_M, p, ρ, a) × four
+/// coefficients, segment-major so that one evaluation reads one contiguous 128-byte block.
+struct Table {
+    h0: f64,
+    inverse_step: f64,
+    segments: Vec<[[f64; 4]; 4]>,
+}
+
+fn table() -> &'static Table {
+    static TABLE: std::sync::OnceLock<Table> = std::sync::OnceLock::new();
+    TABLE.get_or_init(Table::build)
+}
+
+impl Table {
+    fn build() -> Self {
+        let h_lo = geopotential_m(MIN_ALTITUDE_FT * M_PER_FT);
+        let h_hi = H_BASE[7];
+        let first = (h_lo / TABLE_STEP_M).floor() as i64;
+        let last = (h_hi / TABLE_STEP_M).ceil() as i64;
+        let segments = (first..last)
+            .map(|k| {
+                let (a, b) = (k as f64 * TABLE_STEP_M, (k + 1) as f64 * TABLE_STEP_M);
+                // The layer this segment lies in (its midpoint's), whose formulas give both ends.
+                let layer = layer_of(0.5 * (a + b));
+                let (ya, yb) = (exact_in_layer(a, layer), exact_in_layer(b, layer));
+                let (ma, mb) = (slopes_in_layer(a, layer), slopes_in_layer(b, layer));
+                let mut c = [[0.0; 4]; 4];
+                for q in 0..4 {
+                    let (y0, y1, d0, d1) = (ya[q], yb[q], ma[q] * TABLE_STEP_M, mb[q] * TABLE_STEP_M);
+                    c[q] = [y0, d0, 3.0 * (y1 - y0) - 2.0 * d0 - d1, 2.0 * (y0 - y1) + d0 + d1];
+                }
+                c
+            })
+            .collect();
+        Table { h0: first as f64 * TABLE_STEP_M, inverse_step: 1.0 / TABLE_STEP_M, segments }
+    }
+
+    /// T_M, p, ρ, a at geopotential altitude `h` (m), inside the table's range.
+    #[inline(always)]
+    fn at(&self, h: f64) -> [f64; 4] {
+        let x = (h - self.h0) * self.inverse_step;
+        let k = (x as usize).min(self.segments.len() - 1);
+        let t = x - k as f64;
+        let c = &self.segments[k];
+        [0, 1, 2, 3].map(|q| c[q][0] + t * (c[q][1] + t * (c[q][2] + t * c[q][3])))
     }
 }
 
@@ -175,6 +275,43 @@ mod tests {
             let above = at_altitude_ft(z + 1e-3);
             assert!((below.pressure_psf - above.pressure_psf).abs() / below.pressure_psf < 1e-6);
             assert!((below.temperature_k - above.temperature_k).abs() < 1e-4);
+        }
+    }
+
+    /// The table against the formulas it is built from, at 200,001 altitudes across the whole
+    /// range and at both sides of every layer boundary.
+    #[test]
+    fn table_agrees_with_the_formulas_to_1e_9() {
+        let n = 200_000;
+        let boundaries = H_BASE[1..7].iter().map(|&hb| R0_M * hb / (R0_M - hb) * FT_PER_M);
+        let sweep = (0..=n).map(|i| MIN_ALTITUDE_FT + (MAX_ALTITUDE_FT - MIN_ALTITUDE_FT) * i as f64 / n as f64);
+        let near_boundaries = boundaries.flat_map(|z| [-1.0, -1e-3, 0.0, 1e-3, 1.0].map(|d| z + d));
+        let mut worst: f64 = 0.0;
+        for z in sweep.chain(near_boundaries) {
+            let (got, want) = (at_altitude_ft(z), exact_at_altitude_ft(z));
+            for (g, w) in [
+                (got.temperature_k, want.temperature_k),
+                (got.pressure_psf, want.pressure_psf),
+                (got.density_slug_ft3, want.density_slug_ft3),
+                (got.sound_speed_fps, want.sound_speed_fps),
+            ] {
+                worst = worst.max(((g - w) / w).abs());
+            }
+        }
+        eprintln!("worst relative difference, table vs formulas: {worst:.1e}");
+        assert!(worst < 1e-9, "{worst}");
+    }
+
+    /// The table's slope is the hydrostatic one (what linearization sees): dp/dz = −ρ g, with
+    /// g = g₀ (r₀/(r₀+z))² since dH/dz = (r₀/(r₀+z))².
+    #[test]
+    fn table_slope_is_hydrostatic() {
+        for z_m in [1_000.0, 10_999.0, 15_000.0, 18_288.0, 25_000.0, 40_000.0, 60_000.0, 80_000.0] {
+            let (z, dz) = (z_m * FT_PER_M, 0.01);
+            let dp_dz = (at_altitude_ft(z + dz).pressure_psf - at_altitude_ft(z - dz).pressure_psf) / (2.0 * dz);
+            let g = crate::units::G0_FPS2 * (R0_M / (R0_M + z_m)).powi(2);
+            let want = -at_altitude_ft(z).density_slug_ft3 * g;
+            assert!((dp_dz / want - 1.0).abs() < 1e-6, "z {z_m} m: {dp_dz} vs {want}");
         }
     }
 

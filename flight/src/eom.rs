@@ -23,6 +23,7 @@ pub struct BodyLoads {
 }
 
 /// Angular acceleration of a body with a plane of symmetry: J⁻¹ (M − ω × Jω).
+#[inline(always)]
 pub fn angular_acceleration(m: &MassProperties, omega: &Vector3<f64>, moment: &Vector3<f64>) -> Vector3<f64> {
     let (ix, iy, iz, ixz) = (m.ix_slug_ft2, m.iy_slug_ft2, m.iz_slug_ft2, m.ixz_slug_ft2);
     let h = Vector3::new(ix * omega.x - ixz * omega.z, iy * omega.y, iz * omega.z - ixz * omega.x);
@@ -42,6 +43,7 @@ pub fn angular_momentum(m: &MassProperties, omega: &Vector3<f64>) -> Vector3<f64
 
 /// Time derivative of the rigid-body part of the state (position, velocity, attitude, rates).
 /// The surface and weight components of the result are zero; the caller fills them.
+#[inline(always)]
 pub fn rigid_body_derivative(s: &State, m: &MassProperties, loads: &BodyLoads, gravity_inertial: &Vector3<f64>) -> State {
     let q = s.unit_attitude();
     let v = &s.velocity_body_fps;

@@ -94,6 +94,7 @@ impl MassModel {
     }
 
     /// Mass properties given the current weight (the state carries it).
+    #[inline(always)]
     pub fn at(&self, weight_lb: f64) -> MassProperties {
         match self {
             MassModel::Constant(m) => *m,

@@ -117,6 +117,7 @@ impl Bands {
 
     /// The derivative at α from the set's values at one Mach: piecewise linear across band
     /// centres, held outside.
+    #[inline(always)]
     fn eval(&self, set: &[f64], alpha_deg: f64) -> f64 {
         let (c, v) = (self.alpha_deg, self.values(set));
         let n = c.len();
@@ -131,6 +132,7 @@ impl Bands {
     }
 
     /// ∫₀^α of the derivative, degrees × (1/deg): the coefficient it builds up.
+    #[inline(always)]
     fn integral(&self, set: &[f64], alpha_deg: f64) -> f64 {
         let v = self.values(set);
         let at_zero = match self.at_zero {
@@ -141,6 +143,7 @@ impl Bands {
     }
 
     /// ∫_{c₀}^x of the piecewise-linear derivative (negative for x < c₀).
+    #[inline(always)]
     fn antiderivative(&self, v: &[f64], x: f64) -> f64 {
         let c = self.alpha_deg;
         let n = c.len();
@@ -344,7 +347,7 @@ impl PolarAtMach<'_> {
 
     /// CD and dCD/dCL at a lift coefficient; the polar is taken symmetric in CL, and beyond the
     /// measured CL it follows the report's K. Also says whether CL was inside the measured range.
-    #[inline]
+    #[inline(always)]
     fn cd(&self, cl: f64) -> (f64, f64, bool) {
         let (d, t) = (self.drag, self.at_mach);
         let a = cl.abs();
@@ -446,6 +449,7 @@ impl Aerodynamics {
 
     /// [`Aerodynamics::coefficients`] for a caller that already has sin α and cos α (the plant
     /// has them from the body velocity: w/√(u²+w²), u/√(u²+w²)), sparing a `sin_cos` per call.
+    #[inline(always)]
     pub fn coefficients_with_trig(&self, x: &AeroInput, sin_alpha: f64, cos_alpha: f64) -> AeroCoefficients {
         let m = x.mach;
         // Needed deep in the lift solve's serial chain; divided here, where it costs no waiting.
