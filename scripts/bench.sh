@@ -2,14 +2,19 @@
 # Speed of the plant and of the closed loop, beside JSBSim's X-15 on the same machine.
 #   scripts/bench.sh            # needs `pip install jsbsim` for the JSBSim rows
 # Prints one table. JSBSim flies 160 s at 1/120 s through its Python module
-# (scripts/bench/jsbsim_loop.py); the plant row is the same 19,200 RK4 steps
-# (flight/benches/rk4_steps.rs); the closed-loop row is the paper scenario in one process,
-# plant + adaptive controller, 16,000 ticks at 0.01 s (control/benches/closed_loop.rs).
+# (scripts/bench/jsbsim_loop.py); the plant rows are the same 19,200 RK4 steps
+# (flight/benches/rk4_steps.rs), through X15::step (the AVX2+FMA copy of the model where the
+# CPU has them: what the plant flies) and through the portable copy; the closed-loop row is the
+# paper scenario in one process, plant + adaptive controller, 16,000 ticks at 0.01 s
+# (control/benches/closed_loop.rs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
 
-plant=$(cargo bench -q -p flight --bench rk4_steps 2>/dev/null | awk '/^simbus_steps_per_s/ {print $2}')
+plant_out=$(cargo bench -q -p flight --bench rk4_steps 2>/dev/null)
+plant=$(echo "$plant_out" | awk '/^simbus_steps_per_s/ {print $2}')
+portable=$(echo "$plant_out" | awk '/^simbus_portable_steps_per_s/ {print $2}')
+wide=$(echo "$plant_out" | awk '/^simbus_step_is_wide/ {print $2}')
 loop_out=$(cargo bench -q -p control --bench closed_loop 2>/dev/null)
 loop=$(echo "$loop_out" | awk '/^closed_loop_steps_per_s/ {print $2}')
 design=$(echo "$loop_out" | awk '/^schedule_design_s/ {print $2}')
@@ -24,7 +29,12 @@ ratio() { [ -n "$jsb" ] && printf '%.1fx' "$(echo "$1 / $jsb" | bc -l)" || print
 printf '\n%-58s %12s %10s\n' "single thread" "steps/s" "vs JSBSim"
 printf '%-58s %12s %10s\n' "----------------------------------------------------------" "-------" "---------"
 [ -n "$jsb" ] && printf '%-58s %12.0f %10s\n' "JSBSim 1.3.3 X-15, Python module, FCS + autopilot" "$jsb" "1.0x"
-printf '%-58s %12.0f %10s\n' "simbus plant: flight::X15, RK4 (target 10x)" "$plant" "$(ratio "$plant")"
+if [ "$wide" = true ]; then
+    printf '%-58s %12.0f %10s\n' "simbus plant: flight::X15, RK4, AVX2+FMA copy (target 10x)" "$plant" "$(ratio "$plant")"
+    printf '%-58s %12.0f %10s\n' "simbus plant, portable x86-64 copy (a CPU without AVX2)" "$portable" "$(ratio "$portable")"
+else
+    printf '%-58s %12.0f %10s\n' "simbus plant: flight::X15, RK4, portable (target 10x)" "$plant" "$(ratio "$plant")"
+fi
 printf '%-58s %12.0f %10s\n' "simbus closed loop: plant + adaptive controller (target 5x)" "$loop" "$(ratio "$loop")"
 printf '%-58s %12s\n' "schedule design, 53 operating points (s)" "$design"
 printf 'load average: %s\n' "$(cut -d' ' -f1-3 /proc/loadavg)"

@@ -179,6 +179,7 @@ impl ActuatorConfig {
 
     /// Clamps positions into the surface limits (after an integration step), and into a
     /// reduced travel where a fault imposes one.
+    #[inline(always)]
     pub fn clamp_positions(&self, positions: &mut [f64; 3], faults: &SurfaceFaults) {
         for (i, (p, (lo, hi))) in positions.iter_mut().zip(self.limits.surface_bounds()).enumerate() {
             *p = p.clamp(lo, hi);

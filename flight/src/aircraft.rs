@@ -165,9 +165,65 @@ impl X15 {
     }
 
     /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
+    ///
+    /// On an x86-64 processor with AVX2 and FMA (checked once, at run time) the step runs code
+    /// compiled for them, about 8 % faster: the ~60 Mach curves are interpolated four at a time
+    /// instead of two. The result is the same to the bit — Rust never fuses a multiply and an
+    /// add on its own, so the wider instructions do the same arithmetic in the same order (a
+    /// test checks it) — and a build runs on any x86-64.
     pub fn step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
-        let mut next = rk4_step(s, dt, |x| self.derivative(x, controls, faults));
+        #[cfg(target_arch = "x86_64")]
+        if wide::available() {
+            // SAFETY: `wide::available` has just checked that this CPU has AVX2 and FMA.
+            return unsafe { wide::step(self, s, controls, faults, dt) };
+        }
+        self.step_portable(s, controls, faults, dt)
+    }
+
+    /// Whether [`X15::step`] runs the copy compiled for AVX2 + FMA on this processor.
+    pub fn step_is_wide() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        return wide::available();
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    }
+
+    /// [`X15::step`] compiled for the baseline instruction set, whatever the CPU.
+    pub fn step_portable(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
+        self.step_with(s, controls, faults, dt, |x| self.derivative(x, controls, faults))
+    }
+
+    #[inline(always)]
+    fn step_with(&self, s: &State, _controls: &Controls, faults: &SurfaceFaults, dt: f64, f: impl Fn(&State) -> State) -> State {
+        let mut next = rk4_step(s, dt, f);
         self.config.actuators.clamp_positions(&mut next.surfaces_rad, faults);
         next
+    }
+}
+
+/// The model compiled for AVX2 + FMA: the same source (everything under [`X15::evaluate`] is
+/// `#[inline(always)]`, so it is compiled again inside these functions for the wider
+/// instruction set).
+#[cfg(target_arch = "x86_64")]
+mod wide {
+    use super::*;
+
+    /// Whether this CPU can run [`step`] (std caches the CPUID answer).
+    #[inline]
+    pub(super) fn available() -> bool {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn step(model: &X15, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
+        model.step_with(s, controls, faults, dt, |x| derivative(model, x, controls, faults))
+    }
+
+    /// Not inlined: RK4 calls it four times, and one copy of the model is what fits the
+    /// instruction cache.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    fn derivative(model: &X15, s: &State, controls: &Controls, faults: &SurfaceFaults) -> State {
+        model.evaluate(s, controls, faults).derivative
     }
 }

@@ -32,7 +32,7 @@ impl AirData {
             velocity_fps,
             alpha_rad,
             beta_rad,
-            mach: velocity_fps / air.sound_speed_fps,
+            mach: velocity_fps * air.inverse_sound_speed_s_per_ft,
             qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
             air,
         }

@@ -81,6 +81,9 @@ pub struct Air {
     pub density_slug_ft3: f64,
     /// Speed of sound, ft/s.
     pub sound_speed_fps: f64,
+    /// 1 / speed of sound, s/ft: Mach number per ft/s. Tabulated in its own right so that Mach,
+    /// on which every aerodynamic table waits, costs a multiplication rather than a division.
+    pub inverse_sound_speed_s_per_ft: f64,
 }
 
 /// Geopotential altitude (m) of a geometric altitude (m).
@@ -104,21 +107,20 @@ pub fn geopotential_m(geometric_m: f64) -> f64 {
 pub fn at_altitude_ft(altitude_ft: f64) -> Air {
     let z = altitude_ft.clamp(MIN_ALTITUDE_FT, MAX_ALTITUDE_FT) * M_PER_FT;
     let h = geopotential_m(z);
-    let [t_molecular, p, rho, a] = table().at(h);
-    air(z, t_molecular, p, rho, a)
+    let [t_molecular, p, rho, a, inverse_a] = table().at(h);
+    air(z, [t_molecular, p, rho, a, inverse_a])
 }
 
 /// The standard atmosphere from its formulas (one `exp` or `powf` per call), the reference that
 /// [`at_altitude_ft`]'s table is built from and tested against.
 pub fn exact_at_altitude_ft(altitude_ft: f64) -> Air {
     let z = altitude_ft.clamp(MIN_ALTITUDE_FT, MAX_ALTITUDE_FT) * M_PER_FT;
-    let [t_molecular, p, rho, a] = exact_si(geopotential_m(z));
-    air(z, t_molecular, p, rho, a)
+    air(z, exact_si(geopotential_m(z)))
 }
 
 /// In SI at geopotential altitude `h` (m): molecular-scale temperature T_M (K), pressure (Pa),
-/// density (kg/m³), speed of sound (m/s).
-fn exact_si(h: f64) -> [f64; 4] {
+/// density (kg/m³), speed of sound (m/s) and its inverse (s/m).
+fn exact_si(h: f64) -> [f64; 5] {
     exact_in_layer(h, layer_of(h))
 }
 
@@ -130,30 +132,33 @@ fn layer_of(h: f64) -> usize {
 
 /// [`exact_si`] with layer `i`'s formulas (at a boundary, both layers agree to rounding: the
 /// standard is continuous).
-fn exact_in_layer(h: f64, i: usize) -> [f64; 4] {
+fn exact_in_layer(h: f64, i: usize) -> [f64; 5] {
     let b = layer_bases();
     let t = b.t[i] + LAPSE[i] * (h - H_BASE[i]);
     let p = layer_pressure(b.p[i], b.t[i], LAPSE[i], h - H_BASE[i]);
     // Constant factors folded: one division for ρ, one square root for a.
-    [t, p, p * (M0 / R_STAR) / t, (t * (GAMMA * R_STAR / M0)).sqrt()]
+    let a = (t * (GAMMA * R_STAR / M0)).sqrt();
+    [t, p, p * (M0 / R_STAR) / t, a, 1.0 / a]
 }
 
-/// d/dh of [`exact_in_layer`]'s four quantities, by layer `i`'s formulas (at a boundary, the
+/// d/dh of [`exact_in_layer`]'s quantities, by layer `i`'s formulas (at a boundary, the
 /// one-sided slope of that layer). Hydrostatics: dp/dh = −p·g₀M₀/(R*·T_M); ρ ∝ p/T_M;
 /// a ∝ √T_M.
-fn slopes_in_layer(h: f64, i: usize) -> [f64; 4] {
-    let [t, p, rho, a] = exact_in_layer(h, i);
-    [LAPSE[i], -p * GMR / t, -rho * (GMR + LAPSE[i]) / t, 0.5 * a * LAPSE[i] / t]
+fn slopes_in_layer(h: f64, i: usize) -> [f64; 5] {
+    let [t, p, rho, a, inverse_a] = exact_in_layer(h, i);
+    let half_lapse_per_t = 0.5 * LAPSE[i] / t;
+    [LAPSE[i], -p * GMR / t, -rho * (GMR + LAPSE[i]) / t, a * half_lapse_per_t, -inverse_a * half_lapse_per_t]
 }
 
 /// Converts SI to the public units and applies the molecular-weight ratio to T.
-#[inline]
-fn air(z_m: f64, t_molecular: f64, p: f64, rho: f64, a: f64) -> Air {
+#[inline(always)]
+fn air(z_m: f64, [t_molecular, p, rho, a, inverse_a]: [f64; 5]) -> Air {
     Air {
         temperature_k: t_molecular * molecular_weight_ratio(z_m),
         pressure_psf: p * PSF_PER_PA,
         density_slug_ft3: rho * SLUG_FT3_PER_KG_M3,
         sound_speed_fps: a * FT_PER_M,
+        inverse_sound_speed_s_per_ft: inverse_a * M_PER_FT,
     }
 }
 
@@ -163,12 +168,12 @@ fn air(z_m: f64, t_molecular: f64, p: f64, rho: f64, a: f64) -> Air {
 /// smallest scale height (5.6 km, near 84 km).
 pub const TABLE_STEP_M: f64 = 100.0;
 
-/// Power-basis cubics in t ∈ [0, 1] per segment, four quantities (T_M, p, ρ, a) × four
-/// coefficients, segment-major so that one evaluation reads one contiguous 128-byte block.
+/// Power-basis cubics in t ∈ [0, 1] per segment, five quantities (T_M, p, ρ, a, 1/a) × four
+/// coefficients, segment-major so that one evaluation reads one contiguous 160-byte block.
 struct Table {
     h0: f64,
     inverse_step: f64,
-    segments: Vec<[[f64; 4]; 4]>,
+    segments: Vec<[[f64; 4]; 5]>,
 }
 
 fn table() -> &'static Table {
@@ -189,8 +194,8 @@ impl Table {
                 let layer = layer_of(0.5 * (a + b));
                 let (ya, yb) = (exact_in_layer(a, layer), exact_in_layer(b, layer));
                 let (ma, mb) = (slopes_in_layer(a, layer), slopes_in_layer(b, layer));
-                let mut c = [[0.0; 4]; 4];
-                for q in 0..4 {
+                let mut c = [[0.0; 4]; 5];
+                for q in 0..5 {
                     let (y0, y1, d0, d1) = (ya[q], yb[q], ma[q] * TABLE_STEP_M, mb[q] * TABLE_STEP_M);
                     c[q] = [y0, d0, 3.0 * (y1 - y0) - 2.0 * d0 - d1, 2.0 * (y0 - y1) + d0 + d1];
                 }
@@ -200,14 +205,14 @@ impl Table {
         Table { h0: first as f64 * TABLE_STEP_M, inverse_step: 1.0 / TABLE_STEP_M, segments }
     }
 
-    /// T_M, p, ρ, a at geopotential altitude `h` (m), inside the table's range.
+    /// T_M, p, ρ, a, 1/a at geopotential altitude `h` (m), inside the table's range.
     #[inline(always)]
-    fn at(&self, h: f64) -> [f64; 4] {
+    fn at(&self, h: f64) -> [f64; 5] {
         let x = (h - self.h0) * self.inverse_step;
         let k = (x as usize).min(self.segments.len() - 1);
         let t = x - k as f64;
         let c = &self.segments[k];
-        [0, 1, 2, 3].map(|q| c[q][0] + t * (c[q][1] + t * (c[q][2] + t * c[q][3])))
+        [0, 1, 2, 3, 4].map(|q| c[q][0] + t * (c[q][1] + t * (c[q][2] + t * c[q][3])))
     }
 }
 
@@ -294,6 +299,8 @@ mod tests {
                 (got.pressure_psf, want.pressure_psf),
                 (got.density_slug_ft3, want.density_slug_ft3),
                 (got.sound_speed_fps, want.sound_speed_fps),
+                (got.inverse_sound_speed_s_per_ft, want.inverse_sound_speed_s_per_ft),
+                (got.inverse_sound_speed_s_per_ft * want.sound_speed_fps, 1.0),
             ] {
                 worst = worst.max(((g - w) / w).abs());
             }

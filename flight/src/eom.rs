@@ -61,6 +61,7 @@ pub fn rigid_body_derivative(s: &State, m: &MassProperties, loads: &BodyLoads, g
 
 /// One classical fourth-order Runge–Kutta step of `f` over `dt`, inputs held (zero-order hold),
 /// with the attitude quaternion renormalised afterwards (RK4 does not preserve its norm).
+#[inline(always)]
 pub fn rk4_step(s: &State, dt: f64, f: impl Fn(&State) -> State) -> State {
     let k1 = f(s);
     let k2 = f(&s.axpy(0.5 * dt, &k1));

@@ -180,7 +180,7 @@ impl Curve {
 }
 
 /// Most curves one [`CurveSet`] holds.
-pub const MAX_CURVES: usize = 48;
+pub const MAX_CURVES: usize = 64;
 
 /// Every curve tabulated on one grid, evaluated together: one segment search, one basis and one
 /// fused pass over contiguous data per evaluation, however many tables share the grid.

@@ -30,6 +30,7 @@ pub struct State {
 
 impl State {
     /// `self + h·k`, componentwise: the RK4 stage update (k is a time derivative).
+    #[inline(always)]
     pub fn axpy(&self, h: f64, k: &State) -> State {
         let mut surfaces_rad = self.surfaces_rad;
         for (s, d) in surfaces_rad.iter_mut().zip(&k.surfaces_rad) {
@@ -46,6 +47,7 @@ impl State {
     }
 
     /// The RK4 update s + dt/6·(k1 + 2 k2 + 2 k3 + k4) in one pass over the fields.
+    #[inline(always)]
     pub fn rk4_combine(s: &State, dt: f64, k: [&State; 4]) -> State {
         let h = dt / 6.0;
         let mix = |a: f64, b: f64, c: f64, d: f64| a + 2.0 * b + 2.0 * c + d;
@@ -87,6 +89,7 @@ impl State {
     }
 
     /// The attitude as a unit quaternion (normalising any integration drift).
+    #[inline(always)]
     pub fn unit_attitude(&self) -> UnitQuaternion<f64> {
         UnitQuaternion::from_quaternion(self.attitude)
     }

@@ -114,3 +114,27 @@ fn burning_mass_falls_at_the_propellant_flow() {
     // Inertia follows the weight along TN D-2532 fig. 3.
     assert!(m.mass_at(&s1).iy_slug_ft2 < m.mass_at(&s0).iy_slug_ft2);
 }
+
+/// `X15::step` on an AVX2 + FMA processor runs a copy of the model compiled for those
+/// instructions; it must be the portable step to the bit, or a run's trajectory would depend on
+/// the machine. 60 s of a manoeuvre through every table: pitch, roll and yaw doublets, engine lit.
+#[test]
+fn the_wide_step_is_the_portable_step_to_the_bit() {
+    use flight::trim::{trim, EngineTrim, TrimRequest};
+    let m = X15::default();
+    let t = trim(&m, &TrimRequest { velocity_fps: 1_936.0, altitude_ft: 60_000.0, flight_path_rad: 0.0, engine: EngineTrim::Lit }).unwrap();
+    let faults = SurfaceFaults::default();
+    let (mut wide, mut portable) = (t.state, t.state);
+    for k in 0..6_000 {
+        let time = k as f64 * 0.01;
+        let doublet = |t0: f64| 0.02 * (((time - t0) / 2.0).clamp(0.0, 1.0) * std::f64::consts::TAU).sin();
+        let c = Controls { elevator_rad: t.controls.elevator_rad + doublet(5.0), aileron_rad: doublet(20.0), rudder_rad: doublet(35.0), ..t.controls };
+        wide = m.step(&wide, &c, &faults, 0.01);
+        portable = m.step_portable(&portable, &c, &faults, 0.01);
+        let (a, b) = (wide.to_array().map(f64::to_bits), portable.to_array().map(f64::to_bits));
+        assert_eq!(a, b, "step {k}: {wide:?} vs {portable:?}");
+    }
+    let moved = (wide.rates_body_rad_s - t.state.rates_body_rad_s).norm();
+    assert!(moved > 1e-3 && wide.is_finite(), "the manoeuvre did not excite the model: {moved}");
+    eprintln!("AVX2 + FMA copy taken: {}", X15::step_is_wide());
+}

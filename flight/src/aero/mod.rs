@@ -188,18 +188,17 @@ impl SetBuilder {
         // ∫_{c₀}^0 is linear in the band values, Σ_k w_k·v_k(M); on one Mach grid the same
         // combination of the bands' Hermite data (values and PCHIP slopes) is that curve exactly.
         let n = t.alpha_deg.len();
-        let weights: Vec<f64> = (0..n).map(|k| bands.antiderivative(&unit(n, k), 0.0)).collect();
-        let (mut y, mut m) = (vec![0.0; t.mach.len()], vec![0.0; t.mach.len()]);
-        // The band curves just added, missing cells already held.
-        let rows: Vec<Vec<f64>> = self.curves[bands.first..bands.first + n].iter().map(|(_, v, _)| v.clone()).collect();
-        for (row, w) in rows.iter().zip(&weights) {
-            let mut d = vec![0.0; row.len()];
-            slopes(t.mach, row, &mut d);
-            for i in 0..y.len() {
-                y[i] += w * row[i];
-                m[i] += w * d[i];
-            }
-        }
+        // The band curves just added, missing cells already held, with their PCHIP slopes.
+        let rows: Vec<Hermite> = self.curves[bands.first..bands.first + n]
+            .iter()
+            .map(|(_, v, _)| {
+                let mut d = vec![0.0; v.len()];
+                slopes(t.mach, v, &mut d);
+                (v.clone(), d)
+            })
+            .collect();
+        let terms: Vec<(f64, &Hermite)> = (0..n).map(|k| bands.antiderivative(&unit(n, k), 0.0)).zip(&rows).collect();
+        let (y, m) = combine(&terms);
         bands.at_zero = Some(self.curve_with_slopes(t.mach, y, m));
         bands
     }
@@ -254,26 +253,43 @@ impl SetBuilder {
 /// node slopes along each direction and zero twist (C¹; along every grid line exactly the 1-D
 /// PCHIP of that line). Grouped by CL node j the surface is Σ_j [H_j(CL)·F_j(M) + H̃_j(CL)·G_j(M)]
 /// with F_j the CD along node j (a Mach curve with PCHIP slopes) and G_j its CL slope (a Mach
-/// curve with zero Mach slopes, which is what zero twist means). So the Mach part joins the
-/// shared curve set, and at one Mach number the polar is a cubic in CL per CL segment.
+/// curve with zero Mach slopes, which is what zero twist means). At one Mach number the polar is
+/// then a cubic in CL per CL segment, and each of that cubic's power-basis coefficients is a
+/// fixed linear combination of the F_j and G_j — so it is itself a Mach curve on the same grid
+/// (the combination of the Hermite data), held in the shared curve set. The lift solve, a
+/// serial chain of Newton steps, then reads a segment's four coefficients and runs two Horner
+/// evaluations: no conversion from Hermite data on the chain.
 struct Drag {
     /// CL nodes, evenly spaced (TN D-3343: 0 to 0.6 by 0.1).
     cl: &'static [f64],
     inverse_cl_step: f64,
-    values: usize,
-    slopes: usize,
-    k: usize,
-    edge: usize,
+    /// First of the polar's curves: segment j's coefficients c0..c3 of
+    /// CD = c0 + c1·u + c2·u² + c3·u³ (u = |CL| − CL_j) are curves `coefficients + 4j ..+4`;
+    /// the last "segment", beyond the measured CL, is the report's parabola.
+    coefficients: usize,
     cl_max: f64,
 }
 
-/// The polar at one Mach number: the set's values there, which hold the CD and CL slope of
-/// every CL node. The lift solve's Newton steps are a serial chain, so each step turns only the
-/// two nodes around its CL into a power-basis cubic in u = |CL| − CL_k (two Horner evaluations
-/// then give CD and its slope).
+/// The polar at one Mach number: the set's values there.
 struct PolarAtMach<'a> {
     drag: &'a Drag,
     at_mach: &'a [f64],
+}
+
+/// A Mach curve's Hermite data on a grid: values and node slopes.
+type Hermite = (Vec<f64>, Vec<f64>);
+
+/// Σ wᵢ·curveᵢ, exactly: on one grid the Hermite interpolant is linear in its data.
+fn combine(terms: &[(f64, &Hermite)]) -> Hermite {
+    let n = terms[0].1 .0.len();
+    let (mut y, mut m) = (vec![0.0; n], vec![0.0; n]);
+    for (w, (ty, tm)) in terms {
+        for i in 0..n {
+            y[i] += w * ty[i];
+            m[i] += w * tm[i];
+        }
+    }
+    (y, m)
 }
 
 impl Drag {
@@ -304,28 +320,42 @@ impl Drag {
                 d
             })
             .collect();
-        let column = |m: &Vec<Vec<f64>>, j: usize| m.iter().map(|r| r[j]).collect::<Vec<f64>>();
-        // CL-node curves go in consecutively: values first, then slopes.
-        let values: Vec<usize> = (0..t.cl.len()).map(|j| set.curve(t.mach, column(&rows, j))).collect();
-        let slopes: Vec<usize> =
-            (0..t.cl.len()).map(|j| set.curve_with_slopes(t.mach, column(&cl_slopes, j), vec![0.0; t.mach.len()])).collect();
-        let edge = set.curve(t.mach, column(&rows, t.cl.len() - 1));
-        let k = set.curve(t.mach, t.k.to_vec());
         let step = t.cl[1] - t.cl[0];
         assert!(
             t.cl[0] == 0.0 && t.cl.windows(2).all(|w| ((w[1] - w[0]) - step).abs() < 1e-12),
             "{}: the polar's CL nodes must be evenly spaced from 0",
             t.source
         );
-        Self {
-            cl: t.cl,
-            inverse_cl_step: 1.0 / step,
-            values: values[0],
-            slopes: slopes[0],
-            k,
-            edge,
-            cl_max: t.cl[t.cl.len() - 1],
+        let pchip = |y: Vec<f64>| {
+            let mut m = vec![0.0; y.len()];
+            slopes(t.mach, &y, &mut m);
+            (y, m)
+        };
+        let column = |m: &Vec<Vec<f64>>, j: usize| m.iter().map(|r| r[j]).collect::<Vec<f64>>();
+        let f: Vec<Hermite> = (0..t.cl.len()).map(|j| pchip(column(&rows, j))).collect();
+        let g: Vec<Hermite> = (0..t.cl.len()).map(|j| (column(&cl_slopes, j), vec![0.0; t.mach.len()])).collect();
+        let k = pchip(t.k.to_vec());
+        let zero = (vec![0.0; t.mach.len()], vec![0.0; t.mach.len()]);
+        let (inv_h, cl_max) = (1.0 / step, t.cl[t.cl.len() - 1]);
+        let mut segments: Vec<[Hermite; 4]> = (0..t.cl.len() - 1)
+            .map(|j| {
+                // Hermite data (F_j, G_j, F_j+1, G_j+1) over the step h to c0 + c1·u + c2·u² + c3·u³.
+                let (f0, g0, f1, g1) = (&f[j], &g[j], &f[j + 1], &g[j + 1]);
+                [
+                    f0.clone(),
+                    g0.clone(),
+                    combine(&[(-3.0 * inv_h * inv_h, f0), (3.0 * inv_h * inv_h, f1), (-2.0 * inv_h, g0), (-inv_h, g1)]),
+                    combine(&[(2.0 * inv_h.powi(3), f0), (-2.0 * inv_h.powi(3), f1), (inv_h * inv_h, g0), (inv_h * inv_h, g1)]),
+                ]
+            })
+            .collect();
+        // Beyond the last node: CD = CD_edge + K·(CL² − CL_max²), in u = |CL| − CL_max.
+        segments.push([f[t.cl.len() - 1].clone(), combine(&[(2.0 * cl_max, &k)]), k, zero]);
+        let coefficients = set.curves.len();
+        for (y, m) in segments.into_iter().flatten() {
+            set.curve_with_slopes(t.mach, y, m);
         }
+        Self { cl: t.cl, inverse_cl_step: inv_h, coefficients, cl_max }
     }
 
     /// The polar at the Mach number whose curve-set values are `at_mach`.
@@ -337,36 +367,25 @@ impl Drag {
 impl PolarAtMach<'_> {
     /// CD at zero lift.
     fn zero_lift(&self) -> f64 {
-        self.at_mach[self.drag.values]
+        self.at_mach[self.drag.coefficients]
     }
 
-    /// The report's drag-due-to-lift factor K = ΔCD/ΔCL².
+    /// The report's drag-due-to-lift factor K = ΔCD/ΔCL² (c2 of the parabola beyond the data).
     fn k(&self) -> f64 {
-        self.at_mach[self.drag.k]
+        self.at_mach[self.drag.coefficients + 4 * (self.drag.cl.len() - 1) + 2]
     }
 
     /// CD and dCD/dCL at a lift coefficient; the polar is taken symmetric in CL, and beyond the
     /// measured CL it follows the report's K. Also says whether CL was inside the measured range.
     #[inline(always)]
     fn cd(&self, cl: f64) -> (f64, f64, bool) {
-        let (d, t) = (self.drag, self.at_mach);
+        let d = self.drag;
         let a = cl.abs();
-        let last = d.cl.len() - 1;
-        let j = ((a * d.inverse_cl_step) as usize).min(last);
+        let j = ((a * d.inverse_cl_step) as usize).min(d.cl.len() - 1);
         let u = a - d.cl[j];
-        let [c0, c1, c2, c3] = if j < last {
-            // Hermite data (f0, g0, f1, g1) over the node step h to c0 + c1·u + c2·u² + c3·u³.
-            let inv_h = d.inverse_cl_step;
-            let (f0, g0, f1, g1) = (t[d.values + j], t[d.slopes + j], t[d.values + j + 1], t[d.slopes + j + 1]);
-            let secant = (f1 - f0) * inv_h;
-            [f0, g0, (3.0 * secant - 2.0 * g0 - g1) * inv_h, (g0 + g1 - 2.0 * secant) * inv_h * inv_h]
-        } else {
-            // Beyond the last node: CD = CD_edge + K·(CL² − CL_max²), in u = |CL| − CL_max.
-            let k = t[d.k];
-            [t[d.edge], 2.0 * k * d.cl_max, k, 0.0]
-        };
-        let cd = c0 + u * (c1 + u * (c2 + u * c3));
-        let slope = c1 + u * (2.0 * c2 + u * (3.0 * c3));
+        let c = &self.at_mach[d.coefficients + 4 * j..d.coefficients + 4 * j + 4];
+        let cd = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+        let slope = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3]));
         (cd, cl.signum() * slope, a <= d.cl_max)
     }
 }
