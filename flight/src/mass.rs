@@ -7,7 +7,8 @@
 //! the XLR-99 burns propellant, with inertia following the same curves.
 
 use crate::error::{check_range, FlightError};
-use crate::interp::Pchip;
+use crate::interp::{CurveSet, Grid};
+use std::sync::OnceLock;
 use crate::units::G0_FPS2;
 
 /// Weight breakpoints of TN D-2532 fig. 3, lb.
@@ -42,9 +43,13 @@ impl MassProperties {
     }
 
     /// From TN D-2532 fig. 3 at a gross weight inside [`WEIGHT_RANGE_LB`] (held at the ends).
+    /// A burning run calls this in every evaluation, so the four curves are built once.
     pub fn x15_at_weight(weight_lb: f64) -> Self {
-        let at = |t: &[f64; 7]| Pchip::new(&WEIGHT_LB, t).eval(weight_lb).0;
-        Self { weight_lb, ix_slug_ft2: at(&IX), iy_slug_ft2: at(&IY), iz_slug_ft2: at(&IZ), ixz_slug_ft2: at(&IXZ) }
+        static INERTIA: OnceLock<CurveSet> = OnceLock::new();
+        let set = INERTIA.get_or_init(|| CurveSet::new(Grid::new(&WEIGHT_LB), &[IX, IY, IZ, IXZ].map(|t| t.to_vec())));
+        let mut i = [0.0; 4];
+        set.eval_into(weight_lb, &mut i);
+        Self { weight_lb, ix_slug_ft2: i[0], iy_slug_ft2: i[1], iz_slug_ft2: i[2], ixz_slug_ft2: i[3] }
     }
 
     /// The X-15 at a user-given weight, which must lie inside the inertia data.
@@ -126,6 +131,12 @@ mod tests {
         assert_eq!((m.ix_slug_ft2, m.iy_slug_ft2, m.iz_slug_ft2), (4_500.0, 94_000.0, 96_000.0));
         for w in [14_000.0, 15_560.0, 22_000.0, 33_500.0] {
             assert!(MassProperties::x15_at_weight(w).is_physical());
+        }
+        // Between the points: the PCHIP of fig. 3's points, as a one-off interpolant gives it.
+        for w in [15_000.0, 15_560.0, 21_000.0, 33_000.0] {
+            let at = |t: &[f64; 7]| crate::interp::Pchip::new(&WEIGHT_LB, t).eval(w).0;
+            let m = MassProperties::x15_at_weight(w);
+            assert_eq!([m.ix_slug_ft2, m.iy_slug_ft2, m.iz_slug_ft2, m.ixz_slug_ft2].map(f64::to_bits), [at(&IX), at(&IY), at(&IZ), at(&IXZ)].map(f64::to_bits));
         }
         let bad = MassProperties { weight_lb: -1.0, ..m };
         assert!(!bad.is_physical());
