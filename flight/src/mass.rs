@@ -43,7 +43,10 @@ impl MassProperties {
     }
 
     /// From TN D-2532 fig. 3 at a gross weight inside [`WEIGHT_RANGE_LB`] (held at the ends).
-    /// A burning run calls this in every evaluation, so the four curves are built once.
+    /// A burning run calls this in every evaluation, so the four curves are built once. Not
+    /// inlined: a constant-mass run never calls it, and inlined it would lengthen the model's
+    /// hot code.
+    #[inline(never)]
     pub fn x15_at_weight(weight_lb: f64) -> Self {
         static INERTIA: OnceLock<CurveSet> = OnceLock::new();
         let set = INERTIA.get_or_init(|| CurveSet::new(Grid::new(&WEIGHT_LB), &[IX, IY, IZ, IXZ].map(|t| t.to_vec())));
