@@ -4,6 +4,7 @@
 use crate::atmosphere::{self, Air};
 use crate::earth;
 use crate::state::{euler_of, State};
+use crate::trig;
 
 /// What the forces depend on: altitude, the air there, speed and the aerodynamic angles.
 /// Computed in every model evaluation, so it holds nothing else.
@@ -25,7 +26,7 @@ impl AirData {
         let air = atmosphere::at_altitude_ft(altitude_ft);
         let v = &s.velocity_body_fps;
         let velocity_fps = v.norm();
-        let alpha_rad = v.z.atan2(v.x);
+        let alpha_rad = trig::atan2(v.z, v.x);
         let beta_rad = if velocity_fps > 0.0 { (v.y / velocity_fps).clamp(-1.0, 1.0).asin() } else { 0.0 };
         AirData {
             altitude_ft,

@@ -12,6 +12,7 @@
 //! | [`airdata`] | α, β, Mach, q̄, Euler and flight-path angles from the state |
 //! | [`actuators`] | surfaces, mixing, lag, rate and position limits, surface faults |
 //! | [`eom`] | rigid-body equations and the RK4 integrator |
+//! | [`trig`] | the arctangent for α, in line rather than a libm call |
 //! | [`aircraft`] | the X-15 assembled from the above |
 //! | [`trim`], [`linearize`] | operating points and the fast subsystem's (A, B) and modes |
 //!
@@ -31,6 +32,7 @@ pub mod linearize;
 pub mod mass;
 pub mod propulsion;
 pub mod state;
+pub mod trig;
 pub mod trim;
 pub mod units;
 
