@@ -51,7 +51,7 @@ pub fn rigid_body_derivative(s: &State, m: &MassProperties, loads: &BodyLoads, g
     let gravity_body = q.inverse_transform_vector(gravity_inertial);
     State {
         position_ft: q.transform_vector(v),
-        velocity_body_fps: loads.force_lbf * (1.0 / m.mass_slug()) + gravity_body - w.cross(v),
+        velocity_body_fps: loads.force_lbf * m.inverse_mass_per_slug() + gravity_body - w.cross(v),
         attitude: s.attitude * Quaternion::from_imag(*w) * 0.5,
         rates_body_rad_s: angular_acceleration(m, w, &loads.moment_ft_lbf),
         surfaces_rad: [0.0; 3],

@@ -42,6 +42,12 @@ impl MassProperties {
         self.weight_lb / G0_FPS2
     }
 
+    /// 1/mass, 1/slug, in one division (1/mass_slug() would take two).
+    #[inline(always)]
+    pub fn inverse_mass_per_slug(&self) -> f64 {
+        G0_FPS2 / self.weight_lb
+    }
+
     /// From TN D-2532 fig. 3 at a gross weight inside [`WEIGHT_RANGE_LB`] (held at the ends).
     /// A burning run calls this in every evaluation, so the four curves are built once. Not
     /// inlined: a constant-mass run never calls it, and inlined it would lengthen the model's
