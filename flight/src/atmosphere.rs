@@ -208,9 +208,19 @@ impl Table {
     /// T_M, p, ρ, a, 1/a at geopotential altitude `h` (m), inside the table's range.
     #[inline(always)]
     fn at(&self, h: f64) -> [f64; 5] {
-        let x = (h - self.h0) * self.inverse_step;
-        let k = (x as usize).min(self.segments.len() - 1);
-        let t = x - k as f64;
+        // The segment by a binary search with branches rather than an index computed from h:
+        // altitude moves little between evaluations, the branches are predicted, and the
+        // coefficient loads start without waiting for h (see `interp::Grid`'s lookup).
+        let (mut k, mut top) = (0, self.segments.len() - 1);
+        while k < top {
+            let mid = (k + top + 1) / 2;
+            if h >= self.h0 + mid as f64 * TABLE_STEP_M {
+                k = mid;
+            } else {
+                top = mid - 1;
+            }
+        }
+        let t = (h - (self.h0 + k as f64 * TABLE_STEP_M)) * self.inverse_step;
         let c = &self.segments[k];
         [0, 1, 2, 3, 4].map(|q| c[q][0] + t * (c[q][1] + t * (c[q][2] + t * c[q][3])))
     }

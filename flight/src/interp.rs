@@ -45,16 +45,7 @@ pub struct Grid {
     x: Vec<f64>,
     /// 1/(x_k+1 − x_k) per segment: evaluation multiplies instead of dividing.
     inverse_width: Vec<f64>,
-    /// Segment lookup in O(1): the domain is cut into `BUCKETS` equal buckets and each bucket
-    /// records the segment its left edge falls in; a query starts there and moves right at most
-    /// past the breakpoints inside its bucket (none or one for the model's grids).
-    bucket_segment: Vec<usize>,
-    bucket_scale: f64,
-    /// 1/spacing when the breakpoints are evenly spaced: the segment is then one multiplication.
-    uniform_inverse_step: Option<f64>,
 }
-
-const BUCKETS: usize = 128;
 
 /// The cubic Hermite basis at one argument of a [`Grid`]: weights of y_k, m_k, y_k+1, m_k+1.
 #[derive(Debug, Clone, Copy)]
@@ -75,18 +66,8 @@ pub struct Curve {
 impl Grid {
     pub fn new(x: &[f64]) -> Self {
         assert!(x.len() >= 2 && x.windows(2).all(|w| w[1] > w[0]), "grid breakpoints not increasing: {x:?}");
-        let n = x.len();
         let inverse_width = x.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        let bucket_scale = BUCKETS as f64 / (x[n - 1] - x[0]);
-        let bucket_segment = (0..BUCKETS)
-            .map(|b| {
-                let left = x[0] + b as f64 / bucket_scale;
-                x[1..n - 1].iter().position(|&p| left < p).unwrap_or(n - 2)
-            })
-            .collect();
-        let step = (x[n - 1] - x[0]) / (n - 1) as f64;
-        let uniform = x.iter().enumerate().all(|(i, &v)| (v - (x[0] + i as f64 * step)).abs() <= 1e-12 * step.abs().max(1.0));
-        Self { x: x.to_vec(), inverse_width, bucket_segment, bucket_scale, uniform_inverse_step: uniform.then_some(1.0 / step) }
+        Self { x: x.to_vec(), inverse_width }
     }
 
     pub fn points(&self) -> &[f64] {
@@ -102,6 +83,12 @@ impl Grid {
     }
 
     /// Segment k, local coordinate t ∈ [0, 1], segment width, and whether `xq` was inside.
+    ///
+    /// The segment is found by a binary search with branches, not by computing an index from
+    /// `xq`: the argument (Mach number, weight) moves little between evaluations, so the
+    /// branches are predicted and everything that only needs the segment — the loads of its
+    /// table rows — starts without waiting for `xq`. A computed index (a float-to-integer
+    /// conversion and a dependent load) would sit on the evaluation's serial chain.
     #[inline(always)]
     fn locate(&self, xq: f64) -> (usize, f64, f64, bool) {
         let x = &self.x;
@@ -109,14 +96,15 @@ impl Grid {
         let (lo, hi) = (x[0], x[n - 1]);
         let inside = xq >= lo && xq <= hi;
         let xc = if xq < lo { lo } else if xq > hi { hi } else { xq };
-        if let Some(inv) = self.uniform_inverse_step {
-            // Rounding may put xc a hair outside segment k; the cubic is the same polynomial there.
-            let k = (((xc - lo) * inv) as usize).min(n - 2);
-            return (k, (xc - x[k]) * inv, x[k + 1] - x[k], inside);
-        }
-        let mut k = self.bucket_segment[(((xc - lo) * self.bucket_scale) as usize).min(BUCKETS - 1)];
-        while k < n - 2 && xc >= x[k + 1] {
-            k += 1;
+        // The last k in 0..n−1 with x[k] ≤ xc (segment n−2 takes the upper end).
+        let (mut k, mut top) = (0, n - 2);
+        while k < top {
+            let mid = (k + top + 1) / 2;
+            if xc >= x[mid] {
+                k = mid;
+            } else {
+                top = mid - 1;
+            }
         }
         (k, (xc - x[k]) * self.inverse_width[k], x[k + 1] - x[k], inside)
     }
@@ -414,7 +402,7 @@ mod tests {
     }
 
     #[test]
-    fn bucketed_lookup_finds_the_segment_of_every_point() {
+    fn lookup_finds_the_segment_of_every_point() {
         let x = [0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 5.8, 6.0, 8.0];
         let g = Grid::new(&x);
         for i in 0..=10_000 {

@@ -262,7 +262,6 @@ impl SetBuilder {
 struct Drag {
     /// CL nodes, evenly spaced (TN D-3343: 0 to 0.6 by 0.1).
     cl: &'static [f64],
-    inverse_cl_step: f64,
     /// First of the polar's curves: segment j's coefficients c0..c3 of
     /// CD = c0 + c1·u + c2·u² + c3·u³ (u = |CL| − CL_j) are curves `coefficients + 4j ..+4`;
     /// the last "segment", beyond the measured CL, is the report's parabola.
@@ -355,7 +354,7 @@ impl Drag {
         for (y, m) in segments.into_iter().flatten() {
             set.curve_with_slopes(t.mach, y, m);
         }
-        Self { cl: t.cl, inverse_cl_step: inv_h, coefficients, cl_max }
+        Self { cl: t.cl, coefficients, cl_max }
     }
 
     /// The polar at the Mach number whose curve-set values are `at_mach`.
@@ -381,7 +380,14 @@ impl PolarAtMach<'_> {
     fn cd(&self, cl: f64) -> (f64, f64, bool) {
         let d = self.drag;
         let a = cl.abs();
-        let j = ((a * d.inverse_cl_step) as usize).min(d.cl.len() - 1);
+        // The segment by comparisons, not by converting a·(1/step) to an index: the branches
+        // are predicted (CL moves little between evaluations), so the coefficient loads need
+        // not wait for CL — only u does. A computed index would put a conversion and a load
+        // on the solve's serial chain in each Newton step.
+        let mut j = 0;
+        while j + 1 < d.cl.len() && a >= d.cl[j + 1] {
+            j += 1;
+        }
         let u = a - d.cl[j];
         let c = &self.at_mach[d.coefficients + 4 * j..d.coefficients + 4 * j + 4];
         let cd = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
