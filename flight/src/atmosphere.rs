@@ -222,7 +222,9 @@ impl Table {
         }
         let t = (h - (self.h0 + k as f64 * TABLE_STEP_M)) * self.inverse_step;
         let c = &self.segments[k];
-        [0, 1, 2, 3, 4].map(|q| c[q][0] + t * (c[q][1] + t * (c[q][2] + t * c[q][3])))
+        // Estrin's scheme: two dependent multiply-adds deep instead of Horner's three.
+        let t2 = t * t;
+        [0, 1, 2, 3, 4].map(|q| (c[q][0] + t * c[q][1]) + t2 * (c[q][2] + t * c[q][3]))
     }
 }
 

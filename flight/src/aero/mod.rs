@@ -390,8 +390,10 @@ impl PolarAtMach<'_> {
         }
         let u = a - d.cl[j];
         let c = &self.at_mach[d.coefficients + 4 * j..d.coefficients + 4 * j + 4];
-        let cd = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
-        let slope = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3]));
+        // Estrin's scheme (a shorter chain than Horner's in a serial solve).
+        let u2 = u * u;
+        let cd = (c[0] + u * c[1]) + u2 * (c[2] + u * c[3]);
+        let slope = (c[1] + u * (2.0 * c[2])) + u2 * (3.0 * c[3]);
         (cd, cl.signum() * slope, a <= d.cl_max)
     }
 }
