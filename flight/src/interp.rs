@@ -78,8 +78,11 @@ impl Grid {
     #[inline]
     pub fn basis(&self, xq: f64) -> Basis {
         let (k, t, h, inside) = self.locate(xq);
-        let (t2, t3) = (t * t, t * t * t);
-        Basis { k, w: [2.0 * t3 - 3.0 * t2 + 1.0, (t3 - 2.0 * t2 + t) * h, -2.0 * t3 + 3.0 * t2, (t3 - t2) * h], inside }
+        // H00 = 2t³ − 3t² + 1, H10 = t(t − 1)², H01 = t²(3 − 2t), H11 = t²(t − 1), factored so
+        // that each weight is three dependent operations from t: the whole table pass waits on them.
+        let (t2, s) = (t * t, t - 1.0);
+        let w2 = t2 * (3.0 - 2.0 * t);
+        Basis { k, w: [1.0 - w2, (t * h) * (s * s), w2, t2 * (s * h)], inside }
     }
 
     /// Segment k, local coordinate t ∈ [0, 1], segment width, and whether `xq` was inside.
@@ -163,7 +166,7 @@ impl Curve {
     #[inline]
     pub fn at(&self, b: &Basis) -> f64 {
         let k = b.k;
-        b.w[0] * self.y[k] + b.w[1] * self.m[k] + b.w[2] * self.y[k + 1] + b.w[3] * self.m[k + 1]
+        (b.w[0] * self.y[k] + b.w[1] * self.m[k]) + (b.w[2] * self.y[k + 1] + b.w[3] * self.m[k + 1])
     }
 }
 
@@ -249,7 +252,8 @@ impl CurveSet {
         let (y0, m0, y1, m1) = self.rows(b.k);
         let [w0, w1, w2, w3] = b.w;
         for ((((o, &a), &b), &c), &d) in out.iter_mut().zip(y0).zip(m0).zip(y1).zip(m1) {
-            *o = w0 * a + w1 * b + w2 * c + w3 * d;
+            // Paired sums: two dependent additions after the products, not three.
+            *o = (w0 * a + w1 * b) + (w2 * c + w3 * d);
         }
     }
 
