@@ -516,13 +516,14 @@ impl Aerodynamics {
         // 4e-12 everywhere but costs 12 % of the whole model's step rate.)
         let polar = self.drag.at(&t);
         let (sa, ca) = (sin_alpha, cos_alpha);
-        let guess = normal * ca;
-        let drag_estimate = polar.zero_lift() + polar.k() * guess * guess;
-        let mut lift = (normal - drag_estimate * sa) * inverse_cos_alpha;
+        // Grouped so that as little as possible waits on CN and on each iterate: the factors
+        // of the tables and of α are formed aside (K·cos²α, tan α, CL·cos α − CN).
+        let drag_estimate = polar.zero_lift() + (polar.k() * ca * ca) * (normal * normal);
+        let mut lift = normal * inverse_cos_alpha - drag_estimate * (sa * inverse_cos_alpha);
         let (mut drag, mut inside) = (0.0, true);
         for _ in 0..2 {
             let (cd, dcd, ins) = polar.cd(lift);
-            let next = lift - (lift * ca + cd * sa - normal) / (ca + dcd * sa);
+            let next = lift - ((lift * ca - normal) + cd * sa) / (ca + dcd * sa);
             (drag, inside) = (cd + dcd * (next - lift), ins);
             lift = next;
         }
