@@ -167,8 +167,9 @@ impl X15 {
     /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
     ///
     /// On an x86-64 processor with AVX2 and FMA (checked once, at run time) the step runs code
-    /// compiled for them, about 8 % faster: the ~60 Mach curves are interpolated four at a time
-    /// instead of two. The result is the same to the bit — Rust never fuses a multiply and an
+    /// compiled for them, about 12 % faster (`cargo bench -p flight --bench rk4_steps` times
+    /// both): the 58 Mach curves are interpolated four at a time instead of two, and the
+    /// three-operand encoding spares register copies. The result is the same to the bit — Rust never fuses a multiply and an
     /// add on its own, so the wider instructions do the same arithmetic in the same order (a
     /// test checks it) — and a build runs on any x86-64.
     pub fn step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {

@@ -39,7 +39,7 @@ impl Pchip {
 }
 
 /// Breakpoints shared by several tables, so that one evaluation locates the segment and builds
-/// the Hermite basis once for all of them (the aerodynamics evaluate ~30 Mach tables per call).
+/// the Hermite basis once for all of them (the aerodynamics evaluate 58 Mach curves per call).
 #[derive(Debug, Clone)]
 pub struct Grid {
     x: Vec<f64>,

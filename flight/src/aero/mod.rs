@@ -417,7 +417,7 @@ struct Index {
 /// The X-15 aerodynamic model, built once from the tables. Every Mach table of every source is
 /// held in one [`CurveSet`] on the union of the sources' Mach grids (exactly: see
 /// [`CurveSet::union`]), so an evaluation locates the Mach segment once and interpolates all
-/// ~45 tables (the drag polar's Mach part among them) in a single pass.
+/// 58 curves (the drag polar's Mach part among them) in a single pass.
 pub struct Aerodynamics {
     tables: CurveSet,
     cn_alpha: Bands,
