@@ -16,7 +16,8 @@ cargo build -q --release -p simbus-shared --features bus --example pingpong
 bin="$CARGO_TARGET_DIR/release"
 sc=scenarios/paper-elevator-loss.toml
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+# Also the runs' bus resources (iceoryx2's folders and shared-memory files, shared/src/bus.rs).
+trap 'rm -rf "$tmp" /tmp/simbus/bench[0-9]* /tmp/simbus/pp[0-9]* /tmp/simbus/restart[0-9]*; rm -f /dev/shm/sbbench[0-9]*_* /dev/shm/sbpp[0-9]*_* /dev/shm/sbrestart[0-9]*_*' EXIT
 
 wall() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_time_s'])" "$1/summary.json"; }
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }

@@ -64,9 +64,16 @@ if [ "$pin" = 1 ] && command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then
 fi
 echo "run $run_id → $out" >&2
 pids=()
+# The run's bus resources — iceoryx2's folder and the shared-memory files under the run's prefix
+# (shared/src/bus.rs, run_config) — belong to no process once the trio has exited; left behind,
+# they would pile up run after run (a campaign flies hundreds).
+remove_bus_resources() {
+    case "$run_id" in r[0-9]*) rm -rf "/tmp/simbus/$run_id"; rm -f /dev/shm/sb"$run_id"_* ;; esac
+}
 cleanup() {
     for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
     wait 2>/dev/null || true
+    remove_bus_resources
 }
 trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; cleanup; exit 130' INT TERM
 
@@ -174,5 +181,6 @@ wait "$plant"; status=$?
 wait "$monitor" 2>/dev/null
 wait "$controller_pid" 2>/dev/null
 set -e
+remove_bus_resources
 cat "$out/summary.json" 2>/dev/null || cat "$out/summary.stdout"
 exit $status

@@ -75,3 +75,30 @@ impl Trajectory {
         self.rows.iter().map(|r| r[i]).collect()
     }
 }
+
+/// A bus run id for a test, `t<pid>-<tag>`. The first call of a test process removes the bus
+/// resources (iceoryx2's folder under /tmp/simbus and the shared-memory files under the run's
+/// prefix, see `shared::bus::run_config`) that test processes no longer running left behind:
+/// tests start their processes directly, not through scripts/run.sh, which cleans up itself.
+pub fn bus_run_id(tag: &str) -> String {
+    static CLEANED: std::sync::Once = std::sync::Once::new();
+    CLEANED.call_once(|| {
+        let dead = |id: &str| {
+            let pid = id.strip_prefix('t').and_then(|r| r.split('-').next()).and_then(|p| p.parse::<u32>().ok());
+            pid.is_some_and(|p| p != std::process::id() && !std::path::Path::new("/proc").join(p.to_string()).exists())
+        };
+        for e in std::fs::read_dir("/tmp/simbus").into_iter().flatten().flatten() {
+            if e.file_name().to_str().is_some_and(dead) {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+        for e in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
+            let name = e.file_name();
+            let id = name.to_str().and_then(|n| n.strip_prefix("sb")).and_then(|n| n.split('_').next());
+            if id.is_some_and(dead) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    });
+    format!("t{}-{tag}", std::process::id())
+}

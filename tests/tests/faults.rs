@@ -209,8 +209,22 @@ fn launch(name: &str, faults: &str, bus: &str) -> (PathBuf, serde_json::Value, s
         .current_dir(root())
         .output()
         .unwrap();
+    assert_bus_resources_removed(&o);
     let summary = json_file(&out.join("summary.json"));
     (out, summary, o)
+}
+
+/// run.sh removes the run's iceoryx2 folder and its shared-memory files once the trio has
+/// exited — also after crashes and restarts — so that runs do not pile them up.
+fn assert_bus_resources_removed(o: &std::process::Output) {
+    let log = String::from_utf8_lossy(&o.stderr);
+    let run_id = log.lines().find_map(|l| l.strip_prefix("run ")?.split_whitespace().next()).expect("run.sh names its run id");
+    assert!(!Path::new("/tmp/simbus").join(run_id).exists(), "/tmp/simbus/{run_id} left behind");
+    let prefix = format!("sb{run_id}_");
+    let left: Vec<String> = std::fs::read_dir("/dev/shm")
+        .map(|d| d.flatten().filter_map(|e| e.file_name().into_string().ok()).filter(|n| n.starts_with(&prefix)).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "shared memory left behind: {left:?}");
 }
 
 #[test]

@@ -13,7 +13,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn run_id(tag: &str) -> String {
-    format!("t{}-{tag}", std::process::id())
+    simbus_tests::bus_run_id(tag)
 }
 
 const SCENARIO: &str = "scenarios/paper-elevator-loss.toml";
