@@ -166,12 +166,12 @@ impl X15 {
 
     /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
     ///
-    /// On an x86-64 processor with AVX2 and FMA (checked once, at run time) the step runs code
-    /// compiled for them, about 12 % faster (`cargo bench -p flight --bench rk4_steps` times
-    /// both): the 58 Mach curves are interpolated four at a time instead of two, and the
-    /// three-operand encoding spares register copies. The result is the same to the bit — Rust never fuses a multiply and an
-    /// add on its own, so the wider instructions do the same arithmetic in the same order (a
-    /// test checks it) — and a build runs on any x86-64.
+    /// On an x86-64 processor with AVX2 and FMA (checked at run time; std caches the answer)
+    /// the step runs code compiled for them, about 12 % faster (`cargo bench -p flight --bench
+    /// rk4_steps` times both): the 58 Mach curves are interpolated four at a time instead of
+    /// two, and the three-operand encoding spares register copies. The result is the same to
+    /// the bit — Rust never fuses a multiply and an add on its own, so the wider instructions do
+    /// the same arithmetic in the same order (a test checks it) — and a build runs on any x86-64.
     pub fn step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
         #[cfg(target_arch = "x86_64")]
         if wide::available() {
@@ -191,11 +191,12 @@ impl X15 {
 
     /// [`X15::step`] compiled for the baseline instruction set, whatever the CPU.
     pub fn step_portable(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
-        self.step_with(s, controls, faults, dt, |x| self.derivative(x, controls, faults))
+        self.step_with(s, faults, dt, |x| self.derivative(x, controls, faults))
     }
 
+    /// RK4 over the derivative `f`, then the surfaces clamped to their limits.
     #[inline(always)]
-    fn step_with(&self, s: &State, _controls: &Controls, faults: &SurfaceFaults, dt: f64, f: impl Fn(&State) -> State) -> State {
+    fn step_with(&self, s: &State, faults: &SurfaceFaults, dt: f64, f: impl Fn(&State) -> State) -> State {
         let mut next = rk4_step(s, dt, f);
         self.config.actuators.clamp_positions(&mut next.surfaces_rad, faults);
         next
@@ -204,7 +205,7 @@ impl X15 {
 
 /// The model compiled for AVX2 + FMA: the same source (everything under [`X15::evaluate`] is
 /// `#[inline(always)]`, so it is compiled again inside these functions for the wider
-/// instruction set).
+/// instruction set — all but the atmosphere lookup, which measured faster left out of line).
 #[cfg(target_arch = "x86_64")]
 mod wide {
     use super::*;
@@ -217,7 +218,7 @@ mod wide {
 
     #[target_feature(enable = "avx2,fma")]
     pub(super) fn step(model: &X15, s: &State, controls: &Controls, faults: &SurfaceFaults, dt: f64) -> State {
-        model.step_with(s, controls, faults, dt, |x| derivative(model, x, controls, faults))
+        model.step_with(s, faults, dt, |x| derivative(model, x, controls, faults))
     }
 
     /// Not inlined: RK4 calls it four times, and one copy of the model is what fits the
