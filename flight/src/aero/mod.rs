@@ -257,8 +257,8 @@ impl SetBuilder {
 /// then a cubic in CL per CL segment, and each of that cubic's power-basis coefficients is a
 /// fixed linear combination of the F_j and G_j — so it is itself a Mach curve on the same grid
 /// (the combination of the Hermite data), held in the shared curve set. The lift solve, a
-/// serial chain of Newton steps, then reads a segment's four coefficients and runs two Horner
-/// evaluations: no conversion from Hermite data on the chain.
+/// serial chain of Newton steps, then reads a segment's four coefficients and evaluates the
+/// cubic and its slope: no conversion from Hermite data on the chain.
 struct Drag {
     /// CL nodes, evenly spaced (TN D-3343: 0 to 0.6 by 0.1).
     cl: &'static [f64],
