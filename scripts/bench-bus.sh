@@ -16,15 +16,16 @@ cargo build -q --release -p simbus-shared --features bus --example pingpong
 bin="$CARGO_TARGET_DIR/release"
 sc=scenarios/paper-elevator-loss.toml
 tmp=$(mktemp -d)
-# Also the runs' bus resources (iceoryx2's folders and shared-memory files, shared/src/bus.rs).
-trap 'rm -rf "$tmp" /tmp/simbus/bench[0-9]* /tmp/simbus/pp[0-9]* /tmp/simbus/restart[0-9]*; rm -f /dev/shm/sbbench[0-9]*_* /dev/shm/sbpp[0-9]*_* /dev/shm/sbrestart[0-9]*_*' EXIT
+# Also this script's runs' bus resources (iceoryx2's folders and shared-memory files,
+# shared/src/bus.rs): their ids carry its pid.
+trap 'rm -rf "$tmp" /tmp/simbus/{bench,pp,restart}"$$"-*; rm -f /dev/shm/sb{bench,pp,restart}"$$"-*_*' EXIT
 
 wall() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_time_s'])" "$1/summary.json"; }
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
 inproc() { "$bin/plant-proc" run "$sc" --in-process --controller adaptive --out "$tmp/in" >/dev/null; wall "$tmp/in"; }
 trio() { # $1: monitor no/csv/rrd, $2: pin yes/no; prints "loop_s end_to_end_s"
-    local id="bench$RANDOM" pin0="" pin1=""
+    local id="bench$$-$RANDOM" pin0="" pin1=""
     [ "$2" = yes ] && { pin0="taskset -c 0"; pin1="taskset -c 1"; }
     local mon="" t0; t0=$(date +%s.%N)
     case "$1" in
@@ -42,7 +43,7 @@ trio() { # $1: monitor no/csv/rrd, $2: pin yes/no; prints "loop_s end_to_end_s"
     rm -rf "${tmp:?}/$id"
 }
 pingpong() { # $1: pin yes/no
-    local id="pp$RANDOM" pin=""
+    local id="pp$$-$RANDOM" pin=""
     [ "$1" = yes ] && pin="taskset -c 0"
     $pin "$bin/examples/pingpong" pong "$id" & local p=$!
     sleep 0.2
@@ -51,7 +52,7 @@ pingpong() { # $1: pin yes/no
 }
 
 restart() { # $1: fresh (design at start) or loaded (--schedule); prints the plant's longest wait, s
-    local id="restart$RANDOM" sched=()
+    local id="restart$$-$RANDOM" sched=()
     [ "$1" = loaded ] && sched=(--schedule "$tmp/schedule.json")
     taskset -c 0 "$bin/controller-proc" run --run-id "$id" --scenario "$sc" --controller adaptive "${sched[@]}" 2>/dev/null &
     local ctl=$!

@@ -63,7 +63,6 @@ if [ "$pin" = 1 ] && command -v taskset >/dev/null && [ "$(nproc)" -ge 2 ]; then
     core0=(taskset -c 0); core1=(taskset -c 1)
 fi
 echo "run $run_id → $out" >&2
-pids=()
 # The run's bus resources — iceoryx2's folder and the shared-memory files under the run's prefix
 # (shared/src/bus.rs, run_config) — belong to no process once the trio has exited; left behind,
 # they would pile up run after run (a campaign flies hundreds).
@@ -71,17 +70,21 @@ remove_bus_resources() {
     case "$run_id" in r[0-9]*) rm -rf "/tmp/simbus/$run_id"; rm -f /dev/shm/sb"$run_id"_* ;; esac
 }
 cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+    # Only children not yet waited for: a pid of one already reaped may belong to anyone now.
+    for p in $(jobs -p); do kill "$p" 2>/dev/null || true; done
     wait 2>/dev/null || true
     remove_bus_resources
 }
-trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; cleanup; exit 130' INT TERM
+# Every way out — the end of the run, a failed start, an error under `set -e`, Ctrl-C — stops
+# what is still running and removes the run's bus resources.
+trap cleanup EXIT
+trap 'echo "scripts/run.sh: interrupted; stopping the trio" >&2; exit 130' INT TERM
 
 if [ "$save" = 1 ]; then viewers+=(--viewer save); fi
 [ ${#viewers[@]} -gt 0 ] || viewers=(--viewer none)
 start_monitor() {
     "${core1[@]}" "$bin/monitor-proc" --run-id "$run_id" --out "$out" --scenario "$scenario" "${viewers[@]}" ${monitor_mode:+--mode "$monitor_mode"} "$@" 2>> "$out/monitor.log" &
-    monitor=$!; pids+=("$monitor")
+    monitor=$!
 }
 start_monitor
 # A monitor that cannot start (a sink it cannot open: no viewer to spawn, none to connect to)
@@ -102,11 +105,11 @@ done
 # start_controller [EXTRA ARGS...]: --restarted (and --cold) for a controller after a crash.
 start_controller() {
     "${core0[@]}" "$bin/controller-proc" run --run-id "$run_id" --scenario "$scenario" --schedule "$out/schedule.json" ${controller:+--controller "$controller"} "$@" 2>> "$out/controller.log" &
-    controller_pid=$!; pids+=("$controller_pid")
+    controller_pid=$!
 }
 start_controller
 "${core0[@]}" "$bin/plant-proc" run "$scenario" --run-id "$run_id" --out "$out" ${pace:+--pace "$pace"} ${monitor_mode:+--monitor "$monitor_mode"} > "$out/summary.stdout" 2>> "$out/plant.log" &
-plant=$!; pids+=("$plant")
+plant=$!
 
 # Supervise: restart a controller (warm) or a monitor (it rejoins) that died while the plant runs.
 # A scenario's process faults are acted out by the processes themselves: before a scheduled crash
@@ -181,6 +184,5 @@ wait "$plant"; status=$?
 wait "$monitor" 2>/dev/null
 wait "$controller_pid" 2>/dev/null
 set -e
-remove_bus_resources
 cat "$out/summary.json" 2>/dev/null || cat "$out/summary.stdout"
 exit $status

@@ -203,9 +203,10 @@ impl X15 {
     }
 }
 
-/// The model compiled for AVX2 + FMA: the same source (everything under [`X15::evaluate`] is
-/// `#[inline(always)]`, so it is compiled again inside these functions for the wider
-/// instruction set — all but the atmosphere lookup, which measured faster left out of line).
+/// The model compiled for AVX2 + FMA: the same source. What [`X15::evaluate`] calls is
+/// `#[inline(always)]` or small enough that the compiler inlines it, so it is compiled again
+/// inside these functions for the wider instruction set — all but the atmosphere lookup, which
+/// is only `#[inline]` and stays a call (forcing it in measured slower).
 #[cfg(target_arch = "x86_64")]
 mod wide {
     use super::*;

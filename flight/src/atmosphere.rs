@@ -162,10 +162,11 @@ fn air(z_m: f64, [t_molecular, p, rho, a, inverse_a]: [f64; 5]) -> Air {
     }
 }
 
-/// Segment length of the atmosphere table, m of geopotential altitude. Every layer boundary is
-/// a multiple of it except the top (84,852 m), which is the table's clamp. The interpolation
-/// error of a cubic Hermite segment on p ∝ exp(−h/H_s) is (step/H_s)⁴/384 relative, 3e-10 at the
-/// smallest scale height (5.6 km, near 84 km).
+/// Segment length of the atmosphere table, m of geopotential altitude. Every layer boundary
+/// (USSA-1976 Table 4) is a multiple of it; the top segment, 84,800–84,900 m, holds the clamp
+/// at 86 km geometric (84,852.05 m geopotential). A cubic Hermite segment on p ∝ exp(−h/H_s)
+/// errs by about (step/H_s)⁴/384 relative (3e-10 at the smallest scale height, 5.6 km); the
+/// measured worst over the whole range is 2.7e-10, in density near 32 km.
 pub const TABLE_STEP_M: f64 = 100.0;
 
 /// Power-basis cubics in t ∈ [0, 1] per segment, five quantities (T_M, p, ρ, a, 1/a) × four

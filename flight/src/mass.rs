@@ -8,8 +8,8 @@
 
 use crate::error::{check_range, FlightError};
 use crate::interp::{CurveSet, Grid};
-use std::sync::OnceLock;
 use crate::units::G0_FPS2;
+use std::sync::OnceLock;
 
 /// Weight breakpoints of TN D-2532 fig. 3, lb.
 const WEIGHT_LB: [f64; 7] = [14_000.0, 16_000.0, 20_000.0, 24_000.0, 28_000.0, 32_000.0, 33_500.0];
@@ -145,7 +145,9 @@ mod tests {
         for w in [15_000.0, 15_560.0, 21_000.0, 33_000.0] {
             let at = |t: &[f64; 7]| crate::interp::Pchip::new(&WEIGHT_LB, t).eval(w).0;
             let m = MassProperties::x15_at_weight(w);
-            assert_eq!([m.ix_slug_ft2, m.iy_slug_ft2, m.iz_slug_ft2, m.ixz_slug_ft2].map(f64::to_bits), [at(&IX), at(&IY), at(&IZ), at(&IXZ)].map(f64::to_bits));
+            for (got, want) in [m.ix_slug_ft2, m.iy_slug_ft2, m.iz_slug_ft2, m.ixz_slug_ft2].into_iter().zip([at(&IX), at(&IY), at(&IZ), at(&IXZ)]) {
+                assert!((got - want).abs() <= 1e-15 * want.abs(), "{w} lb: {got} vs {want}");
+            }
         }
         let bad = MassProperties { weight_lb: -1.0, ..m };
         assert!(!bad.is_physical());

@@ -5,7 +5,8 @@
 //! and restores the rounding mode, and the call makes the compiler store and reload every live
 //! vector register: the calling convention preserves none). This one costs 10.4 ns and 25 ns
 //! (`cargo bench -p flight --bench trig`, 2026-12-12), is within 2 ulp of libm (tested), and
-//! hands anything unusual — non-finite input, both arguments zero — to libm.
+//! hands anything unusual — non-finite input, both arguments zero, magnitudes beyond 1e±300 —
+//! to libm.
 //!
 //! Method: reduce to a ratio s = num/den ∈ [0, 1] (an octant), find the segment of [0, π/4]
 //! whose centre angle θ_k = kπ/32 is nearest by comparing num with den·tan of the segment
@@ -55,7 +56,8 @@ const BOUNDS: [f64; 8] = [
     0.9063471690191471,
 ];
 
-/// atan2(y, x) in [−π, π], as `f64::atan2` to 2 ulp.
+/// atan2(y, x) in [−π, π], as `f64::atan2` to 2 ulp. Non-finite input, both arguments zero,
+/// and the larger magnitude outside [1e-300, 1e300] go to libm.
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
@@ -65,6 +67,10 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     // The octant: num ≤ den, den > 0.
     let swap = ay > ax;
     let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+    // Magnitudes where den + t·num could overflow, or t·den lose bits to subnormals: libm's.
+    if !(1e-300..=1e300).contains(&den) {
+        return libm_atan2(y, x);
+    }
     // A branch per boundary passed, not a branch-free count: predicted, it is off the chain.
     let mut k = 0;
     while k < BOUNDS.len() && num > BOUNDS[k] * den {
@@ -131,6 +137,10 @@ mod tests {
             check(s, 1.0);
             check(-s, 1.0);
             check(1.0, s);
+        }
+        // Near overflow and among subnormals (libm's there).
+        for (y, x) in [(1.6e308, 1.7e308), (-1.7e308, 1.6e308), (3e-320, 4e-320), (1e-308, 3e-308), (5e-324, -1e-310)] {
+            check(y, x);
         }
         eprintln!("atan2, worst: {worst:.2} ulp");
     }

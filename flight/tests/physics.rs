@@ -136,5 +136,10 @@ fn the_wide_step_is_the_portable_step_to_the_bit() {
     }
     let moved = (wide.rates_body_rad_s - t.state.rates_body_rad_s).norm();
     assert!(moved > 1e-3 && wide.is_finite(), "the manoeuvre did not excite the model: {moved}");
-    eprintln!("AVX2 + FMA copy taken: {}", X15::step_is_wide());
+    // On a CPU without AVX2 both sides are the portable copy; say so rather than pass silently.
+    // SIMBUS_REQUIRE_WIDE=1 (set it on a machine known to have AVX2) makes that a failure.
+    if !X15::step_is_wide() {
+        eprintln!("no AVX2 + FMA here: the wide copy was not exercised");
+        assert!(std::env::var_os("SIMBUS_REQUIRE_WIDE").is_none(), "SIMBUS_REQUIRE_WIDE is set but this CPU has no AVX2 + FMA");
+    }
 }

@@ -209,8 +209,8 @@ fn launch(name: &str, faults: &str, bus: &str) -> (PathBuf, serde_json::Value, s
         .current_dir(root())
         .output()
         .unwrap();
-    assert_bus_resources_removed(&o);
     let summary = json_file(&out.join("summary.json"));
+    assert_bus_resources_removed(&o);
     (out, summary, o)
 }
 
@@ -218,13 +218,13 @@ fn launch(name: &str, faults: &str, bus: &str) -> (PathBuf, serde_json::Value, s
 /// exited — also after crashes and restarts — so that runs do not pile them up.
 fn assert_bus_resources_removed(o: &std::process::Output) {
     let log = String::from_utf8_lossy(&o.stderr);
-    let run_id = log.lines().find_map(|l| l.strip_prefix("run ")?.split_whitespace().next()).expect("run.sh names its run id");
-    assert!(!Path::new("/tmp/simbus").join(run_id).exists(), "/tmp/simbus/{run_id} left behind");
+    let run_id = log.lines().find_map(|l| l.strip_prefix("run ")?.split_whitespace().next()).unwrap_or_else(|| panic!("run.sh names no run id:\n{log}"));
+    assert!(!Path::new("/tmp/simbus").join(run_id).exists(), "/tmp/simbus/{run_id} left behind; run.sh said:\n{log}");
     let prefix = format!("sb{run_id}_");
     let left: Vec<String> = std::fs::read_dir("/dev/shm")
         .map(|d| d.flatten().filter_map(|e| e.file_name().into_string().ok()).filter(|n| n.starts_with(&prefix)).collect())
         .unwrap_or_default();
-    assert!(left.is_empty(), "shared memory left behind: {left:?}");
+    assert!(left.is_empty(), "shared memory left behind: {left:?}; run.sh said:\n{log}");
 }
 
 #[test]
