@@ -30,9 +30,11 @@ pub fn residual(a: &DMatrix<f64>, x: &DMatrix<f64>, q: &DMatrix<f64>) -> f64 {
     frobenius(&r) / (frobenius(&ax) + frobenius(&xa) + frobenius(q)).max(f64::MIN_POSITIVE)
 }
 
-/// Largest relative asymmetry accepted in a solution of a symmetric equation, before it is
-/// symmetrized: the dense solve leaves round-off times the operator's condition number, and
-/// the binding check is the residual of the symmetrized answer.
+/// Relative asymmetry of a solution of a symmetric equation, before it is symmetrized, above
+/// which a failing residual is reported as asymmetry (the likelier cause). It is not a test of
+/// the answer by itself: the dense solve leaves round-off times the operator's condition
+/// number (8.4e-8 seen in a random 6-state CARE's refinement, whose symmetrized P met the
+/// Riccati equation to 4.4e-13), and the binding check is the residual of the symmetrized answer.
 pub const ASYMMETRY_LIMIT: f64 = 1e-8;
 
 /// Solves Aᵀ X + X A = −Q without checking stability of A or the answer (used inside
@@ -70,7 +72,8 @@ pub fn solve_unchecked(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64
 }
 
 /// Solves Aᵀ X + X A = −Q for a Hurwitz A, and checks the answer: for a symmetric Q, X is
-/// symmetric (to [`ASYMMETRY_LIMIT`], then symmetrized); the residual is below [`RESIDUAL_LIMIT`].
+/// symmetrized; the residual is below [`RESIDUAL_LIMIT`] (when it is not, and X was asymmetric
+/// beyond [`ASYMMETRY_LIMIT`], the error says so).
 pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<Lyapunov, ControlError> {
     check_finite("A", a)?;
     let max_real = max_real_eigenvalue(a);
@@ -78,16 +81,17 @@ pub fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<Lyapunov, ControlErro
         return Err(ControlError::NotHurwitz { max_real });
     }
     let mut x = solve_unchecked(a, q)?;
+    let mut asymmetry = 0.0;
     if relative_asymmetry(q) <= 1e-14 {
-        let asymmetry = relative_asymmetry(&x);
-        if asymmetry > ASYMMETRY_LIMIT {
-            return Err(ControlError::NotSymmetric { what: "X", asymmetry });
-        }
+        asymmetry = relative_asymmetry(&x);
         x = symmetrize(&x);
     }
     let residual = residual(a, &x, q);
     // A NaN residual fails too.
     if residual.is_nan() || residual >= RESIDUAL_LIMIT {
+        if asymmetry > ASYMMETRY_LIMIT {
+            return Err(ControlError::NotSymmetric { what: "X", asymmetry });
+        }
         return Err(ControlError::Residual { equation: "Lyapunov", residual, limit: RESIDUAL_LIMIT });
     }
     Ok(Lyapunov { x, residual })

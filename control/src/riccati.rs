@@ -25,7 +25,14 @@ use nalgebra::{Complex, DMatrix};
 pub const RESIDUAL_LIMIT: f64 = 1e-10;
 const SIGN_TOLERANCE: f64 = 1e-13;
 const SIGN_MAX_ITERATIONS: usize = 100;
-const NEWTON_KLEINMAN_STEPS: usize = 2;
+/// Most Newton–Kleinman refinement steps after the sign-function solution. Each is kept only
+/// while it lowers the residual, and refinement stops once the residual is at round-off
+/// ([`REFINED_RESIDUAL`]): well-conditioned problems take one or two steps, ill-conditioned ones
+/// (a weakly controllable, weakly damped mode) more — two fixed steps left some random 5- and
+/// 6-state systems at 1e-9 to 1e-4 (12 in 200,000 of the property test's kind).
+const NEWTON_KLEINMAN_STEPS: usize = 8;
+/// Residual below which refinement stops.
+const REFINED_RESIDUAL: f64 = 1e-14;
 
 /// A solved CARE with its checks.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,7 +143,11 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     rhs.view_mut((n, 0), (n, n)).copy_from(&(-w.view((n, 0), (n, n))));
     let mut raw = lhs.svd(true, true).solve(&rhs, 1e-14).map_err(|_| ControlError::Singular("sign-function subspace"))?;
 
+    let mut best = residual(a, b, q, &r_inv, &symmetrize(&raw));
     for _ in 0..NEWTON_KLEINMAN_STEPS {
+        if best.is_finite() && best < REFINED_RESIDUAL {
+            break;
+        }
         let p = symmetrize(&raw);
         let k = &r_inv * b.transpose() * &p;
         let a_c = a - b * &k;
@@ -144,17 +155,26 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
             break; // not stabilizing: refinement would not converge; the checks below decide
         }
         let rhs = symmetrize(&(q + k.transpose() * r * &k));
-        raw = lyapunov::solve_unchecked(&a_c, &rhs)?;
+        let next = lyapunov::solve_unchecked(&a_c, &rhs)?;
+        let next_residual = residual(a, b, q, &r_inv, &symmetrize(&next));
+        // Kept only if better (a NaN start is always improved on); otherwise refinement is at
+        // its floor.
+        if !(next_residual < best || best.is_nan()) {
+            break;
+        }
+        (raw, best) = (next, next_residual);
     }
 
+    // The binding checks are the symmetrized P's residual and stability; the raw asymmetry only
+    // names the likelier cause when the residual fails (see `lyapunov::ASYMMETRY_LIMIT`).
     let asymmetry = relative_asymmetry(&raw);
-    if asymmetry > lyapunov::ASYMMETRY_LIMIT {
-        return Err(ControlError::NotSymmetric { what: "P", asymmetry });
-    }
     let p = symmetrize(&raw);
     let residual = residual(a, b, q, &r_inv, &p);
     // A NaN residual fails too.
     if residual.is_nan() || residual >= RESIDUAL_LIMIT {
+        if asymmetry > lyapunov::ASYMMETRY_LIMIT {
+            return Err(ControlError::NotSymmetric { what: "P", asymmetry });
+        }
         return Err(ControlError::Residual { equation: "Riccati", residual, limit: RESIDUAL_LIMIT });
     }
     let max_real = max_real_eigenvalue(&(a - &g * &p));
@@ -198,6 +218,29 @@ mod tests {
         let l = lqr(&m(1, 1, &[1.0]), &m(1, 1, &[1.0]), &m(1, 1, &[1.0]), &m(1, 1, &[1.0])).unwrap();
         assert!((l.care.p[(0, 0)] - (1.0 + 2f64.sqrt())).abs() < 1e-13);
         assert!((l.closed_loop_eigenvalues[0].re + 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    /// A random 6-state system (found by the property test in CI) whose Newton–Kleinman
+    /// Lyapunov solve left P asymmetric by 8.4e-8 — round-off on an ill-conditioned operator —
+    /// while the symmetrized P met the Riccati equation to 4.4e-13 and stabilized. It was refused
+    /// for the asymmetry alone; it must be accepted.
+    #[test]
+    fn an_asymmetric_raw_solution_with_a_good_residual_is_accepted() {
+        let a = DMatrix::from_column_slice(6, 6, &[
+            0.2792374022160861, -0.3785142554019278, -1.1771499638620002, 1.994412339259703, 0.8597839522466452, -0.40193320985590597,
+            -0.5038970415807055, 1.8990582327830066, 0.9331149092332723, 0.0, 1.4749544206788405, -0.8335588859478258,
+            -0.1536892209708879, -1.5513196586938094, 0.0, 0.0, -0.5913361857528927, -1.3989046667983673,
+            -0.6900560144926035, 0.508172519106616, 0.0, -0.623333643818255, -1.4576642278730192, 0.0,
+            0.6789108956604941, 0.0, 0.5051677952193904, -1.785944002697652, 0.8813408284115093, 0.0,
+            -0.1842212496930045, -0.721971318400569, 0.2828525731279583, -1.2458001755571555, 0.0, -0.9229819828435476,
+        ]);
+        let b = m(6, 1, &[-0.6584904558667216, -1.5546876509291063, -1.5848192736987, 0.0, 0.0, -1.8697724934251925]);
+        let mut q = DMatrix::identity(6, 6) * 0.1;
+        (q[(1, 1)], q[(4, 4)]) = (0.14179359583354587, 0.10695289379806634);
+        let l = lqr(&a, &b, &q, &m(1, 1, &[0.1])).unwrap();
+        assert!(l.care.residual < 1e-11, "{}", l.care.residual);
+        assert!(l.closed_loop_eigenvalues.iter().all(|e| e.re < 0.0));
+        assert!(l.care.p.clone().symmetric_eigenvalues().min() > 0.0);
     }
 
     #[test]
