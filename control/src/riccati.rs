@@ -28,8 +28,9 @@ const SIGN_MAX_ITERATIONS: usize = 100;
 /// Most Newton–Kleinman refinement steps after the sign-function solution. Each is kept only
 /// while it lowers the residual, and refinement stops once the residual is at round-off
 /// ([`REFINED_RESIDUAL`]): well-conditioned problems take one or two steps, ill-conditioned ones
-/// (a weakly controllable, weakly damped mode) more — two fixed steps left some random 5- and
-/// 6-state systems at 1e-9 to 1e-4 (12 in 200,000 of the property test's kind).
+/// (a weakly controllable, weakly damped mode) more — two fixed steps left 12 of 200,000
+/// random systems of the property test's kind at 1e-10 to 1e-4, this leaves 3, all with a
+/// controllability ratio below 1e-3 (`cargo bench -p control --bench care_random`).
 const NEWTON_KLEINMAN_STEPS: usize = 8;
 /// Residual below which refinement stops.
 const REFINED_RESIDUAL: f64 = 1e-14;

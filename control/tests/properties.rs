@@ -8,8 +8,9 @@ use proptest::prelude::*;
 /// Smallest singular value of the controllability matrix relative to its largest: a generic
 /// random (A, B) is controllable, but the test keeps only comfortably controllable ones
 /// (above 1e-3). Below that the CARE can be so ill-conditioned that no solver in double
-/// precision meets the 1e-10 residual: measured on 200,000 systems of this kind, 3 in 10⁵ with
-/// the ratio in 1e-4..1e-3 stay at 1e-9..1e-8, none above 1e-3 (worst residual 2.1e-12).
+/// precision meets the 1e-10 residual: of 200,000 systems of this kind
+/// (`cargo bench -p control --bench care_random`), 3 of the 9,834 with the ratio in 1e-4..1e-3
+/// stay above it; none of the 189,098 above 1e-3 do (worst residual 2.1e-12).
 fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     let n = a.nrows();
     let mut blocks = vec![b.clone()];
