@@ -233,6 +233,22 @@ fn signal(child: &Child, sig: &str) {
     assert!(Command::new("kill").args([sig, &child.id().to_string()]).status().unwrap().success());
 }
 
+/// Asks a helper process to finish (SIGINT, as Ctrl-C would) and kills it if it has not within
+/// 5 s: a process started in the background of a non-interactive shell — as a CI runner may
+/// start the tests — inherits SIGINT ignored, and would never end on it.
+fn stop(child: &mut Child) {
+    signal(child, "-INT");
+    let t0 = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed() > Duration::from_secs(5) {
+            let _ = child.kill();
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = child.wait();
+}
+
 /// Stops a process (SIGSTOP) for `d`, then lets it go on (SIGCONT): a hang of that length.
 fn pause(child: &Child, d: Duration) {
     signal(child, "-STOP");
@@ -538,8 +554,7 @@ fn the_live_stream_to_a_viewer_carries_the_same_flight_as_the_recording() {
         }
         std::thread::sleep(Duration::from_millis(200));
     };
-    signal(&server, "-INT");
-    let _ = server.wait();
+    stop(&mut server);
     assert_eq!(c["missing_entities"], serde_json::json!([]), "{c}");
     assert_eq!((c["recorded_rows_min"].as_u64(), c["values_different"].as_u64()), (Some(16_001), Some(0)), "what the viewer received: {c}");
     // And the file the monitor saved beside it is the same flight.
