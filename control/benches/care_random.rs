@@ -1,8 +1,8 @@
 //! How often the CARE solver meets its checks on random systems of the property test's kind
 //! (`cargo bench -p control --bench care_random [-- COUNT]`, default 200,000 draws): n 2–6
 //! states, m 1–3 inputs, A and B uniform in ±2, Q = CᵀC + 0.1 I with C uniform in ±1, R diagonal
-//! in 0.1–10; counted by how controllable (A, B) is (smallest over largest singular value of
-//! the controllability matrix). A fixed seed: the same draws every run.
+//! in 0.1–10; counted by how controllable (A, B) is (`riccati::controllability_ratio`: smallest
+//! over largest singular value of the controllability matrix). A fixed seed: the same draws.
 
 use nalgebra::DMatrix;
 
@@ -21,18 +21,6 @@ impl Rng {
     }
 }
 
-fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
-    let n = a.nrows();
-    let mut blocks = vec![b.clone()];
-    for _ in 1..n {
-        let next = a * blocks.last().unwrap();
-        blocks.push(next);
-    }
-    let c = DMatrix::from_fn(n, n * b.ncols(), |i, j| blocks[j / b.ncols()][(i, j % b.ncols())]);
-    let s = c.singular_values();
-    s.min() / s.max()
-}
-
 fn main() {
     let draws: usize = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(200_000);
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
@@ -46,7 +34,7 @@ fn main() {
         let c = DMatrix::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0));
         let q = c.transpose() * &c + DMatrix::identity(n, n) * 0.1;
         let r = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(m, |_, _| rng.uniform(0.1, 10.0)));
-        let ratio = controllability(&a, &b);
+        let ratio = control::riccati::controllability_ratio(&a, &b);
         let band = match ratio {
             x if x >= 1e-3 => 1,
             x if x >= 1e-4 => 0,

@@ -56,6 +56,21 @@ pub struct Lqr {
     pub closed_loop_eigenvalues: Vec<Complex<f64>>,
 }
 
+/// How controllable (A, B) is: the smallest singular value of [B AB … Aⁿ⁻¹B] over its largest
+/// (0 when uncontrollable). The CARE's conditioning falls with it: see
+/// `cargo bench -p control --bench care_random`.
+pub fn controllability_ratio(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut blocks = vec![b.clone()];
+    for _ in 1..n {
+        let next = a * blocks.last().unwrap();
+        blocks.push(next);
+    }
+    let c = DMatrix::from_fn(n, n * m, |i, j| blocks[j / m][(i, j % m)]);
+    let s = c.singular_values();
+    s.min() / s.max()
+}
+
 /// Relative residual ‖AᵀP + PA − PGP + Q‖_F / (‖AᵀP‖_F + ‖PA‖_F + ‖PGP‖_F + ‖Q‖_F).
 pub fn residual(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r_inv: &DMatrix<f64>, p: &DMatrix<f64>) -> f64 {
     let atp = a.transpose() * p;

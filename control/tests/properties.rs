@@ -5,23 +5,11 @@ use control::{lyapunov, riccati};
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 
-/// Smallest singular value of the controllability matrix relative to its largest: a generic
-/// random (A, B) is controllable, but the test keeps only comfortably controllable ones
-/// (above 1e-3). Below that the CARE can be so ill-conditioned that no solver in double
-/// precision meets the 1e-10 residual: of 200,000 systems of this kind
-/// (`cargo bench -p control --bench care_random`), 3 of the 9,834 with the ratio in 1e-4..1e-3
-/// stay above it; none of the 189,098 above 1e-3 do (worst residual 2.1e-12).
-fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
-    let n = a.nrows();
-    let mut blocks = vec![b.clone()];
-    for _ in 1..n {
-        let next = a * blocks.last().unwrap();
-        blocks.push(next);
-    }
-    let c = DMatrix::from_fn(n, n * b.ncols(), |i, j| blocks[j / b.ncols()][(i, j % b.ncols())]);
-    let s = c.singular_values();
-    s.min() / s.max()
-}
+// A generic random (A, B) is controllable, but the test keeps only comfortably controllable
+// ones (`riccati::controllability_ratio` above 1e-3). Below that the CARE can be so
+// ill-conditioned that no solver in double precision meets the 1e-10 residual: of 200,000
+// systems of this kind (`cargo bench -p control --bench care_random`), 3 of the 9,834 with the
+// ratio in 1e-4..1e-3 stay above it; none of the 189,098 above 1e-3 do (worst residual 2.1e-12).
 
 fn system() -> impl Strategy<Value = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
     (2usize..=6, 1usize..=3).prop_flat_map(|(n, m)| {
@@ -46,7 +34,7 @@ proptest! {
 
     #[test]
     fn care_meets_its_checks_on_random_systems((a, b, q, r) in system()) {
-        prop_assume!(controllability(&a, &b) > 1e-3);
+        prop_assume!(riccati::controllability_ratio(&a, &b) > 1e-3);
         let l = riccati::lqr(&a, &b, &q, &r).map_err(|e| TestCaseError::fail(format!("{e}")))?;
         prop_assert!(l.care.residual < 1e-10);
         prop_assert!(l.closed_loop_eigenvalues.iter().all(|e| e.re < 0.0));
