@@ -17,8 +17,8 @@ pub fn scratch(prefix: &str, name: &str) -> PathBuf {
         let lead = format!("{prefix}-");
         for entry in std::fs::read_dir(&tmp).into_iter().flatten().flatten() {
             let file_name = entry.file_name();
-            let Some(pid) = file_name.to_str().and_then(|n| n.strip_prefix(&lead)).and_then(|p| p.parse::<u32>().ok()) else { continue };
-            if pid != std::process::id() && !std::path::Path::new("/proc").join(pid.to_string()).exists() {
+            let pid = file_name.to_str().and_then(|n| n.strip_prefix(&lead)).and_then(|p| p.parse::<u32>().ok());
+            if pid.is_some_and(finished) {
                 let _ = std::fs::remove_dir_all(entry.path());
             }
         }
@@ -83,10 +83,7 @@ impl Trajectory {
 pub fn bus_run_id(tag: &str) -> String {
     static CLEANED: std::sync::Once = std::sync::Once::new();
     CLEANED.call_once(|| {
-        let dead = |id: &str| {
-            let pid = id.strip_prefix('t').and_then(|r| r.split('-').next()).and_then(|p| p.parse::<u32>().ok());
-            pid.is_some_and(|p| p != std::process::id() && !std::path::Path::new("/proc").join(p.to_string()).exists())
-        };
+        let dead = |id: &str| id.strip_prefix('t').and_then(|r| r.split('-').next()).and_then(|p| p.parse::<u32>().ok()).is_some_and(finished);
         for e in std::fs::read_dir("/tmp/simbus").into_iter().flatten().flatten() {
             if e.file_name().to_str().is_some_and(dead) {
                 let _ = std::fs::remove_dir_all(e.path());
@@ -101,4 +98,9 @@ pub fn bus_run_id(tag: &str) -> String {
         }
     });
     format!("t{}-{tag}", std::process::id())
+}
+
+/// Whether `pid` is another test process that is no longer running (its leftovers may go).
+fn finished(pid: u32) -> bool {
+    pid != std::process::id() && !std::path::Path::new("/proc").join(pid.to_string()).exists()
 }
