@@ -172,8 +172,8 @@ pub const TABLE_STEP_M: f64 = 100.0;
 /// Power-basis cubics in t ∈ [0, 1] per segment, five quantities (T_M, p, ρ, a, 1/a) × four
 /// coefficients, segment-major so that one evaluation reads one contiguous 160-byte block.
 struct Table {
+    /// Geopotential altitude (m) where the first segment starts.
     h0: f64,
-    inverse_step: f64,
     segments: Vec<[[f64; 4]; 5]>,
 }
 
@@ -203,7 +203,7 @@ impl Table {
                 c
             })
             .collect();
-        Table { h0: first as f64 * TABLE_STEP_M, inverse_step: 1.0 / TABLE_STEP_M, segments }
+        Table { h0: first as f64 * TABLE_STEP_M, segments }
     }
 
     /// T_M, p, ρ, a, 1/a at geopotential altitude `h` (m), inside the table's range.
@@ -221,7 +221,7 @@ impl Table {
                 top = mid - 1;
             }
         }
-        let t = (h - (self.h0 + k as f64 * TABLE_STEP_M)) * self.inverse_step;
+        let t = (h - (self.h0 + k as f64 * TABLE_STEP_M)) * (1.0 / TABLE_STEP_M);
         let c = &self.segments[k];
         // Estrin's scheme: two dependent multiply-adds deep instead of Horner's three.
         let t2 = t * t;
