@@ -7,10 +7,12 @@
 #   - the paper run in one process with its trajectory.csv written, ticks/s (the simbus bench),
 #     beside JSBSim's X-15 (scripts/bench/jsbsim_loop.py; needs `pip install jsbsim`).
 #   scripts/bench-campaign.sh [CASES]      # default 12
+#   scripts/bench-campaign.sh --loop       # the last table only
 # Each campaign row is a fresh campaign folder (nothing resumed), no Rerun recordings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
+if [ "${1:-}" = "--loop" ]; then loop_only=1; shift; else loop_only=0; fi
 cases="${1:-12}"
 cargo build -q --release -p simbus -p plant-proc -p controller-proc -p monitor-proc
 bin="$CARGO_TARGET_DIR/release"
@@ -24,6 +26,34 @@ rate() { # campaign out-dir extra-args...
     python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print('%.1f %d %.1f' % (m['cases_per_minute'], m['cases'], m['wall_s']))" "$out/campaign.json"
 }
 row() { printf '%-64s %7s %9s %12s %10s\n' "$@"; }
+# The in-process loop beside JSBSim, paired: three rounds of (simbus's 5 runs, JSBSim's 5 runs)
+# back to back, so a change in the machine's load shows in both sides of a round's ratio.
+loop_table() {
+    local rounds=3 jsb csv bare loop ratios=()
+    if ! python3 -c 'import jsbsim' 2>/dev/null; then
+        echo "note: python module jsbsim not found (pip install jsbsim): no JSBSim rows" >&2
+    fi
+    cargo bench -q -p simbus --bench closed_loop --no-run 2>/dev/null
+    printf '%-46s %14s %14s %14s %9s\n' "one process, the paper run (16,001 ticks)" "JSBSim steps/s" "simbus + CSV" "simbus, no file" "CSV/JSBSim"
+    for round in $(seq "$rounds"); do
+        loop=$(cargo bench -q -p simbus --bench closed_loop 2>/dev/null)
+        csv=$(echo "$loop" | awk '/^closed_loop_csv_steps_per_s/ {print $2}')
+        bare=$(echo "$loop" | awk '/^closed_loop_steps_per_s/ {print $2}')
+        jsb=$(python3 scripts/bench/jsbsim_loop.py --bare 2>/dev/null | awk '/^jsbsim_steps_per_s/ {print $2}' || true)
+        local r="-"
+        [ -n "$jsb" ] && r=$(printf '%.2fx' "$(echo "$csv / $jsb" | bc -l)") && ratios+=("${r%x}")
+        printf '%-46s %14s %14s %14s %9s\n' "round $round" "${jsb:--}" "$csv" "$bare" "$r"
+    done
+    if [ "${#ratios[@]}" -gt 0 ]; then
+        printf '%-46s %14s %14s %14s %9s\n' "median of the rounds' ratios (target >= 3x)" "" "" "" \
+            "$(printf '%s\n' "${ratios[@]}" | sort -g | awk '{a[NR]=$1} END {printf "%.2fx", a[int((NR+1)/2)]}')"
+    fi
+    echo "(JSBSim 1.3.3's X-15 through its Python module, FCS, no autopilot, dt 1/120 s; simbus: plant +"
+    echo " adaptive controller, dt 0.01 s, trajectory.csv formatted and written on the sink's thread)"
+    printf 'cores: %s, load average: %s\n' "$(nproc)" "$(cut -d' ' -f1-3 /proc/loadavg)"
+}
+if [ "$loop_only" = 1 ]; then loop_table; exit 0; fi
+
 row "campaign" "cases" "wall s" "cases/min" "target"
 row "----------------------------------------------------------------" "-----" "------" "---------" "------"
 sweep=campaigns/paper-elevator-sweep.toml
@@ -51,18 +81,4 @@ for jobs in 1 2; do
 done
 
 echo
-loop=$(cargo bench -q -p simbus --bench closed_loop 2>/dev/null)
-csv=$(echo "$loop" | awk '/^closed_loop_csv_steps_per_s/ {print $2}')
-bare=$(echo "$loop" | awk '/^closed_loop_steps_per_s/ {print $2}')
-printf '%-64s %12s %10s\n' "one process, the paper run (16,001 ticks)" "ticks/s" "vs JSBSim"
-jsb=""
-if python3 -c 'import jsbsim' 2>/dev/null; then
-    jsb=$(python3 scripts/bench/jsbsim_loop.py --bare | awk '/^jsbsim_steps_per_s/ {print $2}')
-else
-    echo "note: python module jsbsim not found (pip install jsbsim): no JSBSim row" >&2
-fi
-ratio() { [ -n "$jsb" ] && printf '%.1fx' "$(echo "$1 / $jsb" | bc -l)" || printf -- '-'; }
-[ -n "$jsb" ] && printf '%-64s %12.0f %10s\n' "JSBSim 1.3.3 X-15, bare loop (Python module, FCS, no autopilot)" "$jsb" "1.0x"
-printf '%-64s %12.0f %10s\n' "simbus, plant + adaptive controller, trajectory.csv written" "$csv" "$(ratio "$csv") (target >= 3x)"
-printf '%-64s %12.0f %10s\n' "simbus, the same without a file" "$bare" "$(ratio "$bare")"
-printf 'cores: %s, load average: %s\n' "$(nproc)" "$(cut -d' ' -f1-3 /proc/loadavg)"
+loop_table

@@ -92,7 +92,7 @@ pub const ROW_BYTES_ESTIMATE: u64 = 1_200;
 
 pub const CSV_HEADER: &str = "tick,t_s,velocity_fps,altitude_ft,velocity_cmd_fps,altitude_cmd_ft,mach,qbar_psf,alpha_deg,beta_deg,p_dps,q_dps,r_dps,alpha_m_deg,beta_m_deg,p_m_dps,q_m_dps,r_m_dps,theta_deg,phi_deg,aileron_cmd_deg,elevator_cmd_deg,rudder_cmd_deg,elevator_outer_deg,throttle,speed_brake,left_deg,right_deg,rudder_deg,u_nom_a_deg,u_nom_e_deg,u_nom_r_deg,u_ad_a_deg,u_ad_e_deg,u_ad_r_deg,theta_norm,theta_x_norm,theta_d_norm,e_norm,saturated,fault_active,command_status,alpha_measured_deg,beta_measured_deg,p_measured_dps,q_measured_dps,r_measured_dps,velocity_measured_fps,altitude_measured_ft,gust_u_fps,gust_v_fps,gust_w_fps,gust_p_dps,gust_q_dps,gust_r_dps";
 
-/// One `trajectory.csv` line (no newline). Numbers in their shortest round-trip form (Ryū), so
+/// One `trajectory.csv` line (no newline). Numbers in their shortest round-trip form (zmij, as Ryū), so
 /// the file holds the exact f64 values.
 pub fn csv_line(p: &PlantSample, c: &ControlSample) -> String {
     let mut line = String::with_capacity(1024);
@@ -144,7 +144,7 @@ pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample) {
         c.e_norm,
     ];
     let mut ints = itoa::Buffer::new();
-    let mut floats = ryu::Buffer::new();
+    let mut floats = zmij::Buffer::new();
     out.push_str(ints.format(p.tick));
     for v in &cols {
         out.push(',');
@@ -232,5 +232,45 @@ impl RunStats {
     pub fn rms(&self) -> (f64, f64, f64) {
         let n = self.n_after.max(1) as f64;
         ((self.sum_h2 / n).sqrt(), (self.sum_v2 / n).sqrt(), (self.sum_a2 / n).sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_number_of_a_csv_line_reads_back_to_the_same_bits() {
+        let awkward = [0.1, -0.0, 1e21, -3e-7, 5e-324, f64::MAX, 1.0 / 3.0, 123456.789e10, 2.5e-308];
+        let mut p = PlantSample { tick: 16_000, t_s: 160.0, fault_active: 5, command_status: command::DELAYED, ..Default::default() };
+        let mut c = ControlSample { saturated: 1, ..Default::default() };
+        let mut k = 0;
+        let mut next = || {
+            k += 1;
+            awkward[k % awkward.len()] * (k as f64).sqrt()
+        };
+        for v in [&mut p.velocity_fps, &mut p.altitude_ft, &mut p.alpha_deg, &mut p.q_dps, &mut p.left_deg].into_iter().chain(&mut p.measured).chain(&mut p.gust) {
+            *v = next();
+        }
+        for v in [&mut c.alpha_m_deg, &mut c.throttle, &mut c.theta_norm, &mut c.e_norm].into_iter().chain(&mut c.u_nom_deg).chain(&mut c.u_ad_deg) {
+            *v = next();
+        }
+        let line = csv_line(&p, &c);
+        let fields: Vec<&str> = line.split(',').collect();
+        let names: Vec<&str> = CSV_HEADER.split(',').collect();
+        assert_eq!(fields.len(), names.len(), "one field per header column");
+        let col = |name: &str| fields[names.iter().position(|n| *n == name).unwrap()];
+        let bits = |name: &str| col(name).parse::<f64>().unwrap().to_bits();
+        assert_eq!(col("tick"), "16000");
+        assert_eq!((col("saturated"), col("fault_active"), col("command_status")), ("1", "5", "2"));
+        assert_eq!(bits("velocity_fps"), p.velocity_fps.to_bits());
+        assert_eq!(bits("left_deg"), p.left_deg.to_bits());
+        assert_eq!(bits("theta_norm"), c.theta_norm.to_bits());
+        assert_eq!(bits("u_ad_r_deg"), c.u_ad_deg[2].to_bits());
+        assert_eq!(bits("altitude_measured_ft"), p.measured[6].to_bits());
+        assert_eq!(bits("gust_r_dps"), p.gust[5].to_bits());
+        for (field, name) in fields.iter().zip(&names) {
+            assert!(field.parse::<f64>().is_ok(), "{name} = {field:?} is a number");
+        }
     }
 }

@@ -35,6 +35,9 @@ const BATCH: usize = 512;
 /// (8 MB of rows at most).
 const IN_FLIGHT: usize = 32;
 
+/// The writer's text goes to the file in pieces of about this size.
+const WRITE_BYTES: usize = 1 << 20;
+
 type Row = (PlantSample, ControlSample);
 
 /// `trajectory.csv`: the header, then one line a tick ([`write_csv_line`]), written by a thread.
@@ -53,18 +56,23 @@ impl CsvFile {
         let writer = std::thread::Builder::new()
             .name("trajectory-writer".into())
             .spawn(move || -> Result<()> {
-                let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
-                let mut line = String::with_capacity(2048);
-                writeln!(out, "{CSV_HEADER}")?;
+                // Rows are formatted straight into one buffer that goes to the file whole: no
+                // copy of a line into a second buffer.
+                let mut file = file;
+                let mut text = String::with_capacity(WRITE_BYTES + 4096);
+                text.push_str(CSV_HEADER);
+                text.push('\n');
                 for batch in rx {
                     for (p, c) in &batch {
-                        line.clear();
-                        write_csv_line(&mut line, p, c);
-                        line.push('\n');
-                        out.write_all(line.as_bytes())?;
+                        write_csv_line(&mut text, p, c);
+                        text.push('\n');
+                        if text.len() >= WRITE_BYTES {
+                            file.write_all(text.as_bytes()).with_context(|| format!("writing {shown}"))?;
+                            text.clear();
+                        }
                     }
                 }
-                out.flush().with_context(|| format!("writing {shown}"))
+                file.write_all(text.as_bytes()).with_context(|| format!("writing {shown}"))
             })
             .context("starting the trajectory writer")?;
         Ok(Self { batch: Vec::with_capacity(BATCH), tx: Some(tx), writer: Some(writer) })
