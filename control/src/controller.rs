@@ -122,35 +122,58 @@ pub struct Output {
     pub schedule_clamped: bool,
 }
 
+/// The paper controller's telemetry, in the order [`Output::telemetry`] fills it: (name, unit).
+/// The names were the trajectory's columns before the open interface; they still are.
+pub const TELEMETRY: [(&str, &str); 19] = [
+    ("alpha_m_deg", "deg"),
+    ("beta_m_deg", "deg"),
+    ("p_m_dps", "deg/s"),
+    ("q_m_dps", "deg/s"),
+    ("r_m_dps", "deg/s"),
+    ("elevator_outer_deg", "deg"),
+    ("u_nom_a_deg", "deg"),
+    ("u_nom_e_deg", "deg"),
+    ("u_nom_r_deg", "deg"),
+    ("u_ad_a_deg", "deg"),
+    ("u_ad_e_deg", "deg"),
+    ("u_ad_r_deg", "deg"),
+    ("theta_norm", ""),
+    ("theta_x_norm", ""),
+    ("theta_d_norm", ""),
+    ("e_norm", "rad, rad/s"),
+    ("e_alpha_deg", "deg"),
+    ("p_norm", ""),
+    ("saturated", "0/1"),
+];
+
 impl Output {
-    /// The controller's part of a trajectory row; `limits` are the channel limits [δa δe δr] that
-    /// count as saturation.
-    pub fn sample(&self, m: &Measurement, limits: [f64; 3]) -> simbus_shared::trajectory::ControlSample {
+    /// What the controller computed on the way, in [`TELEMETRY`]'s order and units: the
+    /// reference model in absolute terms (X_p* + x_m = X_p − e), δe1, u_nom, u_ad, θ's norms,
+    /// ‖e‖, α − α_m, ‖P‖ (Frobenius) and 1 when a surface command hit `limits` [δa δe δr].
+    pub fn telemetry(&self, m: &Measurement, limits: [f64; 3]) -> [f64; 19] {
         let d = f64::to_degrees;
         let saturated = self.aileron_rad.abs() >= limits[0] - 1e-12 || self.elevator_rad.abs() >= limits[1] - 1e-12 || self.rudder_rad.abs() >= limits[2] - 1e-12;
-        simbus_shared::trajectory::ControlSample {
-            alpha_m_deg: d(m.x_p[0] - self.error[0]),
-            beta_m_deg: d(m.x_p[1] - self.error[1]),
-            p_m_dps: d(m.x_p[2] - self.error[2]),
-            q_m_dps: d(m.x_p[3] - self.error[3]),
-            r_m_dps: d(m.x_p[4] - self.error[4]),
-            aileron_cmd_deg: d(self.aileron_rad),
-            elevator_cmd_deg: d(self.elevator_rad),
-            rudder_cmd_deg: d(self.rudder_rad),
-            elevator_outer_deg: d(self.elevator_outer_rad),
-            throttle: self.throttle,
-            speed_brake: self.speed_brake,
-            u_nom_deg: [d(self.u_nom[0]), d(self.u_nom[1]), d(self.u_nom[2])],
-            u_ad_deg: [d(self.u_ad[0]), d(self.u_ad[1]), d(self.u_ad[2])],
-            theta_norm: self.theta_norm,
-            theta_x_norm: self.theta_x_norm,
-            theta_d_norm: self.theta_d_norm,
-            e_norm: self.error.norm(),
-            e_alpha_deg: d(self.error[0]),
-            p_norm: self.p_norm,
-            saturated: u32::from(saturated),
-            _pad: 0,
-        }
+        [
+            d(m.x_p[0] - self.error[0]),
+            d(m.x_p[1] - self.error[1]),
+            d(m.x_p[2] - self.error[2]),
+            d(m.x_p[3] - self.error[3]),
+            d(m.x_p[4] - self.error[4]),
+            d(self.elevator_outer_rad),
+            d(self.u_nom[0]),
+            d(self.u_nom[1]),
+            d(self.u_nom[2]),
+            d(self.u_ad[0]),
+            d(self.u_ad[1]),
+            d(self.u_ad[2]),
+            self.theta_norm,
+            self.theta_x_norm,
+            self.theta_d_norm,
+            self.error.norm(),
+            d(self.error[0]),
+            self.p_norm,
+            f64::from(u8::from(saturated)),
+        ]
     }
 }
 

@@ -13,28 +13,7 @@ use simbus_controller::{Channel, CheckpointError, Observation, Reader, Surfaces,
 /// controller's bytes (or another layout's) are refused, not misread.
 const LAYOUT: u64 = u64::from_le_bytes(*b"jal-v001");
 
-/// The telemetry, in the order [`Paper::step`] fills it: (name, unit).
-pub const TELEMETRY: [(&str, &str); 19] = [
-    ("alpha_m_deg", "deg"),
-    ("beta_m_deg", "deg"),
-    ("p_m_dps", "deg/s"),
-    ("q_m_dps", "deg/s"),
-    ("r_m_dps", "deg/s"),
-    ("elevator_outer_deg", "deg"),
-    ("u_nom_a_deg", "deg"),
-    ("u_nom_e_deg", "deg"),
-    ("u_nom_r_deg", "deg"),
-    ("u_ad_a_deg", "deg"),
-    ("u_ad_e_deg", "deg"),
-    ("u_ad_r_deg", "deg"),
-    ("theta_norm", ""),
-    ("theta_x_norm", ""),
-    ("theta_d_norm", ""),
-    ("e_norm", "rad, rad/s"),
-    ("e_alpha_deg", "deg"),
-    ("p_norm", ""),
-    ("saturated", "0/1"),
-];
+pub use crate::controller::TELEMETRY;
 
 /// The paper's controller (any of its three variants) as an open-interface controller.
 pub struct Paper<'s> {
@@ -57,6 +36,10 @@ fn restore_pid(r: &mut Reader) -> Result<PidState, CheckpointError> {
 }
 
 impl simbus_controller::Controller for Paper<'_> {
+    fn name(&self) -> String {
+        self.inner.config.variant.name().into()
+    }
+
     fn telemetry(&self) -> Vec<Channel> {
         TELEMETRY.iter().map(|(n, u)| Channel::new(n, u)).collect()
     }
@@ -65,28 +48,7 @@ impl simbus_controller::Controller for Paper<'_> {
         let m = Measurement { x_p: Vec5::from_column_slice(&obs.x_p()), velocity_fps: obs.velocity_fps, altitude_ft: obs.altitude_ft };
         let cmd = Command { velocity_fps: obs.velocity_cmd_fps, altitude_ft: obs.altitude_cmd_ft };
         let o = self.inner.step(&m, &cmd, obs.dt_s);
-        let s = o.sample(&m, self.inner.config.surface_limits_rad);
-        let values = [
-            s.alpha_m_deg,
-            s.beta_m_deg,
-            s.p_m_dps,
-            s.q_m_dps,
-            s.r_m_dps,
-            s.elevator_outer_deg,
-            s.u_nom_deg[0],
-            s.u_nom_deg[1],
-            s.u_nom_deg[2],
-            s.u_ad_deg[0],
-            s.u_ad_deg[1],
-            s.u_ad_deg[2],
-            s.theta_norm,
-            s.theta_x_norm,
-            s.theta_d_norm,
-            s.e_norm,
-            s.e_alpha_deg,
-            s.p_norm,
-            f64::from(s.saturated),
-        ];
+        let values = o.telemetry(&m, self.inner.config.surface_limits_rad);
         for (slot, v) in telemetry.iter_mut().zip(values) {
             *slot = v;
         }

@@ -62,8 +62,8 @@ fn through_the_interface_the_paper_controller_answers_as_called_directly_and_res
         let m = Measurement { x_p: Vec5::from_column_slice(&obs.x_p()), velocity_fps: obs.velocity_fps, altitude_ft: obs.altitude_ft };
         let o = direct.step(&m, &control::controller::Command { velocity_fps: obs.velocity_cmd_fps, altitude_ft: obs.altitude_cmd_ft }, obs.dt_s);
         assert_eq!(c.surfaces, Surfaces::Channels { aileron_rad: o.aileron_rad, elevator_rad: o.elevator_rad, rudder_rad: o.rudder_rad });
-        let sample = o.sample(&m, config.surface_limits_rad);
-        assert_eq!((tel[12], tel[9], tel[16]), (sample.theta_norm, sample.u_ad_deg[0], sample.e_alpha_deg));
+        assert_eq!(tel, o.telemetry(&m, config.surface_limits_rad));
+        assert_eq!((tel[12], tel[9], tel[16]), (o.theta_norm, o.u_ad[0].to_degrees(), o.error[0].to_degrees()));
         if k >= 250 {
             reference.push((c, tel.clone()));
         }

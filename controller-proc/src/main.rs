@@ -1,7 +1,6 @@
-//! `controller-proc`: the paper's controller on the bus (`run`), and the design of its gain
-//! schedule into a file with every design input (`design`).
-
-mod bus;
+//! `controller-proc`: the paper's controller on the bus (`run`: the open interface's runner,
+//! `simbus_controller::bus`, with the paper's controller), and the design of its gain schedule
+//! into a file with every design input (`design`).
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -9,7 +8,9 @@ use control::design_file::{check_coverage, DesignFile, ASSUMPTION3_SAMPLE_S, COV
 use flight::mass::DEFAULT_WEIGHT_LB;
 use simbus_shared::scenario::{LimitSet, Variant};
 use simbus_shared::status::ProcessStatus;
+use simbus_controller::bus::Options;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 #[derive(Parser)]
 #[command(name = "controller-proc", version, about = "The paper's adaptive gain-scheduled controller")]
@@ -146,6 +147,6 @@ fn serve(run_id: &str, scenario: &Path, variant: Option<Variant>, cold: bool, ta
     check_coverage(&schedule, sim::CommandProfile::new(s).samples(s.duration_s, COVERAGE_STEP_S), &p.path)?;
     let config = control::scenario::controller_config(s, variant, &p.model.config.actuators.limits);
     let mut c = control::sdk::Paper::new(control::controller::Controller::new(config, &schedule));
-    let faults = bus::ProcessFaults::of(&s.faults, restarted, status);
-    bus::serve(run_id, &mut c, cold, takeover, std::time::Duration::from_secs_f64(plant_timeout_s), protocol, &faults)
+    let options = Options { cold, takeover, plant_timeout: Duration::from_secs_f64(plant_timeout_s), restarted, status: status.map(Path::to_path_buf), protocol, ..Options::new(run_id) };
+    Ok(simbus_controller::bus::run(&mut c, &options)?.to_string())
 }

@@ -1,9 +1,11 @@
 //! The monitor's parts: what is logged ([`signals`]), states and commands paired into rows
-//! ([`watch`]), the Rerun logger ([`recorder`]) and reading a recording back ([`readback`]). The
+//! ([`watch`]), `trajectory.csv` with the controller's telemetry by name ([`trajectory`]), the
+//! Rerun logger ([`recorder`]) and reading a recording back ([`readback`]). The
 //! `monitor-proc` binary wires them to the bus; `simbus-rrd` checks a run's recording against its
 //! `trajectory.csv`.
 
 pub mod readback;
 pub mod recorder;
 pub mod signals;
+pub mod trajectory;
 pub mod watch;

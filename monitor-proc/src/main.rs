@@ -19,13 +19,18 @@ use simbus_shared::scenario::{Fault, MonitorMode, Restart, Scenario};
 use simbus_shared::status::{ProcessStatus, RunExit};
 use simbus_shared::summary::MonitorReport;
 use simbus_shared::trajectory::outcome::Outcome;
-use simbus_shared::trajectory::{write_csv_line, PlantSample, CSV_HEADER};
-use std::io::{Read, Seek, Write};
+use monitor_proc::trajectory::TrajectoryFile;
+use simbus_shared::bus::Declaration;
+use simbus_shared::trajectory::PlantSample;
+use std::collections::{BTreeMap, VecDeque};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// How often the monitor reads the bus.
 const READ_EVERY: Duration = Duration::from_millis(1);
+/// Longest the first rows wait for their controller's declaration (sent before its first
+/// command, so it is normally there first).
+const DECLARATION_WAIT: Duration = Duration::from_secs(1);
 
 #[derive(Parser)]
 #[command(name = "monitor-proc", version, about = "Watches a simbus run: trajectory.csv and a Rerun stream")]
@@ -126,27 +131,6 @@ fn check_folder(cli: &Cli) -> Result<()> {
     Ok(())
 }
 
-fn open_trajectory(path: &Path) -> Result<(std::fs::File, Option<u64>)> {
-    if let Ok(mut f) = std::fs::OpenOptions::new().read(true).write(true).open(path) {
-        let mut text = String::new();
-        f.read_to_string(&mut text).with_context(|| format!("reading {}", path.display()))?;
-        if !text.is_empty() {
-            let header = text.lines().next().unwrap_or("");
-            if header != CSV_HEADER {
-                bail!("{}: exists with another header; not appending to it (move it away or choose another --out)", path.display());
-            }
-            let keep = text.rfind('\n').map_or(0, |i| i + 1);
-            f.set_len(keep as u64).with_context(|| format!("truncating {}", path.display()))?;
-            f.seek(std::io::SeekFrom::End(0))?;
-            let last = text[..keep].lines().skip(1).last().and_then(|l| l.split(',').next()).and_then(|t| t.parse::<u64>().ok());
-            return Ok((f, Some(last.map_or(0, |t| t + 1))));
-        }
-    }
-    let mut f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    writeln!(f, "{CSV_HEADER}")?;
-    Ok((f, None))
-}
-
 /// A monitor at work: what it has written, and where.
 struct Monitor {
     cli: Cli,
@@ -161,8 +145,13 @@ struct Monitor {
     /// Rows written to the CSV but dropped from the Rerun stream (live mode).
     dropped: u64,
     /// trajectory.csv, unless --no-trajectory.
-    csv: Option<std::io::BufWriter<std::fs::File>>,
-    line: String,
+    csv: Option<TrajectoryFile>,
+    /// The controllers' declarations seen, by layout.
+    declared: BTreeMap<u32, Declaration>,
+    /// Rows held until the first one's declaration comes (the file's header needs it), and
+    /// since when.
+    pending: VecDeque<Ready>,
+    pending_since: Option<Instant>,
     rec: Option<Recorder>,
     progress: iceoryx2::port::publisher::Publisher<bus::Svc, bus::MonitorProgress, ()>,
     reported: (u64, Instant),
@@ -254,7 +243,50 @@ impl Monitor {
         Ok(())
     }
 
+    /// A controller's declaration: its telemetry's names for the file and the Rerun stream.
+    fn declare(&mut self, d: Declaration) -> Result<()> {
+        if self.declared.contains_key(&d.layout) {
+            return Ok(());
+        }
+        if let Some(r) = &self.rec {
+            r.declare(d.layout, d.telemetry.clone())?;
+        }
+        self.declared.insert(d.layout, d);
+        Ok(())
+    }
+
+    /// Whether a row must wait: the file's header is not written and the row's controller has
+    /// not been declared yet (for at most [`DECLARATION_WAIT`]: then the header goes without
+    /// telemetry columns).
+    fn must_wait(&self, r: &Ready) -> bool {
+        let headless = self.csv.as_ref().is_some_and(|c| !c.has_header());
+        let unknown = !self.declared.contains_key(&r.control.telemetry.layout);
+        headless && unknown && self.pending_since.is_none_or(|t| t.elapsed() < DECLARATION_WAIT)
+    }
+
+    /// Takes a row in tick order: written now, or held behind the first one still waiting.
     fn write(&mut self, r: Ready) -> Result<()> {
+        if !self.pending.is_empty() || self.must_wait(&r) {
+            self.pending_since.get_or_insert_with(Instant::now);
+            self.pending.push_back(r);
+            return self.write_pending();
+        }
+        self.write_now(r)
+    }
+
+    /// Writes the held rows that need wait no longer.
+    fn write_pending(&mut self) -> Result<()> {
+        while let Some(r) = self.pending.front() {
+            if self.must_wait(r) {
+                return Ok(());
+            }
+            let r = self.pending.pop_front().expect("a front row");
+            self.write_now(r)?;
+        }
+        Ok(())
+    }
+
+    fn write_now(&mut self, r: Ready) -> Result<()> {
         let (p, c) = (r.plant, r.control);
         if let Some(from) = r.gap_from {
             self.gap(from, &p)?;
@@ -267,10 +299,14 @@ impl Monitor {
         self.scheduled_crash(&p);
         self.fault_events(&p)?;
         if let Some(csv) = self.csv.as_mut() {
-            self.line.clear();
-            write_csv_line(&mut self.line, &p, &c);
-            self.line.push('\n');
-            csv.write_all(self.line.as_bytes())?;
+            if !csv.has_header() {
+                let telemetry = self.declared.get(&c.telemetry.layout).map(|d| d.telemetry.clone());
+                if telemetry.is_none() {
+                    eprintln!("monitor-proc: tick {}: no controller declaration within {:.0} s; trajectory.csv has no telemetry columns", p.tick, DECLARATION_WAIT.as_secs_f64());
+                }
+                csv.write_header(&telemetry.unwrap_or_default())?;
+            }
+            csv.row(&p, &c, &self.declared)?;
         }
         self.last_t_s = p.t_s;
         if let Some(rec) = &self.rec {
@@ -284,11 +320,15 @@ impl Monitor {
     /// The run's end, the CSV flushed, the last report to the plant, the recording closed and
     /// `monitor.json` written.
     fn finish(mut self, recording_files: Vec<String>) -> Result<String> {
+        // Rows still held for a declaration that never came are written without it.
+        self.pending_since = Some(Instant::now() - DECLARATION_WAIT);
+        self.write_pending()?;
         let w = &self.watch;
         if let (Some(e), Some(o)) = (w.end, w.outcome) {
             let level = if o == Outcome::Completed { "INFO" } else { "ERROR" };
             self.event(e.saturating_sub(1), self.last_t_s, events::MONITOR, level, format!("the run ends after tick {}: {}", e.saturating_sub(1), o.name()))?;
         }
+        let undeclared_rows = self.csv.as_ref().map_or(0, |c| c.undeclared_rows);
         if let Some(csv) = self.csv.as_mut() {
             csv.flush()?;
         }
@@ -313,6 +353,7 @@ impl Monitor {
             recordings: recording_files,
             saw_end: w.end.is_some(),
             run_outcome: w.outcome,
+            undeclared_rows,
         };
         // A rejoined monitor keeps the report of the one before it.
         let out = &self.cli.out;
@@ -347,8 +388,8 @@ fn run(cli: Cli) -> Result<String, Failure> {
     let (csv, resumed_at) = if cli.no_trajectory {
         (None, None)
     } else {
-        let (file, resumed_at) = open_trajectory(&cli.out.join("trajectory.csv")).map_err(refused)?;
-        (Some(std::io::BufWriter::new(file)), resumed_at)
+        let (file, resumed_at) = TrajectoryFile::open(&cli.out.join("trajectory.csv")).map_err(refused)?;
+        (Some(file), resumed_at)
     };
     // Rerun after the bus and the file: a sink error then leaves nothing half-made behind.
     let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, &sinks).map_err(refused)?) };
@@ -365,7 +406,9 @@ fn run(cli: Cli) -> Result<String, Failure> {
         last_t_s: 0.0,
         dropped: 0,
         csv,
-        line: String::with_capacity(2048),
+        declared: BTreeMap::new(),
+        pending: VecDeque::new(),
+        pending_since: None,
         rec,
         progress,
         reported: (next, Instant::now()),
@@ -385,6 +428,7 @@ struct Ports {
     m: bus::Membership,
     states: iceoryx2::port::subscriber::Subscriber<bus::Svc, bus::PlantState, ()>,
     commands: iceoryx2::port::subscriber::Subscriber<bus::Svc, bus::ControlCommand, ()>,
+    infos: iceoryx2::port::subscriber::Subscriber<bus::Svc, bus::ControllerInfo, ()>,
     waitset: iceoryx2::waitset::WaitSet<bus::Svc>,
 }
 
@@ -393,8 +437,9 @@ impl Ports {
         let m = bus::Membership::join(run_id, bus::node::MONITOR).map_err(|e| anyhow!(e))?;
         let states = m.state.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
         let commands = m.command.subscriber_builder().buffer_size(4096).create().map_err(|e| anyhow!("command subscriber: {e:?}"))?;
+        let infos = m.controller_info.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("controller info subscriber: {e:?}"))?;
         let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
-        Ok(Self { m, states, commands, waitset })
+        Ok(Self { m, states, commands, infos, waitset })
     }
 
     /// Reads the bus until the run's end (or the plant is gone, or nothing comes for the idle
@@ -417,6 +462,7 @@ impl Ports {
             while let Some(row) = mon.watch.next_row() {
                 mon.write(row)?;
             }
+            mon.write_pending()?;
             mon.report_progress();
             if mon.watch.is_over() {
                 return Ok(());
@@ -443,13 +489,25 @@ impl Ports {
     /// Takes what arrived; whether any of it was this run's.
     fn drain(&self, mon: &mut Monitor) -> Result<bool> {
         let mut got = false;
+        // Declarations first: a command's telemetry is read by its controller's names.
+        while let Some(s) = self.infos.receive().map_err(|e| anyhow!("controller info receive: {e:?}"))? {
+            let info = *s.payload();
+            if info.header.check(bus::run_number(&mon.cli.run_id), 0, None).is_err() {
+                continue;
+            }
+            match info.declaration() {
+                Ok(d) => mon.declare(d)?,
+                Err(e) => eprintln!("monitor-proc: refused a controller's declaration: {e}"),
+            }
+        }
         while let Some(s) = self.states.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
             got |= mon.watch.take_state(s.payload());
         }
         while let Some(s) = self.commands.receive().map_err(|e| anyhow!("command receive: {e:?}"))? {
             let c = *s.payload();
             let alive = |n: &bus::NodeId| self.m.node_alive(n);
-            let (counts, event) = mon.watch.take_command(s.header().node_id(), &c, &alive);
+            let name = mon.declared.get(&c.telemetry.layout).map_or_else(|| "(undeclared)".to_string(), |d| d.name.clone());
+            let (counts, event) = mon.watch.take_command(s.header().node_id(), &c, name, &alive);
             got |= counts;
             if let Some((level, text)) = event {
                 mon.event(c.header.tick, mon.watch.t_s(c.header.tick), events::CONTROLLER, level, text)?;

@@ -6,6 +6,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{Scalars, StoreKind, TextLog};
+use simbus_shared::trajectory::telemetry_columns;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -89,7 +90,11 @@ pub fn compare(rec: &Recording, csv_path: &Path) -> Result<Comparison> {
     let header: Vec<&str> = lines.next().ok_or_else(|| anyhow!("{}: empty", csv_path.display()))?.split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name);
     let tick_col = col("tick").ok_or_else(|| anyhow!("{}: no tick column", csv_path.display()))?;
-    let mut c = Comparison { signals: SIGNALS.len(), recorded_rows_min: usize::MAX, ..Default::default() };
+    let header_line = text.lines().next().unwrap_or("");
+    let telemetry = telemetry_columns(header_line).map_err(|e| anyhow!("{}: {e}", csv_path.display()))?;
+    // The fixed signals, then each telemetry column's `control/<name>`.
+    let signals: Vec<(String, Option<&str>)> = SIGNALS.iter().map(|s| (s.path.to_string(), s.csv)).chain(telemetry.iter().map(|n| (format!("control/{n}"), Some(n.as_str())))).collect();
+    let mut c = Comparison { signals: signals.len(), recorded_rows_min: usize::MAX, ..Default::default() };
     // Each row with its tick, parsed once for all signals.
     let mut rows: Vec<(i64, Vec<&str>)> = Vec::new();
     for (i, line) in lines.enumerate() {
@@ -101,26 +106,26 @@ pub fn compare(rec: &Recording, csv_path: &Path) -> Result<Comparison> {
         rows.push((tick, cells));
     }
     c.csv_rows = rows.len();
-    for s in SIGNALS {
-        let Some(series) = rec.scalars.get(s.path) else {
-            c.missing_entities.push(s.path.to_owned());
+    for (path, csv) in &signals {
+        let Some(series) = rec.scalars.get(path) else {
+            c.missing_entities.push(path.clone());
             continue;
         };
         c.recorded_rows_min = c.recorded_rows_min.min(series.len());
         c.recorded_rows_max = c.recorded_rows_max.max(series.len());
-        let Some(ci) = s.csv.and_then(col) else { continue };
+        let Some(ci) = csv.and_then(col) else { continue };
         for &(tick, ref r) in &rows {
             let want: f64 = r[ci].parse().with_context(|| format!("{}: {} = {:?} at tick {tick}", csv_path.display(), header[ci], r[ci]))?;
             let Some(&got) = series.get(&tick) else { continue };
             c.values_compared += 1;
             let rel = (got - want).abs() / want.abs().max(1e-300);
-            let rel = if got == want { 0.0 } else { rel };
+            let rel = if got == want || (got.is_nan() && want.is_nan()) { 0.0 } else { rel };
             if rel > 1e-12 {
                 c.values_different += 1;
             }
             if rel > c.worst_relative_difference {
                 c.worst_relative_difference = rel;
-                c.worst_signal = format!("{} at tick {tick}: {got} vs {want}", s.path);
+                c.worst_signal = format!("{path} at tick {tick}: {got} vs {want}");
             }
         }
     }

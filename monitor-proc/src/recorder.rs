@@ -5,7 +5,9 @@
 //! [`FLUSH_EVERY`], so that a viewer stays current and a monitor killed mid-run leaves a
 //! recording that ends where its trajectory does (give or take that interval).
 
-use crate::signals::{events, timeline, Group, SIGNALS};
+use crate::signals::{events, timeline, Group, TelemetrySignal, SIGNALS};
+use simbus_shared::interface::Channel;
+use std::collections::BTreeMap;
 use anyhow::{anyhow, bail, Context, Result};
 use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender, TrySendError};
 use rerun::blueprint::components::{PanelState, PlayState};
@@ -67,6 +69,8 @@ pub struct Event {
 }
 
 enum Message {
+    /// A controller's declaration: its telemetry joins the logged signals and the layout.
+    Declare { layout: u32, telemetry: Vec<Channel> },
     Row(Box<Row>),
     Event(Event),
     /// Ticks from here on were not seen: break every plotted line (a `Clear`), so that the plot
@@ -119,6 +123,11 @@ impl Recorder {
     }
 
     /// Logs a text event (never dropped: events are rare).
+    /// A controller's declaration, before the first row of its layout.
+    pub fn declare(&self, layout: u32, telemetry: Vec<Channel>) -> Result<()> {
+        self.send(Message::Declare { layout, telemetry })
+    }
+
     pub fn event(&self, e: Event) -> Result<()> {
         self.send(Message::Event(e))
     }
@@ -233,9 +242,11 @@ fn listening(host: &str) -> bool {
 }
 
 /// The default layout: one time-series plot a group, events beside them.
-pub fn layout() -> Blueprint {
-    let plots = Group::ALL.iter().map(|&g| {
-        let contents: Vec<String> = SIGNALS.iter().filter(|s| s.group == g).map(|s| format!("+ /{}", s.path)).collect();
+pub fn layout(telemetry: &[TelemetrySignal]) -> Blueprint {
+    let plots = Group::ALL.iter().filter(|&&g| g != Group::Telemetry || telemetry.iter().any(|t| t.group == g)).map(|&g| {
+        let fixed = SIGNALS.iter().filter(|s| s.group == g).map(|s| format!("+ /{}", s.path));
+        let declared = telemetry.iter().filter(|s| s.group == g).map(|s| format!("+ /{}", s.path));
+        let contents: Vec<String> = fixed.chain(declared).collect();
         TimeSeriesView::new(g.title()).with_contents(contents).into()
     });
     // The log shows each event once: a fault's start and end are on `fault/events` (and on the
@@ -258,9 +269,9 @@ pub fn layout() -> Blueprint {
 /// no setter for a time-series view's `TimeAxis` property (Python has `axis_x`), so the layout
 /// is rendered into memory, and a `TimeAxis` with an infinite view range is added under each
 /// time-series view's blueprint path — where the API itself logs view properties.
-fn layout_messages() -> Result<(Vec<LogMsg>, Option<BlueprintActivationCommand>)> {
+fn layout_messages(telemetry: &[TelemetrySignal]) -> Result<(Vec<LogMsg>, Option<BlueprintActivationCommand>)> {
     let (scratch, storage) = RecordingStreamBuilder::new("simbus").memory().map_err(|e| anyhow!("layout: {e}"))?;
-    layout().send(&scratch, BlueprintActivation { make_active: true, make_default: true }).map_err(|e| anyhow!("layout: {e}"))?;
+    layout(telemetry).send(&scratch, BlueprintActivation { make_active: true, make_default: true }).map_err(|e| anyhow!("layout: {e}"))?;
     scratch.flush_blocking().map_err(|e| anyhow!("layout: {e}"))?;
     let class = ViewBlueprint::descriptor_class_identifier().component;
     let (mut msgs, mut activation, mut views) = (Vec::new(), None, Vec::new());
@@ -291,33 +302,82 @@ fn layout_messages() -> Result<(Vec<LogMsg>, Option<BlueprintActivationCommand>)
 
 /// The layout and the static series names, sent once at the start.
 fn announce(rec: &RecordingStream) -> Result<()> {
-    match layout_messages()? {
-        (msgs, Some(activation)) => rec.send_blueprint(msgs, activation),
-        _ => bail!("the layout produced no blueprint activation"),
-    }
+    send_layout(rec, &[])?;
     for s in SIGNALS {
         rec.log_static(s.path, &SeriesLines::new().with_names([s.label])).map_err(|e| anyhow!("{}: {e}", s.path))?;
     }
     Ok(())
 }
 
-/// Column buffers for one batch.
+/// The default layout with the telemetry declared so far (sent again at each new declaration:
+/// the viewer takes the newest).
+fn send_layout(rec: &RecordingStream, telemetry: &[TelemetrySignal]) -> Result<()> {
+    match layout_messages(telemetry)? {
+        (msgs, Some(activation)) => rec.send_blueprint(msgs, activation),
+        _ => bail!("the layout produced no blueprint activation"),
+    }
+    Ok(())
+}
+
+/// The telemetry signals declared so far, and where each declaration's values go among them.
+#[derive(Default)]
+struct Declared {
+    signals: Vec<TelemetrySignal>,
+    /// By layout: the signal index of each of its values.
+    slots: BTreeMap<u32, Vec<usize>>,
+}
+
+impl Declared {
+    /// Takes a declaration; true when it brought signals not logged before.
+    fn take(&mut self, rec: &RecordingStream, layout: u32, telemetry: &[Channel]) -> Result<bool> {
+        let before = self.signals.len();
+        let mut slots = Vec::with_capacity(telemetry.len());
+        for c in telemetry {
+            let s = TelemetrySignal::of(c);
+            let at = match self.signals.iter().position(|t| t.path == s.path) {
+                Some(i) => i,
+                None => {
+                    rec.log_static(s.path.as_str(), &SeriesLines::new().with_names([s.label.as_str()])).map_err(|e| anyhow!("{}: {e}", s.path))?;
+                    self.signals.push(s);
+                    self.signals.len() - 1
+                }
+            };
+            slots.push(at);
+        }
+        self.slots.insert(layout, slots);
+        Ok(self.signals.len() > before)
+    }
+}
+
+/// Column buffers for one batch: the fixed signals', then the telemetry's (NaN where a row's
+/// controller did not declare that value).
 struct Batch {
     ticks: Vec<i64>,
     times: Vec<f64>,
     values: Vec<Vec<f64>>,
+    telemetry: Vec<Vec<f64>>,
 }
 
 impl Batch {
     fn new() -> Self {
-        Self { ticks: Vec::with_capacity(BATCH_ROWS), times: Vec::with_capacity(BATCH_ROWS), values: SIGNALS.iter().map(|_| Vec::with_capacity(BATCH_ROWS)).collect() }
+        Self { ticks: Vec::with_capacity(BATCH_ROWS), times: Vec::with_capacity(BATCH_ROWS), values: SIGNALS.iter().map(|_| Vec::with_capacity(BATCH_ROWS)).collect(), telemetry: Vec::new() }
     }
 
-    fn push(&mut self, r: &Row) {
+    fn push(&mut self, r: &Row, declared: &Declared) {
         self.ticks.push(r.plant.tick as i64);
         self.times.push(r.plant.t_s);
         for (v, s) in self.values.iter_mut().zip(SIGNALS) {
             v.push((s.value)(&r.plant, &r.control));
+        }
+        let rows = self.ticks.len();
+        self.telemetry.resize_with(declared.signals.len(), || vec![f64::NAN; rows - 1]);
+        for column in &mut self.telemetry {
+            column.push(f64::NAN);
+        }
+        if let Some(slots) = declared.slots.get(&r.control.telemetry.layout) {
+            for (&at, &v) in slots.iter().zip(r.control.telemetry.values()) {
+                self.telemetry[at][rows - 1] = v;
+            }
         }
     }
 
@@ -325,15 +385,17 @@ impl Batch {
         self.ticks.len()
     }
 
-    fn send(&mut self, rec: &RecordingStream) -> Result<()> {
+    fn send(&mut self, rec: &RecordingStream, telemetry: &[TelemetrySignal]) -> Result<()> {
         if self.ticks.is_empty() {
             return Ok(());
         }
         let tick = TimeColumn::new_sequence(timeline::TICK, self.ticks.drain(..));
         let time = TimeColumn::new_duration_secs(timeline::SIM_TIME, self.times.drain(..));
-        for (v, s) in self.values.iter_mut().zip(SIGNALS) {
-            let columns = Scalars::new(v.drain(..)).columns_of_unit_batches().map_err(|e| anyhow!("{}: {e}", s.path))?;
-            rec.send_columns(s.path, [tick.clone(), time.clone()], columns).map_err(|e| anyhow!("{}: {e}", s.path))?;
+        let fixed = self.values.iter_mut().zip(SIGNALS.iter().map(|s| s.path));
+        let declared = self.telemetry.iter_mut().zip(telemetry.iter().map(|s| s.path.as_str()));
+        for (v, path) in fixed.chain(declared) {
+            let columns = Scalars::new(v.drain(..)).columns_of_unit_batches().map_err(|e| anyhow!("{path}: {e}"))?;
+            rec.send_columns(path, [tick.clone(), time.clone()], columns).map_err(|e| anyhow!("{path}: {e}"))?;
         }
         Ok(())
     }
@@ -342,6 +404,7 @@ impl Batch {
 fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
     let mut report = Report::default();
     let mut batch = Batch::new();
+    let mut declared = Declared::default();
     let mut last_flush = Instant::now();
     loop {
         let msg = match rx.recv_timeout(FLUSH_EVERY) {
@@ -350,8 +413,13 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
             Err(RecvTimeoutError::Disconnected) => break,
         };
         match msg {
+            Some(Message::Declare { layout, telemetry }) => {
+                if declared.take(&rec, layout, &telemetry)? {
+                    send_layout(&rec, &declared.signals)?;
+                }
+            }
             Some(Message::Row(r)) => {
-                batch.push(&r);
+                batch.push(&r, &declared);
                 report.rows_logged += 1;
             }
             Some(Message::Event(e)) => {
@@ -363,20 +431,20 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
             Some(Message::Gap { tick, t_s }) => {
                 rec.set_time_sequence(timeline::TICK, tick as i64);
                 rec.set_duration_secs(timeline::SIM_TIME, t_s);
-                for s in SIGNALS {
-                    rec.log(s.path, &Clear::flat()).map_err(|e| anyhow!("{}: {e}", s.path))?;
+                for path in SIGNALS.iter().map(|s| s.path).chain(declared.signals.iter().map(|s| s.path.as_str())) {
+                    rec.log(path, &Clear::flat()).map_err(|e| anyhow!("{path}: {e}"))?;
                 }
             }
             None => {}
         }
         if batch.len() >= BATCH_ROWS || (batch.len() > 0 && last_flush.elapsed() >= FLUSH_EVERY) {
-            batch.send(&rec)?;
+            batch.send(&rec, &declared.signals)?;
             report.batches += 1;
             last_flush = Instant::now();
         }
     }
     if batch.len() > 0 {
-        batch.send(&rec)?;
+        batch.send(&rec, &declared.signals)?;
         report.batches += 1;
     }
     // Bounded: a live viewer closed mid-run must not hold the monitor (and the run) forever.

@@ -1,10 +1,13 @@
 //! What the monitor logs: one Rerun entity a signal, named as `design.md` lays the tree out
-//! (`flight/…` the aircraft, `control/…` the controller, `command/…` what it is asked to fly), each
-//! with its unit in the series name and the `trajectory.csv` column it equals.
+//! (`flight/…` the aircraft, `command/…` what it is asked to fly and what the controller
+//! commands, `control/<name>` each telemetry value the controller declared), each with its unit
+//! in the series name and the `trajectory.csv` column it equals.
 //!
 //! One table serves the logger (what to send), the layout (which plot a signal goes in) and the
-//! read-back check (which column a recorded series must equal), so the three cannot drift apart.
+//! read-back check (which column a recorded series must equal), so the three cannot drift apart;
+//! the controller's telemetry joins it, by name, once the controller has declared it.
 
+use simbus_shared::interface::Channel;
 use simbus_shared::trajectory::{ControlSample, PlantSample};
 
 /// The plot a signal belongs to in the default layout.
@@ -24,10 +27,12 @@ pub enum Group {
     Engine,
     Errors,
     Gusts,
+    /// A controller's telemetry the default layout does not place by name.
+    Telemetry,
 }
 
 impl Group {
-    pub const ALL: [Group; 14] = [
+    pub const ALL: [Group; 15] = [
         Group::Angles,
         Group::Rates,
         Group::ThetaNorms,
@@ -42,6 +47,7 @@ impl Group {
         Group::Engine,
         Group::Gusts,
         Group::Lyapunov,
+        Group::Telemetry,
     ];
 
     /// The plot's title.
@@ -61,6 +67,7 @@ impl Group {
             Group::Engine => "throttle, speed brake, saturation, faults, command status",
             Group::Errors => "tracking errors: ‖e‖, α − α_m (deg)",
             Group::Gusts => "turbulence and gusts: u_g v_g w_g (ft/s), p_g q_g r_g (deg/s)",
+            Group::Telemetry => "controller telemetry",
         }
     }
 }
@@ -89,20 +96,9 @@ macro_rules! signal {
 pub const SIGNALS: &[Signal] = &[
     signal!("flight/state/alpha", "α (deg)", Angles, Some("alpha_deg"), |p, _c| p.alpha_deg),
     signal!("flight/state/beta", "β (deg)", Angles, Some("beta_deg"), |p, _c| p.beta_deg),
-    signal!("control/reference/alpha", "α_m (deg)", Angles, Some("alpha_m_deg"), |_p, c| c.alpha_m_deg),
-    signal!("control/reference/beta", "β_m (deg)", Angles, Some("beta_m_deg"), |_p, c| c.beta_m_deg),
     signal!("flight/state/p", "p (deg/s)", Rates, Some("p_dps"), |p, _c| p.p_dps),
     signal!("flight/state/q", "q (deg/s)", Rates, Some("q_dps"), |p, _c| p.q_dps),
     signal!("flight/state/r", "r (deg/s)", Rates, Some("r_dps"), |p, _c| p.r_dps),
-    signal!("control/reference/p", "p_m (deg/s)", Rates, Some("p_m_dps"), |_p, c| c.p_m_dps),
-    signal!("control/reference/q", "q_m (deg/s)", Rates, Some("q_m_dps"), |_p, c| c.q_m_dps),
-    signal!("control/reference/r", "r_m (deg/s)", Rates, Some("r_m_dps"), |_p, c| c.r_m_dps),
-    signal!("control/theta_norm", "‖θ‖", ThetaNorms, Some("theta_norm"), |_p, c| c.theta_norm),
-    signal!("control/theta_x_norm", "‖θ_x‖", ThetaNorms, Some("theta_x_norm"), |_p, c| c.theta_x_norm),
-    signal!("control/theta_d_norm", "‖θ_d‖", ThetaNorms, Some("theta_d_norm"), |_p, c| c.theta_d_norm),
-    signal!("control/e_norm", "‖e‖ (rad, rad/s)", Errors, Some("e_norm"), |_p, c| c.e_norm),
-    signal!("control/e_alpha", "α − α_m (deg)", Errors, None, |_p, c| c.e_alpha_deg),
-    signal!("control/p_norm", "‖P‖ Frobenius", Lyapunov, None, |_p, c| c.p_norm),
     signal!("flight/state/velocity", "V (ft/s)", Speed, Some("velocity_fps"), |p, _c| p.velocity_fps),
     signal!("command/velocity", "V_cmd (ft/s)", Speed, Some("velocity_cmd_fps"), |p, _c| p.velocity_cmd_fps),
     signal!("flight/state/altitude", "h (ft)", Altitude, Some("altitude_ft"), |p, _c| p.altitude_ft),
@@ -111,13 +107,6 @@ pub const SIGNALS: &[Signal] = &[
     signal!("flight/state/qbar", "q̄ (lbf/ft²)", Qbar, Some("qbar_psf"), |p, _c| p.qbar_psf),
     signal!("flight/state/theta", "θ pitch (deg)", Attitude, Some("theta_deg"), |p, _c| p.theta_deg),
     signal!("flight/state/phi", "φ roll (deg)", Attitude, Some("phi_deg"), |p, _c| p.phi_deg),
-    signal!("control/u_nom/aileron", "u_nom δa (deg)", Control, Some("u_nom_a_deg"), |_p, c| c.u_nom_deg[0]),
-    signal!("control/u_nom/elevator", "u_nom δe2 (deg)", Control, Some("u_nom_e_deg"), |_p, c| c.u_nom_deg[1]),
-    signal!("control/u_nom/rudder", "u_nom δr (deg)", Control, Some("u_nom_r_deg"), |_p, c| c.u_nom_deg[2]),
-    signal!("control/u_ad/aileron", "u_ad δa (deg)", Control, Some("u_ad_a_deg"), |_p, c| c.u_ad_deg[0]),
-    signal!("control/u_ad/elevator", "u_ad δe2 (deg)", Control, Some("u_ad_e_deg"), |_p, c| c.u_ad_deg[1]),
-    signal!("control/u_ad/rudder", "u_ad δr (deg)", Control, Some("u_ad_r_deg"), |_p, c| c.u_ad_deg[2]),
-    signal!("control/elevator_outer", "δe1 outer loop (deg)", Control, Some("elevator_outer_deg"), |_p, c| c.elevator_outer_deg),
     signal!("command/surface/aileron", "δa cmd (deg)", Surfaces, Some("aileron_cmd_deg"), |_p, c| c.aileron_cmd_deg),
     signal!("command/surface/elevator", "δe cmd (deg)", Surfaces, Some("elevator_cmd_deg"), |_p, c| c.elevator_cmd_deg),
     signal!("command/surface/rudder", "δr cmd (deg)", Surfaces, Some("rudder_cmd_deg"), |_p, c| c.rudder_cmd_deg),
@@ -126,7 +115,6 @@ pub const SIGNALS: &[Signal] = &[
     signal!("flight/surface/rudder", "rudder (deg)", Surfaces, Some("rudder_deg"), |p, _c| p.rudder_deg),
     signal!("command/throttle", "throttle (0–1)", Engine, Some("throttle"), |_p, c| c.throttle),
     signal!("command/speed_brake", "speed brake (0–1)", Engine, Some("speed_brake"), |_p, c| c.speed_brake),
-    signal!("control/saturated", "a surface command saturated (0/1)", Engine, Some("saturated"), |_p, c| f64::from(u8::from(c.saturated != 0))),
     signal!("fault/active", "active faults (bit i: fault[i])", Engine, Some("fault_active"), |p, _c| f64::from(p.fault_active)),
     signal!("command/status", "command flown: 0 fresh, 1 dropped (held), 2 delayed", Engine, Some("command_status"), |p, _c| f64::from(p.command_status)),
     signal!("flight/measured/alpha", "α measured (deg)", Angles, Some("alpha_measured_deg"), |p, _c| p.measured[0]),
@@ -143,6 +131,52 @@ pub const SIGNALS: &[Signal] = &[
     signal!("atmosphere/gust/q", "q_g (deg/s)", Gusts, Some("gust_q_dps"), |p, _c| p.gust[4]),
     signal!("atmosphere/gust/r", "r_g (deg/s)", Gusts, Some("gust_r_dps"), |p, _c| p.gust[5]),
 ];
+
+/// Where the default layout puts a telemetry value the paper's controller reports, with the
+/// legend it gets there: (name, legend, plot).
+#[rustfmt::skip]
+const KNOWN_TELEMETRY: &[(&str, &str, Group)] = &[
+    ("alpha_m_deg", "α_m (deg)", Group::Angles),
+    ("beta_m_deg", "β_m (deg)", Group::Angles),
+    ("p_m_dps", "p_m (deg/s)", Group::Rates),
+    ("q_m_dps", "q_m (deg/s)", Group::Rates),
+    ("r_m_dps", "r_m (deg/s)", Group::Rates),
+    ("theta_norm", "‖θ‖", Group::ThetaNorms),
+    ("theta_x_norm", "‖θ_x‖", Group::ThetaNorms),
+    ("theta_d_norm", "‖θ_d‖", Group::ThetaNorms),
+    ("e_norm", "‖e‖ (rad, rad/s)", Group::Errors),
+    ("e_alpha_deg", "α − α_m (deg)", Group::Errors),
+    ("p_norm", "‖P‖ Frobenius", Group::Lyapunov),
+    ("u_nom_a_deg", "u_nom δa (deg)", Group::Control),
+    ("u_nom_e_deg", "u_nom δe2 (deg)", Group::Control),
+    ("u_nom_r_deg", "u_nom δr (deg)", Group::Control),
+    ("u_ad_a_deg", "u_ad δa (deg)", Group::Control),
+    ("u_ad_e_deg", "u_ad δe2 (deg)", Group::Control),
+    ("u_ad_r_deg", "u_ad δr (deg)", Group::Control),
+    ("elevator_outer_deg", "δe1 outer loop (deg)", Group::Control),
+    ("saturated", "a surface command saturated (0/1)", Group::Engine),
+];
+
+/// One telemetry value of the controller's as the monitor logs it: `control/<name>`, its legend
+/// with its unit, its plot; its `trajectory.csv` column is its name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TelemetrySignal {
+    pub name: String,
+    pub path: String,
+    pub label: String,
+    pub group: Group,
+}
+
+impl TelemetrySignal {
+    pub fn of(c: &Channel) -> Self {
+        let (label, group) = match KNOWN_TELEMETRY.iter().find(|(n, _, _)| *n == c.name) {
+            Some(&(_, label, group)) => (label.to_string(), group),
+            None if c.unit.is_empty() => (c.name.clone(), Group::Telemetry),
+            None => (format!("{} ({})", c.name, c.unit), Group::Telemetry),
+        };
+        Self { name: c.name.clone(), path: format!("control/{}", c.name), label, group }
+    }
+}
 
 /// Text-log entities: events at the tick they happen.
 pub mod events {
@@ -173,31 +207,41 @@ pub mod timeline {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use simbus_shared::trajectory::CSV_HEADER;
 
     #[test]
     fn paths_are_unique_and_every_csv_column_named_exists() {
+        use simbus_shared::trajectory::FIXED_COLUMNS;
         let mut paths: Vec<_> = SIGNALS.iter().map(|s| s.path).collect();
         paths.sort();
         let n = paths.len();
         paths.dedup();
         assert_eq!(paths.len(), n, "duplicate entity paths");
-        let header: Vec<&str> = CSV_HEADER.split(',').collect();
         for s in SIGNALS {
             if let Some(c) = s.csv {
-                assert!(header.contains(&c), "{}: no column {c} in trajectory.csv", s.path);
+                assert!(FIXED_COLUMNS.contains(&c), "{}: no column {c} in trajectory.csv", s.path);
             }
         }
     }
 
     #[test]
-    fn every_group_has_a_signal_and_the_design_entities_are_there() {
-        for g in Group::ALL {
-            assert!(SIGNALS.iter().any(|s| s.group == g), "{g:?} is empty");
+    fn with_the_paper_controllers_telemetry_every_group_has_a_signal_and_the_design_entities_are_there() {
+        let paper: Vec<TelemetrySignal> = control::controller::TELEMETRY.iter().map(|(n, u)| TelemetrySignal::of(&Channel::new(n, u))).collect();
+        for g in Group::ALL.into_iter().filter(|&g| g != Group::Telemetry) {
+            assert!(SIGNALS.iter().any(|s| s.group == g) || paper.iter().any(|s| s.group == g), "{g:?} is empty");
         }
-        // design.md: flight/state/alpha, control/theta_norm, control/u_ad/…, command/, fault/.
-        for p in ["flight/state/alpha", "control/theta_norm", "control/u_ad/elevator", "command/altitude", "fault/active"] {
+        assert!(paper.iter().all(|s| s.group != Group::Telemetry), "every paper value has its plot");
+        // design.md: flight/state/alpha, control/theta_norm, control/u_ad_e_deg, command/, fault/.
+        for p in ["flight/state/alpha", "command/altitude", "fault/active"] {
             assert!(SIGNALS.iter().any(|s| s.path == p), "{p} missing");
         }
+        for p in ["control/theta_norm", "control/u_ad_e_deg"] {
+            assert!(paper.iter().any(|s| s.path == p), "{p} missing");
+        }
+    }
+
+    #[test]
+    fn a_value_the_layout_does_not_know_goes_to_the_telemetry_plot_with_its_unit() {
+        let s = TelemetrySignal::of(&Channel::new("pitch_error", "deg"));
+        assert_eq!((s.path.as_str(), s.label.as_str(), s.group), ("control/pitch_error", "pitch_error (deg)", Group::Telemetry));
     }
 }

@@ -13,40 +13,37 @@ use std::collections::BTreeMap;
 struct ControllerSeen {
     node: Option<bus::NodeId>,
     epoch: Option<u32>,
-    variant: Option<u32>,
+    /// The running controller's declared name.
+    name: Option<String>,
     /// Nodes that answered beside a live controller under its epoch (the plant ignores them).
     intruders: Vec<bus::NodeId>,
-}
-
-fn variant_name(v: u32) -> &'static str {
-    bus::variant_of_code(v).map_or("(an unknown variant code)", |v| v.name())
 }
 
 impl ControllerSeen {
     /// The event a command from `node` means, if any, and whether the command is the running
     /// controller's (false for a second controller's). `alive` tells whether a node is still
     /// there.
-    fn note(&mut self, node: bus::NodeId, c: &ControlCommand, alive: &dyn Fn(&bus::NodeId) -> bool) -> (bool, Option<(&'static str, String)>) {
-        let (epoch, variant) = (c.header.epoch, c.stamp.variant);
+    fn note(&mut self, node: bus::NodeId, c: &ControlCommand, name: String, alive: &dyn Fn(&bus::NodeId) -> bool) -> (bool, Option<(&'static str, String)>) {
+        let epoch = c.header.epoch;
         if self.intruders.contains(&node) {
             return (false, None);
         }
         let e = match (self.node, self.epoch) {
-            (None, _) => Some(("INFO", format!("controller {} answering (epoch {epoch})", variant_name(variant)))),
-            (Some(_), Some(old)) if epoch > old => Some(("WARN", format!("swap: controller {} takes over under epoch {epoch} (was {} under {old})", variant_name(variant), self.variant.map_or("?", variant_name)))),
+            (None, _) => Some(("INFO", format!("controller {name} answering (epoch {epoch})"))),
+            (Some(_), Some(old)) if epoch > old => Some(("WARN", format!("swap: controller {name} takes over under epoch {epoch} (was {} under {old})", self.name.as_deref().unwrap_or("?")))),
             (Some(n), Some(old)) if n != node && epoch == old && alive(&n) => {
                 self.intruders.push(node);
-                return (false, Some(("WARN", format!("a second controller ({}) answers under epoch {epoch} beside the running one: the plant ignores it", variant_name(variant)))));
+                return (false, Some(("WARN", format!("a second controller ({name}) answers under epoch {epoch} beside the running one: the plant ignores it"))));
             }
             (Some(n), _) if n != node && epoch == self.epoch.unwrap_or(epoch) => {
-                let cold = CheckpointFlags::of(c.stamp.flags).is_ok_and(|f| f.cold_join);
+                let cold = CheckpointFlags::of(c.flags).is_ok_and(|f| f.cold_join);
                 let start = if cold { "cold: its own fresh state, the trajectory changes" } else { "warm: from the checkpoint" };
-                Some(("WARN", format!("controller restarted: a new {} process answers (epoch {epoch}, {start})", variant_name(variant))))
+                Some(("WARN", format!("controller restarted: a new {name} process answers (epoch {epoch}, {start})")))
             }
             _ => None,
         };
         if self.epoch.is_none_or(|old| epoch >= old) {
-            (self.node, self.epoch, self.variant) = (Some(node), Some(epoch), Some(variant));
+            (self.node, self.epoch, self.name) = (Some(node), Some(epoch), Some(name));
         }
         (true, e)
     }
@@ -125,16 +122,19 @@ impl Watch {
     /// Takes a command from node `node`; true when it counts, with an event to log (a
     /// controller answering, restarted, swapped, a second one beside it). A late answer to a
     /// tick already written (a resumed controller) is not news.
-    pub fn take_command(&mut self, node: bus::NodeId, c: &ControlCommand, alive: &dyn Fn(&bus::NodeId) -> bool) -> (bool, Option<(&'static str, String)>) {
+    /// `name` is the controller's declared name. A command the plant would refuse (an unknown
+    /// code) is not news either: the plant's next state says what was flown instead.
+    pub fn take_command(&mut self, node: bus::NodeId, c: &ControlCommand, name: String, alive: &dyn Fn(&bus::NodeId) -> bool) -> (bool, Option<(&'static str, String)>) {
         if c.header.check(self.run, 0, None).is_err() || c.header.tick < self.next {
             return (false, None);
         }
-        let (counts, event) = self.controller.note(node, c, alive);
+        let Ok(command) = c.command.command() else { return (false, None) };
+        let (counts, event) = self.controller.note(node, c, name, alive);
         if !counts {
             return (false, event);
         }
         // A restarted controller may answer a tick twice; the plant applied the first.
-        self.control.entry(c.header.tick).or_insert(c.sample);
+        self.control.entry(c.header.tick).or_insert(ControlSample::of(&command, c.telemetry));
         (true, event)
     }
 

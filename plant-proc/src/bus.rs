@@ -3,13 +3,13 @@
 //! [`sim::fly`] runs the loop; this is its [`ControlLink`].
 
 use anyhow::{anyhow, bail, Context, Result};
-use flight::actuators::Controls;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::header::payload_header::PayloadHeader;
 use sim::fly::{ControlLink, LinkAccount, TickInput, TickOutput};
-use simbus_shared::bus::{self, ControlCommand, ControlSample, Header, PlantState, Rejection, TickKind};
-use simbus_shared::scenario::{MonitorMode, SilentPolicy};
+use simbus_shared::bus::{self, ControlCommand, ControlSample, Header, PlantState, ProcessFault, Rejection, Telemetry, TickKind};
+use simbus_shared::interface::Command;
+use simbus_shared::scenario::{Fault, MonitorMode, SilentPolicy};
 use simbus_shared::summary::{BusAccount, ControllerEvent, MonitorAccount, RunMode, Start};
 use simbus_shared::trajectory::outcome::Outcome;
 use std::collections::BTreeMap;
@@ -41,6 +41,8 @@ struct Ports<'w> {
     /// The controllers' checkpoints, and the plant's echo of the applied one's.
     checkpoint_sub: bus::CheckpointSubscriber,
     checkpoint_pub: bus::CheckpointPublisher,
+    /// The controllers' declarations (name, telemetry).
+    info_sub: iceoryx2::port::subscriber::Subscriber<Svc, bus::ControllerInfo, ()>,
 }
 
 /// What the plant knows of its monitor(s).
@@ -73,10 +75,20 @@ struct ControllerWatch {
     events: Vec<ControllerEvent>,
     /// The controller missed its deadline and has not answered since.
     hung: bool,
-    last_command: Option<ControlCommand>,
+    /// The last accepted command, as checked when it came.
+    last_command: Option<(Command, Telemetry)>,
     /// The control sample the tick just flown was flown on, for the next state to carry.
     applied_sample: Option<ControlSample>,
     held_ticks: u64,
+    /// The declarations seen, by layout.
+    declared: BTreeMap<u32, bus::Declaration>,
+}
+
+impl ControllerWatch {
+    /// The name the controller of a layout declared ("undeclared" for one never seen).
+    fn name_of(&self, layout: u32) -> String {
+        self.declared.get(&layout).map_or_else(|| format!("undeclared ({layout:#x})"), |d| d.name.clone())
+    }
 }
 
 #[derive(Default)]
@@ -109,6 +121,9 @@ pub struct BusLink<'w> {
     /// Why the run cannot start (a peer that never came): its first tick is refused with this,
     /// so the run ends aborted with a summary, as one stopped later does.
     not_started: Option<String>,
+    /// The scenario's controller-process faults (crash, hang) by index, passed on to the
+    /// controller at the ticks they act.
+    process_faults: Vec<(usize, Fault)>,
 }
 
 impl<'w> BusLink<'w> {
@@ -120,17 +135,55 @@ impl<'w> BusLink<'w> {
         let progress_sub = m.progress.subscriber_builder().create().map_err(|e| anyhow!("progress subscriber: {e:?}"))?;
         let checkpoint_sub = m.controller_checkpoint.subscriber_builder().buffer_size(8).create().map_err(|e| anyhow!("checkpoint subscriber: {e:?}"))?;
         let checkpoint_pub = bus::checkpoint_publisher(&m.plant_checkpoint).map_err(|e| anyhow!(e))?;
+        let info_sub = m.controller_info.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("controller info subscriber: {e:?}"))?;
         Ok(Self {
             run: bus::run_number(run_id),
             epoch: 0,
-            ports: Ports { bus: m, state_pub, state_notify, command_sub, waiter, progress_sub, checkpoint_sub, checkpoint_pub },
+            ports: Ports { bus: m, state_pub, state_notify, command_sub, waiter, progress_sub, checkpoint_sub, checkpoint_pub, info_sub },
             policy,
             monitor: MonitorWatch::default(),
             controller: ControllerWatch::default(),
             waits: Waits::default(),
             log: Vec::new(),
             not_started: None,
+            process_faults: Vec::new(),
         })
+    }
+
+    /// The controller-process faults of the scenario, for the controller to act out.
+    pub fn pass_on_faults(&mut self, faults: &[Fault]) {
+        self.process_faults = faults.iter().cloned().enumerate().filter(|(_, f)| matches!(f, Fault::ControllerCrash { .. } | Fault::ControllerHang { .. })).collect();
+    }
+
+    /// The process fault acting at a tick whose fault mask is `mask`, if any.
+    fn process_fault(&self, mask: u32) -> ProcessFault {
+        let acting = self.process_faults.iter().find(|(i, _)| mask & (1 << i) != 0);
+        match acting {
+            Some(&(i, Fault::ControllerCrash { restart, restart_after_s, .. })) => ProcessFault::Crash { index: i as u32, restart, after_s: restart_after_s },
+            Some(&(i, Fault::ControllerHang { duration_s, .. })) => ProcessFault::Hang { index: i as u32, duration_s },
+            _ => ProcessFault::None,
+        }
+    }
+
+    /// Takes the declarations that came; a malformed one is logged and left unknown (its
+    /// controller's telemetry then counts for nothing in the summary).
+    fn read_declarations(&mut self) -> Result<()> {
+        while let Some(s) = self.ports.info_sub.receive().map_err(|e| anyhow!("controller info receive: {e:?}"))? {
+            let info = *s.payload();
+            if info.header.check(self.run, 0, None).is_err() {
+                continue;
+            }
+            match info.declaration() {
+                Ok(d) => {
+                    if !self.controller.declared.contains_key(&d.layout) {
+                        self.log(format!("controller {} declared {} telemetry values", d.name, d.telemetry.len()));
+                    }
+                    self.controller.declared.insert(d.layout, d);
+                }
+                Err(e) => self.log(format!("refused a controller's declaration: {e}")),
+            }
+        }
+        Ok(())
     }
 
     /// Waits until a controller and (`need_monitor`) a monitor are attached, so that no tick is
@@ -252,22 +305,18 @@ impl<'w> BusLink<'w> {
     }
 
     fn state_message(&mut self, i: &TickInput) -> PlantState {
-        let m = &i.measured;
         let applied = self.controller.applied_sample.take();
-        PlantState {
+        let mut st = PlantState {
             header: Header::new(self.run, self.epoch, i.tick),
-            dt_s: i.dt_s,
-            x_p: [m[0], m[1], m[2], m[3], m[4]],
-            velocity_fps: m[5],
-            altitude_ft: m[6],
-            velocity_cmd_fps: i.command.velocity_fps,
-            altitude_cmd_ft: i.command.altitude_ft,
             kind: if i.last { TickKind::Last } else { TickKind::Normal }.code(),
-            outcome: 0,
             previous_applied: u32::from(applied.is_some()),
             applied: applied.unwrap_or_default(),
+            observation: i.observation,
             sample: i.plant,
-        }
+            ..PlantState::default()
+        };
+        self.process_fault(i.plant.fault_active).put(&mut st);
+        st
     }
 
     /// The commands that came for tick `i`: the newest epoch's valid one, if any. A command from
@@ -276,11 +325,12 @@ impl<'w> BusLink<'w> {
         let mut found: Option<ControlCommand> = None;
         while let Some(sample) = self.ports.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
             let c = *sample.payload();
-            let flags = bus::CheckpointFlags::of(c.stamp.flags);
+            let flags = bus::CheckpointFlags::of(c.flags);
+            let codes = flags.and_then(|_| c.command.command());
             match c.header.check(self.run, self.epoch, Some(i.tick)) {
-                Ok(()) if flags.is_err() => {
+                Ok(()) if codes.is_err() => {
                     self.waits.rejected += 1;
-                    self.log(format!("tick {}: refused a command: {}", i.tick, flags.unwrap_err()));
+                    self.log(format!("tick {}: refused a command: {}", i.tick, codes.unwrap_err()));
                 }
                 Ok(()) if found.is_some_and(|f| f.header.epoch > c.header.epoch) => self.waits.rejected += 1,
                 Ok(()) => {
@@ -351,10 +401,11 @@ impl<'w> BusLink<'w> {
         if !(self.controller.hung && self.policy.on_silent == SilentPolicy::Hold && w.controller_alive) {
             return None;
         }
-        let last = self.controller.last_command?;
+        let (command, telemetry) = self.controller.last_command?;
         self.controller.held_ticks += 1;
-        self.controller.applied_sample = Some(last.sample);
-        Some(applied(&last))
+        let out = TickOutput::of(&command, telemetry);
+        self.controller.applied_sample = Some(out.sample);
+        Some(out)
     }
 
     /// Alive but silent past the deadline is a hung controller; silent past max_wait_s ends the
@@ -410,14 +461,21 @@ impl<'w> BusLink<'w> {
             self.controller.events.push(ControllerEvent::Answered { tick: i.tick, t_s: i.t_s, waited_s });
             self.controller.hung = false;
         }
+        self.read_declarations()?;
+        let layout = found.telemetry.layout;
+        if !self.controller.declared.contains_key(&layout) {
+            self.log(format!("tick {}: the command's telemetry (layout {layout:#x}) was never declared: it counts for nothing in the summary", i.tick));
+        }
         if found.header.epoch > self.epoch {
-            let variant = bus::variant_of_code(found.stamp.variant).map_err(|e| anyhow!("tick {}: a controller took over: {e}", i.tick))?;
-            self.log(format!("tick {}: controller swapped: epoch {} → {} ({})", i.tick, self.epoch, found.header.epoch, variant.name()));
-            self.controller.events.push(ControllerEvent::Swap { tick: i.tick, t_s: i.t_s, epoch: found.header.epoch, variant });
+            let controller = self.controller.name_of(layout);
+            self.log(format!("tick {}: controller swapped: epoch {} → {} ({controller})", i.tick, self.epoch, found.header.epoch));
+            self.controller.events.push(ControllerEvent::Swap { tick: i.tick, t_s: i.t_s, epoch: found.header.epoch, controller });
             self.epoch = found.header.epoch;
         }
-        self.controller.last_command = Some(found);
-        self.controller.applied_sample = Some(found.sample);
+        let command = found.command.command().map_err(|e| anyhow!("tick {}: {e}", i.tick))?;
+        let out = TickOutput::of(&command, found.telemetry);
+        self.controller.last_command = Some((command, found.telemetry));
+        self.controller.applied_sample = Some(out.sample);
         self.waits.longest_s = self.waits.longest_s.max(waited_s);
         if waited_s > self.policy.deadline_s {
             self.waits.over_deadline += 1;
@@ -428,7 +486,7 @@ impl<'w> BusLink<'w> {
             self.waits.frozen_s += waited_s;
         }
         self.echo_checkpoint(i.tick)?;
-        Ok(applied(&found))
+        Ok(out)
     }
 
     /// Takes the checkpoints that came and echoes the one the bound controller sent with its
@@ -443,12 +501,6 @@ impl<'w> BusLink<'w> {
         }
         Ok(())
     }
-}
-
-/// What the plant flies on a command from the bus.
-fn applied(c: &ControlCommand) -> TickOutput {
-    let controls = Controls { aileron_rad: c.aileron_rad, elevator_rad: c.elevator_rad, rudder_rad: c.rudder_rad, throttle: c.throttle, speed_brake: c.speed_brake };
-    TickOutput { controls, sample: c.sample }
 }
 
 impl ControlLink for BusLink<'_> {
@@ -498,9 +550,9 @@ impl ControlLink for BusLink<'_> {
         };
         let c = &self.controller;
         LinkAccount {
-            // The variant the controller process actually ran (it chooses; the plant learns it
-            // from the checkpoints; none before a first answer).
-            controller: c.last_command.and_then(|l| bus::variant_of_code(l.stamp.variant).ok()),
+            // The controller that answered last, by the name it declared (none before a first
+            // answer).
+            controller: c.last_command.map(|(_, t)| c.name_of(t.layout)),
             controller_restarts: c.restarts,
             monitor_dropped: missed + dropped,
             bus: Some(BusAccount {
@@ -515,6 +567,10 @@ impl ControlLink for BusLink<'_> {
                 log: self.log.clone(),
             }),
         }
+    }
+
+    fn telemetry(&self, layout: u32) -> Option<Vec<simbus_shared::interface::Channel>> {
+        self.controller.declared.get(&layout).map(|d| d.telemetry.clone())
     }
 
     fn mode(&self) -> RunMode {
@@ -549,5 +605,6 @@ pub fn run_on_bus(prepared: &sim::Prepared, run_id: &str, max_wait_s: Option<f64
         link.not_started = Some(format!("{e:#}"));
     }
     link.follow_monitor(monitor);
+    link.pass_on_faults(&prepared.scenario.faults);
     sim::fly(prepared, &mut link, &mut sim::sink::Discard)
 }

@@ -80,20 +80,30 @@ fn outcome(s: &Summary) -> String {
 
 const TABLE_HEAD: &str = "| run | outcome | RMS h error (ft) | RMS V error (ft/s) | RMS α − α_m (deg) | max \\|α\\| (deg) | max \\|β\\| (deg) | max \\|p\\| (deg/s) | saturated ticks | max ‖θ‖ |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
+/// A number the controller may not report: "–" when it does not.
+fn shown<T: std::fmt::Display>(v: Option<T>, precision: usize) -> String {
+    v.map_or("–".into(), |v| format!("{v:.precision$}"))
+}
+
 fn table_row(label: &str, s: &Summary) -> String {
     let e = &s.rms_error_after_fault;
     format!(
-        "| {label} | {} | {:.1} | {:.1} | {:.3} | {:.2} | {:.2} | {:.2} | {} | {:.3} |\n",
+        "| {label} | {} | {:.1} | {:.1} | {} | {:.2} | {:.2} | {:.2} | {} | {} |\n",
         outcome(s),
         e.h_ft,
         e.v_fps,
-        e.alpha_deg,
+        shown(e.alpha_deg, 3),
         s.max_abs_deg.alpha,
         s.max_abs_deg.beta,
         s.max_abs_dps.p,
-        s.saturated_ticks,
-        s.theta_norm_max
+        shown(s.saturated_ticks, 0),
+        shown(s.theta_norm_max, 3)
     )
+}
+
+/// RMS α − α_m after the fault: the paper's controllers all report it.
+fn alpha_error(s: &Summary) -> Result<f64> {
+    s.rms_error_after_fault.alpha_deg.with_context(|| format!("{}: no RMS α − α_m (its controller reports no e_alpha_deg)", s.scenario_file))
 }
 
 /// The fault's start, where the run has one.
@@ -163,12 +173,12 @@ fn rms_q_after(r: &Run) -> Result<f64> {
 fn claims(r: &Reading) -> Result<Option<[(String, String); 3]>> {
     let (Some(nom), Some(ad), Some(ao)) = (r.run("nominal"), r.run("adaptive"), r.run("adaptive-only")) else { return Ok(None) };
     let (n, a, o) = (&nom.summary, &ad.summary, &ao.summary);
+    let (e_nom, e_ad, e_ao) = (alpha_error(n)?, alpha_error(a)?, alpha_error(o)?);
     let c1 = if n.diverged {
         ("reproduced".into(), format!("{} (RMS h error until then {:.0} ft).", n.outcome(), n.rms_error_after_fault.h_ft))
     } else {
-        ("not reproduced".into(), format!("completes; RMS h error after the fault {:.0} ft, α − α_m {:.3}°.", n.rms_error_after_fault.h_ft, n.rms_error_after_fault.alpha_deg))
+        ("not reproduced".into(), format!("completes; RMS h error after the fault {:.0} ft, α − α_m {e_nom:.3}°.", n.rms_error_after_fault.h_ft))
     };
-    let (e_nom, e_ad) = (n.rms_error_after_fault.alpha_deg, a.rms_error_after_fault.alpha_deg);
     let c2_verdict = match (a.completed, e_ad < e_nom) {
         (true, true) => "reproduced",
         (true, false) => "partly reproduced",
@@ -198,7 +208,7 @@ fn claims(r: &Reading) -> Result<Option<[(String, String); 3]>> {
         format!(
             "{}; RMS q after the fault {q_ao:.2}°/s against the augmented controller's {q_ad:.2}°/s; α − α_m {:.2}°, max |α| {:.1}°.",
             if o.completed { "completes".to_string() } else { o.outcome() },
-            o.rms_error_after_fault.alpha_deg,
+            e_ao,
             o.max_abs_deg.alpha
         ),
     );

@@ -19,7 +19,10 @@
 use iceoryx2::prelude::*;
 use std::time::Duration;
 
-pub use crate::trajectory::{ControlSample, PlantSample};
+pub use crate::interface::{Observation, WireCommand};
+pub use crate::trajectory::{ControlSample, PlantSample, Telemetry};
+use crate::scenario::Restart;
+use crate::interface::{check_controller_name, check_telemetry, layout_of, Channel, MAX_NAME_BYTES, MAX_TELEMETRY, MAX_UNIT_BYTES};
 /// Which publisher sent a sample: a new one means a new process (a restarted peer).
 pub use iceoryx2::identifiers::UniquePublisherId as PublisherId;
 /// Which node (process) sent a sample (`sample.header().node_id()`, through
@@ -72,20 +75,12 @@ impl Header {
     }
 }
 
-/// The plant at tick k: what the controller measures and is commanded, and what the monitor logs.
+/// The plant at tick k: what the controller observes, and what the monitor logs.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[type_name("simbus::PlantState")]
 pub struct PlantState {
     pub header: Header,
-    pub dt_s: f64,
-    /// X_p = [α β p q r], rad and rad/s.
-    pub x_p: [f64; 5],
-    pub velocity_fps: f64,
-    pub altitude_ft: f64,
-    /// The command X_gc(t) at this tick.
-    pub velocity_cmd_fps: f64,
-    pub altitude_cmd_ft: f64,
     /// [`TickKind`] code: a tick, the run's last tick, or the end marker after it.
     pub kind: u32,
     /// On the end marker: how the run ended ([`crate::trajectory::outcome::Outcome`] code).
@@ -95,8 +90,58 @@ pub struct PlantState {
     /// recording takes it rather than whatever answers to tick k − 1 it saw, so a late answer,
     /// or a second controller the plant ignored, never stands in for what was flown.
     pub previous_applied: u32,
+    /// A process fault the controller acts out at this tick ([`ProcessFault`] code; 0: none):
+    /// the plant knows the scenario, so that any controller's SDK can act it out unread.
+    pub controller_fault: u32,
+    /// Which of the scenario's faults it is (`fault[i]`); for a crash how the launcher is to
+    /// restart it (a [`Restart`] code) and after how long, s; for a hang how long, s.
+    pub controller_fault_index: u32,
+    pub controller_fault_restart: u32,
+    pub controller_fault_s: f64,
+    /// What the controller observes (after sensor faults).
+    pub observation: Observation,
     pub applied: ControlSample,
+    /// The truth, for the monitor.
     pub sample: PlantSample,
+}
+
+/// What a controller's process is to do at a tick, as [`PlantState::controller_fault`] says.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ProcessFault {
+    None,
+    /// Crash (SIGABRT) before answering, as the scenario's `fault[index]` asks; the launcher
+    /// restarts it as `restart` says, `after_s` later.
+    Crash { index: u32, restart: Restart, after_s: f64 },
+    /// Sleep this long before answering.
+    Hang { index: u32, duration_s: f64 },
+}
+
+const RESTARTS: [Restart; 3] = [Restart::Warm, Restart::Cold, Restart::None];
+
+impl ProcessFault {
+    pub fn of(st: &PlantState) -> Result<Self, UnknownCode> {
+        let (index, s) = (st.controller_fault_index, st.controller_fault_s);
+        match st.controller_fault {
+            0 => Ok(ProcessFault::None),
+            1 => {
+                let code = st.controller_fault_restart;
+                let restart = *RESTARTS.get(code as usize).ok_or(UnknownCode { field: "PlantState.controller_fault_restart", code })?;
+                Ok(ProcessFault::Crash { index, restart, after_s: s })
+            }
+            2 => Ok(ProcessFault::Hang { index, duration_s: s }),
+            code => Err(UnknownCode { field: "PlantState.controller_fault", code }),
+        }
+    }
+
+    /// Writes itself into a state.
+    pub fn put(self, st: &mut PlantState) {
+        let restart_code = |r: Restart| RESTARTS.iter().position(|&x| x == r).unwrap_or(0) as u32;
+        (st.controller_fault, st.controller_fault_index, st.controller_fault_restart, st.controller_fault_s) = match self {
+            ProcessFault::None => (0, 0, 0, 0.0),
+            ProcessFault::Crash { index, restart, after_s } => (1, index, restart_code(restart), after_s),
+            ProcessFault::Hang { index, duration_s } => (2, index, 0, duration_s),
+        };
+    }
 }
 
 /// The controller's answer to tick k.
@@ -105,25 +150,84 @@ pub struct PlantState {
 #[type_name("simbus::ControlCommand")]
 pub struct ControlCommand {
     pub header: Header,
-    pub aileron_rad: f64,
-    pub elevator_rad: f64,
-    pub rudder_rad: f64,
-    pub throttle: f64,
-    pub speed_brake: f64,
-    pub sample: ControlSample,
-    /// Who answers, and how it joined.
-    pub stamp: Stamp,
+    /// How the controller behind it joined ([`CheckpointFlags`] bits).
+    pub flags: u32,
+    pub _pad: u32,
+    pub command: WireCommand,
+    pub telemetry: Telemetry,
 }
 
-/// What a command says of the controller behind it.
+/// Bytes of a name or unit on the wire: NUL-padded UTF-8.
+pub type WireName = [u8; MAX_NAME_BYTES + 1];
+pub type WireUnit = [u8; MAX_UNIT_BYTES + 1];
+
+/// Who a controller is and what its telemetry means, sent once at its join (history 1, so a
+/// monitor or plant that comes later still reads it): its name, and each telemetry value's
+/// name and unit. Its `layout` is the one every command's telemetry of it carries.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
-#[type_name("simbus::Stamp")]
-pub struct Stamp {
-    /// [`CheckpointFlags`] bits.
-    pub flags: u32,
-    /// The paper controller's variant: 0 nominal, 1 adaptive, 2 adaptive-only.
-    pub variant: u32,
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("simbus::ControllerInfo")]
+pub struct ControllerInfo {
+    pub header: Header,
+    pub layout: u32,
+    pub len: u32,
+    pub name: WireName,
+    pub names: [WireName; MAX_TELEMETRY],
+    pub units: [WireUnit; MAX_TELEMETRY],
+}
+
+impl Default for ControllerInfo {
+    fn default() -> Self {
+        Self { header: Header::default(), layout: 0, len: 0, name: [0; MAX_NAME_BYTES + 1], names: [[0; MAX_NAME_BYTES + 1]; MAX_TELEMETRY], units: [[0; MAX_UNIT_BYTES + 1]; MAX_TELEMETRY] }
+    }
+}
+
+/// A controller's declaration as a process holds it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Declaration {
+    pub name: String,
+    pub telemetry: Vec<Channel>,
+    pub layout: u32,
+}
+
+fn put_text<const N: usize>(out: &mut [u8; N], text: &str) {
+    out[..text.len()].copy_from_slice(text.as_bytes());
+}
+
+fn text_of<const N: usize>(bytes: &[u8; N], field: &'static str) -> Result<String, String> {
+    let end = bytes.iter().position(|&b| b == 0).ok_or(format!("ControllerInfo.{field}: not NUL-terminated"))?;
+    String::from_utf8(bytes[..end].to_vec()).map_err(|_| format!("ControllerInfo.{field}: not UTF-8"))
+}
+
+impl ControllerInfo {
+    /// The message of a declaration (names and units already checked by
+    /// [`crate::interface::check_telemetry`] and [`crate::interface::check_controller_name`]).
+    pub fn of(header: Header, name: &str, telemetry: &[Channel]) -> Result<Self, String> {
+        check_controller_name(name).map_err(|e| e.to_string())?;
+        check_telemetry(telemetry).map_err(|e| e.to_string())?;
+        let mut m = Self { header, layout: layout_of(telemetry), len: telemetry.len() as u32, ..Self::default() };
+        put_text(&mut m.name, name);
+        for (i, c) in telemetry.iter().enumerate() {
+            put_text(&mut m.names[i], &c.name);
+            put_text(&mut m.units[i], &c.unit);
+        }
+        Ok(m)
+    }
+
+    /// The declaration back, checked as the sender had to check it.
+    pub fn declaration(&self) -> Result<Declaration, String> {
+        if self.len as usize > MAX_TELEMETRY {
+            return Err(format!("ControllerInfo.len = {}: at most {MAX_TELEMETRY}", self.len));
+        }
+        let name = text_of(&self.name, "name")?;
+        let telemetry = (0..self.len as usize).map(|i| Ok(Channel { name: text_of(&self.names[i], "names")?, unit: text_of(&self.units[i], "units")? })).collect::<Result<Vec<_>, String>>()?;
+        check_controller_name(&name).map_err(|e| e.to_string())?;
+        check_telemetry(&telemetry).map_err(|e| e.to_string())?;
+        if layout_of(&telemetry) != self.layout {
+            return Err(format!("ControllerInfo.layout = {:#x} is not its telemetry's ({:#x})", self.layout, layout_of(&telemetry)));
+        }
+        Ok(Declaration { name, telemetry, layout: self.layout })
+    }
 }
 
 /// Most bytes a controller's checkpoint holds.
@@ -145,22 +249,6 @@ pub struct CheckpointHeader {
 pub struct Checkpoint {
     pub header: Header,
     pub bytes: Vec<u8>,
-}
-
-/// [`Stamp::variant`]'s code of a variant.
-pub fn variant_code(v: crate::scenario::Variant) -> u32 {
-    use crate::scenario::Variant::*;
-    match v {
-        Nominal => 0,
-        Adaptive => 1,
-        AdaptiveOnly => 2,
-    }
-}
-
-/// The variant of a [`Stamp::variant`] code.
-pub fn variant_of_code(code: u32) -> Result<crate::scenario::Variant, UnknownCode> {
-    use crate::scenario::Variant::*;
-    [Nominal, Adaptive, AdaptiveOnly].into_iter().find(|&v| variant_code(v) == code).ok_or(UnknownCode { field: "Stamp.variant", code })
 }
 
 /// What a [`PlantState`] is ([`PlantState::kind`]).
@@ -188,7 +276,7 @@ impl TickKind {
     }
 }
 
-/// What a [`Stamp`] says of how the controller joined (its state itself is in its checkpoint).
+/// What a command says of how its controller joined (its state itself is in its checkpoint).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct CheckpointFlags {
     /// A controller that joined a run under way without resuming from its checkpoint (`--cold`,
@@ -209,7 +297,7 @@ impl CheckpointFlags {
 
     pub fn of(bits: u32) -> Result<Self, UnknownCode> {
         if bits & !Self::COLD_JOIN != 0 {
-            return Err(UnknownCode { field: "Stamp.flags", code: bits });
+            return Err(UnknownCode { field: "ControlCommand.flags", code: bits });
         }
         Ok(Self { cold_join: bits & Self::COLD_JOIN != 0 })
     }
@@ -248,6 +336,8 @@ pub mod service {
     pub const CONTROLLER_CHECKPOINT: &str = "simbus/controller/checkpoint";
     /// The plant's echo of the last applied command's checkpoint, for a restarted controller.
     pub const PLANT_CHECKPOINT: &str = "simbus/plant/checkpoint";
+    /// Each controller's declaration (name, telemetry), sent at its join.
+    pub const CONTROLLER_INFO: &str = "simbus/controller/info";
 }
 
 /// Node names.
@@ -397,6 +487,7 @@ pub type Svc = ipc::Service;
 pub type StateService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, PlantState, ()>;
 pub type CommandService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, ControlCommand, ()>;
 pub type EventService = iceoryx2::service::port_factory::event::PortFactory<Svc>;
+pub type InfoService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, ControllerInfo, ()>;
 pub type ProgressService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, MonitorProgress, ()>;
 pub type CheckpointService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, [u8], CheckpointHeader>;
 pub type CheckpointPublisher = iceoryx2::port::publisher::Publisher<Svc, [u8], CheckpointHeader>;
@@ -430,6 +521,7 @@ pub struct Membership {
     pub progress: ProgressService,
     pub controller_checkpoint: CheckpointService,
     pub plant_checkpoint: CheckpointService,
+    pub controller_info: InfoService,
 }
 
 impl Membership {
@@ -497,7 +589,18 @@ impl Membership {
             .max_publishers(1)
             .open_or_create()
             .map_err(|e| format!("plant checkpoint service: {e:?}"))?;
-        Ok(Self { cfg, node, state, command, state_event, command_event, progress, controller_checkpoint, plant_checkpoint })
+        // Declarations: each controller's publisher keeps its own (history 1) for whoever
+        // subscribes later; the running controller and one taking over may both be there.
+        let controller_info = node
+            .service_builder(&name(service::CONTROLLER_INFO)?)
+            .publish_subscribe::<ControllerInfo>()
+            .history_size(1)
+            .subscriber_max_buffer_size(4)
+            .max_subscribers(4)
+            .max_publishers(2)
+            .open_or_create()
+            .map_err(|e| format!("controller info service: {e:?}"))?;
+        Ok(Self { cfg, node, state, command, state_event, command_event, progress, controller_checkpoint, plant_checkpoint, controller_info })
     }
 
     /// Whether a node of that name is in the domain and not known dead.
@@ -629,19 +732,35 @@ mod tests {
             assert_eq!(TickKind::of(k.code()), Ok(k));
         }
         assert_eq!(TickKind::of(3), Err(UnknownCode { field: "PlantState.kind", code: 3 }));
-        for v in [crate::scenario::Variant::Nominal, crate::scenario::Variant::Adaptive, crate::scenario::Variant::AdaptiveOnly] {
-            assert_eq!(variant_of_code(variant_code(v)), Ok(v));
+        for f in [ProcessFault::None, ProcessFault::Crash { index: 3, restart: Restart::Cold, after_s: 0.2 }, ProcessFault::Crash { index: 0, restart: Restart::None, after_s: 0.0 }, ProcessFault::Hang { index: 1, duration_s: 0.5 }] {
+            let mut st = PlantState::default();
+            f.put(&mut st);
+            assert_eq!(ProcessFault::of(&st), Ok(f));
         }
-        assert!(variant_of_code(7).is_err());
+        assert!(ProcessFault::of(&PlantState { controller_fault: 3, ..Default::default() }).is_err());
+        assert!(ProcessFault::of(&PlantState { controller_fault: 1, controller_fault_restart: 3, ..Default::default() }).is_err());
         for bits in 0..2 {
             assert_eq!(CheckpointFlags::of(bits).unwrap().bits(), bits);
         }
-        assert_eq!(CheckpointFlags::of(2).unwrap_err().to_string(), format!("Stamp.flags = 2 is not a code of this protocol (version {PROTOCOL_VERSION})"));
+        assert_eq!(CheckpointFlags::of(2).unwrap_err().to_string(), format!("ControlCommand.flags = 2 is not a code of this protocol (version {PROTOCOL_VERSION})"));
 
         for o in [Outcome::Completed, Outcome::Diverged, Outcome::Aborted] {
             assert_eq!(Outcome::from_code(o.code()), Ok(o));
         }
         assert_eq!(Outcome::from_code(9), Err(UnknownCode { field: "PlantState.outcome", code: 9 }));
+    }
+
+    #[test]
+    fn a_declaration_crosses_the_wire_unchanged_and_a_corrupt_one_is_refused() {
+        let telemetry = vec![Channel::new("theta_norm", ""), Channel::new("u_ad_e_deg", "deg")];
+        let m = ControllerInfo::of(Header::new(1, 0, 0), "adaptive-only", &telemetry).unwrap();
+        assert_eq!(m.declaration().unwrap(), Declaration { name: "adaptive-only".into(), layout: layout_of(&telemetry), telemetry: telemetry.clone() });
+        assert!(ControllerInfo { layout: 5, ..m }.declaration().unwrap_err().contains("layout"));
+        assert!(ControllerInfo { len: 65, ..m }.declaration().is_err());
+        let mut bad = m;
+        bad.names[0] = [b'x'; MAX_NAME_BYTES + 1];
+        assert!(bad.declaration().unwrap_err().contains("NUL"));
+        assert!(ControllerInfo::of(Header::default(), "Bad Name", &telemetry).is_err());
     }
 
     #[test]

@@ -13,6 +13,7 @@ pub mod args;
 pub mod bus;
 pub mod campaign;
 pub mod files;
+pub mod interface;
 pub mod run_folder;
 pub mod scenario;
 pub mod status;

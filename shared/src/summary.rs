@@ -2,7 +2,7 @@
 //! campaign table, the report, the tests) reads it — one serde type for all of them, so a field
 //! renamed or retyped is a compile error on both sides rather than a key silently missed.
 
-use crate::scenario::{Fault, Gust, Loss, MonitorMode, Turbulence, Variant};
+use crate::scenario::{Fault, Gust, Loss, MonitorMode, Turbulence};
 use crate::trajectory::outcome::Outcome;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -43,8 +43,9 @@ pub struct TrackingErrors {
     /// V_cmd − V, ft/s.
     #[serde(rename = "V_fps")]
     pub v_fps: f64,
-    /// α − α_m, deg (the inner loop against its reference model).
-    pub alpha_deg: f64,
+    /// α − α_m, deg (the inner loop against its reference model): from the controller's
+    /// telemetry `e_alpha_deg`, None when it reports none.
+    pub alpha_deg: Option<f64>,
     /// From when, s.
     pub from_s: f64,
 }
@@ -84,7 +85,7 @@ pub enum ControllerEvent {
     /// The silent controller answered again after `waited_s`.
     Answered { tick: u64, t_s: f64, waited_s: f64 },
     /// A controller took over under a new epoch.
-    Swap { tick: u64, t_s: f64, epoch: u32, variant: Variant },
+    Swap { tick: u64, t_s: f64, epoch: u32, controller: String },
     /// A second controller process answered beside the running one (it joined without taking
     /// over): its commands were ignored.
     SecondController { tick: u64, t_s: f64 },
@@ -134,9 +135,9 @@ pub struct BusAccount {
 pub struct Summary {
     pub scenario: String,
     pub scenario_file: String,
-    /// The variant that flew (on the bus: what the controller's checkpoints said; None when no
-    /// controller answered).
-    pub controller: Option<Variant>,
+    /// The controller that flew, by its declared name (the paper's: its variant's, `adaptive`,
+    /// `nominal`, `adaptive-only`); on the bus the last to answer, None when none did.
+    pub controller: Option<String>,
     pub mode: RunMode,
     pub dt_s: f64,
     /// Ticks flown, a row each, the first (t = 0) included: 0 when no controller answered the
@@ -161,8 +162,11 @@ pub struct Summary {
     pub max_abs_deg: AngleMaxima,
     pub max_abs_dps: RateMaxima,
     pub rms_error_after_fault: TrackingErrors,
-    pub theta_norm_max: f64,
-    pub saturated_ticks: u64,
+    /// The largest of the controller's telemetry `theta_norm` (the paper's ‖θ‖); None when it
+    /// reports none.
+    pub theta_norm_max: Option<f64>,
+    /// Ticks its telemetry `saturated` was non-zero; None when it reports none.
+    pub saturated_ticks: Option<u64>,
     pub faults: Vec<FaultRecord>,
     pub turbulence: Option<Turbulence>,
     pub gusts: Vec<Gust>,
@@ -227,6 +231,10 @@ pub struct MonitorReport {
     pub saw_end: bool,
     /// How the run ended, as the end marker said (None when the monitor saw no end).
     pub run_outcome: Option<Outcome>,
+    /// Rows whose controller's declaration this monitor never saw: their telemetry columns
+    /// are NaN.
+    #[serde(default)]
+    pub undeclared_rows: u64,
 }
 
 impl MonitorReport {

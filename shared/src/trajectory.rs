@@ -6,6 +6,8 @@
 #[cfg(feature = "bus")]
 use iceoryx2::prelude::ZeroCopySend;
 
+use crate::interface::{Channel, Command, MAX_TELEMETRY};
+
 /// The plant's side of a tick (US customary units, angles in degrees as the file shows them).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -52,37 +54,57 @@ pub mod command {
     pub const DELAYED: u32 = 2;
 }
 
-/// The controller's side of a tick.
+/// The telemetry a controller filled at a tick: the first `len` of `values`, under the
+/// declaration whose [`crate::interface::layout_of`] is `layout` (0: none declared).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "bus", derive(ZeroCopySend), type_name("simbus::Telemetry"))]
+pub struct Telemetry {
+    pub layout: u32,
+    pub len: u32,
+    pub values: [f64; MAX_TELEMETRY],
+}
+
+impl Default for Telemetry {
+    fn default() -> Self {
+        Self { layout: 0, len: 0, values: [0.0; MAX_TELEMETRY] }
+    }
+}
+
+impl Telemetry {
+    /// The values of a declaration of layout `layout` (at most [`MAX_TELEMETRY`]; more are an
+    /// error of the declaration, refused before any tick).
+    pub fn new(layout: u32, values: &[f64]) -> Self {
+        let mut t = Self { layout, len: values.len().min(MAX_TELEMETRY) as u32, ..Self::default() };
+        t.values[..t.len as usize].copy_from_slice(&values[..t.len as usize]);
+        t
+    }
+
+    /// The filled values (a corrupt `len` reads as at most [`MAX_TELEMETRY`]).
+    pub fn values(&self) -> &[f64] {
+        &self.values[..(self.len as usize).min(MAX_TELEMETRY)]
+    }
+}
+
+/// The controller's side of a tick: the command as flown, as channels in degrees whatever form
+/// the controller gave it in, and its telemetry.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[cfg_attr(feature = "bus", derive(ZeroCopySend), type_name("simbus::ControlSample"))]
 pub struct ControlSample {
-    /// The reference model in absolute terms, X_p* + x_m = X_p − e.
-    pub alpha_m_deg: f64,
-    pub beta_m_deg: f64,
-    pub p_m_dps: f64,
-    pub q_m_dps: f64,
-    pub r_m_dps: f64,
     pub aileron_cmd_deg: f64,
     pub elevator_cmd_deg: f64,
     pub rudder_cmd_deg: f64,
-    pub elevator_outer_deg: f64,
     pub throttle: f64,
     pub speed_brake: f64,
-    pub u_nom_deg: [f64; 3],
-    pub u_ad_deg: [f64; 3],
-    pub theta_norm: f64,
-    pub theta_x_norm: f64,
-    pub theta_d_norm: f64,
-    pub e_norm: f64,
-    /// α − α_m, degrees (the inner loop's tracking error).
-    pub e_alpha_deg: f64,
-    /// ‖P(t)‖ (Frobenius) of the scheduled Lyapunov matrix (the adaptive law's weighting; Assumption 3
-    /// bounds its rate). Telemetry only: not a `trajectory.csv` column.
-    pub p_norm: f64,
-    /// 1 when a surface command hit its limit.
-    pub saturated: u32,
-    pub _pad: u32,
+    pub telemetry: Telemetry,
+}
+
+impl ControlSample {
+    pub fn of(c: &Command, telemetry: Telemetry) -> Self {
+        let [a, e, r] = c.surfaces.channels_rad().map(f64::to_degrees);
+        Self { aileron_cmd_deg: a, elevator_cmd_deg: e, rudder_cmd_deg: r, throttle: c.throttle, speed_brake: c.speed_brake, telemetry }
+    }
 }
 
 /// What a row of `trajectory.csv` takes, about, bytes (0.9–1.4 kB measured on the paper's
@@ -90,19 +112,80 @@ pub struct ControlSample {
 /// trajectory will have before it flies.
 pub const ROW_BYTES_ESTIMATE: u64 = 1_200;
 
-pub const CSV_HEADER: &str = "tick,t_s,velocity_fps,altitude_ft,velocity_cmd_fps,altitude_cmd_ft,mach,qbar_psf,alpha_deg,beta_deg,p_dps,q_dps,r_dps,alpha_m_deg,beta_m_deg,p_m_dps,q_m_dps,r_m_dps,theta_deg,phi_deg,aileron_cmd_deg,elevator_cmd_deg,rudder_cmd_deg,elevator_outer_deg,throttle,speed_brake,left_deg,right_deg,rudder_deg,u_nom_a_deg,u_nom_e_deg,u_nom_r_deg,u_ad_a_deg,u_ad_e_deg,u_ad_r_deg,theta_norm,theta_x_norm,theta_d_norm,e_norm,saturated,fault_active,command_status,alpha_measured_deg,beta_measured_deg,p_measured_dps,q_measured_dps,r_measured_dps,velocity_measured_fps,altitude_measured_ft,gust_u_fps,gust_v_fps,gust_w_fps,gust_p_dps,gust_q_dps,gust_r_dps";
+/// The columns every `trajectory.csv` has, in order; the controller's telemetry follows them,
+/// one column a declared value, in the declaration's order.
+pub const FIXED_COLUMNS: [&str; 38] = [
+    "tick",
+    "t_s",
+    "velocity_fps",
+    "altitude_ft",
+    "velocity_cmd_fps",
+    "altitude_cmd_ft",
+    "mach",
+    "qbar_psf",
+    "alpha_deg",
+    "beta_deg",
+    "p_dps",
+    "q_dps",
+    "r_dps",
+    "theta_deg",
+    "phi_deg",
+    "aileron_cmd_deg",
+    "elevator_cmd_deg",
+    "rudder_cmd_deg",
+    "throttle",
+    "speed_brake",
+    "left_deg",
+    "right_deg",
+    "rudder_deg",
+    "fault_active",
+    "command_status",
+    "alpha_measured_deg",
+    "beta_measured_deg",
+    "p_measured_dps",
+    "q_measured_dps",
+    "r_measured_dps",
+    "velocity_measured_fps",
+    "altitude_measured_ft",
+    "gust_u_fps",
+    "gust_v_fps",
+    "gust_w_fps",
+    "gust_p_dps",
+    "gust_q_dps",
+    "gust_r_dps",
+];
 
-/// One `trajectory.csv` line (no newline). Numbers in their shortest round-trip form (zmij, as Ryū), so
-/// the file holds the exact f64 values.
-pub fn csv_line(p: &PlantSample, c: &ControlSample) -> String {
+/// The header line of a trajectory whose telemetry columns are `telemetry` (no newline).
+pub fn csv_header<'a>(telemetry: impl IntoIterator<Item = &'a str>) -> String {
+    let mut h = FIXED_COLUMNS.join(",");
+    for name in telemetry {
+        h.push(',');
+        h.push_str(name);
+    }
+    h
+}
+
+/// The telemetry columns of a header line, or why it is not a trajectory's header.
+pub fn telemetry_columns(header: &str) -> Result<Vec<String>, String> {
+    let cols: Vec<&str> = header.split(',').collect();
+    if cols.len() < FIXED_COLUMNS.len() || cols[..FIXED_COLUMNS.len()] != FIXED_COLUMNS {
+        return Err(format!("the header does not start with the trajectory's {} columns (tick,t_s,…,gust_r_dps)", FIXED_COLUMNS.len()));
+    }
+    Ok(cols[FIXED_COLUMNS.len()..].iter().map(|c| c.to_string()).collect())
+}
+
+/// One `trajectory.csv` line (no newline), the telemetry columns from `telemetry`. Numbers in
+/// their shortest round-trip form (zmij, as Ryū), so the file holds the exact f64 values.
+pub fn csv_line(p: &PlantSample, c: &ControlSample, telemetry: &[f64]) -> String {
     let mut line = String::with_capacity(1024);
-    write_csv_line(&mut line, p, c);
+    write_csv_line(&mut line, p, c, telemetry);
     line
 }
 
 /// [`csv_line`] appended to `out`, with no allocation of its own: the in-process writer and the
-/// monitor format a row a tick.
-pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample) {
+/// monitor format a row a tick. `telemetry` is the row's telemetry in the header's column order
+/// (the sample's own values when the header was made from its declaration).
+pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample, telemetry: &[f64]) {
     let cols = [
         p.t_s,
         p.velocity_fps,
@@ -116,32 +199,16 @@ pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample) {
         p.p_dps,
         p.q_dps,
         p.r_dps,
-        c.alpha_m_deg,
-        c.beta_m_deg,
-        c.p_m_dps,
-        c.q_m_dps,
-        c.r_m_dps,
         p.theta_deg,
         p.phi_deg,
         c.aileron_cmd_deg,
         c.elevator_cmd_deg,
         c.rudder_cmd_deg,
-        c.elevator_outer_deg,
         c.throttle,
         c.speed_brake,
         p.left_deg,
         p.right_deg,
         p.rudder_deg,
-        c.u_nom_deg[0],
-        c.u_nom_deg[1],
-        c.u_nom_deg[2],
-        c.u_ad_deg[0],
-        c.u_ad_deg[1],
-        c.u_ad_deg[2],
-        c.theta_norm,
-        c.theta_x_norm,
-        c.theta_d_norm,
-        c.e_norm,
     ];
     let mut ints = itoa::Buffer::new();
     let mut floats = zmij::Buffer::new();
@@ -150,12 +217,11 @@ pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample) {
         out.push(',');
         out.push_str(floats.format(*v));
     }
-    out.push_str(if c.saturated != 0 { ",1" } else { ",0" });
     out.push(',');
     out.push_str(ints.format(p.fault_active));
     out.push(',');
     out.push_str(ints.format(p.command_status));
-    for v in p.measured.iter().chain(&p.gust) {
+    for v in p.measured.iter().chain(&p.gust).chain(telemetry) {
         out.push(',');
         out.push_str(floats.format(*v));
     }
@@ -194,6 +260,23 @@ pub mod outcome {
     }
 }
 
+/// Where a declaration puts the telemetry `summary.json` reports on, when it has it: the
+/// paper's ‖θ‖ (`theta_norm`), α − α_m (`e_alpha_deg`) and its saturation flag (`saturated`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SummaryTelemetry {
+    pub layout: u32,
+    pub theta_norm: Option<usize>,
+    pub e_alpha_deg: Option<usize>,
+    pub saturated: Option<usize>,
+}
+
+impl SummaryTelemetry {
+    pub fn of(channels: &[Channel]) -> Self {
+        let at = |name: &str| channels.iter().position(|c| c.name == name);
+        Self { layout: crate::interface::layout_of(channels), theta_norm: at("theta_norm"), e_alpha_deg: at("e_alpha_deg"), saturated: at("saturated") }
+    }
+}
+
 /// The run statistics of `summary.json`, accumulated tick by tick.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RunStats {
@@ -202,48 +285,58 @@ pub struct RunStats {
     pub max_abs_p_dps: f64,
     pub max_abs_q_dps: f64,
     pub max_abs_r_dps: f64,
-    pub theta_norm_max: f64,
-    pub saturated_ticks: u64,
+    /// None while no tick's telemetry had the value.
+    pub theta_norm_max: Option<f64>,
+    pub saturated_ticks: Option<u64>,
     sum_h2: f64,
     sum_v2: f64,
-    sum_a2: f64,
+    sum_a2: Option<f64>,
     n_after: u64,
 }
 
 impl RunStats {
-    /// Adds a tick; the RMS errors count ticks at or after `rms_from_s`.
-    pub fn observe(&mut self, p: &PlantSample, c: &ControlSample, rms_from_s: f64) {
+    /// Adds a tick; the RMS errors count ticks at or after `rms_from_s`. `names` says where the
+    /// sample's telemetry holds what the summary reports (it is ignored for another layout's).
+    pub fn observe(&mut self, p: &PlantSample, c: &ControlSample, names: &SummaryTelemetry, rms_from_s: f64) {
         self.max_abs_alpha_deg = self.max_abs_alpha_deg.max(p.alpha_deg.abs());
         self.max_abs_beta_deg = self.max_abs_beta_deg.max(p.beta_deg.abs());
         self.max_abs_p_dps = self.max_abs_p_dps.max(p.p_dps.abs());
         self.max_abs_q_dps = self.max_abs_q_dps.max(p.q_dps.abs());
         self.max_abs_r_dps = self.max_abs_r_dps.max(p.r_dps.abs());
-        self.theta_norm_max = self.theta_norm_max.max(c.theta_norm);
-        self.saturated_ticks += u64::from(c.saturated != 0);
+        let t = c.telemetry.values();
+        let value = |at: Option<usize>| if c.telemetry.layout == names.layout { at.and_then(|i| t.get(i).copied()) } else { None };
+        if let Some(v) = value(names.theta_norm) {
+            self.theta_norm_max = Some(self.theta_norm_max.map_or(v, |m| m.max(v)));
+        }
+        if let Some(v) = value(names.saturated) {
+            *self.saturated_ticks.get_or_insert(0) += u64::from(v != 0.0);
+        }
         if p.t_s >= rms_from_s {
             self.sum_h2 += (p.altitude_cmd_ft - p.altitude_ft).powi(2);
             self.sum_v2 += (p.velocity_cmd_fps - p.velocity_fps).powi(2);
-            self.sum_a2 += c.e_alpha_deg.powi(2);
+            if let Some(v) = value(names.e_alpha_deg) {
+                *self.sum_a2.get_or_insert(0.0) += v.powi(2);
+            }
             self.n_after += 1;
         }
     }
 
-    /// RMS (h error ft, V error ft/s, α − α_m deg) over the counted ticks.
-    pub fn rms(&self) -> (f64, f64, f64) {
+    /// RMS (h error ft, V error ft/s, α − α_m deg when reported) over the counted ticks.
+    pub fn rms(&self) -> (f64, f64, Option<f64>) {
         let n = self.n_after.max(1) as f64;
-        ((self.sum_h2 / n).sqrt(), (self.sum_v2 / n).sqrt(), (self.sum_a2 / n).sqrt())
+        ((self.sum_h2 / n).sqrt(), (self.sum_v2 / n).sqrt(), self.sum_a2.map(|a| (a / n).sqrt()))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interface::Surfaces;
 
     #[test]
     fn every_number_of_a_csv_line_reads_back_to_the_same_bits() {
         let awkward = [0.1, -0.0, 1e21, -3e-7, 5e-324, f64::MAX, 1.0 / 3.0, 123456.789e10, 2.5e-308];
         let mut p = PlantSample { tick: 16_000, t_s: 160.0, fault_active: 5, command_status: command::DELAYED, ..Default::default() };
-        let mut c = ControlSample { saturated: 1, ..Default::default() };
         let mut k = 0;
         let mut next = || {
             k += 1;
@@ -252,25 +345,54 @@ mod tests {
         for v in [&mut p.velocity_fps, &mut p.altitude_ft, &mut p.alpha_deg, &mut p.q_dps, &mut p.left_deg].into_iter().chain(&mut p.measured).chain(&mut p.gust) {
             *v = next();
         }
-        for v in [&mut c.alpha_m_deg, &mut c.throttle, &mut c.theta_norm, &mut c.e_norm].into_iter().chain(&mut c.u_nom_deg).chain(&mut c.u_ad_deg) {
-            *v = next();
-        }
-        let line = csv_line(&p, &c);
+        let cmd = Command { surfaces: Surfaces::Channels { aileron_rad: next(), elevator_rad: next(), rudder_rad: next() }, throttle: next(), speed_brake: next() };
+        let values = [next(), next(), next()];
+        let c = ControlSample::of(&cmd, Telemetry::new(7, &values));
+        let header = csv_header(["theta_norm", "u_ad_r_deg", "saturated"]);
+        let line = csv_line(&p, &c, c.telemetry.values());
         let fields: Vec<&str> = line.split(',').collect();
-        let names: Vec<&str> = CSV_HEADER.split(',').collect();
+        let names: Vec<&str> = header.split(',').collect();
         assert_eq!(fields.len(), names.len(), "one field per header column");
         let col = |name: &str| fields[names.iter().position(|n| *n == name).unwrap()];
         let bits = |name: &str| col(name).parse::<f64>().unwrap().to_bits();
         assert_eq!(col("tick"), "16000");
-        assert_eq!((col("saturated"), col("fault_active"), col("command_status")), ("1", "5", "2"));
+        assert_eq!((col("fault_active"), col("command_status")), ("5", "2"));
         assert_eq!(bits("velocity_fps"), p.velocity_fps.to_bits());
         assert_eq!(bits("left_deg"), p.left_deg.to_bits());
-        assert_eq!(bits("theta_norm"), c.theta_norm.to_bits());
-        assert_eq!(bits("u_ad_r_deg"), c.u_ad_deg[2].to_bits());
+        assert_eq!(bits("throttle"), cmd.throttle.to_bits());
+        assert_eq!(bits("theta_norm"), values[0].to_bits());
+        assert_eq!(bits("saturated"), values[2].to_bits());
         assert_eq!(bits("altitude_measured_ft"), p.measured[6].to_bits());
         assert_eq!(bits("gust_r_dps"), p.gust[5].to_bits());
         for (field, name) in fields.iter().zip(&names) {
             assert!(field.parse::<f64>().is_ok(), "{name} = {field:?} is a number");
         }
+    }
+
+    #[test]
+    fn a_header_gives_back_its_telemetry_columns_and_another_file_is_refused() {
+        assert_eq!(telemetry_columns(&csv_header(["a", "b_deg"])).unwrap(), ["a", "b_deg"]);
+        assert!(telemetry_columns(&csv_header([])).unwrap().is_empty());
+        assert!(telemetry_columns("tick,t_s,x").is_err());
+    }
+
+    #[test]
+    fn direct_surfaces_are_recorded_as_the_channels_they_make() {
+        let cmd = Command { surfaces: Surfaces::Direct { left_stabilizer_rad: 0.2, right_stabilizer_rad: 0.1, rudder_rad: -0.05 }, throttle: 1.0, speed_brake: 0.0 };
+        let c = ControlSample::of(&cmd, Telemetry::default());
+        assert!((c.aileron_cmd_deg - 0.05f64.to_degrees()).abs() < 1e-12 && (c.elevator_cmd_deg - 0.15f64.to_degrees()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_summary_reads_its_telemetry_by_name_and_only_under_its_layout() {
+        let decl = [Channel::new("saturated", "0/1"), Channel::new("theta_norm", "")];
+        let names = SummaryTelemetry::of(&decl);
+        let mut stats = RunStats::default();
+        let p = PlantSample::default();
+        let c = |layout, v: [f64; 2]| ControlSample { telemetry: Telemetry::new(layout, &v), ..Default::default() };
+        stats.observe(&p, &c(names.layout, [1.0, 2.5]), &names, 0.0);
+        stats.observe(&p, &c(names.layout, [0.0, 1.5]), &names, 0.0);
+        stats.observe(&p, &c(names.layout.wrapping_add(1), [1.0, 9.0]), &names, 0.0);
+        assert_eq!((stats.theta_norm_max, stats.saturated_ticks, stats.rms().2), (Some(2.5), Some(1), None));
     }
 }

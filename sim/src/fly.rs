@@ -5,13 +5,14 @@ use crate::command::Command;
 use crate::faults::Signals;
 use crate::plant::{plant_model, Plant};
 use crate::sink::Sink;
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use flight::actuators::Controls;
 use flight::X15;
-use simbus_shared::scenario::{Loss, Scenario, Variant};
+use simbus_controller::Channel;
+use simbus_shared::scenario::{Loss, Scenario};
 use simbus_shared::summary::{AngleMaxima, BusAccount, FaultRecord, RateMaxima, RunMode, Summary, TrackingErrors};
 use simbus_shared::trajectory::outcome::Outcome;
-use simbus_shared::trajectory::{ControlSample, PlantSample, RunStats};
+use simbus_shared::trajectory::{ControlSample, PlantSample, RunStats, SummaryTelemetry, Telemetry};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -36,11 +37,21 @@ pub struct TickOutput {
     pub sample: ControlSample,
 }
 
+impl TickOutput {
+    /// A controller's answer as the plant flies it (channels: the direct surfaces converted) and
+    /// records it.
+    pub fn of(command: &simbus_controller::Command, telemetry: Telemetry) -> Self {
+        let [aileron_rad, elevator_rad, rudder_rad] = command.surfaces.channels_rad();
+        let controls = Controls { elevator_rad, aileron_rad, rudder_rad, throttle: command.throttle, speed_brake: command.speed_brake };
+        Self { controls, sample: ControlSample::of(command, telemetry) }
+    }
+}
+
 /// The summary's part that only the link knows.
 pub struct LinkAccount {
-    /// The variant that flew (on the bus, as the controller's checkpoints say; None when no
-    /// controller answered).
-    pub controller: Option<Variant>,
+    /// The controller that flew, by its declared name (on the bus the last to answer; None when
+    /// none did).
+    pub controller: Option<String>,
     pub controller_restarts: u64,
     pub monitor_dropped: u64,
     pub bus: Option<BusAccount>,
@@ -53,8 +64,10 @@ pub trait ControlLink {
     fn finish(&mut self, _ticks: u64, _outcome: Outcome) -> Result<()> {
         Ok(())
     }
-    /// What the link adds to the summary (the variant, restarts, drops, waits).
+    /// What the link adds to the summary (the controller, restarts, drops, waits).
     fn account(&self) -> LinkAccount;
+    /// The telemetry a controller declared under `layout`, if the link has seen that declaration.
+    fn telemetry(&self, layout: u32) -> Option<Vec<Channel>>;
     fn mode(&self) -> RunMode;
 }
 
@@ -98,6 +111,7 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Res
     let rms_from = if rms_from.is_finite() { rms_from } else { 0.0 };
     let started = Instant::now();
     let mut stats = RunStats::default();
+    let mut names = SummaryTelemetry::default();
     let mut end = End { rows: 0, loss: None, aborted: None };
     for k in 0..=last_tick {
         let tick = plant.observe(k);
@@ -113,8 +127,20 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Res
                 break;
             }
         };
+        let layout = output.sample.telemetry.layout;
+        if layout != names.layout {
+            if let Some(declared) = link.telemetry(layout) {
+                names = SummaryTelemetry::of(&declared);
+                if k == 0 {
+                    sink.declare(&declared)?;
+                }
+            }
+        }
+        if k == 0 && names.layout != layout {
+            bail!("the controller's telemetry of tick 0 (layout {layout:#x}) was never declared");
+        }
         sink.row(&tick.sample, &output.sample)?;
-        stats.observe(&tick.sample, &output.sample, rms_from);
+        stats.observe(&tick.sample, &output.sample, &names, rms_from);
         end.rows = k + 1;
         if last {
             break;

@@ -2,15 +2,19 @@
 //! loop does not wait on text, or nowhere (the plant process, whose monitor records; a lean
 //! campaign case).
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use crossbeam_channel::{bounded, Sender};
-use simbus_shared::trajectory::{write_csv_line, ControlSample, PlantSample, CSV_HEADER};
+use simbus_controller::{layout_of, Channel};
+use simbus_shared::trajectory::{csv_header, write_csv_line, ControlSample, PlantSample};
 use std::io::Write;
 use std::path::Path;
 use std::thread::JoinHandle;
 
 /// Receives every tick's row, in order.
 pub trait Sink {
+    /// The controller's telemetry, before the first row: the trajectory's columns after the fixed
+    /// ones.
+    fn declare(&mut self, telemetry: &[Channel]) -> Result<()>;
     fn row(&mut self, plant: &PlantSample, control: &ControlSample) -> Result<()>;
     /// The run is over: everything is on its way to where it goes.
     fn finish(&mut self) -> Result<()>;
@@ -20,6 +24,9 @@ pub trait Sink {
 pub struct Discard;
 
 impl Sink for Discard {
+    fn declare(&mut self, _: &[Channel]) -> Result<()> {
+        Ok(())
+    }
     fn row(&mut self, _: &PlantSample, _: &ControlSample) -> Result<()> {
         Ok(())
     }
@@ -40,31 +47,40 @@ const WRITE_BYTES: usize = 1 << 20;
 
 type Row = (PlantSample, ControlSample);
 
-/// `trajectory.csv`: the header, then one line a tick ([`write_csv_line`]), written by a thread.
+/// `trajectory.csv`: the header (once the controller's telemetry is declared), then one line a
+/// tick ([`write_csv_line`]), written by a thread.
 pub struct CsvFile {
+    shown: String,
+    file: Option<std::fs::File>,
+    /// The declared telemetry's layout: every row's must be it (one controller in one process).
+    layout: u32,
     batch: Vec<Row>,
     tx: Option<Sender<Vec<Row>>>,
     writer: Option<JoinHandle<Result<()>>>,
 }
 
 impl CsvFile {
-    /// Creates (truncates) `path` and starts its writer.
+    /// Creates (truncates) `path`; the writer starts when the telemetry is declared.
     pub fn create(path: &Path) -> Result<Self> {
         let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        Ok(Self { shown: path.display().to_string(), file: Some(file), layout: 0, batch: Vec::with_capacity(BATCH), tx: None, writer: None })
+    }
+
+    fn start(&mut self, header: String) -> Result<()> {
+        let mut file = self.file.take().ok_or_else(|| anyhow!("{}: the telemetry is declared once", self.shown))?;
         let (tx, rx) = bounded::<Vec<Row>>(IN_FLIGHT);
-        let shown = path.display().to_string();
+        let shown = self.shown.clone();
         let writer = std::thread::Builder::new()
             .name("trajectory-writer".into())
             .spawn(move || -> Result<()> {
                 // Rows are formatted straight into one buffer that goes to the file whole: no
                 // copy of a line into a second buffer.
-                let mut file = file;
                 let mut text = String::with_capacity(WRITE_BYTES + 4096);
-                text.push_str(CSV_HEADER);
+                text.push_str(&header);
                 text.push('\n');
                 for batch in rx {
                     for (p, c) in &batch {
-                        write_csv_line(&mut text, p, c);
+                        write_csv_line(&mut text, p, c, c.telemetry.values());
                         text.push('\n');
                         if text.len() >= WRITE_BYTES {
                             file.write_all(text.as_bytes()).with_context(|| format!("writing {shown}"))?;
@@ -75,7 +91,8 @@ impl CsvFile {
                 file.write_all(text.as_bytes()).with_context(|| format!("writing {shown}"))
             })
             .context("starting the trajectory writer")?;
-        Ok(Self { batch: Vec::with_capacity(BATCH), tx: Some(tx), writer: Some(writer) })
+        (self.tx, self.writer) = (Some(tx), Some(writer));
+        Ok(())
     }
 
     fn send(&mut self) -> Result<()> {
@@ -90,7 +107,18 @@ impl CsvFile {
 }
 
 impl Sink for CsvFile {
+    fn declare(&mut self, telemetry: &[Channel]) -> Result<()> {
+        self.layout = layout_of(telemetry);
+        self.start(csv_header(telemetry.iter().map(|c| c.name.as_str())))
+    }
+
     fn row(&mut self, plant: &PlantSample, control: &ControlSample) -> Result<()> {
+        if self.tx.is_none() {
+            bail!("{}: a row before the controller's telemetry was declared", self.shown);
+        }
+        if control.telemetry.layout != self.layout {
+            bail!("{}: tick {}'s telemetry is of another declaration ({:#x}, the file's columns are {:#x})", self.shown, plant.tick, control.telemetry.layout, self.layout);
+        }
         self.batch.push((*plant, *control));
         if self.batch.len() == BATCH {
             self.send()?;

@@ -1,39 +1,51 @@
-//! The paper's controller called from the loop, in this one process: the same [`sim::fly`] the
-//! plant process runs, with a function call where the bus would be.
+//! A controller called from the loop, in this one process: the same [`sim::fly`] the plant
+//! process runs, with a function call where the bus would be.
 
 use crate::design;
-use anyhow::{bail, Result};
-use control::controller::{Command, Controller, ControllerConfig, Measurement};
-use control::schedule::{Schedule, Vec5};
+use anyhow::{anyhow, bail, Result};
+use control::schedule::Schedule;
+use control::sdk::Paper;
 use sim::fly::{ControlLink, LinkAccount, Prepared, TickInput, TickOutput};
 use sim::sink::Sink;
-use flight::actuators::Controls;
+use simbus_controller::{Channel, Controller};
 use simbus_shared::scenario::Variant;
+use simbus_shared::trajectory::Telemetry;
 use simbus_shared::summary::{RunMode, Summary};
 
-/// The controller as a [`ControlLink`].
-pub struct InProcess<'s> {
-    controller: Controller<'s>,
+/// A controller of the open interface as a [`ControlLink`]: called, not reached through the
+/// bus, with the same conversions of its answer the plant process makes.
+pub struct InProcess<'c> {
+    controller: &'c mut dyn Controller,
+    name: String,
+    telemetry: Vec<Channel>,
+    layout: u32,
+    values: Vec<f64>,
 }
 
-impl<'s> InProcess<'s> {
-    pub fn new(config: ControllerConfig, schedule: &'s Schedule) -> Self {
-        Self { controller: Controller::new(config, schedule) }
+impl<'c> InProcess<'c> {
+    pub fn new(controller: &'c mut dyn Controller) -> Result<Self> {
+        let (name, telemetry) = (controller.name(), controller.telemetry());
+        simbus_controller::check_controller_name(&name).map_err(|e| anyhow!("{e}"))?;
+        simbus_controller::check_telemetry(&telemetry).map_err(|e| anyhow!("{name}: {e}"))?;
+        let layout = simbus_controller::layout_of(&telemetry);
+        let values = vec![f64::NAN; telemetry.len()];
+        Ok(Self { controller, name, telemetry, layout, values })
     }
 }
 
 impl ControlLink for InProcess<'_> {
     fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
-        let s = &i.measured;
-        let m = Measurement { x_p: Vec5::new(s[0], s[1], s[2], s[3], s[4]), velocity_fps: s[5], altitude_ft: s[6] };
-        let cmd = Command { velocity_fps: i.command.velocity_fps, altitude_ft: i.command.altitude_ft };
-        let o = self.controller.step(&m, &cmd, i.dt_s);
-        let controls = Controls { elevator_rad: o.elevator_rad, aileron_rad: o.aileron_rad, rudder_rad: o.rudder_rad, throttle: o.throttle, speed_brake: o.speed_brake };
-        Ok(TickOutput { controls, sample: o.sample(&m, self.controller.config.surface_limits_rad) })
+        self.values.fill(f64::NAN);
+        let command = self.controller.step(&i.observation, &mut self.values);
+        Ok(TickOutput::of(&command, Telemetry::new(self.layout, &self.values)))
     }
 
     fn account(&self) -> LinkAccount {
-        LinkAccount { controller: Some(self.controller.config.variant), controller_restarts: 0, monitor_dropped: 0, bus: None }
+        LinkAccount { controller: Some(self.name.clone()), controller_restarts: 0, monitor_dropped: 0, bus: None }
+    }
+
+    fn telemetry(&self, layout: u32) -> Option<Vec<Channel>> {
+        (layout == self.layout).then(|| self.telemetry.clone())
     }
 
     fn mode(&self) -> RunMode {
@@ -55,5 +67,6 @@ pub fn fly(p: &Prepared, schedule: &Schedule, variant: Option<Variant>, sink: &m
     refuse_process_faults(p)?;
     design::check_coverage(p, schedule)?;
     let config = control::scenario::controller_config(&p.scenario, variant, &p.model.config.actuators.limits);
-    sim::fly(p, &mut InProcess::new(config, schedule), sink)
+    let mut paper = Paper::new(control::controller::Controller::new(config, schedule));
+    sim::fly(p, &mut InProcess::new(&mut paper)?, sink)
 }

@@ -57,6 +57,12 @@ struct RunArgs {
     /// Controller variant (overrides the scenario's).
     #[arg(long, value_enum)]
     controller: Option<Variant>,
+    /// Fly a controller of your own instead of the paper's: a command line (run by /bin/sh)
+    /// that serves the run on the bus, e.g. "python3 examples/python/pitch_hold.py". It is
+    /// given SIMBUS_RUN_ID, SIMBUS_STATUS and, when restarted, SIMBUS_RESTARTED and SIMBUS_COLD
+    /// (docs/writing-a-controller.md), and supervised as the paper's controller is.
+    #[arg(long, value_name = "COMMAND", conflicts_with_all = ["controller", "in_process"])]
+    controller_cmd: Option<String>,
     /// The run folder (default runs/<scenario>-<UTC time>).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -172,6 +178,7 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
     let o = RunOptions {
         scenario: a.scenario,
         controller: a.controller,
+        controller_cmd: a.controller_cmd,
         out: a.out,
         in_process: a.in_process,
         viewers,

@@ -17,6 +17,8 @@ use std::sync::atomic::AtomicBool;
 pub struct RunOptions {
     pub scenario: PathBuf,
     pub controller: Option<Variant>,
+    /// A command line serving the run as its controller instead of `controller-proc`.
+    pub controller_cmd: Option<String>,
     /// Default `runs/<scenario name>-<UTC time>`.
     pub out: Option<PathBuf>,
     pub in_process: bool,
@@ -223,6 +225,7 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         out: r.out.clone(),
         run_id: r.run_id.clone(),
         controller: o.controller,
+        controller_cmd: o.controller_cmd.clone(),
         viewers,
         monitor_mode: o.monitor_mode,
         pace: o.pace,

@@ -23,6 +23,9 @@ pub struct TrioOptions {
     pub out: PathBuf,
     pub run_id: String,
     pub controller: Option<Variant>,
+    /// A command line serving the run as its controller instead of `controller-proc` (told the
+    /// run through the environment: [`simbus_controller::env`]).
+    pub controller_cmd: Option<String>,
     /// The monitor's sinks (`--viewer` arguments): save[=FILE], spawn, connect[=URL], none.
     pub viewers: Vec<String>,
     pub monitor_mode: Option<MonitorMode>,
@@ -117,10 +120,31 @@ impl Proc {
 /// Starts a process of the trio: its log appended to, its status file cleared, pinned to `core`,
 /// and told to die with the launcher.
 fn spawn(bin: &Path, args: &[String], p: &Proc, core: Option<usize>) -> Result<Child> {
+    let mut cmd = Command::new(bin);
+    cmd.args(args).arg("--status").arg(&p.status_file);
+    spawn_command(cmd, p, core).with_context(|| format!("starting {}", bin.display()))
+}
+
+/// Starts a controller of the user's: its command line through /bin/sh (`exec`, so the pid the
+/// launcher watches and signals is the controller's own), the run in its environment.
+fn spawn_user_controller(line: &str, o: &TrioOptions, extra: &[String], p: &Proc, core: Option<usize>) -> Result<Child> {
+    use simbus_controller::env;
+    let mut cmd = Command::new("/bin/sh");
+    cmd.arg("-c").arg(format!("exec {line}")).env(env::RUN_ID, &o.run_id).env(env::STATUS, &p.status_file);
+    for (flag, var) in [("--restarted", env::RESTARTED), ("--cold", env::COLD), ("--takeover", env::TAKEOVER)] {
+        if extra.iter().any(|e| e == flag) {
+            cmd.env(var, "1");
+        } else {
+            cmd.env_remove(var);
+        }
+    }
+    spawn_command(cmd, p, core).with_context(|| format!("starting the controller command {line:?}"))
+}
+
+fn spawn_command(mut cmd: Command, p: &Proc, core: Option<usize>) -> Result<Child> {
     let _ = std::fs::remove_file(&p.status_file);
     let log = std::fs::OpenOptions::new().create(true).append(true).open(&p.log).with_context(|| format!("opening {}", p.log.display()))?;
-    let mut cmd = Command::new(bin);
-    cmd.args(args).arg("--status").arg(&p.status_file).stdin(Stdio::null()).stdout(Stdio::null()).stderr(log);
+    cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(log);
     let launcher = std::process::id();
     // SAFETY: between fork and exec only async-signal-safe calls (prctl, getppid, _exit,
     // sched_setaffinity).
@@ -139,7 +163,7 @@ fn spawn(bin: &Path, args: &[String], p: &Proc, core: Option<usize>) -> Result<C
             Ok(())
         });
     }
-    cmd.spawn().with_context(|| format!("starting {}", bin.display()))
+    Ok(cmd.spawn()?)
 }
 
 fn describe(status: ExitStatus) -> String {
@@ -214,6 +238,10 @@ impl<'a> Trio<'a> {
 
     fn start_controller(&mut self, extra: &[String]) -> Result<()> {
         let o = self.o;
+        if let Some(line) = &o.controller_cmd {
+            self.controller.child = Some(spawn_user_controller(line, o, extra, &self.controller, self.cores[0])?);
+            return Ok(());
+        }
         let mut args: Vec<String> = vec!["run".into(), "--run-id".into(), o.run_id.clone(), "--scenario".into(), o.scenario.display().to_string(), "--schedule".into(), o.schedule.display().to_string()];
         if let Some(v) = o.controller {
             args.extend(["--controller".into(), v.name().into()]);

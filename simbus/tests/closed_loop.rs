@@ -56,8 +56,13 @@ fn columns(dir: &Path) -> HashMap<String, Vec<f64>> {
     cols
 }
 
+/// RMS α − α_m after the fault: the paper's controllers report it.
+fn alpha_error(s: &Summary) -> f64 {
+    s.rms_error_after_fault.alpha_deg.expect("the paper controller reports α − α_m")
+}
+
 fn rms_tracking(dir: &Path) -> f64 {
-    summary(dir).rms_error_after_fault.alpha_deg
+    alpha_error(&summary(dir))
 }
 
 #[test]
@@ -110,8 +115,8 @@ fn the_paper_scenario_as_the_paper_words_it_reproduces_its_three_claims() {
     assert!(lost_at > 35.0 && lost_at < 100.0, "lost at {lost_at} s");
     // It rolled: past 90° of bank before it was lost.
     assert!(columns(&nom)["phi_deg"].iter().any(|p| p.abs() > 90.0));
-    assert!(a.completed && a.rms_error_after_fault.h_ft < 100.0 && a.rms_error_after_fault.alpha_deg < 0.5 * n.rms_error_after_fault.alpha_deg, "{a:?}");
-    assert!(o.completed && o.rms_error_after_fault.alpha_deg > 10.0 * a.rms_error_after_fault.alpha_deg, "{o:?}");
+    assert!(a.completed && a.rms_error_after_fault.h_ft < 100.0 && alpha_error(&a) < 0.5 * alpha_error(&n), "{a:?}");
+    assert!(o.completed && alpha_error(&o) > 10.0 * alpha_error(&a), "{o:?}");
     // In the symmetric reading (the elevator channel alone at 0.8) the nominal loop keeps the
     // aircraft: a 20 % loss is inside the LQR's gain margin.
     assert!(summary(&run("paper-elevator-channel-loss", "nominal")).completed);

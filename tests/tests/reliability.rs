@@ -145,7 +145,7 @@ fn hostile_controller(run_id: &str) -> std::thread::JoinHandle<u64> {
                 if TickKind::of(st.kind) == Ok(TickKind::End) {
                     return sent;
                 }
-                let c = ControlCommand { header: Header::new(run, st.header.epoch, st.header.tick), elevator_rad: 0.5, throttle: 1.0, ..ControlCommand::default() };
+                let c = ControlCommand { header: Header::new(run, st.header.epoch, st.header.tick), command: bus::WireCommand { surface_rad: [0.0, 0.5, 0.0], throttle: 1.0, ..Default::default() }, ..ControlCommand::default() };
                 commands.send_copy(c).unwrap();
                 let _ = notify.notify();
                 sent += 1;

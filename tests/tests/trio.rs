@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-use simbus_shared::scenario::{SilentPolicy, Variant};
+use simbus_shared::scenario::SilentPolicy;
 use simbus_shared::summary::{ControllerEvent, RecordingCheck, RunMode, Start};
 use simbus_tests::{bin, bus, missed_deadline, root, summary_of, Summary};
 
@@ -311,9 +311,9 @@ fn a_swap_from_nominal_to_adaptive_at_20_s_is_recorded_and_the_aircraft_flies_on
     let _ = monitor.wait();
     let s = summary_of(&out);
     assert!(s.completed);
-    assert_eq!(s.controller, Some(Variant::Adaptive));
-    let (at, variant) = bus(&s).controller_events.iter().find_map(|e| if let ControllerEvent::Swap { t_s, variant, .. } = e { Some((*t_s, *variant)) } else { None }).expect("the swap is recorded");
-    assert_eq!(variant, Variant::Adaptive);
+    assert_eq!(s.controller.as_deref(), Some("adaptive"));
+    let (at, controller) = bus(&s).controller_events.iter().find_map(|e| if let ControllerEvent::Swap { t_s, controller, .. } = e { Some((*t_s, controller.clone())) } else { None }).expect("the swap is recorded");
+    assert_eq!(controller, "adaptive");
     assert!(at > 15.0 && at < 30.0, "swap at {at} s");
     assert!(s.rms_error_after_fault.h_ft < 2_000.0, "{s:?}");
 }

@@ -190,6 +190,7 @@ pub fn fly_case(case: &Case, opt: &Options, schedules: &Schedules, job: usize, s
         Mode::Trio => {
             let file = schedules.of(&Scenario::load(&scenario)?)?.0.clone();
             let o = RunOptions {
+                controller_cmd: None,
                 scenario,
                 controller: Some(case.controller),
                 out: Some(run_dir.clone()),

@@ -1,0 +1,367 @@
+//! A controller on the bus (feature `bus`): [`run`] joins a run's domain, declares the
+//! controller, and answers every tick of the plant until the run ends — waiting for each state,
+//! sending the controller's checkpoint and then its command, acting out the process faults the
+//! plant passes on, resuming from the plant's echoed checkpoint when restarted, taking over from
+//! a running controller under a new epoch when asked.
+//!
+//! A binary of someone else's is three lines: build the controller, read [`Options::from_env`]
+//! (what the launcher sets for a `--controller-cmd`), call [`main`].
+
+use crate::{check_controller_name, check_telemetry, Controller, Reader, Writer};
+use anyhow::{anyhow, bail, Context, Result};
+use iceoryx2::port::update_connections::UpdateConnections;
+use simbus_shared::bus::{self, Checkpoint, CheckpointFlags, ControlCommand, ControllerInfo, Header, PlantState, ProcessFault, Telemetry, WireCommand};
+use simbus_shared::status::ProcessStatus;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// How a controller process joins its run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// The run's id (its isolated bus domain).
+    pub run_id: String,
+    /// Start from a fresh state instead of the plant's last checkpoint.
+    pub cold: bool,
+    /// Take over from the running controller at the next tick, under a new epoch.
+    pub takeover: bool,
+    /// Give up when the plant has been silent and gone this long.
+    pub plant_timeout: Duration,
+    /// This process replaces one that crashed: the process faults up to the tick it joins at
+    /// happened to its predecessor, and are not repeated.
+    pub restarted: bool,
+    /// Where to keep this process's status for its launcher.
+    pub status: Option<PathBuf>,
+    /// Speak another protocol version (to test that the plant refuses it).
+    pub protocol: Option<u32>,
+}
+
+pub use crate::env;
+
+impl Options {
+    pub fn new(run_id: &str) -> Self {
+        Self { run_id: run_id.into(), cold: false, takeover: false, plant_timeout: Duration::from_secs(5), restarted: false, status: None, protocol: None }
+    }
+
+    /// The options from the launcher's environment ([`env`]): `SIMBUS_RUN_ID` is required;
+    /// the flags are `1` or absent.
+    pub fn from_env() -> Result<Self> {
+        Self::from_vars(|k| std::env::var(k).ok())
+    }
+
+    fn from_vars(var: impl Fn(&str) -> Option<String>) -> Result<Self> {
+        let run_id = var(env::RUN_ID).with_context(|| format!("{} is not set: a controller on the bus needs its run's id (the launcher sets it)", env::RUN_ID))?;
+        bus::check_run_id(&run_id).map_err(|e| anyhow!("{}: {e}", env::RUN_ID))?;
+        let flag = |k: &str| -> Result<bool> {
+            match var(k).as_deref() {
+                None | Some("") | Some("0") => Ok(false),
+                Some("1") => Ok(true),
+                Some(v) => bail!("{k} = {v:?}: 1 or 0"),
+            }
+        };
+        let mut o = Self::new(&run_id);
+        (o.cold, o.takeover, o.restarted) = (flag(env::COLD)?, flag(env::TAKEOVER)?, flag(env::RESTARTED)?);
+        o.status = var(env::STATUS).filter(|s| !s.is_empty()).map(PathBuf::from);
+        if let Some(v) = var(env::PLANT_TIMEOUT_S) {
+            let s: f64 = v.parse().ok().filter(|s: &f64| s.is_finite() && *s > 0.0).with_context(|| format!("{} = {v:?}: a number of seconds above 0", env::PLANT_TIMEOUT_S))?;
+            o.plant_timeout = Duration::from_secs_f64(s);
+        }
+        if let Some(v) = var(env::PROTOCOL) {
+            o.protocol = Some(v.parse().with_context(|| format!("{} = {v:?}: a protocol version number", env::PROTOCOL))?);
+        }
+        Ok(o)
+    }
+}
+
+/// How a controller's service of a run ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum End {
+    /// The plant's end marker came after `last_tick`.
+    RunOver { last_tick: u64 },
+    /// A controller of a newer epoch took over at `tick`.
+    Superseded { tick: u64, epoch: u32 },
+    /// SIGTERM or SIGINT.
+    Stopped,
+}
+
+impl std::fmt::Display for End {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            End::RunOver { last_tick } => write!(f, "run over after tick {last_tick}"),
+            End::Superseded { tick, epoch } => write!(f, "superseded at tick {tick} by a controller of epoch {epoch}"),
+            End::Stopped => write!(f, "stopped by a signal (SIGTERM or SIGINT)"),
+        }
+    }
+}
+
+/// Runs a controller on the bus as a process's whole work: its status kept for the launcher,
+/// its end or its error on stderr; exit code 0 when it served the run, 2 when it could not.
+pub fn main(controller: &mut dyn Controller, options: Result<Options>) -> std::process::ExitCode {
+    let tag = controller.name();
+    let result = options.and_then(|o| {
+        let _ = ProcessStatus::Starting.write(o.status.as_deref());
+        let r = run(controller, &o);
+        match &r {
+            Ok(end) => drop(ProcessStatus::Finished { how: end.to_string() }.write(o.status.as_deref())),
+            Err(e) => drop(ProcessStatus::Failed { reason: format!("{tag}: {e:#}") }.write(o.status.as_deref())),
+        }
+        r
+    });
+    match result {
+        Ok(end) => {
+            eprintln!("{tag}: {end}");
+            std::process::ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("{tag}: error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+/// A controller's ports in its run.
+struct Ports {
+    m: bus::Membership,
+    echo: bus::CheckpointSubscriber,
+    states: iceoryx2::port::subscriber::Subscriber<bus::Svc, PlantState, ()>,
+    state_listen: iceoryx2::port::listener::Listener<bus::Svc>,
+    command_pub: iceoryx2::port::publisher::Publisher<bus::Svc, ControlCommand, ()>,
+    command_notify: iceoryx2::port::notifier::Notifier<bus::Svc>,
+    checkpoint_pub: bus::CheckpointPublisher,
+    info_pub: iceoryx2::port::publisher::Publisher<bus::Svc, ControllerInfo, ()>,
+}
+
+impl Ports {
+    /// Joins the run and declares the controller (its info stays in the service's history for
+    /// whoever subscribes later, for as long as this process lives).
+    fn open(o: &Options, info: ControllerInfo) -> Result<Self> {
+        let m = bus::Membership::join(&o.run_id, bus::node::CONTROLLER).map_err(|e| anyhow!(e))?;
+        // One controller at a time: a second one beside a live controller would interleave its
+        // commands with the first's. Replacing one is asked for (a takeover: a new epoch the
+        // plant follows); a restart after a crash finds the old node dead.
+        if !o.takeover && m.others_named(bus::node::CONTROLLER) > 0 {
+            bail!("run {} already has a live controller: not joining beside it (take over to replace it)", o.run_id);
+        }
+        let info_pub = m.controller_info.publisher_builder().create().map_err(|e| anyhow!("controller info publisher: {e:?}"))?;
+        info_pub.send_copy(info).map_err(|e| anyhow!("controller info send: {e:?}"))?;
+        // The echo's subscriber before the state's: the plant hands a newcomer both histories at
+        // once, and the state (which wakes this process) must not come before the checkpoint.
+        let echo = m.plant_checkpoint.subscriber_builder().buffer_size(2).history_request(1).create().map_err(|e| anyhow!("checkpoint echo subscriber: {e:?}"))?;
+        let states = m.state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
+        let state_listen = m.state_event.listener_builder().create().map_err(|e| anyhow!("state listener: {e:?}"))?;
+        let command_pub = m.command.publisher_builder().create().map_err(|e| anyhow!("command publisher: {e:?}"))?;
+        let command_notify = m.command_event.notifier_builder().create().map_err(|e| anyhow!("command notifier: {e:?}"))?;
+        let checkpoint_pub = bus::checkpoint_publisher(&m.controller_checkpoint).map_err(|e| anyhow!(e))?;
+        Ok(Self { m, echo, states, state_listen, command_pub, command_notify, checkpoint_pub, info_pub })
+    }
+
+    /// The newest state of this run that has come, if any.
+    fn latest(&self, run: u64, tag: &str) -> Result<Option<PlantState>> {
+        let mut latest = None;
+        while let Some(s) = self.states.receive().map_err(|e| anyhow!("state receive: {e:?}"))? {
+            let st = *s.payload();
+            match st.header.check(run, 0, None) {
+                Ok(()) => latest = Some(st),
+                Err(r) => eprintln!("{tag}: refused a plant state: {r:?}"),
+            }
+        }
+        Ok(latest)
+    }
+}
+
+/// The plant's echoed checkpoints: the newest kept between looks.
+struct Echo {
+    last: Option<Checkpoint>,
+}
+
+impl Echo {
+    /// The echoed checkpoint of tick `k − 1` of this run, if it has come.
+    fn of(&mut self, echo: &bus::CheckpointSubscriber, run: u64, k: u64) -> Result<Option<&Checkpoint>> {
+        while let Some(s) = echo.receive().map_err(|e| anyhow!("checkpoint receive: {e:?}"))? {
+            self.last = Some(Checkpoint { header: s.user_header().header, bytes: s.payload().to_vec() });
+        }
+        Ok(self.last.as_ref().filter(|c| c.header.tick + 1 == k && c.header.run_id == run && c.header.protocol == bus::PROTOCOL_VERSION))
+    }
+
+    /// A restarted controller's resume: the plant, frozen while it waits, hands over the
+    /// checkpoint of tick `k − 1` with its next look at its connections (before its next state,
+    /// or within its poll period), so a controller that attached just after one looks for up to
+    /// [`ECHO_WAIT`].
+    fn wait_for(&mut self, echo: &bus::CheckpointSubscriber, run: u64, k: u64) -> Result<Option<Checkpoint>> {
+        let started = Instant::now();
+        loop {
+            if let Some(c) = self.of(echo, run, k)? {
+                return Ok(Some(c.clone()));
+            }
+            if started.elapsed() > ECHO_WAIT {
+                return Ok(None);
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+}
+
+/// How long a joining controller looks for the plant's echoed checkpoint: five of the plant's
+/// poll periods.
+const ECHO_WAIT: Duration = Duration::from_millis(100);
+
+/// Restores a controller from a checkpoint's bytes; bytes it cannot read are an error, never a
+/// guess.
+fn restore(controller: &mut dyn Controller, c: &Checkpoint) -> Result<()> {
+    let mut r = Reader::new(&c.bytes);
+    controller.restore(&mut r).and_then(|()| r.finish()).map_err(|e| anyhow!("the checkpoint of tick {}: {e}", c.header.tick))
+}
+
+/// Acts out the process fault the plant passes on at tick `k` (a restarted process skips the
+/// one at its first tick: its predecessor acted it).
+fn act(fault: ProcessFault, k: u64, first: u64, o: &Options, tag: &str) {
+    if o.restarted && k <= first {
+        return;
+    }
+    match fault {
+        ProcessFault::None => {}
+        ProcessFault::Crash { index, restart, after_s } => {
+            // The launcher reads how to restart from the status; then a real crash (SIGABRT).
+            eprintln!("{tag}: scheduled crash: fault[{index}] at tick {k}; {} restart after {after_s} s", restart.name());
+            let _ = ProcessStatus::ScheduledCrash { fault: index as usize, tick: k, restart, after_s }.write(o.status.as_deref());
+            std::process::abort();
+        }
+        ProcessFault::Hang { index, duration_s } => {
+            eprintln!("{tag}: scheduled hang: fault[{index}] tick {k} for {duration_s} s");
+            std::thread::sleep(Duration::from_secs_f64(duration_s));
+            eprintln!("{tag}: hang over (fault[{index}])");
+        }
+    }
+}
+
+/// Where a controller stands in its run.
+struct Progress {
+    run: u64,
+    /// The next tick to answer (None before the first).
+    expected: Option<u64>,
+    /// The epoch this controller answers under: the plant's when it joins, one more when it
+    /// takes over from a running controller (the plant then follows the new epoch).
+    epoch: Option<u32>,
+    /// Joined a run under way without resuming its checkpoint: said in every command.
+    joined_cold: bool,
+    first_tick: Option<u64>,
+    echo: Echo,
+}
+
+/// Serves a run until the plant says it is over (or disappears for `o.plant_timeout`).
+pub fn run(controller: &mut dyn Controller, o: &Options) -> Result<End> {
+    let tag = controller.name();
+    let telemetry = controller.telemetry();
+    check_controller_name(&tag).map_err(|e| anyhow!("{e}"))?;
+    check_telemetry(&telemetry).map_err(|e| anyhow!("{tag}: {e}"))?;
+    let run = bus::run_number(&o.run_id);
+    let info = ControllerInfo::of(Header::new(run, 0, 0), &tag, &telemetry).map_err(|e| anyhow!(e))?;
+    let layout = info.layout;
+    let _last_out = bus::LastOut::new(&o.run_id);
+    let ports = Ports::open(o, info)?;
+    let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
+    let waiter = bus::Waiter::new(&waitset, &ports.state_listen, bus::POLL).map_err(|e| anyhow!(e))?;
+    let mut at = Progress { run, expected: None, epoch: None, joined_cold: false, first_tick: None, echo: Echo { last: None } };
+    let mut values = vec![f64::NAN; telemetry.len()];
+    let mut silent_since = Instant::now();
+    loop {
+        if bus::terminated() {
+            return Ok(End::Stopped);
+        }
+        waiter.wait().map_err(|e| anyhow!("waiting for the plant: {e}"))?;
+        // A monitor or plant that subscribed since gets the declaration from the history now.
+        let _ = ports.info_pub.update_connections();
+        let Some(st) = ports.latest(run, &tag)? else {
+            if silent_since.elapsed() > o.plant_timeout && !ports.m.present(bus::node::PLANT) {
+                bail!("the plant is gone (no state for {:.1} s and no plant node)", o.plant_timeout.as_secs_f64());
+            }
+            continue;
+        };
+        silent_since = Instant::now();
+        if bus::TickKind::of(st.kind)? == bus::TickKind::End {
+            return Ok(End::RunOver { last_tick: st.header.tick.saturating_sub(1) });
+        }
+        let k = st.header.tick;
+        if at.epoch.is_some_and(|e| st.header.epoch > e) {
+            return Ok(End::Superseded { tick: k, epoch: st.header.epoch });
+        }
+        if at.expected.is_some_and(|e| k < e) {
+            continue; // already answered
+        }
+        let my_epoch = *at.epoch.get_or_insert(st.header.epoch + u32::from(o.takeover));
+        if !join(controller, &ports, &mut at, o, k, my_epoch, &tag)? {
+            continue;
+        }
+        let first = *at.first_tick.get_or_insert(k);
+        act(ProcessFault::of(&st)?, k, first, o, &tag);
+        values.fill(f64::NAN);
+        let command = controller.step(&st.observation, &mut values);
+        let mut header = Header::new(run, my_epoch, k);
+        if let Some(p) = o.protocol {
+            header.protocol = p;
+        }
+        // The checkpoint first: the plant takes it when the command comes.
+        let mut w = Writer::new();
+        controller.save(&mut w).map_err(|e| anyhow!("{tag}: saving its state: {e}"))?;
+        bus::send_checkpoint(&ports.checkpoint_pub, header, w.bytes()).map_err(|e| anyhow!(e))?;
+        let flags = CheckpointFlags { cold_join: at.joined_cold }.bits();
+        let msg = ControlCommand { header, flags, _pad: 0, command: WireCommand::of(&command), telemetry: Telemetry::new(layout, &values) };
+        ports.command_pub.send_copy(msg).map_err(|e| anyhow!("command send: {e:?}"))?;
+        let _ = ports.command_notify.notify();
+        at.expected = Some(k + 1);
+    }
+}
+
+/// A controller's first tick: how it starts (fresh at tick 0; from the running controller's
+/// checkpoint when taking over; from the plant's echo when restarted; cold when asked or when
+/// there is none). False when it must wait for a later state (a takeover whose echo has not
+/// come: the running controller keeps the plant going meanwhile).
+fn join(controller: &mut dyn Controller, ports: &Ports, at: &mut Progress, o: &Options, k: u64, epoch: u32, tag: &str) -> Result<bool> {
+    if at.expected.is_some() || k == 0 {
+        if o.takeover && at.expected.is_none() {
+            eprintln!("{tag}: taking over at tick {k} under epoch {epoch}");
+        }
+        return Ok(true);
+    }
+    if o.takeover && !o.cold {
+        let Some(c) = at.echo.of(&ports.echo, at.run, k)? else { return Ok(false) };
+        restore(controller, c)?;
+        eprintln!("{tag}: taking over at tick {k} under epoch {epoch}, from the running controller's checkpoint of tick {}", c.header.tick);
+    } else if o.cold {
+        eprintln!("{tag}: joined at tick {k} cold (as asked)");
+        at.joined_cold = true;
+    } else if let Some(c) = at.echo.wait_for(&ports.echo, at.run, k)? {
+        restore(controller, &c)?;
+        eprintln!("{tag}: resumed at tick {k} from the checkpoint of tick {}", c.header.tick);
+    } else {
+        eprintln!("{tag}: joined at tick {k} cold (the plant holds no checkpoint for tick {})", k - 1);
+        at.joined_cold = true;
+    }
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vars<'a>(pairs: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |k| pairs.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
+    }
+
+    #[test]
+    fn the_launchers_environment_gives_the_options_and_a_bad_value_is_named() {
+        let o = Options::from_vars(vars(&[(env::RUN_ID, "r-1"), (env::TAKEOVER, "1"), (env::STATUS, "/x/s.json"), (env::PLANT_TIMEOUT_S, "2.5")])).unwrap();
+        assert_eq!((o.run_id.as_str(), o.takeover, o.cold, o.restarted), ("r-1", true, false, false));
+        assert_eq!((o.status, o.plant_timeout), (Some(PathBuf::from("/x/s.json")), Duration::from_secs_f64(2.5)));
+        assert!(Options::from_vars(vars(&[])).unwrap_err().to_string().contains("SIMBUS_RUN_ID"));
+        assert!(Options::from_vars(vars(&[(env::RUN_ID, "Bad Id")])).is_err());
+        let e = Options::from_vars(vars(&[(env::RUN_ID, "r"), (env::COLD, "yes")])).unwrap_err().to_string();
+        assert!(e.contains("SIMBUS_COLD") && e.contains("yes"), "{e}");
+        assert!(Options::from_vars(vars(&[(env::RUN_ID, "r"), (env::PLANT_TIMEOUT_S, "-1")])).is_err());
+    }
+
+    /// A controller may save as much as the SDK allows, and the wire holds all of it.
+    #[test]
+    fn the_wire_checkpoint_holds_what_the_sdk_lets_a_controller_save() {
+        assert_eq!(crate::CHECKPOINT_BYTES, bus::CHECKPOINT_BYTES);
+    }
+}

@@ -1,0 +1,149 @@
+//! The monitor's `trajectory.csv`: its header made from the first row's controller declaration
+//! (or read back from the file a monitor before this one began), and each row's telemetry put
+//! in the header's columns by name — so a controller swapped in mid-run with other telemetry
+//! fills the columns it shares with the first and leaves the rest empty (NaN), never shifted.
+
+use anyhow::{bail, Context, Result};
+use simbus_shared::bus::Declaration;
+use simbus_shared::interface::Channel;
+use simbus_shared::trajectory::{csv_header, telemetry_columns, write_csv_line, ControlSample, PlantSample};
+use std::collections::BTreeMap;
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
+
+pub struct TrajectoryFile {
+    path: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+    /// The header's telemetry columns; None until the header is written.
+    columns: Option<Vec<String>>,
+    /// By layout: for each telemetry column, the index of its value in that declaration.
+    maps: BTreeMap<u32, Vec<Option<usize>>>,
+    line: String,
+    values: Vec<f64>,
+    /// Rows whose controller's declaration this monitor never saw: their telemetry is NaN.
+    pub undeclared_rows: u64,
+}
+
+impl TrajectoryFile {
+    /// Opens `path`: a new file (its header waits for the first row's declaration), or one a
+    /// crashed monitor of this run began (continued after its last whole line); with the tick
+    /// its rows go on from in that case.
+    pub fn open(path: &Path) -> Result<(Self, Option<u64>)> {
+        let mut columns = None;
+        let mut resumed_at = None;
+        let file = match std::fs::OpenOptions::new().read(true).write(true).open(path) {
+            Ok(mut f) => {
+                let mut text = String::new();
+                f.read_to_string(&mut text).with_context(|| format!("reading {}", path.display()))?;
+                if !text.is_empty() {
+                    let header = text.lines().next().unwrap_or("");
+                    match telemetry_columns(header) {
+                        Ok(c) => columns = Some(c),
+                        Err(e) => bail!("{}: exists and is not a trajectory ({e}); not appending to it (move it away or choose another --out)", path.display()),
+                    }
+                    let keep = text.rfind('\n').map_or(0, |i| i + 1);
+                    f.set_len(keep as u64).with_context(|| format!("truncating {}", path.display()))?;
+                    f.seek(std::io::SeekFrom::End(0))?;
+                    let last = text[..keep].lines().skip(1).last().and_then(|l| l.split(',').next()).and_then(|t| t.parse::<u64>().ok());
+                    resumed_at = Some(last.map_or(0, |t| t + 1));
+                }
+                f
+            }
+            Err(_) => std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        };
+        let t = Self { path: path.into(), out: std::io::BufWriter::new(file), columns, maps: BTreeMap::new(), line: String::with_capacity(2048), values: Vec::new(), undeclared_rows: 0 };
+        Ok((t, resumed_at))
+    }
+
+    pub fn has_header(&self) -> bool {
+        self.columns.is_some()
+    }
+
+    /// Writes the header: the fixed columns, then `telemetry`'s names.
+    pub fn write_header(&mut self, telemetry: &[Channel]) -> Result<()> {
+        if self.columns.is_some() {
+            bail!("{}: the header is written once", self.path.display());
+        }
+        writeln!(self.out, "{}", csv_header(telemetry.iter().map(|c| c.name.as_str()))).with_context(|| format!("writing {}", self.path.display()))?;
+        self.columns = Some(telemetry.iter().map(|c| c.name.clone()).collect());
+        Ok(())
+    }
+
+    /// Where each column's value is in a declaration's values.
+    fn map_of(columns: &[String], d: &Declaration) -> Vec<Option<usize>> {
+        columns.iter().map(|col| d.telemetry.iter().position(|c| &c.name == col)).collect()
+    }
+
+    /// Writes a row, its telemetry by the names `declared` gives its layout.
+    pub fn row(&mut self, p: &PlantSample, c: &ControlSample, declared: &BTreeMap<u32, Declaration>) -> Result<()> {
+        let Some(columns) = &self.columns else { bail!("{}: a row before the header", self.path.display()) };
+        let layout = c.telemetry.layout;
+        if !self.maps.contains_key(&layout) {
+            if let Some(d) = declared.get(&layout) {
+                self.maps.insert(layout, Self::map_of(columns, d));
+            }
+        }
+        self.values.clear();
+        match self.maps.get(&layout) {
+            Some(map) => self.values.extend(map.iter().map(|at| at.and_then(|i| c.telemetry.values().get(i).copied()).unwrap_or(f64::NAN))),
+            None => {
+                self.undeclared_rows += 1;
+                self.values.resize(columns.len(), f64::NAN);
+            }
+        }
+        self.line.clear();
+        write_csv_line(&mut self.line, p, c, &self.values);
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes()).with_context(|| format!("writing {}", self.path.display()))
+    }
+
+    pub fn flush(&mut self) -> Result<()> {
+        self.out.flush().with_context(|| format!("writing {}", self.path.display()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use simbus_shared::interface::layout_of;
+    use simbus_shared::trajectory::Telemetry;
+
+    fn declaration(name: &str, channels: &[(&str, &str)]) -> Declaration {
+        let telemetry: Vec<Channel> = channels.iter().map(|(n, u)| Channel::new(n, u)).collect();
+        Declaration { name: name.into(), layout: layout_of(&telemetry), telemetry }
+    }
+
+    #[test]
+    fn a_swapped_in_controllers_telemetry_fills_the_columns_it_shares_by_name_and_a_rejoin_keeps_the_header() {
+        let dir = std::env::temp_dir().join(format!("simbus-monitor-trajectory-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trajectory.csv");
+        let _ = std::fs::remove_file(&path);
+        let first = declaration("a", &[("x", ""), ("y", "deg")]);
+        let second = declaration("b", &[("y", "deg"), ("z", "")]);
+        let declared: BTreeMap<u32, Declaration> = [(first.layout, first.clone()), (second.layout, second.clone())].into();
+        let (mut t, resumed) = TrajectoryFile::open(&path).unwrap();
+        assert_eq!(resumed, None);
+        t.write_header(&first.telemetry).unwrap();
+        let row = |tick, layout, v: &[f64]| (PlantSample { tick, ..Default::default() }, ControlSample { telemetry: Telemetry::new(layout, v), ..Default::default() });
+        for (p, c) in [row(0, first.layout, &[1.0, 2.0]), row(1, second.layout, &[3.0, 4.0]), row(2, 12345, &[5.0])] {
+            t.row(&p, &c, &declared).unwrap();
+        }
+        t.flush().unwrap();
+        assert_eq!(t.undeclared_rows, 1);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let tails: Vec<String> = text.lines().skip(1).map(|l| l.rsplitn(3, ',').collect::<Vec<_>>().into_iter().rev().skip(1).collect::<Vec<_>>().join(",")).collect();
+        assert_eq!(tails, ["1.0,2.0", "NaN,3.0", "NaN,NaN"]);
+        drop(t);
+        // A monitor rejoining reads the columns back and goes on after the last whole line.
+        std::fs::OpenOptions::new().append(true).open(&path).unwrap().write_all(b"3,0.0").unwrap();
+        let (t, resumed) = TrajectoryFile::open(&path).unwrap();
+        assert!(t.has_header());
+        assert_eq!(resumed, Some(3));
+        assert_eq!(t.columns.as_deref(), Some(&["x".to_string(), "y".to_string()][..]));
+        std::fs::write(&path, "time,value\n1,2\n").unwrap();
+        let e = TrajectoryFile::open(&path).err().unwrap().to_string();
+        assert!(e.contains("not a trajectory"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

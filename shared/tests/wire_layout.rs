@@ -1,0 +1,39 @@
+//! The bus messages' layout — each type's size, alignment and field offsets — as the Python SDK
+//! must mirror it: checked against `fixtures/wire_layout.json`, which `python/tests/test_wire.py`
+//! checks the ctypes structures against. A change of a message changes the file
+//! (`SIMBUS_WRITE_FIXTURES=1 cargo test -p simbus-shared --test wire_layout` rewrites it), and
+//! then the Python side must follow.
+
+use simbus_shared::bus::{CheckpointHeader, ControlCommand, ControlSample, ControllerInfo, Header, Observation, PlantSample, PlantState, Telemetry, WireCommand};
+use std::collections::BTreeMap;
+use std::mem::{align_of, offset_of, size_of};
+
+macro_rules! layout {
+    ($map:ident, $name:literal, $t:ty, [$($f:ident),* $(,)?]) => {{
+        let fields: BTreeMap<&str, usize> = [$((stringify!($f), offset_of!($t, $f))),*].into_iter().collect();
+        $map.insert($name, serde_json::json!({ "size": size_of::<$t>(), "align": align_of::<$t>(), "fields": fields }));
+    }};
+}
+
+#[test]
+fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
+    let mut m = BTreeMap::new();
+    layout!(m, "simbus::Header", Header, [protocol, epoch, run_id, tick]);
+    layout!(m, "simbus::Observation", Observation, [tick, t_s, dt_s, alpha_rad, beta_rad, p_rad_s, q_rad_s, r_rad_s, phi_rad, theta_rad, psi_rad, velocity_fps, altitude_ft, flight_path_rad, mach, qbar_psf, velocity_cmd_fps, altitude_cmd_ft, velocity_cmd_rate_fps2, altitude_cmd_rate_fps]);
+    layout!(m, "simbus::WireCommand", WireCommand, [surfaces, surface_rad, throttle, speed_brake]);
+    layout!(m, "simbus::Telemetry", Telemetry, [layout, len, values]);
+    layout!(m, "simbus::ControlSample", ControlSample, [aileron_cmd_deg, elevator_cmd_deg, rudder_cmd_deg, throttle, speed_brake, telemetry]);
+    layout!(m, "simbus::PlantSample", PlantSample, [tick, t_s, velocity_fps, altitude_ft, velocity_cmd_fps, altitude_cmd_ft, mach, qbar_psf, alpha_deg, beta_deg, p_dps, q_dps, r_dps, theta_deg, phi_deg, left_deg, right_deg, rudder_deg, fault_active, command_status, measured, gust]);
+    layout!(m, "simbus::PlantState", PlantState, [header, kind, outcome, previous_applied, controller_fault, controller_fault_index, controller_fault_restart, controller_fault_s, observation, applied, sample]);
+    layout!(m, "simbus::ControlCommand", ControlCommand, [header, flags, command, telemetry]);
+    layout!(m, "simbus::ControllerInfo", ControllerInfo, [header, layout, len, name, names, units]);
+    layout!(m, "simbus::CheckpointHeader", CheckpointHeader, [header]);
+    let doc = serde_json::json!({ "protocol": simbus_shared::wire::PROTOCOL_VERSION, "types": m });
+    let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/wire_layout.json");
+    if std::env::var_os("SIMBUS_WRITE_FIXTURES").is_some() {
+        std::fs::write(&path, &text).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(committed == text, "{} is not the wire's layout; rewrite it with SIMBUS_WRITE_FIXTURES=1 and bring python/simbus/wire.py into line:\n{text}", path.display());
+}
