@@ -13,6 +13,7 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
 rounds="${1:-5}"
 cargo build -q --release -p simbus -p plant-proc -p controller-proc -p monitor-proc
 cargo build -q --release -p simbus-shared --features bus --example pingpong
+cargo build -q --release -p pitch-hold
 bin="$CARGO_TARGET_DIR/release"
 sc=scenarios/paper-elevator-loss.toml
 tmp=$(mktemp -d)
@@ -40,6 +41,18 @@ trio() { # $1: monitor no/csv/rrd, $2: pin yes/no; prints "loop_s end_to_end_s"
     if [ "$1" = rrd ]; then
         python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d['monitor_dropped'] == 0 else 1)" "$tmp/$id/summary.json" || echo "bench-bus: the recording monitor dropped rows" >&2
     fi
+    rm -rf "${tmp:?}/$id"
+}
+own() { # $1: rust or python; the pitch-hold example with the plant on core 0, no monitor; prints loop s
+    local id="b$$-own$RANDOM"
+    case "$1" in
+        rust) SIMBUS_RUN_ID=$id taskset -c 0 "$bin/pitch-hold" 2>/dev/null & ;;
+        python) SIMBUS_RUN_ID=$id taskset -c 0 python3 examples/python/pitch_hold.py 2>/dev/null & ;;
+    esac
+    local ctl=$!
+    taskset -c 0 "$bin/plant-proc" run "$sc" --run-id "$id" --out "$tmp/$id" --monitor none >/dev/null 2>&1
+    wait $ctl
+    wall "$tmp/$id"
     rm -rf "${tmp:?}/$id"
 }
 pingpong() { # $1: pin yes/no
@@ -79,6 +92,17 @@ for mode in "no no:plant + controller" "no yes:plant + controller, one core" "cs
     s=$(echo "$out" | awk '{print $1}' | median); e=$(echo "$out" | awk '{print $2}' | median)
     row "$label" "$s" "$(printf '%.1f' "$(echo "($s - $in_s) * 1000000 / $ticks" | bc -l)")" "$(printf '%.3f' "$e")"
 done
+# A controller of someone else's, in Rust and in Python (the SDKs' runners), on one core with the
+# plant: its bus overhead a tick is its loop less the in-process run's, less its own compute
+# (the Python controller's step + save, timed alone by scripts/bench/python_step.py).
+step_us=$(python3 scripts/bench/python_step.py | awk '/^python_step_us/ {print $2}')
+for lang in rust python; do
+    s=$(for i in $(seq "$rounds"); do own "$lang"; done | median)
+    compute=$([ "$lang" = python ] && echo "$step_us" || echo 0)
+    over=$(printf '%.1f' "$(echo "($s - $in_s) * 1000000 / $ticks - $compute" | bc -l)")
+    row "pitch-hold in $lang (SDK runner), one core, no monitor" "$s" "$over" "-"
+done
+echo "(pitch-hold rows: bus µs/tick excludes the controller's own compute: Python step + save ${step_us} µs a tick; target for Python <= 30)"
 printf '%-52s %10s %12s %14s\n' "raw iceoryx2 event ping-pong, two processes" "" "" "$(pingpong no) µs"
 printf '%-52s %10s %12s %14s\n' "raw ping-pong, both on one core" "" "" "$(pingpong yes) µs"
 "$bin/simbus" design --scenario "$sc" --out "$tmp/schedule.json" > /dev/null

@@ -19,6 +19,14 @@ if ! command -v rerun >/dev/null || [ "$(rerun --version 2>/dev/null | awk '{pri
         || echo "scripts/test.sh: warning: could not install rerun-sdk==0.36.3; the viewer tests will fail" >&2
     hash -r
 fi
+# The Python SDK's tests and the Python controllers of the trio tests: the simbus package and
+# iceoryx2's own Python binding (the same wire as the Rust crate), numpy for the paper's law.
+if ! python3 -c 'import iceoryx2, numpy, importlib.metadata as m; assert m.version("iceoryx2") == "0.10.0"' 2>/dev/null; then
+    echo "scripts/test.sh: installing the Python SDK (pip install ./python[numpy]: iceoryx2==0.10.0, numpy)" >&2
+    command -v python3 >/dev/null && python3 -m pip --version >/dev/null 2>&1 || apt_install python3 python3-pip
+    python3 -m pip install -q "./python[numpy]" 2>/dev/null || python3 -m pip install -q --break-system-packages "./python[numpy]" \
+        || echo "scripts/test.sh: warning: could not install the Python SDK; the Python controller tests will fail" >&2
+fi
 if ! command -v xvfb-run >/dev/null || ! ldconfig -p | grep -q libvulkan.so.1; then
     echo "scripts/test.sh: installing xvfb libvulkan1 mesa-vulkan-drivers" >&2
     apt_install xvfb libvulkan1 mesa-vulkan-drivers || echo "scripts/test.sh: warning: could not install xvfb and software Vulkan; the viewer test will fail" >&2

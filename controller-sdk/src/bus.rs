@@ -139,7 +139,7 @@ impl Ports {
         // commands with the first's. Replacing one is asked for (a takeover: a new epoch the
         // plant follows); a restart after a crash finds the old node dead.
         if !o.takeover && m.others_named(bus::node::CONTROLLER) > 0 {
-            bail!("run {} already has a live controller: not joining beside it (take over to replace it)", o.run_id);
+            bail!("run {} already has a live controller: not joining beside it (to replace it, take over: controller-proc run --takeover, or SIMBUS_TAKEOVER=1)", o.run_id);
         }
         let info_pub = m.controller_info.publisher_builder().create().map_err(|e| anyhow!("controller info publisher: {e:?}"))?;
         info_pub.send_copy(info).map_err(|e| anyhow!("controller info send: {e:?}"))?;

@@ -96,7 +96,7 @@ class _Ports:
         # predecessor's ports there otherwise).
         self.node.try_cleanup_dead_nodes()
         if not takeover and self.others_named("simbus-controller") > 0:
-            raise RuntimeError(f"run {run_id} already has a live controller: not joining beside it (take over to replace it)")
+            raise RuntimeError(f"run {run_id} already has a live controller: not joining beside it (to replace it, take over: SIMBUS_TAKEOVER=1)")
 
         def service(name):
             return self.node.service_builder(iox2.ServiceName.new(name))
