@@ -29,6 +29,9 @@ pub mod env {
     pub const STATUS: &str = "SIMBUS_STATUS";
     pub const PLANT_TIMEOUT_S: &str = "SIMBUS_PLANT_TIMEOUT_S";
     pub const PROTOCOL: &str = "SIMBUS_PROTOCOL";
+    /// The gain schedule the run designed for the paper's controller (JSON, as
+    /// `controller-proc design` writes it), for a controller that uses it.
+    pub const SCHEDULE: &str = "SIMBUS_SCHEDULE";
 }
 
 

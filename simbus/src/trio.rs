@@ -130,7 +130,7 @@ fn spawn(bin: &Path, args: &[String], p: &Proc, core: Option<usize>) -> Result<C
 fn spawn_user_controller(line: &str, o: &TrioOptions, extra: &[String], p: &Proc, core: Option<usize>) -> Result<Child> {
     use simbus_controller::env;
     let mut cmd = Command::new("/bin/sh");
-    cmd.arg("-c").arg(format!("exec {line}")).env(env::RUN_ID, &o.run_id).env(env::STATUS, &p.status_file);
+    cmd.arg("-c").arg(format!("exec {line}")).env(env::RUN_ID, &o.run_id).env(env::STATUS, &p.status_file).env(env::SCHEDULE, &o.schedule);
     for (flag, var) in [("--restarted", env::RESTARTED), ("--cold", env::COLD), ("--takeover", env::TAKEOVER)] {
         if extra.iter().any(|e| e == flag) {
             cmd.env(var, "1");
