@@ -198,3 +198,35 @@ fn the_python_sdks_own_tests_pass() {
     let o = Command::new("python3").args(["-m", "unittest", "discover", "-s", "python/tests", "-v"]).current_dir(root()).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// The paper's controller of `control::controller` through the trio, once for the test binary.
+fn paper_reference() -> &'static PathBuf {
+    static REF: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    REF.get_or_init(|| {
+        let out = scratch("paper-rust");
+        let o = Command::new(root().join("scripts/run.sh")).args([SCENARIO, "--out"]).arg(&out).env("SIMBUS_BIN", bin_dir()).current_dir(root()).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    })
+}
+
+#[test]
+fn the_papers_law_in_numpy_flies_the_paper_scenario_as_the_rust_controller_does_to_rounding() {
+    let rust = paper_reference();
+    let out = scratch("paper-numpy");
+    // The launcher names the run's designed schedule in SIMBUS_SCHEDULE; the law reads it.
+    let o = launch(Path::new(SCENARIO), "python3 examples/python/paper_law.py", &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (r, p) = (simbus_tests::Trajectory::read(rust), simbus_tests::Trajectory::read(&out));
+    assert_eq!((r.rows.len(), p.rows.len()), (16_001, 16_001));
+    assert_eq!(summary_of(&out).controller.as_deref(), Some("paper-py"));
+    // Two implementations of one law, in other orders of floating-point operations: over the
+    // 160 s climb they may part by rounding only — here within 1e-7 of each signal's largest
+    // magnitude (measured: 1e-9 at worst, in q; the altitude within 3e-8 ft of 100,000).
+    for name in ["altitude_ft", "velocity_fps", "alpha_deg", "beta_deg", "p_dps", "q_dps", "r_dps", "phi_deg", "theta_deg", "aileron_cmd_deg", "elevator_cmd_deg", "rudder_cmd_deg", "throttle", "speed_brake", "theta_norm", "theta_x_norm", "theta_d_norm", "e_norm", "e_alpha_deg", "u_ad_e_deg"] {
+        let (a, b) = (r.column(name), p.column(name));
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(worst <= 1e-7 * scale.max(1e-6), "{name}: the numpy law parts from the Rust controller by {worst:e} (largest |{name}| {scale:e})");
+    }
+}
