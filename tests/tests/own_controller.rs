@@ -230,3 +230,35 @@ fn the_papers_law_in_numpy_flies_the_paper_scenario_as_the_rust_controller_does_
         assert!(worst <= 1e-7 * scale.max(1e-6), "{name}: the numpy law parts from the Rust controller by {worst:e} (largest |{name}| {scale:e})");
     }
 }
+
+/// The pid of a run's controller command, from /proc: the process whose command line names
+/// `script` and whose environment holds the run folder `out` (its status file is in it).
+fn controller_pid(script: &str, out: &Path) -> Option<i32> {
+    let out = out.display().to_string();
+    std::fs::read_dir("/proc").ok()?.flatten().find_map(|e| {
+        let pid: i32 = e.file_name().to_str()?.parse().ok()?;
+        let cmd = String::from_utf8_lossy(&std::fs::read(e.path().join("cmdline")).ok()?).replace('\0', " ");
+        let env = String::from_utf8_lossy(&std::fs::read(e.path().join("environ")).ok()?).into_owned();
+        (cmd.contains(script) && !cmd.starts_with("/bin/sh") && env.contains(&out)).then_some(pid)
+    })
+}
+
+#[test]
+fn a_python_controller_sigkilled_under_the_launcher_is_restarted_warm_and_the_flight_is_unchanged() {
+    let (rust, _) = reference();
+    let out = scratch("launcher-kill");
+    let mut run = Command::new(root().join("scripts/run.sh")).args([SCENARIO, "--pace", "8", "--controller-cmd", PYTHON, "--out"]).arg(&out).env("SIMBUS_BIN", bin_dir()).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let rows = || std::fs::read_to_string(out.join("trajectory.csv")).map(|t| t.lines().count()).unwrap_or(0);
+    while rows() < 4_000 {
+        assert!(Instant::now() < deadline, "the run did not reach 40 s");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let pid = controller_pid("pitch_hold.py", &out).expect("the Python controller's process");
+    assert!(Command::new("kill").args(["-KILL", &pid.to_string()]).status().unwrap().success());
+    let o = run.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary_of(&out);
+    assert_eq!(s.controller_restarts, 1, "{s:?}");
+    assert!(trajectory(rust) == trajectory(&out), "the killed and restarted run differs from the uninterrupted one");
+}
