@@ -145,20 +145,35 @@ impl Trio {
     }
 }
 
-#[test]
-fn a_python_controller_killed_mid_flight_and_started_again_resumes_warm_to_the_bit() {
-    let (rust, _) = reference();
-    let trio = Trio::start("kill", 8.0);
-    let mut first = trio.controller(PYTHON, &[]);
+/// Flies the paper scenario with `command` as the controller, SIGKILLs it at 40 s, starts it
+/// again as a restart, and returns the run.
+fn killed_and_resumed(tag: &str, command: &str) -> (PathBuf, Summary) {
+    let trio = Trio::start(tag, 8.0);
+    let mut first = trio.controller(command, &[]);
     trio.until(40.0);
     first.kill().unwrap(); // SIGKILL
     let _ = first.wait();
-    let mut second = trio.controller(PYTHON, &["SIMBUS_RESTARTED"]);
-    let (out, s) = trio.wait();
+    let mut second = trio.controller(command, &["SIMBUS_RESTARTED"]);
+    let run = trio.wait();
     let _ = second.wait();
+    run
+}
+
+#[test]
+fn a_python_controller_killed_mid_flight_and_started_again_resumes_warm_to_the_bit() {
+    let (rust, _) = reference();
+    let (out, s) = killed_and_resumed("kill-python", PYTHON);
     assert!(s.completed, "{s:?}");
     assert_eq!(s.controller_restarts, 1, "{s:?}");
     assert!(bus(&s).controller_events.iter().any(|e| matches!(e, ControllerEvent::Restart { start: Start::Warm, .. })), "{:?}", bus(&s).controller_events);
+    assert!(trajectory(rust) == trajectory(&out), "the killed and resumed run differs from the uninterrupted one");
+}
+
+#[test]
+fn the_rust_example_killed_mid_flight_and_started_again_resumes_warm_to_the_bit() {
+    let (rust, _) = reference();
+    let (out, s) = killed_and_resumed("kill-rust", &rust_pitch_hold());
+    assert!(s.completed && s.controller_restarts == 1, "{s:?}");
     assert!(trajectory(rust) == trajectory(&out), "the killed and resumed run differs from the uninterrupted one");
 }
 
