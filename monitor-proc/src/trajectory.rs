@@ -78,10 +78,8 @@ impl TrajectoryFile {
     pub fn row(&mut self, p: &PlantSample, c: &ControlSample, declared: &BTreeMap<u32, Declaration>) -> Result<()> {
         let Some(columns) = &self.columns else { bail!("{}: a row before the header", self.path.display()) };
         let layout = c.telemetry.layout;
-        if !self.maps.contains_key(&layout) {
-            if let Some(d) = declared.get(&layout) {
-                self.maps.insert(layout, Self::map_of(columns, d));
-            }
+        if let (std::collections::btree_map::Entry::Vacant(slot), Some(d)) = (self.maps.entry(layout), declared.get(&layout)) {
+            slot.insert(Self::map_of(columns, d));
         }
         self.values.clear();
         match self.maps.get(&layout) {

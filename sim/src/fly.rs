@@ -1,8 +1,6 @@
 //! The loop: tick after tick of a [`Plant`], the controller reached through a [`ControlLink`],
 //! each row handed to a [`Sink`], the run's account kept for `summary.json`.
 
-use crate::command::Command;
-use crate::faults::Signals;
 use crate::plant::{plant_model, Plant};
 use crate::sink::Sink;
 use anyhow::{bail, Context, Result};
@@ -21,10 +19,8 @@ pub struct TickInput {
     pub tick: u64,
     pub t_s: f64,
     pub dt_s: f64,
-    /// α, β (rad), p, q, r (rad/s), V (ft/s), h (ft), after sensor faults.
-    pub measured: Signals,
-    pub command: Command,
-    /// The same tick as the open controller interface shows it.
+    /// What the controller observes: the measured α β p q r V h (after sensor faults), the
+    /// attitude, the air data and the command with its rates.
     pub observation: simbus_controller::Observation,
     /// The run ends after this tick.
     pub last: bool,
@@ -119,7 +115,7 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Res
             end.loss = Some((tick.t_s, l));
         }
         let last = end.loss.is_some() || k == last_tick;
-        let input = TickInput { tick: k, t_s: tick.t_s, dt_s: dt, measured: tick.measured, command: tick.command, observation: tick.observation, last, plant: tick.sample };
+        let input = TickInput { tick: k, t_s: tick.t_s, dt_s: dt, observation: tick.observation, last, plant: tick.sample };
         let output = match link.exchange(&input) {
             Ok(o) => o,
             Err(e) => {

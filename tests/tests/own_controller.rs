@@ -262,7 +262,7 @@ fn controller_pid(script: &str, out: &Path) -> Option<i32> {
 fn a_python_controller_sigkilled_under_the_launcher_is_restarted_warm_and_the_flight_is_unchanged() {
     let (rust, _) = reference();
     let out = scratch("launcher-kill");
-    let mut run = Command::new(root().join("scripts/run.sh")).args([SCENARIO, "--pace", "8", "--controller-cmd", PYTHON, "--out"]).arg(&out).env("SIMBUS_BIN", bin_dir()).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let run = Command::new(root().join("scripts/run.sh")).args([SCENARIO, "--pace", "8", "--controller-cmd", PYTHON, "--out"]).arg(&out).env("SIMBUS_BIN", bin_dir()).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     let deadline = Instant::now() + Duration::from_secs(60);
     let rows = || std::fs::read_to_string(out.join("trajectory.csv")).map(|t| t.lines().count()).unwrap_or(0);
     while rows() < 4_000 {
