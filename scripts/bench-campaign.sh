@@ -4,26 +4,38 @@
 #     trios at 2 jobs, lean (no trajectories) and keeping each case's trajectory.csv;
 #   - the same sweep in one process (--mode in-process) at 2 jobs, lean;
 #   - CASES full 160 s paper cases as trios at 1 and 2 jobs (how a case scales with the jobs);
+#   - the sweep on a one-node Slurm (scripts/slurm-node.sh; --engine slurm, an array limit of 2)
+#     beside the local engine at 2 jobs, trios and in one process, and Slurm's cost per case;
 #   - the paper run in one process with its trajectory.csv written, ticks/s (the simbus bench),
 #     beside JSBSim's X-15 (scripts/bench/jsbsim_loop.py; needs `pip install jsbsim`).
 #   scripts/bench-campaign.sh [CASES]      # default 12
 #   scripts/bench-campaign.sh --loop       # the last table only
+#   scripts/bench-campaign.sh --slurm      # the Slurm table only
 # Each campaign row is a fresh campaign folder (nothing resumed), no Rerun recordings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
-if [ "${1:-}" = "--loop" ]; then loop_only=1; shift; else loop_only=0; fi
+loop_only=0; slurm_only=0
+case "${1:-}" in
+    --loop) loop_only=1; shift ;;
+    --slurm) slurm_only=1; shift ;;
+esac
 cases="${1:-12}"
 cargo build -q --release -p simbus -p plant-proc -p controller-proc -p monitor-proc
 bin="$CARGO_TARGET_DIR/release"
 work=$(mktemp -d /tmp/simbus-bench-campaign.XXXXXX)
-trap 'rm -rf "$work"' EXIT
+cluster=""
+cleanup() {
+    [ -z "$cluster" ] || scripts/slurm-node.sh stop "$cluster"
+    rm -rf "$work"
+}
+trap cleanup EXIT
 
 # Cases per minute of a campaign run (what campaign.json says: the cases' own wall time).
 rate() { # campaign out-dir extra-args...
     local c="$1" out="$2"; shift 2
     "$bin/simbus" campaign "$c" --out "$out" "$@" > /dev/null 2> "$out.log"
-    python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print('%.1f %d %.1f' % (m['cases_per_minute'], m['cases'], m['wall_s']))" "$out/campaign.json"
+    python3 -c "import json,sys; m=json.load(open(sys.argv[1])); r=m['last_run']; print('%.1f %d %.1f' % (r['cases_per_minute'], m['cases'], r['wall_s']))" "$out/campaign.json"
 }
 row() { printf '%-64s %7s %9s %12s %10s\n' "$@"; }
 # The in-process loop beside JSBSim, paired: three rounds of (simbus's 5 runs, JSBSim's 5 runs)
@@ -52,11 +64,32 @@ loop_table() {
     echo " adaptive controller, dt 0.01 s, trajectory.csv formatted and written on the sink's thread)"
     printf 'cores: %s, load average: %s\n' "$(nproc)" "$(cut -d' ' -f1-3 /proc/loadavg)"
 }
+# The same sweep through the local engine and a one-node Slurm at the same concurrency (2 cases
+# at once: the node's 2 CPUs, the array's limit). Slurm's cost per case is the extra core-time a
+# case takes: (its wall − the local wall) × 2 / cases.
+slurm_table() {
+    cluster="$work/cluster"
+    scripts/slurm-node.sh start "$cluster" > /dev/null
+    export SLURM_CONF="$cluster/slurm.conf"
+    local r n w lr lw
+    row "paper sweep (180 cases), 2 at once" "cases" "wall s" "cases/min" "per case"
+    row "----------------------------------------------------------------" "-----" "------" "---------" "--------"
+    for mode in trio in-process; do
+        read -r lr n lw < <(rate "$sweep" "$work/s-local-$mode" --jobs 2 --lean --mode "$mode")
+        row "$mode, local engine" "$n" "$lw" "$lr" ""
+        read -r r n w < <(rate "$sweep" "$work/s-slurm-$mode" --engine slurm --jobs 2 --lean --mode "$mode")
+        row "$mode, Slurm engine (Slurm's cost per case below)" "$n" "$w" "$r" "$(printf '%.0f ms' "$(echo "($w - $lw) * 2 / $n * 1000" | bc -l)")"
+        cmp -s "$work/s-local-$mode/campaign.csv" "$work/s-slurm-$mode/campaign.csv" \
+            || echo "bench-campaign: the Slurm and local campaign.csv differ ($mode)" >&2
+    done
+    echo "(Slurm $(sinfo -V | awk '{print $2}') on this machine, one node of $(nproc) CPUs: SchedulerParameters=batch_sched_delay=0, Epilog=/bin/true)"
+}
+sweep=campaigns/paper-elevator-sweep.toml
 if [ "$loop_only" = 1 ]; then loop_table; exit 0; fi
+if [ "$slurm_only" = 1 ]; then slurm_table; exit 0; fi
 
 row "campaign" "cases" "wall s" "cases/min" "target"
 row "----------------------------------------------------------------" "-----" "------" "---------" "------"
-sweep=campaigns/paper-elevator-sweep.toml
 read -r r n w < <(rate "$sweep" "$work/lean" --jobs 2 --lean)
 row "paper sweep, trios, 2 jobs, lean" "$n" "$w" "$r" ">= 300"
 read -r r n w < <(rate "$sweep" "$work/kept" --jobs 2)
@@ -80,5 +113,7 @@ for jobs in 1 2; do
     row "full 160 s paper cases, trios, $jobs job$([ "$jobs" = 1 ] || echo s), lean" "$n" "$w" "$r" ""
 done
 
+echo
+slurm_table
 echo
 loop_table

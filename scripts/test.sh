@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The project's tests, on a fresh machine: installs what the viewer tests need when it is
-# missing (the Rerun viewer matching the SDK from PyPI; Xvfb and Mesa's software Vulkan from
-# Debian), then runs every test of the workspace.
+# The project's tests, on a fresh machine: installs what the tests need when it is missing (the
+# Rerun viewer matching the SDK and the Python SDK from PyPI; Xvfb, Mesa's software Vulkan and
+# Slurm from Debian), then runs every test of the workspace.
 #   scripts/test.sh [cargo test arguments]      # the README's test command; .ci/run is exactly it
-# An install that fails is reported and the tests run anyway: only the viewer tests need these,
-# and they then fail saying what is missing.
+# An install that fails is reported and the tests run anyway: only some tests need each, and
+# they then fail saying what is missing.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
@@ -30,6 +30,16 @@ fi
 if ! command -v xvfb-run >/dev/null || ! ldconfig -p | grep -q libvulkan.so.1; then
     echo "scripts/test.sh: installing xvfb libvulkan1 mesa-vulkan-drivers" >&2
     apt_install xvfb libvulkan1 mesa-vulkan-drivers || echo "scripts/test.sh: warning: could not install xvfb and software Vulkan; the viewer test will fail" >&2
+fi
+# The Slurm engine's tests start a one-node cluster (scripts/slurm-node.sh) from Debian's
+# packages; the host name must resolve for its daemons.
+if ! command -v sbatch >/dev/null || ! [ -x /usr/sbin/slurmctld ] || ! [ -x /usr/sbin/munged ]; then
+    echo "scripts/test.sh: installing slurmctld slurmd slurm-client munge" >&2
+    DEBIAN_FRONTEND=noninteractive apt_install --no-install-recommends slurmctld slurmd slurm-client munge \
+        || echo "scripts/test.sh: warning: could not install Slurm; the Slurm engine's tests will fail" >&2
+fi
+if ! getent hosts "$(hostname -s)" >/dev/null; then
+    echo "127.0.0.1 $(hostname -s)" | $sudo_ tee -a /etc/hosts >/dev/null
 fi
 # Every test binary runs even after one fails (--no-fail-fast), so one failure cannot hide the
 # others' results. The last line totals every test binary's result (cargo's own last line is a

@@ -214,7 +214,7 @@ impl Table {
         // coefficient loads start without waiting for h (see `interp::Grid`'s lookup).
         let (mut k, mut top) = (0, self.segments.len() - 1);
         while k < top {
-            let mid = (k + top + 1) / 2;
+            let mid = (k + top).div_ceil(2);
             if h >= self.h0 + mid as f64 * TABLE_STEP_M {
                 k = mid;
             } else {

@@ -121,7 +121,7 @@ impl Grid {
         // The last k in 0..n−1 with x[k] ≤ xc (segment n−2 takes the upper end).
         let (mut k, mut top) = (0, n - 2);
         while k < top {
-            let mid = (k + top + 1) / 2;
+            let mid = (k + top).div_ceil(2);
             if xc >= x[mid] {
                 k = mid;
             } else {

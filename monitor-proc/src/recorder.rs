@@ -413,11 +413,8 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
             Err(RecvTimeoutError::Disconnected) => break,
         };
         match msg {
-            Some(Message::Declare { layout, telemetry }) => {
-                if declared.take(&rec, layout, &telemetry)? {
-                    send_layout(&rec, &declared.signals)?;
-                }
-            }
+            Some(Message::Declare { layout, telemetry }) if declared.take(&rec, layout, &telemetry)? => send_layout(&rec, &declared.signals)?,
+            Some(Message::Declare { .. }) => {}
             Some(Message::Row(r)) => {
                 batch.push(&r, &declared);
                 report.rows_logged += 1;

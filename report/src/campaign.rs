@@ -50,8 +50,8 @@ fn num(s: &str) -> Option<f64> {
 
 pub fn read(dir: &Path) -> Result<Table> {
     let meta = CampaignMeta::read(dir).map_err(anyhow::Error::msg)?;
-    let parameters: Vec<String> = meta.parameters.iter().map(|p| p.name.clone()).collect();
-    let controllers: Vec<String> = meta.controllers.iter().map(|v| v.name().to_string()).collect();
+    let parameters: Vec<String> = meta.campaign.parameters.iter().map(|p| p.name.clone()).collect();
+    let controllers: Vec<String> = meta.campaign.controllers.iter().map(|v| v.name().to_string()).collect();
     if parameters.is_empty() || controllers.is_empty() {
         bail!("{}: no `parameters` or `controllers`", dir.join("campaign.json").display());
     }
@@ -87,14 +87,14 @@ pub fn read(dir: &Path) -> Result<Table> {
         });
     }
     Ok(Table {
-        name: meta.name,
-        description: meta.description,
+        name: meta.campaign.name,
+        description: meta.campaign.description,
         parameters,
         controllers,
         rows,
         cases: meta.cases as u64,
-        cases_per_minute: Some(meta.cases_per_minute),
-        jobs: Some(meta.jobs as u64),
+        cases_per_minute: meta.last_run.as_ref().map(|r| r.cases_per_minute),
+        jobs: meta.last_run.as_ref().and_then(|r| r.jobs).map(|j| j as u64),
     })
 }
 

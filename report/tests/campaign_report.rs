@@ -1,6 +1,6 @@
 //! `simbus-report campaign` on a hand-made campaign table whose answers are known.
 
-use simbus_shared::campaign::{CampaignMeta, Mode, ParameterMeta};
+use simbus_shared::campaign::{CampaignAbout, CampaignMeta, Engine, EngineRun, Mode, ParameterMeta};
 use simbus_shared::scenario::Variant;
 use std::path::PathBuf;
 use std::process::Command;
@@ -9,23 +9,21 @@ use std::process::Command;
 fn write_meta(dir: &std::path::Path) {
     let param = |name: &str| ParameterMeta { name: name.into(), set: vec![] };
     let meta = CampaignMeta {
-        name: "hand".into(),
-        description: String::new(),
-        campaign_file: "hand.toml".into(),
-        base: "base.toml".into(),
-        controllers: vec![Variant::Nominal, Variant::Adaptive],
-        parameters: vec![param("lambda_e"), param("fault_time_s")],
-        sample: None,
+        campaign: CampaignAbout {
+            name: "hand".into(),
+            description: String::new(),
+            campaign_file: "hand.toml".into(),
+            base: "base.toml".into(),
+            controllers: vec![Variant::Nominal, Variant::Adaptive],
+            parameters: vec![param("lambda_e"), param("fault_time_s")],
+            sample: None,
+        },
         mode: Mode::Trio,
         cases: 8,
         finished: 8,
-        finished_before_this_run: 0,
-        flown_this_run: 8,
         failed: vec![],
-        interrupted: false,
-        jobs: 2,
-        wall_s: 8.0,
-        cases_per_minute: 60.0,
+        missing: vec![],
+        last_run: Some(EngineRun { engine: Engine::Local, jobs: Some(2), finished_before: 0, flown: 8, failed: 0, interrupted: false, wall_s: 8.0, cases_per_minute: 60.0, slurm_jobs: vec![] }),
     };
     std::fs::write(dir.join("campaign.json"), serde_json::to_string(&meta).unwrap()).unwrap();
 }

@@ -6,7 +6,7 @@ use crate::scenario::Variant;
 use crate::status::RunExit;
 use crate::summary::Summary;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// How a campaign's cases fly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,8 +41,8 @@ impl CaseRecord {
     }
 }
 
-/// A parameter as `campaign.json` lists it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// A parameter as `plan.json` and `campaign.json` list it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParameterMeta {
     pub name: String,
@@ -50,25 +50,17 @@ pub struct ParameterMeta {
 }
 
 /// A seeded sample's size and seed.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SampleMeta {
     pub cases: usize,
     pub seed: u64,
 }
 
-/// A case that did not finish, and why.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// What a campaign is: its name, files, controllers and parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FailedCase {
-    pub case: String,
-    pub error: String,
-}
-
-/// `campaign.json`: the campaign and how its last run went.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CampaignMeta {
+pub struct CampaignAbout {
     pub name: String,
     pub description: String,
     pub campaign_file: String,
@@ -76,16 +68,155 @@ pub struct CampaignMeta {
     pub controllers: Vec<Variant>,
     pub parameters: Vec<ParameterMeta>,
     pub sample: Option<SampleMeta>,
+}
+
+/// How every case of a plan flies, whichever engine flies it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Flight {
+    pub mode: Mode,
+    /// Keep each case's Rerun recording.
+    pub record: bool,
+    /// Keep no trajectory.
+    pub lean: bool,
+}
+
+/// One case of a plan: case *index* of the folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannedCase {
+    pub index: usize,
+    /// Its folder's name under `cases/`, and its scenario's under `plan/` (`<id>.toml`).
+    pub id: String,
+    pub controller: Variant,
+    /// The parameters' values as `campaign.csv` writes them.
+    pub values: Vec<String>,
+    /// Its aircraft's schedule, a file under `schedules/`.
+    pub schedule: String,
+}
+
+/// The version of `plan.json` this build writes and reads.
+pub const PLAN_FORMAT: u32 = 1;
+
+/// `plan.json`: a campaign planned into a folder, every case validated and numbered, its
+/// scenario written to `plan/<id>.toml` and its schedule designed. Any engine flies case *i*
+/// from this file alone (`simbus run-case DIR i`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignPlan {
+    pub format: u32,
+    pub campaign: CampaignAbout,
+    pub flight: Flight,
+    pub cases: Vec<PlannedCase>,
+}
+
+impl CampaignPlan {
+    pub const FILE: &'static str = "plan.json";
+
+    /// Reads `<dir>/plan.json`, refusing another format's.
+    pub fn read(dir: &Path) -> Result<Self, String> {
+        let path = dir.join(Self::FILE);
+        let plan: Self = crate::files::read_json(&path, "simbus campaign plan")?;
+        if plan.format != PLAN_FORMAT {
+            return Err(format!("{}: `format` = {}: this simbus reads plans of format {PLAN_FORMAT}; plan the campaign again", path.display(), plan.format));
+        }
+        for (i, c) in plan.cases.iter().enumerate() {
+            if c.index != i {
+                return Err(format!("{}: `cases[{i}].index` = {}: cases are numbered 0 to {} in order", path.display(), c.index, plan.cases.len().saturating_sub(1)));
+            }
+        }
+        Ok(plan)
+    }
+
+    /// Case `index`, or an error naming the plan and the allowed range.
+    pub fn case(&self, dir: &Path, index: usize) -> Result<&PlannedCase, String> {
+        self.cases.get(index).ok_or_else(|| match self.cases.len() {
+            0 => format!("{}: case index {index}: the plan has no cases", dir.join(Self::FILE).display()),
+            n => format!("{}: case index {index}: the plan's cases are 0 to {}", dir.join(Self::FILE).display(), n - 1),
+        })
+    }
+
+    pub fn scenario_path(dir: &Path, case: &PlannedCase) -> PathBuf {
+        dir.join("plan").join(format!("{}.toml", case.id))
+    }
+
+    pub fn case_dir(dir: &Path, case: &PlannedCase) -> PathBuf {
+        dir.join("cases").join(&case.id)
+    }
+}
+
+/// `failure.json`, left in the folder of a case that was flown and did not finish (a failed
+/// run, a Slurm task that ended without a record): why, and where its log is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFailure {
+    pub case: String,
+    pub index: usize,
+    pub error: String,
+    pub log: Option<String>,
+}
+
+impl CaseFailure {
+    pub const FILE: &'static str = "failure.json";
+
+    pub fn read(case_dir: &Path) -> Result<Self, String> {
+        crate::files::read_json(&case_dir.join(Self::FILE), "simbus case failure")
+    }
+}
+
+/// The engine that flew a campaign's cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// Worker threads of the runner, N cases at once.
+    Local,
+    /// A Slurm job array, a task a case.
+    Slurm,
+}
+
+/// A case that did not finish, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FailedCase {
+    pub case: String,
+    pub error: String,
+    /// Its log: the launcher's, or the Slurm task's.
+    pub log: Option<String>,
+}
+
+/// How the last run of an engine over the folder went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineRun {
+    pub engine: Engine,
+    /// Cases flown at once: the local engine's workers, the Slurm array's limit (None: the
+    /// cluster's choice).
+    pub jobs: Option<usize>,
+    pub finished_before: usize,
+    pub flown: usize,
+    pub failed: usize,
+    pub interrupted: bool,
+    pub wall_s: f64,
+    pub cases_per_minute: f64,
+    /// The Slurm jobs it submitted.
+    pub slurm_jobs: Vec<String>,
+}
+
+/// `campaign.json`: the campaign, what of it is finished, failed or missing, and how its last
+/// engine run went. Written by the gathering, whichever engine flew the cases.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignMeta {
+    pub campaign: CampaignAbout,
     pub mode: Mode,
     pub cases: usize,
     pub finished: usize,
-    pub finished_before_this_run: usize,
-    pub flown_this_run: usize,
+    /// Cases flown that did not finish (their `failure.json`).
     pub failed: Vec<FailedCase>,
-    pub interrupted: bool,
-    pub jobs: usize,
-    pub wall_s: f64,
-    pub cases_per_minute: f64,
+    /// Cases neither finished nor failed: not flown yet, or stopped.
+    pub missing: Vec<String>,
+    pub last_run: Option<EngineRun>,
 }
 
 impl CampaignMeta {

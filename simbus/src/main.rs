@@ -4,7 +4,9 @@
 
 use anyhow::{anyhow, Result};
 use clap::{Parser, Subcommand};
-use simbus::campaign::{self, spec::Campaign, Mode};
+use simbus::campaign::case::{self, CaseEnd, Host, Schedules};
+use simbus::campaign::{self, spec::Campaign, Engine, EngineOptions, Flight, Mode};
+use simbus_shared::campaign::CampaignPlan;
 use simbus::run::{run, Placement, RunOptions};
 use simbus_shared::scenario::{MonitorMode, Variant};
 use simbus_shared::status::RunExit;
@@ -25,11 +27,19 @@ enum Command {
     /// Fly a scenario: the three processes over the bus (default) or one process; writes the run
     /// folder, prints summary.json; the exit code says how the run ended.
     Run(RunArgs),
-    /// Fly a campaign's cases N at a time (resumable), then write campaign.csv, campaign.json and
-    /// REPORT.md with its figures.
+    /// Plan a campaign into its folder, fly its unfinished cases on an engine (here, N at a time,
+    /// or a Slurm job array), then gather campaign.csv, campaign.json and REPORT.md. Resumable.
     Campaign(CampaignArgs),
-    /// List the cases a campaign expands to (nothing flies).
-    Plan { campaign: PathBuf },
+    /// List the cases a campaign expands to; with --out, plan them into that folder (every case
+    /// validated, numbered and its scenario written) for `run-case` and `gather`.
+    Plan(PlanArgs),
+    /// Fly case INDEX of a planned folder (what each Slurm task runs); a finished case is not
+    /// flown again. Exits 0 when the case is finished, 1 when it failed (its failure.json says
+    /// why), 130 when stopped.
+    RunCase(RunCaseArgs),
+    /// Write a planned folder's campaign.csv, campaign.json and REPORT.md from the cases
+    /// finished so far, whatever engine flew them, and list the cases failed or missing.
+    Gather { dir: PathBuf },
     /// Figures and reports (the paper's, a schedule's, a campaign's).
     #[command(subcommand)]
     Report(simbus_report::cli::Command),
@@ -100,15 +110,9 @@ struct RunArgs {
     max_trajectory_gb: f64,
 }
 
+/// How a campaign's cases fly (the plan keeps it).
 #[derive(clap::Args)]
-struct CampaignArgs {
-    campaign: PathBuf,
-    /// Cases flown at once (default: the machine's cores).
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// The campaign folder (default runs/campaign-<name>).
-    #[arg(long)]
-    out: Option<PathBuf>,
+struct FlightArgs {
     /// trio (each case three processes over the bus) or in-process (cases on threads of this
     /// process: faults that need no process only).
     #[arg(long, value_enum, default_value_t = Mode::Trio)]
@@ -120,6 +124,60 @@ struct CampaignArgs {
     /// per 160 s case).
     #[arg(long, conflicts_with = "record")]
     lean: bool,
+}
+
+impl FlightArgs {
+    fn flight(&self) -> Flight {
+        Flight { mode: self.mode, record: self.record, lean: self.lean }
+    }
+}
+
+#[derive(clap::Args)]
+struct CampaignArgs {
+    campaign: PathBuf,
+    /// The campaign folder (default runs/campaign-<name>). On Slurm it must be on a filesystem
+    /// every node sees.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    flight: FlightArgs,
+    /// local (this machine, --jobs at once) or slurm (one sbatch --array, a task a case).
+    #[arg(long, value_enum, default_value_t = Engine::Local)]
+    engine: Engine,
+    /// Cases flown at once: local workers (default: the machine's cores), or the Slurm array's
+    /// limit (--array=…%N; default: none).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Slurm: the partition to submit to.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Slurm: each task's time limit (sbatch --time, e.g. 10:00): one case's.
+    #[arg(long)]
+    time: Option<String>,
+    /// Slurm: the account to charge.
+    #[arg(long)]
+    account: Option<String>,
+    /// Slurm: one more sbatch argument, as given (repeatable), e.g. --sbatch-arg=--qos=debug.
+    #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
+    sbatch_args: Vec<String>,
+}
+
+#[derive(clap::Args)]
+struct PlanArgs {
+    campaign: PathBuf,
+    /// Plan into this folder (without it the cases are listed, nothing written).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    flight: FlightArgs,
+}
+
+#[derive(clap::Args)]
+struct RunCaseArgs {
+    /// A folder planned by `simbus plan --out` or `simbus campaign`.
+    dir: PathBuf,
+    /// The case's index in plan.json (0 to cases − 1).
+    index: usize,
 }
 
 fn main() -> ExitCode {
@@ -144,13 +202,11 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Run(a) => run_command(a),
         Command::Campaign(a) => campaign_command(a),
-        Command::Plan { campaign } => {
-            let c = Campaign::load(&campaign)?;
-            println!("{}: {} cases ({} controllers × {} parameter sets)", c.file.name, c.cases.len(), c.file.controllers.len(), c.cases.len() / c.file.controllers.len());
-            for case in &c.cases {
-                println!("{}", case.id);
-            }
-            Ok(ExitCode::SUCCESS)
+        Command::Plan(a) => plan_command(a),
+        Command::RunCase(a) => run_case_command(a),
+        Command::Gather { dir } => {
+            let meta = campaign::gather_folder(&dir)?;
+            Ok(report_gathered(&dir, &meta)?)
         }
         Command::Report(r) => simbus_report::cli::run(r).map(|()| ExitCode::SUCCESS),
         Command::Design { scenario, out } => {
@@ -208,33 +264,115 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
     Ok(ExitCode::from(ended.exit.code()))
 }
 
+fn plan_command(a: PlanArgs) -> Result<ExitCode> {
+    let c = Campaign::load(&a.campaign)?;
+    let Some(out) = a.out else {
+        println!("{}: {} cases ({} controllers × {} parameter sets)", c.file.name, c.cases.len(), c.file.controllers.len(), c.cases.len() / c.file.controllers.len());
+        for (i, case) in c.cases.iter().enumerate() {
+            println!("{i} {}", case.id);
+        }
+        return Ok(ExitCode::SUCCESS);
+    };
+    let dir = campaign::plan_folder(&c, &out, a.flight.flight())?;
+    println!("{}: {} cases planned into {} (fly case i with: simbus run-case {} i)", c.file.name, c.cases.len(), dir.display(), dir.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_case_command(a: RunCaseArgs) -> Result<ExitCode> {
+    let dir = std::fs::canonicalize(&a.dir).map_err(|e| anyhow!("{}: {e}", a.dir.display()))?;
+    let plan = CampaignPlan::read(&dir).map_err(|e| anyhow!("{e} (plan the campaign into the folder first: simbus plan CAMPAIGN --out DIR)"))?;
+    let id = plan.case(&dir, a.index).map_err(anyhow::Error::msg)?.id.clone();
+    let stop = stop_flag()?;
+    let host = Host { placement: Placement::Os, bin: None };
+    match case::fly(&dir, &plan, a.index, &host, &Schedules::default(), &stop)? {
+        CaseEnd::Finished(r) => {
+            eprintln!("case {id}: {} ({})", r.exit.name(), CampaignPlan::case_dir(&dir, &plan.cases[a.index]).display());
+            Ok(ExitCode::SUCCESS)
+        }
+        CaseEnd::AlreadyFinished => {
+            eprintln!("case {id}: finished before, not flown again");
+            Ok(ExitCode::SUCCESS)
+        }
+        CaseEnd::Stopped => {
+            eprintln!("case {id}: stopped before it finished");
+            Ok(ExitCode::from(RunExit::Interrupted.code()))
+        }
+        CaseEnd::Failed(f) => {
+            eprintln!("case {id} failed: {}{}", f.error, f.log.map_or(String::new(), |l| format!("; log: {l}")));
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
 fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
     let c = Campaign::load(&a.campaign)?;
-    let jobs = match a.jobs {
-        Some(0) => return Err(anyhow!("--jobs 0: at least 1")),
-        Some(j) => j,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    let slurm_only = [("--partition", a.partition.is_some()), ("--time", a.time.is_some()), ("--account", a.account.is_some()), ("--sbatch-arg", !a.sbatch_args.is_empty())];
+    if let (Engine::Local, Some((flag, _))) = (a.engine, slurm_only.iter().find(|(_, given)| *given)) {
+        return Err(anyhow!("{flag} is for --engine slurm"));
+    }
+    let engine = match a.engine {
+        Engine::Local => EngineOptions::Local {
+            jobs: match a.jobs {
+                Some(0) => return Err(anyhow!("--jobs 0: at least 1")),
+                Some(j) => j,
+                None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            },
+        },
+        Engine::Slurm => EngineOptions::Slurm(campaign::slurm::Options {
+            partition: a.partition,
+            time: a.time,
+            account: a.account,
+            limit: match a.jobs {
+                Some(0) => return Err(anyhow!("--jobs 0: at least 1 (or none: no limit)")),
+                j => j,
+            },
+            extra: a.sbatch_args,
+        }),
     };
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/campaign-{}", c.file.name)));
-    let opt = campaign::Options { out: out.clone(), jobs, mode: a.mode, record: a.record, lean: a.lean, bin: None };
-    if opt.mode == Mode::Trio {
+    let opt = campaign::Options { out: out.clone(), flight: a.flight.flight(), engine, bin: None };
+    if opt.flight.mode == Mode::Trio {
         simbus::trio::check_bin_dir(&simbus::trio::bin_dir()?)?;
     }
     let stop = stop_flag()?;
     let done = campaign::run(&c, &opt, &stop)?;
     let m = &done.meta;
-    eprintln!("{}: {}/{} cases finished ({} this run, {:.1} cases/min at {jobs} jobs); {}", m.name, done.rows, m.cases, m.flown_this_run, m.cases_per_minute, out.join("campaign.csv").display());
-    // The report covers what finished, also after an interruption.
-    if done.rows > 0 {
-        simbus_report::cli::run(simbus_report::cli::Command::Campaign { dir: out.clone() })?;
-        eprintln!("report: {}", out.join("REPORT.md").display());
+    if let (true, Some(r)) = (done.flew, &m.last_run) {
+        let at = r.jobs.map_or(String::new(), |j| format!(" at {j} jobs"));
+        eprintln!("{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}", m.campaign.name, m.finished, m.cases, r.flown, r.cases_per_minute, engine_name(r.engine), out.join("campaign.csv").display());
     }
-    if m.interrupted {
+    let code = report_gathered(&out, m)?;
+    if done.flew && m.last_run.as_ref().is_some_and(|r| r.interrupted) {
         return Ok(ExitCode::from(RunExit::Interrupted.code()));
     }
-    if !m.failed.is_empty() {
-        eprintln!("{} cases failed (see their launcher.log); run again to retry them", m.failed.len());
-        return Ok(ExitCode::from(1));
+    Ok(code)
+}
+
+fn engine_name(e: Engine) -> &'static str {
+    match e {
+        Engine::Local => "local",
+        Engine::Slurm => "slurm",
     }
-    Ok(ExitCode::SUCCESS)
+}
+
+/// The report of what finished (also after an interruption), the failed and missing cases
+/// named; exit 0 when every case finished, else 1.
+fn report_gathered(dir: &std::path::Path, m: &campaign::CampaignMeta) -> Result<ExitCode> {
+    if m.finished > 0 {
+        simbus_report::cli::run(simbus_report::cli::Command::Campaign { dir: dir.to_path_buf() })?;
+        eprintln!("report: {}", dir.join("REPORT.md").display());
+    }
+    for f in &m.failed {
+        eprintln!("failed: {}: {}{}", f.case, f.error, f.log.as_ref().map_or(String::new(), |l| format!("; log: {l}")));
+    }
+    if !m.missing.is_empty() {
+        let shown: Vec<&str> = m.missing.iter().take(10).map(String::as_str).collect();
+        let more = if m.missing.len() > shown.len() { format!(" and {} more", m.missing.len() - shown.len()) } else { String::new() };
+        eprintln!("missing (not flown or stopped): {}{more}", shown.join(", "));
+    }
+    if m.finished == m.cases {
+        return Ok(ExitCode::SUCCESS);
+    }
+    eprintln!("{} of {} cases finished, {} failed, {} missing; run the campaign again to fly the rest", m.finished, m.cases, m.failed.len(), m.missing.len());
+    Ok(ExitCode::from(1))
 }

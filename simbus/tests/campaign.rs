@@ -12,45 +12,8 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// A 30 s climb with an elevator loss and a seeded noisy q sensor, and a campaign over it: a
-/// seeded sample of `draws` (λe, fault time) pairs × nominal and adaptive.
 fn campaign(dir: &Path, draws: usize) -> PathBuf {
-    std::fs::write(
-        dir.join("base.toml"),
-        r#"name = "short"
-duration_s = 30.0
-dt_s = 0.01
-[command]
-waypoints = [
-    { t_s = 0.0, velocity_fps = 2000.0, altitude_ft = 50000.0 },
-    { t_s = 10.0, velocity_fps = 2287.5, altitude_ft = 50561.5 },
-    { t_s = 20.0, velocity_fps = 2575.0, altitude_ft = 52148.4 },
-    { t_s = 30.0, velocity_fps = 2862.5, altitude_ft = 54614.3 },
-]
-[[fault]]
-kind = "channel-effectiveness"
-start_s = 10.0
-lambda = [1.0, 0.8, 1.0]
-[[fault]]
-kind = "sensor-noise"
-start_s = 5.0
-signal = "q"
-sigma = 0.05
-seed = 21
-"#,
-    )
-    .unwrap();
-    let path = dir.join("campaign.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "name = \"short-sample\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\", \"adaptive\"]\n[sample]\ncases = {draws}\nseed = 5\n\
-             [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nmin = 0.2\nmax = 1.0\n\
-             [[parameter]]\nname = \"fault_time_s\"\nset = \"fault[0].start_s\"\nmin = 5.0\nmax = 20.0\n"
-        ),
-    )
-    .unwrap();
-    path
+    simbus_tests::short_campaign(dir, draws)
 }
 
 fn campaign_sh(campaign: &Path, out: &Path, jobs: usize) -> Command {
@@ -185,4 +148,50 @@ fn an_interrupted_campaign_resumes_without_flying_finished_cases_again() {
     let table_after = std::fs::read_to_string(out.join("campaign.csv")).unwrap();
     assert_eq!(table_after.lines().count(), 9);
     assert_ne!(table_after.lines().nth(1), table_before.lines().nth(1));
+}
+
+#[test]
+fn a_planned_folder_flies_case_by_case_and_gathers_whatever_is_there() {
+    // The index contract any array engine (Slurm, Kubernetes Indexed Jobs, AWS Batch) drives.
+    let dir = scratch("index");
+    let c = campaign(&dir, 2);
+    let (local, out) = (dir.join("local"), dir.join("out"));
+    let simbus = simbus_tests::bin("simbus");
+    let cmd = |args: &[&str]| Command::new(&simbus).args(args).env("SIMBUS_BIN", bin_dir()).output().unwrap();
+    let o = cmd(&["plan", c.to_str().unwrap(), "--out", out.to_str().unwrap(), "--mode", "in-process"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("4 cases planned"), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan: serde_json::Value = serde_json::from_str(&read(&out.join("plan.json"))).unwrap();
+    assert_eq!(plan["cases"].as_array().unwrap().len(), 4);
+    assert!(out.join("plan").join(format!("{}.toml", plan["cases"][3]["id"].as_str().unwrap())).exists());
+
+    // An index out of range names the plan and the range.
+    let o = cmd(&["run-case", out.to_str().unwrap(), "4"]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("plan.json") && e.contains("0 to 3"), "{e}");
+
+    // Cases 0 and 2 flown, then a gathering: two rows, two missing, exit 1.
+    for i in ["0", "2"] {
+        let o = cmd(&["run-case", out.to_str().unwrap(), i]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = cmd(&["run-case", out.to_str().unwrap(), "0"]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stderr).contains("not flown again"));
+    let o = cmd(&["gather", out.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(1) && e.contains("missing") && e.contains("2 of 4 cases finished"), "{e}");
+    let meta: serde_json::Value = serde_json::from_str(&read(&out.join("campaign.json"))).unwrap();
+    assert_eq!((meta["finished"].as_u64(), meta["missing"].as_array().map(Vec::len)), (Some(2), Some(2)), "{meta}");
+
+    // The other two, and the table is the local engine's.
+    for i in ["1", "3"] {
+        assert!(cmd(&["run-case", out.to_str().unwrap(), i]).status.success());
+    }
+    assert!(cmd(&["gather", out.to_str().unwrap()]).status.success());
+    let o = campaign_sh(&c, &local, 2).args(["--mode", "in-process"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read(&out.join("campaign.csv")), read(&local.join("campaign.csv")));
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }

@@ -25,8 +25,10 @@ fn simbus(args: &[&str]) -> Output {
 /// parallel and share runs: each key has its own `OnceLock`, so the first test to ask flies it
 /// and the others wait for that flight instead of flying it again into the same folder (which
 /// would clear the folder under a reader).
+type Runs = Mutex<HashMap<(String, String), Arc<OnceLock<PathBuf>>>>;
+
 fn run(scenario: &str, variant: &str) -> PathBuf {
-    static RUNS: OnceLock<Mutex<HashMap<(String, String), Arc<OnceLock<PathBuf>>>>> = OnceLock::new();
+    static RUNS: OnceLock<Runs> = OnceLock::new();
     let key = (scenario.to_string(), variant.to_string());
     let once = RUNS.get_or_init(Default::default).lock().unwrap().entry(key).or_default().clone();
     once.get_or_init(|| {

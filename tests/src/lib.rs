@@ -1,7 +1,7 @@
 //! What the process-level tests of several packages share.
 
 use std::collections::HashSet;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// A scratch folder for one test, `<tmp>/<prefix>-<pid>/<name>`, emptied. The first call of a
@@ -108,4 +108,45 @@ pub fn bus(s: &Summary) -> &BusAccount {
 /// The first missed deadline the plant reported: its tick and the policy that handled it.
 pub fn missed_deadline(s: &Summary) -> Option<(u64, SilentPolicy)> {
     bus(s).controller_events.iter().find_map(|e| if let ControllerEvent::MissedDeadline { tick, policy, .. } = e { Some((*tick, *policy)) } else { None })
+}
+
+/// A campaign for the tests: a 30 s climb with an elevator loss and a seeded noisy q sensor, and a campaign over it: a
+/// seeded sample of `draws` (λe, fault time) pairs × nominal and adaptive.
+pub fn short_campaign(dir: &Path, draws: usize) -> PathBuf {
+    std::fs::write(
+        dir.join("base.toml"),
+        r#"name = "short"
+duration_s = 30.0
+dt_s = 0.01
+[command]
+waypoints = [
+    { t_s = 0.0, velocity_fps = 2000.0, altitude_ft = 50000.0 },
+    { t_s = 10.0, velocity_fps = 2287.5, altitude_ft = 50561.5 },
+    { t_s = 20.0, velocity_fps = 2575.0, altitude_ft = 52148.4 },
+    { t_s = 30.0, velocity_fps = 2862.5, altitude_ft = 54614.3 },
+]
+[[fault]]
+kind = "channel-effectiveness"
+start_s = 10.0
+lambda = [1.0, 0.8, 1.0]
+[[fault]]
+kind = "sensor-noise"
+start_s = 5.0
+signal = "q"
+sigma = 0.05
+seed = 21
+"#,
+    )
+    .unwrap();
+    let path = dir.join("campaign.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"short-sample\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\", \"adaptive\"]\n[sample]\ncases = {draws}\nseed = 5\n\
+             [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nmin = 0.2\nmax = 1.0\n\
+             [[parameter]]\nname = \"fault_time_s\"\nset = \"fault[0].start_s\"\nmin = 5.0\nmax = 20.0\n"
+        ),
+    )
+    .unwrap();
+    path
 }

@@ -84,7 +84,7 @@ fn a_stuck_tail_holds_its_deflection_and_a_jammed_one_goes_to_its_angle() {
     let right = stuck.column("right_deg");
     let k = tick(10.0);
     // Before the fault the run is the baseline's, bit for bit (at its tick only the mask differs).
-    same_until(&stuck, &base, k);
+    same_until(&stuck, base, k);
     // From the fault on the right tail does not move; the left one keeps working.
     assert!(right[k + 1..].iter().all(|&r| r == right[k + 1]), "the stuck tail moved");
     assert!((right[k + 1] - right[k]).abs() < 0.05, "it stopped where it was");
@@ -307,7 +307,10 @@ fn a_controller_crash_restarts_warm_cold_or_not_as_the_fault_says() {
 
 #[test]
 fn a_hung_controller_under_the_hold_policy_and_a_crashed_monitor_are_survived_and_counted() {
-    let faults = "[[fault]]\nkind = \"controller-hang\"\nstart_s = 10.0\nduration_s = 1.0\n\
+    // The hang comes after the monitor's crash: the plant holds through it for ~1 s of wall
+    // time, in which the monitor's restart (0.2 s) is due; without it the flight's last 20 s
+    // (~0.1 s of wall time) could end before the monitor is back.
+    let faults = "[[fault]]\nkind = \"controller-hang\"\nstart_s = 25.0\nduration_s = 1.0\n\
                   [[fault]]\nkind = \"monitor-crash\"\nstart_s = 20.0\nrestart_after_s = 0.2\n";
     let (out, summary, o) = launch("hang-and-monitor", faults, "[bus]\non_controller_silent = \"hold\"\ncontroller_deadline_s = 0.1\n");
     // Flown to the end, but what the crashed monitor had not written is lost: the run says so

@@ -1,51 +1,151 @@
 //! Fault-injection campaigns: a grid or a seeded sample of scenario parameters × controller
-//! variants ([`spec`]), flown N at a time ([`runner`]), gathered into `campaign.csv`
-//! ([`table`]), `campaign.json` ([`CampaignMeta`]) and the report.
+//! variants ([`spec`]), planned into a folder of numbered cases ([`plan`]), flown case by case
+//! ([`case`]) by an engine — worker threads here ([`local`]) or a Slurm job array ([`slurm`]) —
+//! and gathered into `campaign.csv`, `campaign.json` and the report ([`gather`]).
 
-pub mod runner;
+pub mod case;
+pub mod gather;
+pub mod local;
+pub mod plan;
+pub mod progress;
+pub mod slurm;
 pub mod spec;
-pub mod table;
 
-pub use runner::Options;
-pub use simbus_shared::campaign::{CampaignMeta, Mode};
-use anyhow::Result;
-use simbus_shared::campaign::{FailedCase, ParameterMeta, SampleMeta};
+pub use simbus_shared::campaign::{CampaignMeta, Engine, Flight, Mode};
+use anyhow::{anyhow, Context, Result};
+use simbus_shared::campaign::{CampaignPlan, CaseFailure, EngineRun};
 use spec::Campaign;
-use std::sync::atomic::AtomicBool;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
 
-/// How a campaign run went.
-pub struct Done {
-    pub meta: CampaignMeta,
-    pub rows: usize,
+/// The engine a campaign runs on, with its settings.
+#[derive(Debug, Clone)]
+pub enum EngineOptions {
+    /// `jobs` cases at once on this machine.
+    Local { jobs: usize },
+    Slurm(slurm::Options),
 }
 
-/// Flies every unfinished case of `c` and gathers the folder: `campaign.csv`, `campaign.json`.
-pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
-    if opt.mode == Mode::InProcess {
-        runner::in_process_possible(c)?;
+pub struct Options {
+    pub out: PathBuf,
+    pub flight: Flight,
+    pub engine: EngineOptions,
+    /// The trio's binaries (default: `SIMBUS_BIN`, else this binary's folder).
+    pub bin: Option<PathBuf>,
+}
+
+/// What an engine's run flew.
+#[derive(Debug, Default)]
+pub struct Flown {
+    done: AtomicUsize,
+    failures: Mutex<Vec<CaseFailure>>,
+}
+
+impl Flown {
+    pub fn done(&self, n: usize) {
+        self.done.fetch_add(n, Ordering::SeqCst);
     }
-    let outcome = runner::run_cases(c, opt, stop)?;
-    let rows = table::write(c, &opt.out)?;
-    let per_minute = if outcome.wall_s > 0.0 { outcome.flown as f64 / outcome.wall_s * 60.0 } else { 0.0 };
-    let meta = CampaignMeta {
-        name: c.file.name.clone(),
-        description: c.file.description.clone(),
-        campaign_file: c.path.display().to_string(),
-        base: c.base_path.display().to_string(),
-        controllers: c.file.controllers.clone(),
-        parameters: c.file.parameters.iter().map(|p| ParameterMeta { name: p.name.clone(), set: p.set.list().iter().map(|s| s.to_string()).collect() }).collect(),
-        sample: c.file.sample.as_ref().map(|s| SampleMeta { cases: s.cases, seed: s.seed }),
-        mode: opt.mode,
-        cases: c.cases.len(),
-        finished: rows,
-        finished_before_this_run: outcome.finished_before,
-        flown_this_run: outcome.flown,
-        failed: outcome.failed.iter().map(|(case, error)| FailedCase { case: case.clone(), error: error.clone() }).collect(),
-        interrupted: outcome.interrupted,
-        jobs: opt.jobs,
-        wall_s: outcome.wall_s,
-        cases_per_minute: per_minute,
+
+    pub fn failed(&self, f: CaseFailure) {
+        self.failures.lock().unwrap().push(f);
+    }
+
+    pub fn count(&self) -> usize {
+        self.done.load(Ordering::SeqCst)
+    }
+
+    pub fn failures(&self) -> usize {
+        self.failures.lock().unwrap().len()
+    }
+}
+
+/// How a campaign run went: the gathered `campaign.json`, and whether this run flew anything
+/// (its `last_run` is then this run's).
+pub struct Done {
+    pub meta: CampaignMeta,
+    pub flew: bool,
+}
+
+/// Plans `c` into `out` (`simbus plan --out`); returns the folder's absolute path.
+pub fn plan_folder(c: &Campaign, out: &Path, flight: Flight) -> Result<PathBuf> {
+    let dir = absolute_folder(out)?;
+    let _lock = Lock::hold(&dir)?;
+    slurm::refuse_live_jobs(&dir)?;
+    plan::plan(c, &dir, flight)?;
+    Ok(dir)
+}
+
+fn absolute_folder(out: &Path) -> Result<PathBuf> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::canonicalize(out).with_context(|| format!("{}", out.display()))
+}
+
+/// Plans `c` into the folder, flies its unfinished cases on the engine, and gathers the folder.
+pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
+    // Slurm's tasks find the folder from any node: by its absolute path.
+    let dir = absolute_folder(&opt.out)?;
+    let _lock = Lock::hold(&dir)?;
+    slurm::refuse_live_jobs(&dir)?;
+    let plan = plan::plan(c, &dir, opt.flight)?;
+    let todo: Vec<usize> = plan.cases.iter().filter(|k| case::finished(&dir, k).is_none()).map(|k| k.index).collect();
+    let finished_before = plan.cases.len() - todo.len();
+    if todo.is_empty() {
+        eprintln!("all {} cases finished before: nothing to fly", plan.cases.len());
+    }
+    let started = Instant::now();
+    let (flown, jobs, slurm_jobs) = match &opt.engine {
+        _ if todo.is_empty() => (Flown::default(), None, Vec::new()),
+        EngineOptions::Local { jobs } => (local::fly(&dir, &plan, &todo, *jobs, opt.bin.clone(), stop)?, Some(*jobs), Vec::new()),
+        EngineOptions::Slurm(s) => {
+            let (flown, ids) = slurm::fly(&dir, &plan, &todo, s, opt.bin.as_deref(), stop)?;
+            (flown, s.limit, ids)
+        }
     };
-    simbus_shared::files::write_json(&opt.out.join("campaign.json"), &meta)?;
-    Ok(Done { meta, rows })
+    let wall_s = started.elapsed().as_secs_f64();
+    let engine = match opt.engine {
+        EngineOptions::Local { .. } => Engine::Local,
+        EngineOptions::Slurm(_) => Engine::Slurm,
+    };
+    let run = EngineRun {
+        engine,
+        jobs,
+        finished_before,
+        flown: flown.count(),
+        failed: flown.failures(),
+        interrupted: stop.load(Ordering::SeqCst),
+        wall_s,
+        cases_per_minute: if wall_s > 0.0 { flown.count() as f64 / wall_s * 60.0 } else { 0.0 },
+        slurm_jobs,
+    };
+    // A run that flew nothing leaves the last engine run's record as it was.
+    let meta = gather::gather(&dir, &plan, (!todo.is_empty()).then_some(run))?;
+    Ok(Done { meta, flew: !todo.is_empty() })
+}
+
+/// Gathers a planned folder on its own (`simbus gather DIR`).
+pub fn gather_folder(dir: &Path) -> Result<CampaignMeta> {
+    let _lock = Lock::hold(dir)?;
+    let plan = CampaignPlan::read(dir).map_err(|e| anyhow!("{e} (plan the campaign into the folder first: simbus plan CAMPAIGN --out DIR)"))?;
+    gather::gather(dir, &plan, None)
+}
+
+/// One campaign runner a folder at a time: an advisory lock on `<dir>/campaign.lock`, held while
+/// it plans, flies and gathers (the cases' own flights take none).
+struct Lock {
+    _file: std::fs::File,
+}
+
+impl Lock {
+    fn hold(dir: &Path) -> Result<Self> {
+        use std::os::fd::AsRawFd;
+        let path = dir.join("campaign.lock");
+        let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).with_context(|| format!("opening {}", path.display()))?;
+        // SAFETY: flock on a descriptor we own; the lock goes with the file.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+            return Err(anyhow!("{}: another simbus campaign is running on this folder; wait for it or stop it first", dir.display()));
+        }
+        Ok(Self { _file: file })
+    }
 }

@@ -1,11 +1,12 @@
-//! `campaign.csv`: one row a finished case, in the campaign's order, columns named for what they
-//! hold. Only what the flight determines goes in (no wall-clock times), so the same cases give the
-//! same file however many ran at once and on whichever engine; timings go to `campaign.json`.
+//! Gathering a planned folder, whichever engine flew it: `campaign.csv` — one row a finished
+//! case, in the plan's order, columns named for what they hold — and `campaign.json`
+//! ([`CampaignMeta`]): what finished, what failed (each case's `failure.json`) and what is
+//! missing. Only what the flight determines goes in the table (no wall-clock times), so the same
+//! cases give the same file however many ran at once and on whichever engine.
 
-use super::runner::finished;
-use super::spec::Campaign;
+use super::case::finished;
 use anyhow::{Context, Result};
-use simbus_shared::campaign::columns;
+use simbus_shared::campaign::{columns, CampaignMeta, CampaignPlan, CaseFailure, EngineRun, FailedCase};
 use simbus_shared::summary::Summary;
 use std::path::Path;
 
@@ -13,8 +14,11 @@ fn opt<T: ToString>(v: Option<T>) -> String {
     v.map_or(String::new(), |x| x.to_string())
 }
 
+/// How a column's cell is read from a case's summary.
+pub type Cell = fn(&Summary) -> String;
+
 /// Columns taken from each case's summary: (column, its cell).
-pub const SUMMARY_COLUMNS: &[(&str, fn(&Summary) -> String)] = &[
+pub const SUMMARY_COLUMNS: &[(&str, Cell)] = &[
     (columns::COMPLETED, |s| s.completed.to_string()),
     ("diverged", |s| s.diverged.to_string()),
     (columns::DIVERGED_AT_S, |s| opt(s.diverged_at_s)),
@@ -38,20 +42,27 @@ pub const SUMMARY_COLUMNS: &[(&str, fn(&Summary) -> String)] = &[
     ("commands_delayed", |s| s.commands_delayed.to_string()),
 ];
 
-/// Writes `<out>/campaign.csv`; returns the number of rows.
-pub fn write(campaign: &Campaign, out: &Path) -> Result<usize> {
-    let path = out.join("campaign.csv");
-    let tmp = out.join("campaign.csv.tmp");
+/// Writes `campaign.csv` and `campaign.json` of the plan in `dir`. `last_run` is the engine run
+/// that just ended; without one (a gathering on its own) the previous `campaign.json`'s is kept.
+pub fn gather(dir: &Path, plan: &CampaignPlan, last_run: Option<EngineRun>) -> Result<CampaignMeta> {
+    let path = dir.join("campaign.csv");
+    let tmp = dir.join("campaign.csv.tmp");
     let mut w = csv::Writer::from_path(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
     let mut header = vec![columns::CASE.to_string(), columns::CONTROLLER.to_string()];
-    header.extend(campaign.parameter_names().iter().map(|s| s.to_string()));
+    header.extend(plan.campaign.parameters.iter().map(|p| p.name.clone()));
     header.extend(SUMMARY_COLUMNS.iter().map(|(c, _)| c.to_string()));
     w.write_record(&header)?;
-    let mut rows = 0;
-    for case in &campaign.cases {
-        let Some(record) = finished(out, case) else { continue };
+    let (mut rows, mut failed, mut missing) = (0, Vec::new(), Vec::new());
+    for case in &plan.cases {
+        let Some(record) = finished(dir, case) else {
+            match CaseFailure::read(&CampaignPlan::case_dir(dir, case)) {
+                Ok(f) => failed.push(FailedCase { case: case.id.clone(), error: f.error, log: f.log }),
+                Err(_) => missing.push(case.id.clone()),
+            }
+            continue;
+        };
         let mut row = vec![case.id.clone(), case.controller.name().to_string()];
-        row.extend(case.values.iter().map(|v| v.cell()));
+        row.extend(case.values.iter().cloned());
         row.extend(SUMMARY_COLUMNS.iter().map(|(_, cell)| cell(&record.summary)));
         w.write_record(&row)?;
         rows += 1;
@@ -59,5 +70,8 @@ pub fn write(campaign: &Campaign, out: &Path) -> Result<usize> {
     w.flush()?;
     drop(w);
     std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
-    Ok(rows)
+    let last_run = last_run.or_else(|| CampaignMeta::read(dir).ok().and_then(|m| m.last_run));
+    let meta = CampaignMeta { campaign: plan.campaign.clone(), mode: plan.flight.mode, cases: plan.cases.len(), finished: rows, failed, missing, last_run };
+    simbus_shared::files::write_json(&dir.join("campaign.json"), &meta).with_context(|| format!("writing {}", dir.join("campaign.json").display()))?;
+    Ok(meta)
 }

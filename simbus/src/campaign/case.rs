@@ -1,0 +1,178 @@
+//! One case of a planned folder, flown into `cases/<id>/`: the code every engine runs, the local
+//! engine on its worker threads, a Slurm task through `simbus run-case DIR INDEX`.
+//!
+//! A case's folder holds `scenario.toml` (a copy of the plan's), the run folder `run/`, the
+//! launcher's messages `launcher.log`, and — written last, by rename, once the run left its
+//! summary — `case.json` ([`CaseRecord`]). A case with a `case.json` of this very case is
+//! finished and never flown again; any other case folder is an interrupted or failed one and is
+//! cleared and flown again. A flight that fails leaves `failure.json` ([`CaseFailure`]).
+
+use crate::run::{run, Placement, RunOptions};
+use crate::{design, in_process};
+use anyhow::{anyhow, bail, Context, Result};
+use control::schedule::Schedule;
+use sim::fly::{write_summary, Prepared};
+use sim::sink::{CsvFile, Discard, Sink};
+use simbus_shared::campaign::{CampaignPlan, CaseFailure, CaseRecord, Mode, PlannedCase};
+use simbus_shared::files;
+use simbus_shared::status::RunExit;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// The record a finished case left, if it has one and it is of this very case: the plan's
+/// scenario (an edited campaign or base scenario makes its cases new ones) and controller.
+pub fn finished(dir: &Path, case: &PlannedCase) -> Option<CaseRecord> {
+    let folder = CampaignPlan::case_dir(dir, case);
+    let record = CaseRecord::read(&folder.join("case.json")).ok()?;
+    let flown = std::fs::read_to_string(folder.join("scenario.toml")).ok()?;
+    let planned = std::fs::read_to_string(CampaignPlan::scenario_path(dir, case)).ok()?;
+    (flown == planned && record.controller == case.controller).then_some(record)
+}
+
+/// The plan's schedules, each read from `schedules/` once (in-process cases use them; trios
+/// are given the file).
+#[derive(Default)]
+pub struct Schedules {
+    loaded: Mutex<BTreeMap<String, Arc<Schedule>>>,
+}
+
+impl Schedules {
+    fn get(&self, dir: &Path, case: &PlannedCase, p: &Prepared) -> Result<Arc<Schedule>> {
+        if let Some(s) = self.loaded.lock().unwrap().get(&case.schedule) {
+            return Ok(s.clone());
+        }
+        let s = Arc::new(design::load(p, &dir.join("schedules").join(&case.schedule))?);
+        self.loaded.lock().unwrap().insert(case.schedule.clone(), s.clone());
+        Ok(s)
+    }
+}
+
+/// Where a case's processes run and which binaries they are.
+#[derive(Debug, Clone)]
+pub struct Host {
+    pub placement: Placement,
+    /// The trio's binaries (default: `SIMBUS_BIN`, else this binary's folder).
+    pub bin: Option<PathBuf>,
+}
+
+/// How a case's flight ended.
+#[derive(Debug)]
+pub enum CaseEnd {
+    /// Flown; its record written.
+    Finished(Box<CaseRecord>),
+    /// Finished before: not flown again.
+    AlreadyFinished,
+    /// Stopped (Ctrl-C, scancel) before it finished; nothing recorded.
+    Stopped,
+    /// It did not finish; `failure.json` says why.
+    Failed(CaseFailure),
+}
+
+/// Flies case `index` of the plan in `dir` unless it is finished.
+pub fn fly(dir: &Path, plan: &CampaignPlan, index: usize, host: &Host, schedules: &Schedules, stop: &AtomicBool) -> Result<CaseEnd> {
+    let case = plan.case(dir, index).map_err(anyhow::Error::msg)?;
+    if finished(dir, case).is_some() {
+        return Ok(CaseEnd::AlreadyFinished);
+    }
+    let folder = CampaignPlan::case_dir(dir, case);
+    prepare_folder(&folder)?;
+    let started = Instant::now();
+    match flight(dir, plan, case, host, schedules, stop) {
+        // A flight stopped from outside can fail on its way down (its processes signalled too).
+        Ok(None) => Ok(CaseEnd::Stopped),
+        Err(_) if stop.load(Ordering::SeqCst) => Ok(CaseEnd::Stopped),
+        Ok(Some((exit, summary))) => {
+            let record = CaseRecord { case: case.id.clone(), controller: case.controller, values: case.values.clone(), mode: plan.flight.mode, exit, wall_s: started.elapsed().as_secs_f64(), summary };
+            files::write_json(&folder.join("case.json"), &record)?;
+            Ok(CaseEnd::Finished(Box::new(record)))
+        }
+        Err(e) => {
+            let log = folder.join("launcher.log");
+            let failure = CaseFailure { case: case.id.clone(), index, error: format!("{e:#}"), log: log.exists().then(|| log.display().to_string()) };
+            files::write_json(&folder.join(CaseFailure::FILE), &failure)?;
+            Ok(CaseEnd::Failed(failure))
+        }
+    }
+}
+
+/// Clears what an interrupted or failed flight left (a record this version cannot read is set
+/// aside, never deleted) and copies in the plan's scenario.
+fn prepare_folder(folder: &Path) -> Result<()> {
+    if folder.exists() {
+        set_aside_unreadable(folder)?;
+    }
+    if folder.exists() {
+        std::fs::remove_dir_all(folder).with_context(|| format!("clearing the interrupted case {}", folder.display()))?;
+    }
+    std::fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))
+}
+
+/// The flight itself: Ok(None) when it was stopped.
+fn flight(dir: &Path, plan: &CampaignPlan, case: &PlannedCase, host: &Host, schedules: &Schedules, stop: &AtomicBool) -> Result<Option<(RunExit, simbus_shared::summary::Summary)>> {
+    let folder = CampaignPlan::case_dir(dir, case);
+    let scenario = folder.join("scenario.toml");
+    let planned = CampaignPlan::scenario_path(dir, case);
+    std::fs::copy(&planned, &scenario).with_context(|| format!("copying the planned scenario {}", planned.display()))?;
+    let run_dir = folder.join("run");
+    let lean = plan.flight.lean;
+    match plan.flight.mode {
+        Mode::InProcess => {
+            let p = Prepared::load(&scenario)?;
+            let schedule = schedules.get(dir, case, &p)?;
+            std::fs::create_dir_all(&run_dir)?;
+            let mut sink: Box<dyn Sink> = if lean { Box::new(Discard) } else { Box::new(CsvFile::create(&run_dir.join("trajectory.csv"))?) };
+            let summary = in_process::fly(&p, &schedule, Some(case.controller), sink.as_mut())?;
+            write_summary(&run_dir, &summary)?;
+            Ok(Some((RunExit::of(&summary), summary)))
+        }
+        Mode::Trio => {
+            let o = RunOptions {
+                controller_cmd: None,
+                scenario,
+                controller: Some(case.controller),
+                out: Some(run_dir),
+                in_process: false,
+                viewers: Vec::new(),
+                no_recording: !plan.flight.record,
+                monitor_mode: None,
+                pace: None,
+                max_restarts: 3,
+                placement: host.placement,
+                schedule: Some(dir.join("schedules").join(&case.schedule)),
+                bin: host.bin.clone(),
+                log: Some(folder.join("launcher.log")),
+                no_trajectory: lean,
+                // The case's folder was cleared: its run folder is new.
+                force: false,
+                max_trajectory_bytes: crate::run::MAX_TRAJECTORY_BYTES,
+            };
+            let ended = run(&o, stop)?;
+            if stop.load(Ordering::SeqCst) {
+                return Ok(None);
+            }
+            match ended.summary {
+                Some(s) => Ok(Some((ended.exit, s))),
+                None => bail!("no summary (the run {}): {}", ended.exit.name(), ended.message.unwrap_or_default()),
+            }
+        }
+    }
+}
+
+/// A case folder whose `case.json` is there but not this version's (or damaged) holds a
+/// finished flight this runner cannot read: it is moved aside (`<id>.unreadable`, `.unreadable.2`,
+/// …) and said so, never deleted, before the case is flown again.
+fn set_aside_unreadable(dir: &Path) -> Result<()> {
+    let record = dir.join("case.json");
+    if !record.exists() {
+        return Ok(());
+    }
+    let Err(why) = CaseRecord::read(&record) else { return Ok(()) };
+    let name = dir.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let aside = (1..).map(|n| dir.with_file_name(if n == 1 { format!("{name}.unreadable") } else { format!("{name}.unreadable.{n}") })).find(|p| !p.exists()).ok_or_else(|| anyhow!("no free name beside {}", dir.display()))?;
+    std::fs::rename(dir, &aside).with_context(|| format!("setting aside {}", dir.display()))?;
+    eprintln!("unreadable case record: {why}; kept as {} and the case flown again", aside.display());
+    Ok(())
+}

@@ -1,0 +1,52 @@
+//! The local engine: a planned folder's unfinished cases on N worker threads of this process,
+//! each flying [`case::fly`] — a trio pinned to the worker's core, or the case in-process.
+//! Ctrl-C stops the running cases (each supervisor sees the stop) and keeps every finished one.
+
+use super::case::{self, CaseEnd, Host, Schedules};
+use super::{progress, Flown};
+use crate::run::Placement;
+use anyhow::Result;
+use simbus_shared::campaign::CampaignPlan;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+
+/// Flies the cases `todo` (indices of the plan) `jobs` at a time.
+pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, bin: Option<PathBuf>, stop: &AtomicBool) -> Result<Flown> {
+    let bar = progress::bar(plan, plan.cases.len() - todo.len());
+    let queue = Mutex::new(todo.iter().copied());
+    let flown = Flown::default();
+    let schedules = Schedules::default();
+    std::thread::scope(|scope| {
+        for job in 0..jobs.max(1) {
+            let (queue, flown, bar, schedules, bin) = (&queue, &flown, &bar, &schedules, bin.clone());
+            scope.spawn(move || {
+                let host = Host { placement: Placement::Core(job), bin };
+                loop {
+                    if stop.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let Some(index) = queue.lock().unwrap().next() else { break };
+                    let id = &plan.cases[index].id;
+                    match case::fly(dir, plan, index, &host, schedules, stop) {
+                        Ok(CaseEnd::Finished(_) | CaseEnd::AlreadyFinished) => {
+                            flown.done(1);
+                            bar.case_done(id);
+                        }
+                        Ok(CaseEnd::Stopped) => {}
+                        Ok(CaseEnd::Failed(f)) => {
+                            bar.case_failed(id, &f.error);
+                            flown.failed(f);
+                        }
+                        Err(e) => {
+                            bar.case_failed(id, &format!("{e:#}"));
+                            flown.failed(simbus_shared::campaign::CaseFailure { case: id.clone(), index, error: format!("{e:#}"), log: None });
+                        }
+                    }
+                }
+            });
+        }
+    });
+    bar.end(stop.load(Ordering::SeqCst));
+    Ok(flown)
+}

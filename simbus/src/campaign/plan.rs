@@ -1,0 +1,86 @@
+//! Planning: a campaign expanded into a folder that any engine flies case by case.
+//!
+//! ```text
+//! <dir>/plan.json            the cases, numbered 0…N−1 (CampaignPlan), written last
+//! <dir>/plan/<id>.toml       each case's scenario
+//! <dir>/schedules/<key>.json one schedule per aircraft (weight, limits), designed here
+//! ```
+//!
+//! Every case is validated, and its command checked against its aircraft's schedule, before the
+//! plan is written: a folder with a `plan.json` holds only cases that can fly.
+
+use super::spec::{Campaign, Case};
+use crate::{design, in_process};
+use anyhow::{anyhow, Context, Result};
+use simbus_shared::campaign::{CampaignAbout, CampaignPlan, Flight, Mode, ParameterMeta, PlannedCase, SampleMeta, PLAN_FORMAT};
+use simbus_shared::files;
+use simbus_shared::scenario::Scenario;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The schedule file (under `schedules/`) of a scenario's aircraft.
+fn schedule_name(s: &Scenario) -> String {
+    format!("{}-{}.json", s.aircraft.weight_lb, s.aircraft.limits.name())
+}
+
+/// What the campaign is, as the plan and `campaign.json` state it.
+pub fn about(c: &Campaign) -> CampaignAbout {
+    CampaignAbout {
+        name: c.file.name.clone(),
+        description: c.file.description.clone(),
+        campaign_file: absolute(&c.path),
+        base: absolute(&c.base_path),
+        controllers: c.file.controllers.clone(),
+        parameters: c.file.parameters.iter().map(|p| ParameterMeta { name: p.name.clone(), set: p.set.list().iter().map(|s| s.to_string()).collect() }).collect(),
+        sample: c.file.sample.as_ref().map(|s| SampleMeta { cases: s.cases, seed: s.seed }),
+    }
+}
+
+fn absolute(p: &Path) -> String {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf()).display().to_string()
+}
+
+/// Plans `campaign` into `dir`: designs each aircraft's schedule, checks every case against it
+/// (and, in-process, that no case needs a process), writes the scenarios, then `plan.json`.
+/// A folder planned before is planned again: cases whose scenario changed are new cases.
+pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignPlan> {
+    let schedules = dir.join("schedules");
+    let scenarios = dir.join("plan");
+    for d in [&schedules, &scenarios] {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+    }
+    let mut designed: BTreeMap<String, control::schedule::Schedule> = BTreeMap::new();
+    let mut cases = Vec::with_capacity(campaign.cases.len());
+    for (index, case) in campaign.cases.iter().enumerate() {
+        let p = case.prepared()?;
+        if flight.mode == Mode::InProcess {
+            in_process::refuse_process_faults(&p).with_context(|| format!("case {}: fly the campaign with --mode trio", case.id))?;
+        }
+        let name = schedule_name(&p.scenario);
+        if !designed.contains_key(&name) {
+            let d = design::design(&p);
+            d.write(&schedules.join(&name))?;
+            designed.insert(name.clone(), d.schedule);
+        }
+        design::check_coverage(&p, &designed[&name]).with_context(|| format!("case {}", case.id))?;
+        cases.push(planned(index, case, name));
+    }
+    for (case, planned) in campaign.cases.iter().zip(&cases) {
+        write_if_changed(&CampaignPlan::scenario_path(dir, planned), &case.scenario_text)?;
+    }
+    let plan = CampaignPlan { format: PLAN_FORMAT, campaign: about(campaign), flight, cases };
+    files::write_json(&dir.join(CampaignPlan::FILE), &plan).with_context(|| format!("writing the plan into {}", dir.display()))?;
+    Ok(plan)
+}
+
+fn planned(index: usize, case: &Case, schedule: String) -> PlannedCase {
+    PlannedCase { index, id: case.id.clone(), controller: case.controller, values: case.values.iter().map(|v| v.cell()).collect(), schedule }
+}
+
+/// A scenario file is rewritten only when it changed: a Slurm task may be reading it.
+fn write_if_changed(path: &Path, text: &str) -> Result<()> {
+    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
+        return Ok(());
+    }
+    files::write_atomic(path, text.as_bytes()).map_err(|e| anyhow!("writing a case's scenario: {e}"))
+}
