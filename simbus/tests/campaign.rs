@@ -187,6 +187,14 @@ fn a_planned_folder_flies_case_by_case_and_gathers_whatever_is_there() {
         assert!(cmd(&["run-case", out.to_str().unwrap(), i]).status.success());
     }
     assert!(cmd(&["gather", out.to_str().unwrap()]).status.success());
+    // Slurm's options without the Slurm engine, and the Slurm engine without Slurm's commands,
+    // are refused with the reason.
+    let o = cmd(&["campaign", c.to_str().unwrap(), "--out", out.to_str().unwrap(), "--partition", "short"]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("--partition is for --engine slurm"), "{e}");
+    let o = Command::new(&simbus).args(["campaign", c.to_str().unwrap(), "--out", dir.join("no-slurm").to_str().unwrap(), "--engine", "slurm", "--mode", "in-process"]).env("SIMBUS_BIN", bin_dir()).env("PATH", "/nonexistent").output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("sbatch is not on PATH"), "{e}");
     let o = campaign_sh(&c, &local, 2).args(["--mode", "in-process"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read(&out.join("campaign.csv")), read(&local.join("campaign.csv")));

@@ -82,8 +82,14 @@ fn the_seeded_tail_damage_sample_flown_on_slurm_gives_the_local_engines_table() 
     let (local, slurm) = (dir.join("local"), dir.join("slurm"));
     let flight = ["--mode", "in-process", "--lean"];
     ok(&campaign_sh(&cluster, &c, &local, &flight).args(["--jobs", "2"]).output().unwrap());
-    let log = ok(&campaign_sh(&cluster, &c, &slurm, &flight).args(["--engine", "slurm"]).output().unwrap());
+    // Slurm's options reach sbatch: the partition, each task's time limit, any other argument.
+    let slurm_args = ["--engine", "slurm", "--partition", "debug", "--time", "10:00", "--sbatch-arg=--comment=simbus-test"];
+    let log = ok(&campaign_sh(&cluster, &c, &slurm, &flight).args(slurm_args).output().unwrap());
     assert!(log.contains("submitted 90 cases as Slurm job"), "{log}");
+    let done = read(&cluster.dir.join("jobcomp.txt"));
+    let tasks: Vec<&str> = done.lines().filter(|l| l.contains(&format!("WorkDir={} ", slurm.display()))).collect();
+    assert_eq!(tasks.len(), 90, "{done}");
+    assert!(tasks.iter().all(|l| l.contains("Partition=debug") && l.contains("TimeLimit=10 ")), "{}", tasks[0]);
     let table = read(&slurm.join("campaign.csv"));
     assert_eq!(table.lines().count(), 91);
     assert_eq!(table, read(&local.join("campaign.csv")));
@@ -94,7 +100,7 @@ fn the_seeded_tail_damage_sample_flown_on_slurm_gives_the_local_engines_table() 
     let task_log = read(&slurm.join("slurm").join(format!("{job}_89.log")));
     assert!(task_log.contains("case adaptive-only__s00029: completed") || task_log.contains("case adaptive-only__s00029: lost"), "{task_log}");
     // A rerun of a finished campaign submits nothing.
-    let log = ok(&campaign_sh(&cluster, &c, &slurm, &flight).args(["--engine", "slurm"]).output().unwrap());
+    let log = ok(&campaign_sh(&cluster, &c, &slurm, &flight).args(slurm_args).output().unwrap());
     assert!(log.contains("all 90 cases finished before") && !log.contains("submitted"), "{log}");
 }
 

@@ -191,17 +191,23 @@ fn write_task_script(dir: &Path, exe: &Path, bin: &Path) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// Submits the cases `todo`, one array per `MaxArraySize` block of indices; returns the tasks.
-fn submit(dir: &Path, plan: &CampaignPlan, todo: &[usize], opt: &Options, script: &Path) -> Result<Vec<Task>> {
-    let block = max_array_size().max(1);
+/// The cases `todo` as arrays of task ids below `max_array_size`: (offset, task ids), case
+/// `offset + task` for each.
+fn blocks(todo: &[usize], max_array_size: usize) -> BTreeMap<usize, Vec<usize>> {
+    let block = max_array_size.max(1);
     let mut by_block: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
     for &i in todo {
-        by_block.entry(i / block * block).or_default().push(i);
+        let offset = i / block * block;
+        by_block.entry(offset).or_default().push(i - offset);
     }
+    by_block
+}
+
+/// Submits the cases `todo`, one array per `MaxArraySize` block of indices; returns the tasks.
+fn submit(dir: &Path, plan: &CampaignPlan, todo: &[usize], opt: &Options, script: &Path) -> Result<Vec<Task>> {
     let mut jobs = Jobs::default();
     let mut submitted = Vec::with_capacity(todo.len());
-    for (offset, indices) in by_block {
-        let tasks: Vec<usize> = indices.iter().map(|i| i - offset).collect();
+    for (offset, tasks) in blocks(todo, max_array_size()) {
         let array = array_spec(&tasks) + &opt.limit.map_or(String::new(), |n| format!("%{n}"));
         let mut cmd = Command::new("sbatch");
         cmd.args(["--parsable", "--job-name", &format!("simbus-{}", plan.campaign.name), "--array", &array]);
@@ -223,7 +229,7 @@ fn submit(dir: &Path, plan: &CampaignPlan, todo: &[usize], opt: &Options, script
         if job_id.is_empty() || !job_id.chars().all(|c| c.is_ascii_digit()) {
             bail!("sbatch printed {:?}, not a job id", stdout.trim());
         }
-        submitted.extend(indices.iter().map(|&index| Task { index, job: job_id.clone(), task: index - offset, done: false, failed: false, ended_at: None }));
+        submitted.extend(tasks.iter().map(|&task| Task { index: offset + task, job: job_id.clone(), task, done: false, failed: false, ended_at: None }));
         jobs.jobs.push(Submission { job_id, offset, array });
         // Recorded at once: a runner killed now still lets the next run see the live job.
         simbus_shared::files::write_json(&jobs_file(dir), &jobs)?;
@@ -395,6 +401,12 @@ mod tests {
         assert_eq!(array_spec(&[0, 1, 2, 3, 7, 9, 10, 11, 12]), "0-3,7,9-12");
         assert_eq!(array_spec(&[5]), "5");
         assert_eq!(array_spec(&[]), "");
+    }
+
+    #[test]
+    fn cases_beyond_max_array_size_go_in_further_arrays_with_their_offset() {
+        let b = blocks(&[3, 1000, 1001, 2500], 1001);
+        assert_eq!(b.into_iter().collect::<Vec<_>>(), [(0, vec![3, 1000]), (1001, vec![0]), (2002, vec![498])]);
     }
 
     #[test]
