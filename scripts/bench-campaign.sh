@@ -24,6 +24,8 @@ cases="${1:-12}"
 cargo build -q --release -p simbus -p plant-proc -p controller-proc -p monitor-proc
 bin="$CARGO_TARGET_DIR/release"
 work=$(mktemp -d /tmp/simbus-bench-campaign.XXXXXX)
+# The Slurm table's munged runs as the munge user: it must be able to enter the folder.
+chmod 755 "$work"
 cluster=""
 cleanup() {
     [ -z "$cluster" ] || scripts/slurm-node.sh stop "$cluster"

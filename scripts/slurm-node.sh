@@ -87,6 +87,10 @@ start_munge() {
     chown munge:munge "$dir/munge"
     # munged refuses a socket folder others cannot enter (mode 700: "Socket is inaccessible").
     chmod 755 "$dir/munge"
+    if ! runuser -u munge -- test -x "$dir/munge"; then
+        echo "$0: the munge user cannot enter $dir/munge (a folder above it is not searchable by others, as mktemp -d's are): start the cluster in a folder others can enter" >&2
+        exit 1
+    fi
     running "$dir/munge/munged.pid" && return
     runuser -u munge -- /usr/sbin/munged --socket="$dir/munge/munge.socket" --pid-file="$dir/munge/munged.pid" \
         --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed" --force
