@@ -40,7 +40,8 @@ struct Cli {
     #[arg(long)]
     out: PathBuf,
     /// Rerun sink: save[=FILE] (default FILE: <out>/recording.rrd), spawn (a viewer from PATH),
-    /// connect[=URL] (a running viewer; default rerun+http://127.0.0.1:9876/proxy), or none.
+    /// connect[=URL] (a running viewer; default rerun+http://127.0.0.1:9876/proxy), web[=PORT]
+    /// (Rerun's web viewer served on localhost:PORT, default 9090, the stream on PORT+1), or none.
     /// Repeat to combine, e.g. --viewer spawn --viewer save.
     #[arg(long = "viewer", value_name = "SINK", default_value = "save")]
     viewer: Vec<String>,
@@ -102,7 +103,8 @@ fn sinks(values: &[String], out: &Path) -> Result<Vec<Sink>> {
             ("spawn", None) => Sink::Spawn,
             ("connect", None) => Sink::Connect(recorder::local_url(recorder::DEFAULT_PORT)),
             ("connect", Some(url)) => Sink::Connect(url.to_owned()),
-            _ => bail!("--viewer {s}: expected save[=FILE], spawn, connect[=URL] or none"),
+            ("web", _) => Sink::Web(simbus_shared::viewer::web_port(s).map_err(anyhow::Error::msg)?.expect("a web value")),
+            _ => bail!("--viewer {s}: expected save[=FILE], spawn, connect[=URL], web[=PORT] or none"),
         });
     }
     if values.iter().any(|s| s == "none") && !v.is_empty() {

@@ -55,7 +55,10 @@ fn connecting_where_no_viewer_listens_is_refused_at_once() {
 fn an_unknown_sink_or_none_with_another_is_refused() {
     let (code, e) = monitor(&["--viewer", "screen"], None);
     assert_eq!(code, Some(2));
-    assert!(e.contains("expected save[=FILE], spawn, connect[=URL] or none"), "{e}");
+    assert!(e.contains("expected save[=FILE], spawn, connect[=URL], web[=PORT] or none"), "{e}");
+    let (code, e) = monitor(&["--viewer", "web=80"], None);
+    assert_eq!(code, Some(2));
+    assert!(e.contains("--viewer web=80: a port from 1024 to 65534"), "{e}");
     let (code, e) = monitor(&["--viewer", "none", "--viewer", "save"], None);
     assert_eq!(code, Some(2));
     assert!(e.contains("cannot be combined"), "{e}");

@@ -12,6 +12,7 @@ pub mod args;
 #[cfg(feature = "bus")]
 pub mod bus;
 pub mod campaign;
+pub mod viewer;
 pub mod files;
 pub mod interface;
 pub mod run_folder;

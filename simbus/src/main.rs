@@ -80,7 +80,8 @@ struct RunArgs {
     #[arg(long)]
     in_process: bool,
     /// Where the monitor streams besides <out>/recording.rrd: spawn (a viewer), connect[=URL]
-    /// (a running one), save[=FILE], or none (no recording at all). Repeatable.
+    /// (a running one), web[=PORT] (Rerun's web viewer served on localhost:PORT, default 9090,
+    /// for a browser), save[=FILE], or none (no recording at all). Repeatable.
     #[arg(long = "viewer", value_name = "SINK")]
     viewers: Vec<String>,
     /// record (the plant waits for the monitor: nothing lost) or live (it never waits).
