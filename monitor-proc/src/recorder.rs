@@ -57,10 +57,7 @@ type WebServer = Box<dyn std::any::Any + Send>;
 /// 160 s paper run (~25 MB of recording) many times over; past it the oldest data is dropped.
 pub const WEB_HISTORY_BYTES: u64 = 512 * 1024 * 1024;
 
-/// The URL of a viewer on this machine at `port`.
-pub fn local_url(port: u16) -> String {
-    format!("rerun+http://127.0.0.1:{port}/proxy")
-}
+pub use simbus_shared::viewer::local_url;
 
 /// One tick as the monitor records it.
 #[derive(Debug, Clone, Copy)]
@@ -224,7 +221,7 @@ pub fn preflight(sinks: &[Sink]) -> Result<()> {
     for s in sinks {
         match s {
             Sink::Spawn if !listening(&format!("127.0.0.1:{DEFAULT_PORT}")) => {
-                if !on_path("rerun") {
+                if !simbus_shared::files::on_path("rerun") {
                     bail!("--viewer spawn: no `rerun` viewer on PATH; install the one matching this SDK with `pip install rerun-sdk==0.36.3`");
                 }
                 if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
@@ -262,10 +259,6 @@ fn spawn_viewer(port: u16) -> Result<()> {
         std::thread::sleep(Duration::from_millis(50));
     }
     Ok(())
-}
-
-fn on_path(exe: &str) -> bool {
-    std::env::var_os("PATH").is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(exe).is_file()))
 }
 
 /// A gRPC sink with nobody listening accepts everything and then blocks; say so at once instead.

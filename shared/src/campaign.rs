@@ -175,6 +175,16 @@ pub enum Engine {
     Slurm,
 }
 
+impl Engine {
+    /// Its name in messages, as on the command line: local, slurm.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Local => "local",
+            Engine::Slurm => "slurm",
+        }
+    }
+}
+
 /// A case that did not finish, and why.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

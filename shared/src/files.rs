@@ -1,11 +1,17 @@
 //! The JSON files one program writes and others read (`summary.json`, `monitor.json`,
 //! `campaign.json`, `case.json`): read with the file named in every error, and written
 //! atomically — to a file beside it, then renamed — so a reader never sees half a file, and a
-//! process killed mid-write leaves the previous version or none, never a torn one.
+//! process killed mid-write leaves the previous version or none, never a torn one. And whether
+//! a program the runs need is on PATH.
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::path::Path;
+
+/// Whether a program named `exe` is in one of PATH's folders.
+pub fn on_path(exe: &str) -> bool {
+    std::env::var_os("PATH").is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(exe).is_file()))
+}
 
 /// Reads `path` as a `what` ("simbus summary", "campaign.json", …); the error names the file.
 pub fn read_json<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T, String> {

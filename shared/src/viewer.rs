@@ -16,9 +16,14 @@ pub fn web_port(value: &str) -> Result<Option<u16>, String> {
     }
 }
 
+/// The address of a Rerun gRPC proxy (a viewer's, or the web sink's stream) on this machine.
+pub fn local_url(port: u16) -> String {
+    format!("rerun+http://127.0.0.1:{port}/proxy")
+}
+
 /// The stream's proxy address for the web viewer on `port`.
 pub fn web_stream_url(port: u16) -> String {
-    format!("rerun+http://127.0.0.1:{}/proxy", port + 1)
+    local_url(port + 1)
 }
 
 /// The address a browser opens: the viewer, told where the stream is (URL-encoded).

@@ -340,20 +340,13 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
     let m = &done.meta;
     if let (true, Some(r)) = (done.flew, &m.last_run) {
         let at = r.jobs.map_or(String::new(), |j| format!(" at {j} jobs"));
-        eprintln!("{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}", m.campaign.name, m.finished, m.cases, r.flown, r.cases_per_minute, engine_name(r.engine), out.join("campaign.csv").display());
+        eprintln!("{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}", m.campaign.name, m.finished, m.cases, r.flown, r.cases_per_minute, r.engine.name(), out.join("campaign.csv").display());
     }
     let code = report_gathered(&out, m)?;
     if done.flew && m.last_run.as_ref().is_some_and(|r| r.interrupted) {
         return Ok(ExitCode::from(RunExit::Interrupted.code()));
     }
     Ok(code)
-}
-
-fn engine_name(e: Engine) -> &'static str {
-    match e {
-        Engine::Local => "local",
-        Engine::Slurm => "slurm",
-    }
 }
 
 /// The report of what finished (also after an interruption), the failed and missing cases

@@ -1,7 +1,7 @@
 //! Campaigns as a user runs them: `scripts/campaign.sh` over real trios, in parallel and one by
 //! one, interrupted and resumed.
 
-use simbus_tests::{bin_dir, root};
+use simbus_tests::{bin_dir, finished_cases, processes, read_text as read, root};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -20,31 +20,6 @@ fn campaign_sh(campaign: &Path, out: &Path, jobs: usize) -> Command {
     let mut c = Command::new(root().join("scripts/campaign.sh"));
     c.arg(campaign).args(["--jobs", &jobs.to_string(), "--out"]).arg(out).env("SIMBUS_BIN", bin_dir()).current_dir(root());
     c
-}
-
-/// A running process, read from /proc.
-struct Process {
-    cmdline: String,
-}
-
-fn processes() -> Vec<Process> {
-    let mut v = Vec::new();
-    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else { continue };
-        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else { continue };
-        let cmdline = String::from_utf8_lossy(&cmdline).replace('\0', " ");
-        if pid != std::process::id() as i32 {
-            v.push(Process { cmdline });
-        }
-    }
-    v
-}
-
-fn finished_cases(out: &Path) -> Vec<PathBuf> {
-    let cases = std::fs::read_dir(out.join("cases")).into_iter().flatten().flatten().filter(|e| !e.file_name().to_string_lossy().contains(".unreadable"));
-    let mut v: Vec<PathBuf> = cases.map(|e| e.path().join("case.json")).filter(|p| p.exists()).collect();
-    v.sort();
-    v
 }
 
 #[test]
@@ -113,7 +88,7 @@ fn an_interrupted_campaign_resumes_without_flying_finished_cases_again() {
     let stamps: Vec<_> = before.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
     // No trio of the stopped case is left running.
     std::thread::sleep(Duration::from_millis(500));
-    let left: Vec<String> = processes().into_iter().filter(|p| p.cmdline.contains(&out.display().to_string())).map(|p| p.cmdline).collect();
+    let left: Vec<String> = processes().into_iter().map(|(_, cmdline)| cmdline).filter(|c| c.contains(&out.display().to_string())).collect();
     assert!(left.is_empty(), "processes left: {left:?}");
 
     let o = campaign_sh(&c, &out, 2).output().unwrap();
@@ -198,8 +173,4 @@ fn a_planned_folder_flies_case_by_case_and_gathers_whatever_is_there() {
     let o = campaign_sh(&c, &local, 2).args(["--mode", "in-process"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read(&out.join("campaign.csv")), read(&local.join("campaign.csv")));
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }

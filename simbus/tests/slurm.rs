@@ -2,7 +2,7 @@
 //! started and stopped by each test), the same cases as the local engine gives, a killed task
 //! reported with its case and log, a cancel and a resume that flies only what is missing.
 
-use simbus_tests::{bin_dir, root};
+use simbus_tests::{bin_dir, finished_cases, processes, read_text as read, root};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::Mutex;
@@ -66,10 +66,6 @@ fn ok(o: &Output) -> String {
     err
 }
 
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
 fn campaign_json(out: &Path) -> serde_json::Value {
     serde_json::from_str(&read(&out.join("campaign.json"))).unwrap()
 }
@@ -123,22 +119,7 @@ fn paper_sample(dir: &Path, draws: usize) -> PathBuf {
 
 /// The pids and command lines of running `simbus run-case` processes of `out`.
 fn run_cases(out: &Path) -> Vec<(i32, String)> {
-    let mut v = Vec::new();
-    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else { continue };
-        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else { continue };
-        let cmdline = String::from_utf8_lossy(&cmdline).replace('\0', " ");
-        if cmdline.contains("run-case") && cmdline.contains(&out.display().to_string()) {
-            v.push((pid, cmdline));
-        }
-    }
-    v
-}
-
-fn finished(out: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(out.join("cases")).into_iter().flatten().flatten().map(|e| e.path().join("case.json")).filter(|p| p.exists()).collect();
-    v.sort();
-    v
+    processes().into_iter().filter(|(_, c)| c.contains("run-case") && c.contains(&out.display().to_string())).collect()
 }
 
 fn wait_for(what: &str, limit: Duration, mut done: impl FnMut() -> bool) {
@@ -182,12 +163,12 @@ fn a_trio_campaign_on_slurm_reports_a_killed_task_survives_a_cancel_and_resumes_
     assert!(task_log.exists(), "{}", task_log.display());
 
     // Ctrl-C once two cases are finished: the array is cancelled, the finished cases stay.
-    wait_for("two finished cases", Duration::from_secs(120), || finished(&out).len() >= 2);
+    wait_for("two finished cases", Duration::from_secs(120), || finished_cases(&out).len() >= 2);
     assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGINT) }, 0);
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "{}", read(&log));
     assert!(read(&log).contains("scancel"), "{}", read(&log));
-    let before = finished(&out);
+    let before = finished_cases(&out);
     assert!((2..12).contains(&before.len()), "{} finished", before.len());
     let stamps: Vec<SystemTime> = before.iter().map(|p| std::fs::metadata(p).unwrap().modified().unwrap()).collect();
     let live = cluster.squeue(&["-h", "-t", "pending,running"]);

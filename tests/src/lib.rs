@@ -150,3 +150,31 @@ seed = 21
     .unwrap();
     path
 }
+
+/// The running processes but this one, from /proc: (pid, command line with spaces between the
+/// arguments).
+pub fn processes() -> Vec<(i32, String)> {
+    let mut v = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else { continue };
+        if pid != std::process::id() as i32 {
+            v.push((pid, String::from_utf8_lossy(&cmdline).replace('\0', " ")));
+        }
+    }
+    v
+}
+
+/// The `case.json` of every finished case of a campaign folder, sorted (cases set aside as
+/// `.unreadable` left out).
+pub fn finished_cases(out: &Path) -> Vec<PathBuf> {
+    let cases = std::fs::read_dir(out.join("cases")).into_iter().flatten().flatten().filter(|e| !e.file_name().to_string_lossy().contains(".unreadable"));
+    let mut v: Vec<PathBuf> = cases.map(|e| e.path().join("case.json")).filter(|p| p.exists()).collect();
+    v.sort();
+    v
+}
+
+/// A text file's contents; a panic naming the file when it cannot be read.
+pub fn read_text(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}

@@ -169,7 +169,7 @@ fn dropped_commands_are_held_and_delayed_ones_arrive_late() {
     let base = baseline();
     let late = Trajectory::read(&fly("delay", "[[fault]]\nkind = \"command-delay\"\nstart_s = 10.0\nticks = 5\n"));
     let k = tick(10.0);
-    same_until(&late, &base, k);
+    same_until(&late, base, k);
     assert!(late.column("command_status")[k + 1..].iter().all(|&s| s == 2.0));
     assert!(max_abs_diff(&late.column("q_dps")[k + 1..], &base.column("q_dps")[k + 1..]) > 1e-6);
 }
@@ -187,7 +187,7 @@ fn a_floating_tail_a_slow_actuator_and_reduced_travel_act_on_their_surface_only(
     let rate = left.windows(2).skip(k).map(|w| (w[1] - w[0]).abs() / 0.01).fold(0.0, f64::max);
     assert!(rate <= 0.5 + 1e-9, "left tail at {rate}°/s");
     assert!(right[k + 1..].iter().all(|r| r.abs() <= 2.0 + 1e-12), "right tail beyond ±2°");
-    same_until(&run, &base, k);
+    same_until(&run, base, k);
     // Each limit binds its own surface only: the right tail moves faster than 0.5°/s.
     let right_rate = right.windows(2).skip(k).map(|w| (w[1] - w[0]).abs() / 0.01).fold(0.0, f64::max);
     assert!(right_rate > 1.0, "right tail at most {right_rate}°/s");
@@ -195,7 +195,7 @@ fn a_floating_tail_a_slow_actuator_and_reduced_travel_act_on_their_surface_only(
     // A floating right tail makes no moment: half the pitch authority is gone, and a pure pitch
     // command now rolls the aircraft (the remaining left tail is a differential deflection).
     let float = Trajectory::read(&fly("floating", "[[fault]]\nkind = \"floating-surface\"\nstart_s = 10.0\nsurface = \"right-stabilizer\"\n"));
-    same_until(&float, &base, k);
+    same_until(&float, base, k);
     let p = float.column("p_dps");
     assert!(p[k + 1..].iter().any(|v| v.abs() > 1e-3), "no roll from a floating tail");
     assert!(base.column("p_dps").iter().all(|v| v.abs() < 1e-6));

@@ -36,11 +36,11 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, bin: Op
                         Ok(CaseEnd::Stopped) => {}
                         Ok(CaseEnd::Failed(f)) => {
                             bar.case_failed(id, &f.error);
-                            flown.failed(f);
+                            flown.failed();
                         }
                         Err(e) => {
                             bar.case_failed(id, &format!("{e:#}"));
-                            flown.failed(simbus_shared::campaign::CaseFailure { case: id.clone(), index, error: format!("{e:#}"), log: None });
+                            flown.failed();
                         }
                     }
                 }

@@ -13,11 +13,10 @@ pub mod spec;
 
 pub use simbus_shared::campaign::{CampaignMeta, Engine, Flight, Mode};
 use anyhow::{anyhow, Context, Result};
-use simbus_shared::campaign::{CampaignPlan, CaseFailure, EngineRun};
+use simbus_shared::campaign::{CampaignPlan, EngineRun};
 use spec::Campaign;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
 
 /// The engine a campaign runs on, with its settings.
@@ -28,6 +27,15 @@ pub enum EngineOptions {
     Slurm(slurm::Options),
 }
 
+impl EngineOptions {
+    pub fn engine(&self) -> Engine {
+        match self {
+            EngineOptions::Local { .. } => Engine::Local,
+            EngineOptions::Slurm(_) => Engine::Slurm,
+        }
+    }
+}
+
 pub struct Options {
     pub out: PathBuf,
     pub flight: Flight,
@@ -36,11 +44,12 @@ pub struct Options {
     pub bin: Option<PathBuf>,
 }
 
-/// What an engine's run flew.
+/// What an engine's run flew: counts (each failure's record is its case's `failure.json`, which
+/// the gathering reads).
 #[derive(Debug, Default)]
 pub struct Flown {
     done: AtomicUsize,
-    failures: Mutex<Vec<CaseFailure>>,
+    failed: AtomicUsize,
 }
 
 impl Flown {
@@ -48,8 +57,8 @@ impl Flown {
         self.done.fetch_add(n, Ordering::SeqCst);
     }
 
-    pub fn failed(&self, f: CaseFailure) {
-        self.failures.lock().unwrap().push(f);
+    pub fn failed(&self) {
+        self.failed.fetch_add(1, Ordering::SeqCst);
     }
 
     pub fn count(&self) -> usize {
@@ -57,7 +66,7 @@ impl Flown {
     }
 
     pub fn failures(&self) -> usize {
-        self.failures.lock().unwrap().len()
+        self.failed.load(Ordering::SeqCst)
     }
 }
 
@@ -104,12 +113,8 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
         }
     };
     let wall_s = started.elapsed().as_secs_f64();
-    let engine = match opt.engine {
-        EngineOptions::Local { .. } => Engine::Local,
-        EngineOptions::Slurm(_) => Engine::Slurm,
-    };
     let run = EngineRun {
-        engine,
+        engine: opt.engine.engine(),
         jobs,
         finished_before,
         flown: flown.count(),

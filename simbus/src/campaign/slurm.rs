@@ -14,6 +14,7 @@ use super::Flown;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use simbus_shared::campaign::{CampaignPlan, CaseFailure, Mode};
+use simbus_shared::files::on_path;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -115,7 +116,7 @@ fn squeue(ids: &[String], dir: &Path) -> Result<BTreeMap<(String, usize), TaskSt
 /// they would fly cases of a plan being rewritten under them.
 pub fn refuse_live_jobs(dir: &Path) -> Result<()> {
     let Ok(jobs) = simbus_shared::files::read_json::<Jobs>(&jobs_file(dir), "simbus Slurm job list") else { return Ok(()) };
-    if jobs.jobs.is_empty() || which("squeue").is_none() {
+    if jobs.jobs.is_empty() || !on_path("squeue") {
         return Ok(());
     }
     let ids: Vec<String> = jobs.jobs.iter().map(|j| j.job_id.clone()).collect();
@@ -129,14 +130,10 @@ pub fn refuse_live_jobs(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn which(tool: &str) -> Option<PathBuf> {
-    std::env::var_os("PATH").and_then(|p| std::env::split_paths(&p).map(|d| d.join(tool)).find(|f| f.is_file()))
-}
-
 /// What is checked before anything is submitted: Slurm's commands, the binaries the tasks run.
 fn check(plan: &CampaignPlan, bin: &Path) -> Result<PathBuf> {
     for tool in ["sbatch", "squeue", "scancel", "scontrol"] {
-        if which(tool).is_none() {
+        if !on_path(tool) {
             bail!("{tool} is not on PATH: the Slurm engine submits from a machine with Slurm's commands (or fly with --engine local)");
         }
     }
@@ -350,7 +347,7 @@ impl Wait<'_> {
                     t.failed = true;
                     let failure = task_failed(self.dir, self.plan, t, &how)?;
                     self.bar.note(&format!("case {} (index {}, Slurm task {}_{}) failed: {}; log: {}", failure.case, t.index, t.job, t.task, failure.error, t.log(self.dir).display()));
-                    self.flown.failed(failure);
+                    self.flown.failed();
                 }
             }
         }
