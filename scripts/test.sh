@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The project's tests, on a fresh machine: installs what the tests need when it is missing (the
-# Rerun viewer matching the SDK and the Python SDK from PyPI; Xvfb, Mesa's software Vulkan and
-# Slurm from Debian), then runs every test of the workspace.
+# Rerun viewer matching the SDK, the Python SDK and websocket-client from PyPI; Xvfb, Mesa's
+# software Vulkan, Chromium and Slurm from Debian), then runs every test of the workspace.
 #   scripts/test.sh [cargo test arguments]      # the README's test command; .ci/run is exactly it
 # An install that fails is reported and the tests run anyway: only some tests need each, and
 # they then fail saying what is missing.
@@ -30,6 +30,16 @@ fi
 if ! command -v xvfb-run >/dev/null || ! ldconfig -p | grep -q libvulkan.so.1; then
     echo "scripts/test.sh: installing xvfb libvulkan1 mesa-vulkan-drivers" >&2
     apt_install xvfb libvulkan1 mesa-vulkan-drivers || echo "scripts/test.sh: warning: could not install xvfb and software Vulkan; the viewer test will fail" >&2
+fi
+# The web viewer's test opens it in headless Chromium, driven over DevTools by websocket-client.
+if ! command -v chromium >/dev/null; then
+    echo "scripts/test.sh: installing chromium" >&2
+    DEBIAN_FRONTEND=noninteractive apt_install chromium || echo "scripts/test.sh: warning: could not install chromium; the web viewer's test will fail" >&2
+fi
+if ! python3 -c 'import websocket' 2>/dev/null; then
+    echo "scripts/test.sh: installing websocket-client (pip)" >&2
+    python3 -m pip install -q websocket-client 2>/dev/null || python3 -m pip install -q --break-system-packages websocket-client \
+        || echo "scripts/test.sh: warning: could not install websocket-client; the web viewer's test will fail" >&2
 fi
 # The Slurm engine's tests start a one-node cluster (scripts/slurm-node.sh) from Debian's
 # packages; the host name must resolve for its daemons.

@@ -2,6 +2,7 @@
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::sync::Mutex;
 
 /// A scratch folder for one test, `<tmp>/<prefix>-<pid>/<name>`, emptied. The first call of a
@@ -177,4 +178,31 @@ pub fn finished_cases(out: &Path) -> Vec<PathBuf> {
 /// A text file's contents; a panic naming the file when it cannot be read.
 pub fn read_text(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The share of a PNG's pixels in plot colours (saturated: max − min channel > 80 of 255). The
+/// viewer's own chrome is grey; plotted lines are coloured.
+pub fn coloured_fraction(png_path: &Path) -> (u32, u32, f64) {
+    let decoder = png::Decoder::new(std::fs::File::open(png_path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert!(channels >= 3 && info.bit_depth == png::BitDepth::Eight, "{:?} {:?}", info.color_type, info.bit_depth);
+    let pixels = buf[..info.buffer_size()].chunks(channels);
+    let n = (info.width * info.height) as f64;
+    let coloured = pixels.filter(|p| p[..3].iter().max().unwrap() - p[..3].iter().min().unwrap() > 80).count() as f64;
+    (info.width, info.height, coloured / n)
+}
+
+/// A port on 127.0.0.1 free when asked.
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+/// `simbus-rrd check`: the run's recording read back with Rerun's decoder against its CSV.
+pub fn rrd_check(out: &Path) -> simbus_shared::summary::RecordingCheck {
+    let o = Command::new(bin("simbus-rrd")).args(["check", "--json"]).arg(out).output().unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "simbus-rrd: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
 }

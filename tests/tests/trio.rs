@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 use simbus_shared::scenario::SilentPolicy;
-use simbus_shared::summary::{ControllerEvent, RecordingCheck, RunMode, Start};
-use simbus_tests::{bin, bus, missed_deadline, root, summary_of, Summary};
+use simbus_shared::summary::{ControllerEvent, RunMode, Start};
+use simbus_tests::{bin, bus, coloured_fraction, free_port, missed_deadline, root, rrd_check, summary_of, Summary};
 
 fn scratch(name: &str) -> PathBuf {
     let d = simbus_tests::scratch("simbus-trio", name);
@@ -96,12 +96,6 @@ impl Trio {
     }
 }
 
-/// `simbus-rrd check`: the run's recording read back with Rerun's decoder against its CSV.
-fn rrd_check(out: &Path) -> RecordingCheck {
-    let o = Command::new(bin("simbus-rrd")).args(["check", "--json"]).arg(out).output().unwrap();
-    assert!(o.status.code().is_some_and(|c| c <= 1), "simbus-rrd: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap()
-}
 
 fn rrd_events(out: &Path) -> String {
     let o = Command::new(bin("simbus-rrd")).arg("events").arg(out).output().unwrap();
@@ -479,21 +473,6 @@ fn a_killed_live_monitor_restarted_rejoins_and_the_summary_says_what_it_missed()
     assert!(events.contains("while no monitor was running"), "{events}");
 }
 
-/// The share of a PNG's pixels in plot colours (saturated: max − min channel > 80 of 255). The
-/// viewer's own chrome is grey; plotted lines are coloured.
-fn coloured_fraction(png_path: &Path) -> (u32, u32, f64) {
-    let decoder = png::Decoder::new(std::fs::File::open(png_path).unwrap());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let channels = info.color_type.samples();
-    assert!(channels >= 3 && info.bit_depth == png::BitDepth::Eight, "{:?} {:?}", info.color_type, info.bit_depth);
-    let pixels = buf[..info.buffer_size()].chunks(channels);
-    let n = (info.width * info.height) as f64;
-    let coloured = pixels.filter(|p| p[..3].iter().max().unwrap() - p[..3].iter().min().unwrap() > 80).count() as f64;
-    (info.width, info.height, coloured / n)
-}
-
 #[test]
 fn the_viewer_opens_the_paper_recording_under_xvfb_and_shows_the_flight() {
     let (out, summary) = start("viewer", None).wait();
@@ -522,9 +501,6 @@ fn rerun_binary() -> PathBuf {
     PathBuf::from(String::from_utf8(o.stdout).unwrap().trim())
 }
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
 
 #[test]
 fn the_live_stream_to_a_viewer_carries_the_same_flight_as_the_recording() {

@@ -1,0 +1,150 @@
+//! Rerun's web viewer in a real browser: a paced run served with `--viewer web`, the printed URL
+//! opened in headless Chromium (`scripts/web_viewer_shot.py`; `scripts/test.sh` installs
+//! Debian's `chromium` and websocket-client). A test binary of its own: the software-rendered
+//! browser takes both cores while it loads, which the trio tests' timing should not share.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use serde::Deserialize;
+use simbus_tests::{bin, coloured_fraction, free_port, root, rrd_check, summary_of};
+
+const SCENARIO: &str = "scenarios/paper-elevator-loss.toml";
+
+/// What `scripts/web_viewer_shot.py --result` writes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BrowserResult {
+    seconds: f64,
+    coloured: f64,
+    /// The viewer's state when it first held data, and when the script stopped.
+    first: Option<ViewerState>,
+    last: Option<ViewerState>,
+    /// The page's log says its gRPC stream connected.
+    stream_connected: bool,
+}
+
+/// What the viewer says it holds (its WebHandle).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ViewerState {
+    recording: Option<String>,
+    panicked: bool,
+    sim_time: Option<Span>,
+}
+
+/// A span of the `sim_time` timeline, ns.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Span {
+    min: f64,
+    max: f64,
+}
+
+/// A port whose next is free too (the viewer's and its stream's).
+fn free_port_pair() -> u16 {
+    loop {
+        let p = free_port();
+        if p < u16::MAX - 1 && std::net::TcpListener::bind(("127.0.0.1", p + 1)).is_ok() {
+            return p;
+        }
+    }
+}
+
+/// The launcher's stderr, line by line as it prints them, and all of it when it is done.
+fn lines_of(child: &mut std::process::Child) -> (mpsc::Receiver<String>, std::thread::JoinHandle<String>) {
+    let (tx, rx) = mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    let all = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            all.push_str(&line);
+            all.push('\n');
+            let _ = tx.send(line);
+        }
+        all
+    });
+    (rx, all)
+}
+
+/// The first line starting with `lead`, its rest; a panic after `within`.
+fn line_after(rx: &mpsc::Receiver<String>, lead: &str, within: Duration) -> String {
+    let deadline = std::time::Instant::now() + within;
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(line) if line.starts_with(lead) => return line[lead.len()..].to_owned(),
+            Ok(_) => {}
+            Err(e) => panic!("the launcher printed no line starting {lead:?} ({e})"),
+        }
+    }
+}
+
+fn open_in_chromium(url: &str, out: &Path) -> BrowserResult {
+    let (shot, result) = (out.join("viewer-web.png"), out.join("browser.json"));
+    let o = Command::new("python3")
+        .arg(root().join("scripts/web_viewer_shot.py"))
+        .args([url, shot.to_str().unwrap(), "--wait-s", "300", "--min-sim-s", "2", "--result"])
+        .arg(&result)
+        .arg("--log")
+        .arg(out.join("browser.log"))
+        .output()
+        .expect("python3");
+    let said = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_ne!(o.status.code(), Some(2), "no browser (scripts/test.sh installs chromium): {said}");
+    let r: BrowserResult = serde_json::from_slice(&std::fs::read(&result).unwrap_or_else(|e| panic!("{}: {e}; {said}", result.display())))
+        .unwrap_or_else(|e| panic!("{}: {e}", result.display()));
+    assert!(o.status.success(), "the viewer showed no flight within 300 s: {r:?}; {said}");
+    r
+}
+
+#[test]
+fn a_browser_opening_the_printed_url_late_watches_the_paced_paper_run_from_its_start() {
+    let port = free_port_pair();
+    let out: PathBuf = simbus_tests::scratch("simbus-web", "paper");
+    let mut run = Command::new(bin("simbus"))
+        .args(["run", SCENARIO, "--pace", "1", "--viewer", &format!("web={port}"), "--out"])
+        .arg(&out)
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (rx, all) = lines_of(&mut run);
+    let run_id = line_after(&rx, "run ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
+    let url = line_after(&rx, "web viewer: ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
+    assert!(url.starts_with(&format!("http://127.0.0.1:{port}/?url=")), "{url}");
+
+    // A late joiner: the browser opens 20 s into the 160 s run.
+    std::thread::sleep(Duration::from_secs(20));
+    let r = open_in_chromium(&url, &out);
+    eprintln!("browser: {r:?}");
+    assert!(r.stream_connected, "the page's log does not show its gRPC stream connected (see {})", out.join("browser.log").display());
+    let first = r.first.as_ref().expect("the viewer never held data");
+    assert_eq!(first.recording.as_deref(), Some(run_id.as_str()), "the viewer's recording is the run's");
+    // It holds the run from its first tick although it joined 20 s in: the stream's history.
+    assert_eq!(first.sim_time.as_ref().unwrap().min, 0.0, "{first:?}");
+    let last = r.last.as_ref().unwrap();
+    assert!(!last.panicked);
+    let span = last.sim_time.as_ref().unwrap();
+    assert!(span.max - span.min >= 2e9, "{last:?}");
+    let (w, h, coloured) = coloured_fraction(&out.join("viewer-web.png"));
+    // The share the native viewer's test asks of a screenshot with the flight plotted.
+    assert!(coloured > 0.004 && r.coloured > 0.004, "{w}×{h}: {:.3} % plot colour", coloured * 100.0);
+
+    // The browser, ingesting far slower than real time, held nothing back: the run flew at its
+    // pace, and its recording is whole.
+    let status = run.wait().unwrap();
+    let said = all.join().unwrap();
+    assert!(status.success(), "{said}");
+    let summary = summary_of(&out);
+    assert!(summary.completed, "{summary:?}");
+    assert!(summary.wall_time_s < 1.5 * summary.sim_time_s, "paced at 1, the run took {} s for {} s", summary.wall_time_s, summary.sim_time_s);
+    assert_eq!(summary.monitor_dropped, 0);
+    let check = rrd_check(&out);
+    assert_eq!((check.recorded_rows_min, check.values_different), (16_001, 0), "{check:?}");
+    eprintln!("web viewer screenshot {} ({w}×{h}), {:.2} % plot colour after {} s; run wall time {:.1} s", out.join("viewer-web.png").display(), coloured * 100.0, r.seconds, summary.wall_time_s);
+}
