@@ -72,6 +72,10 @@ struct Cli {
     /// streamed to the sinks.
     #[arg(long)]
     no_trajectory: bool,
+    /// The recording's name in the viewer (default "simbus run RUN_ID"; a campaign names each
+    /// case's).
+    #[arg(long)]
+    recording_name: Option<String>,
 }
 
 fn main() -> std::process::ExitCode {
@@ -394,7 +398,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
         (Some(file), resumed_at)
     };
     // Rerun after the bus and the file: a sink error then leaves nothing half-made behind.
-    let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, &sinks).map_err(refused)?) };
+    let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, cli.recording_name.as_deref(), &sinks).map_err(refused)?) };
     let run = bus::run_number(&cli.run_id);
     let next = resumed_at.unwrap_or(0);
     let progress = ports.m.progress.publisher_builder().create().map_err(|e| refused(anyhow!("progress publisher: {e:?}")))?;

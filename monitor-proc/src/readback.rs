@@ -7,7 +7,7 @@ use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{Scalars, StoreKind, TextLog};
 use simbus_shared::trajectory::telemetry_columns;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// A recording's contents: each entity's scalars by tick, and the text events.
@@ -19,13 +19,17 @@ pub struct Recording {
     pub files: Vec<PathBuf>,
     /// Files whose end could not be decoded, and why.
     pub truncated: Vec<String>,
+    /// The recording ids the files hold (a run's monitors share its run id; a campaign viewer's
+    /// stream holds one a case).
+    pub recording_ids: BTreeSet<String>,
 }
 
 impl Recording {
     /// Reads one or more `.rrd` files of a run (a rejoined monitor's segments together), message
-    /// by message with Rerun's decoder. A file cut short (its monitor was killed mid-write) is
-    /// read up to the damage, which is reported in [`Recording::truncated`].
-    pub fn read(paths: &[PathBuf]) -> Result<Self> {
+    /// by message with Rerun's decoder, only the recording `only` when it is given (every id
+    /// seen is in [`Recording::recording_ids`]). A file cut short (its monitor was killed
+    /// mid-write) is read up to the damage, which is reported in [`Recording::truncated`].
+    pub fn read(paths: &[PathBuf], only: Option<&str>) -> Result<Self> {
         let mut r = Recording::default();
         let scalars = Scalars::descriptor_scalars().component;
         let text = TextLog::descriptor_text().component;
@@ -42,6 +46,13 @@ impl Recording {
                 };
                 let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
                 if store.kind() != StoreKind::Recording {
+                    continue;
+                }
+                let id = store.recording_id().as_str();
+                if !r.recording_ids.contains(id) {
+                    r.recording_ids.insert(id.to_owned());
+                }
+                if only.is_some_and(|o| o != id) {
                     continue;
                 }
                 let chunk = Chunk::from_arrow_msg(&arrow).with_context(|| format!("{}: a chunk", path.display()))?;

@@ -49,14 +49,7 @@ pub enum Sink {
     Web(u16),
 }
 
-/// A web viewer's file server, kept until the monitor ends (it stops serving when dropped; rerun
-/// does not name its type outside the crate).
-type WebServer = Box<dyn std::any::Any + Send>;
-
-/// How much of the stream the web sink keeps for a browser that connects late: all of a
-/// 160 s paper run (~25 MB of recording) many times over; past it the oldest data is dropped.
-pub const WEB_HISTORY_BYTES: u64 = 512 * 1024 * 1024;
-
+use crate::web::{listening, WebViewer};
 pub use simbus_shared::viewer::local_url;
 
 /// One tick as the monitor records it.
@@ -101,16 +94,16 @@ pub struct Recorder {
     tx: Sender<Message>,
     thread: JoinHandle<Result<Report>>,
     /// The web viewers' file servers, serving while the monitor runs.
-    _web: Vec<WebServer>,
+    _web: Vec<Box<dyn std::any::Any + Send>>,
 }
 
 impl Recorder {
     /// Opens the sinks, sends the default layout and the series names, and starts the logger
     /// thread. The sinks are to have passed [`preflight`] (the monitor checks them before it
     /// touches the bus or the run folder); an unwritable file is an error here.
-    pub fn start(run_id: &str, sinks: &[Sink]) -> Result<Self> {
+    pub fn start(run_id: &str, name: Option<&str>, sinks: &[Sink]) -> Result<Self> {
         let mut web = Vec::new();
-        let rec = open(run_id, sinks, &mut web)?;
+        let rec = open(run_id, name, sinks, &mut web)?;
         announce(&rec)?;
         let (tx, rx) = bounded(CHANNEL_ROWS);
         let thread = std::thread::Builder::new().name("rerun-logger".into()).spawn(move || log_loop(rec, rx)).context("starting the logger thread")?;
@@ -161,8 +154,8 @@ impl Recorder {
 
 /// The recording stream over the requested sinks. Every monitor of one run uses the same
 /// recording id (the run id), so that the viewer merges a rejoined monitor's file with the
-/// first one's.
-fn open(run_id: &str, sinks: &[Sink], servers: &mut Vec<WebServer>) -> Result<RecordingStream> {
+/// first one's; the name is what the viewer lists it by.
+fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<dyn std::any::Any + Send>>) -> Result<RecordingStream> {
     if sinks.is_empty() {
         bail!("no Rerun sink (use --viewer none to log nothing)");
     }
@@ -184,35 +177,18 @@ fn open(run_id: &str, sinks: &[Sink], servers: &mut Vec<WebServer>) -> Result<Re
                 boxed.push(Box::new(GrpcSink::new(url.parse().map_err(|e| anyhow!("--viewer connect={url}: not a Rerun proxy URL ({e}); expected e.g. {}", local_url(DEFAULT_PORT)))?)));
             }
             Sink::Web(port) => {
-                let (sink, server) = serve_web(*port)?;
-                boxed.push(Box::new(sink));
-                servers.push(server);
+                let web = WebViewer::serve(*port, crate::web::HISTORY_BYTES, &format!("--viewer web={port}"))?;
+                eprintln!("monitor: web viewer at {}", simbus_shared::viewer::web_url(*port));
+                boxed.push(Box::new(web.stream));
+                servers.push(web.files);
             }
         }
     }
     RecordingStreamBuilder::new("simbus")
         .recording_id(run_id)
-        .recording_name(format!("simbus run {run_id}"))
+        .recording_name(name.map_or_else(|| format!("simbus run {run_id}"), str::to_owned))
         .set_sinks(boxed)
         .map_err(|e| anyhow!("opening the Rerun stream: {e}"))
-}
-
-/// The web sink: a gRPC proxy on `port + 1` that keeps [`WEB_HISTORY_BYTES`] of the stream for
-/// late browsers and never holds the logger back (it only queues), and the viewer's files on
-/// `port`, both on localhost (forward them over ssh to watch from elsewhere).
-fn serve_web(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, WebServer)> {
-    let options = rerun::ServerOptions { memory_limit: rerun::MemoryLimit::from_bytes(WEB_HISTORY_BYTES), ..Default::default() };
-    let sink = rerun::grpc_server::GrpcServerSink::new("127.0.0.1", port + 1, options).map_err(|e| anyhow!("--viewer web={port}: {e}"))?;
-    let config = rerun::web_viewer::WebViewerConfig {
-        bind_ip: "127.0.0.1".into(),
-        web_port: port.into(),
-        connect_to: vec![simbus_shared::viewer::web_stream_url(port)],
-        open_browser: false,
-        ..Default::default()
-    };
-    let server = config.host_web_viewer().map_err(|e| anyhow!("--viewer web={port}: serving the web viewer: {e}"))?;
-    eprintln!("monitor: web viewer at {}", simbus_shared::viewer::web_url(port));
-    Ok((sink, Box::new(server)))
 }
 
 /// Checks what the sinks need before anything is opened or written: a viewer to spawn on PATH,
@@ -229,13 +205,7 @@ pub fn preflight(sinks: &[Sink]) -> Result<()> {
                 }
             }
             Sink::Connect(url) => check_listening(url)?,
-            Sink::Web(port) => {
-                for p in [*port, port + 1] {
-                    if listening(&format!("127.0.0.1:{p}")) {
-                        bail!("--viewer web={port}: port {p} is taken (the web viewer uses {port} and its stream {}); choose another with --viewer web=PORT", port + 1);
-                    }
-                }
-            }
+            Sink::Web(port) => WebViewer::check_free(*port, &format!("--viewer web={port}"))?,
             _ => {}
         }
     }
@@ -273,10 +243,6 @@ fn check_listening(url: &str) -> Result<()> {
     Ok(())
 }
 
-fn listening(host: &str) -> bool {
-    use std::net::ToSocketAddrs;
-    host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_millis(300)).is_ok())
-}
 
 /// The default layout: one time-series plot a group, events beside them.
 pub fn layout(telemetry: &[TelemetrySignal]) -> Blueprint {

@@ -82,13 +82,13 @@ struct RunArgs {
     /// Where the monitor streams besides <out>/recording.rrd: spawn (a viewer), connect[=URL]
     /// (a running one), web[=PORT] (Rerun's web viewer served on localhost:PORT, default 9090,
     /// for a browser), save[=FILE], or none (no recording at all). Repeatable.
-    #[arg(long = "viewer", value_name = "SINK")]
+    #[arg(long = "viewer", value_name = "SINK", conflicts_with = "in_process")]
     viewers: Vec<String>,
     /// record (the plant waits for the monitor: nothing lost) or live (it never waits).
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, conflicts_with = "in_process")]
     monitor: Option<MonitorMode>,
     /// Pace simulation time against the wall clock (1 = real time).
-    #[arg(long, value_parser = simbus_shared::args::positive, allow_hyphen_values = true)]
+    #[arg(long, value_parser = simbus_shared::args::positive, allow_hyphen_values = true, conflicts_with = "in_process")]
     pace: Option<f64>,
     /// Restarts of a controller or monitor that crashed unasked, each.
     #[arg(long, default_value_t = 3)]
@@ -161,6 +161,14 @@ struct CampaignArgs {
     /// Slurm: one more sbatch argument, as given (repeatable), e.g. --sbatch-arg=--qos=debug.
     #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
     sbatch_args: Vec<String>,
+    /// web[=PORT]: serve Rerun's web viewer on localhost:PORT (default 9090) while the campaign
+    /// runs, each case its own recording (local engine, trio cases).
+    #[arg(long, value_name = "web[=PORT]")]
+    viewer: Option<String>,
+    /// Pace each trio case's simulation time against the wall clock (1 = real time), to watch
+    /// the cases fly; it changes no result.
+    #[arg(long, value_parser = simbus_shared::args::positive, allow_hyphen_values = true)]
+    pace: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -240,6 +248,7 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
         in_process: a.in_process,
         viewers,
         no_recording,
+        recording_name: None,
         monitor_mode: a.monitor,
         pace: a.pace,
         max_restarts: a.max_restarts,
@@ -284,7 +293,7 @@ fn run_case_command(a: RunCaseArgs) -> Result<ExitCode> {
     let plan = CampaignPlan::read(&dir).map_err(|e| anyhow!("{e} (plan the campaign into the folder first: simbus plan CAMPAIGN --out DIR)"))?;
     let id = plan.case(&dir, a.index).map_err(anyhow::Error::msg)?.id.clone();
     let stop = stop_flag()?;
-    let host = Host { placement: Placement::Os, bin: None };
+    let host = Host::binaries(None);
     match case::fly(&dir, &plan, a.index, &host, &Schedules::default(), &stop)? {
         CaseEnd::Finished(r) => {
             eprintln!("case {id}: {} ({})", r.exit.name(), CampaignPlan::case_dir(&dir, &plan.cases[a.index]).display());
@@ -331,7 +340,22 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
         }),
     };
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/campaign-{}", c.file.name)));
-    let opt = campaign::Options { out: out.clone(), flight: a.flight.flight(), engine, bin: None };
+    let web_port = match a.viewer.as_deref().map(simbus_shared::viewer::web_port) {
+        None => None,
+        Some(Ok(Some(port))) => Some(port),
+        Some(Ok(None)) => return Err(anyhow!("--viewer {}: a campaign serves only web[=PORT] (one web viewer, each case its own recording); keep the cases' recordings with --record to open them in a viewer afterwards", a.viewer.unwrap_or_default())),
+        Some(Err(e)) => return Err(anyhow!(e)),
+    };
+    if web_port.is_some() {
+        campaign::viewer::check_possible(a.flight.mode, engine.engine())?;
+    }
+    if a.pace.is_some() && a.engine == Engine::Slurm {
+        return Err(anyhow!("--pace is for --engine local (a Slurm task flies its case unpaced)"));
+    }
+    if a.pace.is_some() && a.flight.mode == Mode::InProcess {
+        return Err(anyhow!("--pace: in-process cases are flown unpaced; pace trio cases (--mode trio)"));
+    }
+    let opt = campaign::Options { out: out.clone(), flight: a.flight.flight(), engine, bin: None, web_port, pace: a.pace };
     if opt.flight.mode == Mode::Trio {
         simbus::trio::check_bin_dir(&simbus::trio::bin_dir()?)?;
     }

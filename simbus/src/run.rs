@@ -26,6 +26,8 @@ pub struct RunOptions {
     /// unless `no_recording`.
     pub viewers: Vec<String>,
     pub no_recording: bool,
+    /// The recording's name in a viewer (default: the monitor's, "simbus run RUN_ID").
+    pub recording_name: Option<String>,
     pub monitor_mode: Option<MonitorMode>,
     pub pace: Option<f64>,
     pub max_restarts: u32,
@@ -227,6 +229,7 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         controller: o.controller,
         controller_cmd: o.controller_cmd.clone(),
         viewers,
+        recording_name: o.recording_name.clone(),
         monitor_mode: o.monitor_mode,
         pace: o.pace,
         max_restarts: o.max_restarts,

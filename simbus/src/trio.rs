@@ -28,6 +28,8 @@ pub struct TrioOptions {
     pub controller_cmd: Option<String>,
     /// The monitor's sinks (`--viewer` arguments): save[=FILE], spawn, connect[=URL], none.
     pub viewers: Vec<String>,
+    /// The recording's name in a viewer (None: the monitor's default).
+    pub recording_name: Option<String>,
     pub monitor_mode: Option<MonitorMode>,
     pub pace: Option<f64>,
     /// Restarts of a controller or monitor that crashed unasked, each.
@@ -230,6 +232,9 @@ impl<'a> Trio<'a> {
         }
         if o.no_trajectory {
             args.push("--no-trajectory".into());
+        }
+        if let Some(name) = &o.recording_name {
+            args.extend(["--recording-name".into(), name.clone()]);
         }
         args.extend(extra.iter().cloned());
         self.monitor.child = Some(spawn(&self.bin("monitor-proc"), &args, &self.monitor, self.cores[1])?);

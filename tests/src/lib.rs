@@ -206,3 +206,14 @@ pub fn rrd_check(out: &Path) -> simbus_shared::summary::RecordingCheck {
     assert!(o.status.code().is_some_and(|c| c <= 1), "simbus-rrd: {}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }
+
+/// The Rerun binary itself (the `rerun` on PATH is a Python wrapper that runs it as a child, so
+/// a signal to the wrapper would not reach it).
+pub fn rerun_binary() -> PathBuf {
+    let o = Command::new("python3")
+        .args(["-c", "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))"])
+        .output()
+        .expect("python3");
+    assert!(o.status.success(), "the Rerun viewer is not installed (pip install rerun-sdk==0.36.3; scripts/test.sh does it)");
+    PathBuf::from(String::from_utf8(o.stdout).unwrap().trim())
+}

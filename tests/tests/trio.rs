@@ -6,7 +6,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 use simbus_shared::scenario::SilentPolicy;
 use simbus_shared::summary::{ControllerEvent, RunMode, Start};
-use simbus_tests::{bin, bus, coloured_fraction, free_port, missed_deadline, root, rrd_check, summary_of, Summary};
+use simbus_tests::{bin, bus, coloured_fraction, free_port, missed_deadline, rerun_binary, root, rrd_check, summary_of, Summary};
 
 fn scratch(name: &str) -> PathBuf {
     let d = simbus_tests::scratch("simbus-trio", name);
@@ -490,16 +490,6 @@ fn the_viewer_opens_the_paper_recording_under_xvfb_and_shows_the_flight() {
     eprintln!("viewer screenshot {} ({w}×{h}), {:.2} % plot colour", shot.display(), coloured * 100.0);
 }
 
-/// The Rerun binary itself (the `rerun` on PATH is a Python wrapper that runs it as a child, so
-/// a signal to the wrapper would not reach it).
-fn rerun_binary() -> PathBuf {
-    let o = Command::new("python3")
-        .args(["-c", "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))"])
-        .output()
-        .expect("python3");
-    assert!(o.status.success(), "the Rerun viewer is not installed (pip install rerun-sdk==0.36.3; scripts/test.sh does it)");
-    PathBuf::from(String::from_utf8(o.stdout).unwrap().trim())
-}
 
 
 #[test]

@@ -10,7 +10,8 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use serde::Deserialize;
-use simbus_tests::{bin, coloured_fraction, free_port, root, rrd_check, summary_of};
+use simbus_shared::run_folder::RunMarker;
+use simbus_tests::{bin, coloured_fraction, finished_cases, free_port, rerun_binary, root, rrd_check, short_campaign, summary_of};
 
 const SCENARIO: &str = "scenarios/paper-elevator-loss.toml";
 
@@ -147,4 +148,99 @@ fn a_browser_opening_the_printed_url_late_watches_the_paced_paper_run_from_its_s
     let check = rrd_check(&out);
     assert_eq!((check.recorded_rows_min, check.values_different), (16_001, 0), "{check:?}");
     eprintln!("web viewer screenshot {} ({w}×{h}), {:.2} % plot colour after {} s; run wall time {:.1} s", out.join("viewer-web.png").display(), coloured * 100.0, r.seconds, summary.wall_time_s);
+}
+
+/// `simbus-rrd` with `args`: its stdout, asserting it succeeded.
+fn simbus_rrd(args: &[&std::ffi::OsStr]) -> String {
+    let o = Command::new(bin("simbus-rrd")).args(args).output().unwrap();
+    assert!(o.status.success(), "simbus-rrd {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+#[test]
+fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it_runs() {
+    let dir = simbus_tests::scratch("simbus-web", "campaign");
+    std::fs::create_dir_all(&dir).unwrap();
+    let campaign = short_campaign(&dir, 2);
+    let (port, out) = (free_port_pair(), dir.join("out"));
+    // Paced (a 30 s case takes 10 s), so the campaign outlasts the reader's start by far.
+    let mut c = Command::new(bin("simbus"))
+        .args(["campaign".as_ref(), campaign.as_os_str(), "--out".as_ref(), out.as_os_str()])
+        .args(["--jobs", "2", "--pace", "3", "--record", "--viewer", &format!("web={port}")])
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (rx, all) = lines_of(&mut c);
+    let url = line_after(&rx, "web viewer: ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
+    assert!(url.starts_with(&format!("http://127.0.0.1:{port}/?url=")), "{url}");
+    // A reader of the viewer's stream as a browser reads it (Rerun's own client, saving what
+    // it receives); it stops when the stream ends.
+    let capture = dir.join("stream.rrd");
+    let mut reader = Command::new(rerun_binary())
+        .arg(simbus_shared::viewer::web_stream_url(port))
+        .args(["--port", "0", "--save"])
+        .arg(&capture)
+        .env("RERUN_ANALYTICS", "0")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let status = c.wait().unwrap();
+    let said = all.join().unwrap();
+    assert!(status.success(), "{said}");
+    let t0 = std::time::Instant::now();
+    while reader.try_wait().unwrap().is_none() {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the stream did not end with the campaign");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    // Served only while the campaign ran: nothing listens on the ports now, no status is left.
+    for p in [port, port + 1] {
+        assert!(std::net::TcpStream::connect(("127.0.0.1", p)).is_err(), "port {p} still served");
+    }
+    assert!(!out.join("web-viewer.json").exists());
+
+    // Every case is a recording of its own in the stream: its run's id, the case's 3,001
+    // ticks, the very values of its trajectory.csv.
+    let cases = finished_cases(&out);
+    assert_eq!(cases.len(), 4, "{said}");
+    let listed = simbus_rrd(&[ "recordings".as_ref(), capture.as_os_str()]);
+    let mut streamed: Vec<(String, usize)> = listed.lines().map(|l| {
+        let (id, ticks) = l.split_once(' ').unwrap();
+        (id.to_owned(), ticks.parse().unwrap())
+    }).collect();
+    streamed.sort();
+    let mut ids = Vec::new();
+    for case in &cases {
+        let run = case.parent().unwrap().join("run");
+        let id = RunMarker::read(&run).unwrap().expect("run.json").run_id;
+        let json = simbus_rrd(&["check".as_ref(), run.as_os_str(), "--json".as_ref(), "--file".as_ref(), capture.as_os_str(), "--recording".as_ref(), id.as_ref()]);
+        let check: simbus_shared::summary::RecordingCheck = serde_json::from_str(&json).unwrap();
+        assert_eq!((check.csv_rows, check.recorded_rows_min, check.values_different), (3_001, 3_001, 0), "case {}: {check:?}", run.display());
+        // And the case's own recording, saved beside it, is the same flight.
+        assert!(rrd_check(&run).ok(), "{}", run.display());
+        ids.push((id, 3_001));
+    }
+    ids.sort();
+    assert_eq!(streamed, ids, "the stream's recordings are the cases'");
+}
+
+#[test]
+fn a_campaign_viewer_where_it_cannot_serve_is_refused_saying_what_to_do() {
+    let dir = simbus_tests::scratch("simbus-web", "refused");
+    std::fs::create_dir_all(&dir).unwrap();
+    let campaign = short_campaign(&dir, 1);
+    let refused = |extra: &[&str]| {
+        let o = Command::new(bin("simbus")).arg("campaign").arg(&campaign).arg("--out").arg(dir.join("out")).args(extra).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    assert!(refused(&["--viewer", "web", "--mode", "in-process"]).contains("in-process cases have no monitor to stream from; fly the campaign's cases as trios"));
+    assert!(refused(&["--viewer", "web", "--engine", "slurm"]).contains("cannot reach; keep the cases' recordings (--record)"));
+    assert!(refused(&["--viewer", "spawn"]).contains("a campaign serves only web[=PORT]"));
+    assert!(refused(&["--viewer", "web=80"]).contains("a port from 1024 to 65534"));
+    assert!(refused(&["--pace", "1", "--engine", "slurm"]).contains("--pace is for --engine local"));
+    // Refused before anything was planned.
+    assert!(!dir.join("out").join("plan.json").exists());
 }

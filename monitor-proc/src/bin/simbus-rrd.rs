@@ -16,15 +16,30 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Compare RUN_DIR/recording*.rrd with RUN_DIR/trajectory.csv.
+    /// Compare RUN_DIR/recording*.rrd with RUN_DIR/trajectory.csv: the run's own recording
+    /// (its run id, from RUN_DIR/run.json), or the one --recording names.
     Check {
         run_dir: PathBuf,
         /// Print the comparison as JSON.
         #[arg(long)]
         json: bool,
+        /// Read these files instead of RUN_DIR's recordings, e.g. a viewer's capture of a
+        /// campaign's stream (repeatable).
+        #[arg(long = "file", value_name = "RRD")]
+        files: Vec<PathBuf>,
+        /// The recording to compare (default: the run's id; a folder without run.json must
+        /// hold only one).
+        #[arg(long, value_name = "ID")]
+        recording: Option<String>,
     },
     /// Print a recording's text events (faults, controller, monitor), in tick order.
     Events { run_dir: PathBuf },
+    /// Print the recording ids .rrd files hold (a campaign viewer's stream: one a case), one a
+    /// line, with the ticks of each.
+    Recordings {
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -40,8 +55,13 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<bool> {
     match cli.command {
-        Command::Check { run_dir, json } => {
-            let rec = Recording::read(&Recording::files_in(&run_dir)?)?;
+        Command::Check { run_dir, json, files, recording } => {
+            let files = if files.is_empty() { Recording::files_in(&run_dir)? } else { files };
+            let own = simbus_shared::run_folder::RunMarker::read(&run_dir).map_err(anyhow::Error::msg)?.map(|m| m.run_id);
+            let rec = Recording::read(&files, recording.as_deref().or(own.as_deref()))?;
+            if recording.is_none() && own.is_none() && rec.recording_ids.len() > 1 {
+                anyhow::bail!("{}: {} recordings ({}); name one with --recording ID", files[0].display(), rec.recording_ids.len(), rec.recording_ids.iter().cloned().collect::<Vec<_>>().join(", "));
+            }
             let c = compare(&rec, &run_dir.join("trajectory.csv"))?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&c)?);
@@ -56,8 +76,18 @@ fn run(cli: Cli) -> Result<bool> {
             }
             Ok(c.ok())
         }
+        Command::Recordings { files } => {
+            let all = Recording::read(&files, None)?;
+            for id in &all.recording_ids {
+                let one = Recording::read(&files, Some(id))?;
+                let ticks = one.scalars.values().map(|s| s.len()).max().unwrap_or(0);
+                println!("{id} {ticks}");
+            }
+            Ok(true)
+        }
         Command::Events { run_dir } => {
-            let rec = Recording::read(&Recording::files_in(&run_dir)?)?;
+            let own = simbus_shared::run_folder::RunMarker::read(&run_dir).map_err(anyhow::Error::msg)?.map(|m| m.run_id);
+            let rec = Recording::read(&Recording::files_in(&run_dir)?, own.as_deref())?;
             for (entity, tick, text) in &rec.events {
                 println!("{tick:>7}  {entity:<16} {text}");
             }

@@ -50,12 +50,27 @@ impl Schedules {
     }
 }
 
-/// Where a case's processes run and which binaries they are.
+/// Where a case's processes run, which binaries they are, and where a trio's monitor streams.
 #[derive(Debug, Clone)]
 pub struct Host {
     pub placement: Placement,
     /// The trio's binaries (default: `SIMBUS_BIN`, else this binary's folder).
     pub bin: Option<PathBuf>,
+    /// A `--viewer` sink every case's monitor streams to as well (the campaign's web viewer).
+    pub viewer: Option<String>,
+    /// Each trio's pace against the wall clock.
+    pub pace: Option<f64>,
+}
+
+impl Host {
+    /// Unpaced, streaming nowhere else, placed by the OS.
+    pub fn binaries(bin: Option<PathBuf>) -> Self {
+        Self { placement: Placement::Os, bin, viewer: None, pace: None }
+    }
+
+    pub fn on_core(&self, core: usize) -> Self {
+        Self { placement: Placement::Core(core), ..self.clone() }
+    }
 }
 
 /// How a case's flight ended.
@@ -135,10 +150,11 @@ fn flight(dir: &Path, plan: &CampaignPlan, case: &PlannedCase, host: &Host, sche
                 controller: Some(case.controller),
                 out: Some(run_dir),
                 in_process: false,
-                viewers: Vec::new(),
+                viewers: host.viewer.iter().cloned().collect(),
                 no_recording: !plan.flight.record,
+                recording_name: Some(format!("{} {}", plan.campaign.name, case.id)),
                 monitor_mode: None,
-                pace: None,
+                pace: host.pace,
                 max_restarts: 3,
                 placement: host.placement,
                 schedule: Some(dir.join("schedules").join(&case.schedule)),

@@ -4,24 +4,22 @@
 
 use super::case::{self, CaseEnd, Host, Schedules};
 use super::{progress, Flown};
-use crate::run::Placement;
 use anyhow::Result;
 use simbus_shared::campaign::CampaignPlan;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// Flies the cases `todo` (indices of the plan) `jobs` at a time.
-pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, bin: Option<PathBuf>, stop: &AtomicBool) -> Result<Flown> {
+pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, host: Host, stop: &AtomicBool) -> Result<Flown> {
     let bar = progress::bar(plan, plan.cases.len() - todo.len());
     let queue = Mutex::new(todo.iter().copied());
     let flown = Flown::default();
     let schedules = Schedules::default();
     std::thread::scope(|scope| {
         for job in 0..jobs.max(1) {
-            let (queue, flown, bar, schedules, bin) = (&queue, &flown, &bar, &schedules, bin.clone());
+            let (queue, flown, bar, schedules, host) = (&queue, &flown, &bar, &schedules, host.on_core(job));
             scope.spawn(move || {
-                let host = Host { placement: Placement::Core(job), bin };
                 loop {
                     if stop.load(Ordering::SeqCst) {
                         break;

@@ -10,6 +10,7 @@ pub mod plan;
 pub mod progress;
 pub mod slurm;
 pub mod spec;
+pub mod viewer;
 
 pub use simbus_shared::campaign::{CampaignMeta, Engine, Flight, Mode};
 use anyhow::{anyhow, Context, Result};
@@ -42,6 +43,10 @@ pub struct Options {
     pub engine: EngineOptions,
     /// The trio's binaries (default: `SIMBUS_BIN`, else this binary's folder).
     pub bin: Option<PathBuf>,
+    /// Serve one web viewer on this port for the cases flown (`--viewer web[=PORT]`).
+    pub web_port: Option<u16>,
+    /// Pace each trio case against the wall clock (`--pace`).
+    pub pace: Option<f64>,
 }
 
 /// What an engine's run flew: counts (each failure's record is its case's `failure.json`, which
@@ -103,16 +108,24 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
     if todo.is_empty() {
         eprintln!("all {} cases finished before: nothing to fly", plan.cases.len());
     }
+    let web = match opt.web_port {
+        Some(port) if !todo.is_empty() => Some(serve_web(opt, port, &dir)?),
+        _ => None,
+    };
     let started = Instant::now();
     let (flown, jobs, slurm_jobs) = match &opt.engine {
         _ if todo.is_empty() => (Flown::default(), None, Vec::new()),
-        EngineOptions::Local { jobs } => (local::fly(&dir, &plan, &todo, *jobs, opt.bin.clone(), stop)?, Some(*jobs), Vec::new()),
+        EngineOptions::Local { jobs } => {
+            let sink = web.as_ref().map(viewer::WebViewer::monitor_sink);
+            (local::fly(&dir, &plan, &todo, *jobs, case::Host { placement: crate::run::Placement::Os, bin: opt.bin.clone(), viewer: sink, pace: opt.pace }, stop)?, Some(*jobs), Vec::new())
+        }
         EngineOptions::Slurm(s) => {
             let (flown, ids) = slurm::fly(&dir, &plan, &todo, s, opt.bin.as_deref(), stop)?;
             (flown, s.limit, ids)
         }
     };
     let wall_s = started.elapsed().as_secs_f64();
+    drop(web);
     let run = EngineRun {
         engine: opt.engine.engine(),
         jobs,
@@ -127,6 +140,18 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
     // A run that flew nothing leaves the last engine run's record as it was.
     let meta = gather::gather(&dir, &plan, (!todo.is_empty()).then_some(run))?;
     Ok(Done { meta, flew: !todo.is_empty() })
+}
+
+/// The campaign's web viewer, started and announced.
+fn serve_web(opt: &Options, port: u16, dir: &Path) -> Result<viewer::WebViewer> {
+    viewer::check_possible(opt.flight.mode, opt.engine.engine())?;
+    let bin = match &opt.bin {
+        Some(b) => b.clone(),
+        None => crate::trio::bin_dir()?,
+    };
+    let web = viewer::WebViewer::start(&bin, port, dir)?;
+    eprintln!("web viewer: {} (one for the campaign, each case its own recording; served on localhost until the campaign ends; forward ports {port} and {} to watch from elsewhere)", web.url(), port + 1);
+    Ok(web)
 }
 
 /// Gathers a planned folder on its own (`simbus gather DIR`).
