@@ -110,16 +110,21 @@ class Page:
                 return msg.get("result", {})
             self.note(msg)
 
-    def viewer_state(self):
-        """What the viewer itself says it holds: the active recording, its sim_time range and
-        whether it panicked; None while the viewer has not started."""
+    def on_viewer(self, function, *args):
+        """Calls `function` (JS, `this[0]` the viewer's WebHandle) with `args`; its value, or
+        None while the viewer has not started."""
         proto = self.call("Runtime.evaluate", expression="wasm_bindgen.WebHandle.prototype").get("result", {})
         if "objectId" not in proto:
             return None
         handles = self.call("Runtime.queryObjects", prototypeObjectId=proto["objectId"])["objects"]
-        state = self.call("Runtime.callFunctionOn", objectId=handles["objectId"],
-                          functionDeclaration=VIEWER_STATE_JS, returnByValue=True)
-        value = state.get("result", {}).get("value")
+        result = self.call("Runtime.callFunctionOn", objectId=handles["objectId"], functionDeclaration=function,
+                           arguments=[{"value": a} for a in args], returnByValue=True)
+        return result.get("result", {}).get("value")
+
+    def viewer_state(self):
+        """What the viewer itself says it holds: the active recording, its sim_time range and
+        whether it panicked; None while the viewer has not started."""
+        value = self.on_viewer(VIEWER_STATE_JS)
         return json.loads(value) if value else None
 
     def note(self, msg):
@@ -161,6 +166,8 @@ def main():
     ap.add_argument("--every-s", type=float, default=2.0)
     ap.add_argument("--result")
     ap.add_argument("--log")
+    ap.add_argument("--expand", action="append", default=[], metavar="PANEL",
+                    help="open a side panel of the viewer (blueprint: the recordings and entities; selection; time)")
     a = ap.parse_args()
     browser = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
     if not browser:
@@ -184,6 +191,9 @@ def main():
             time.sleep(a.every_s)
             shot = base64.b64decode(p.call("Page.captureScreenshot", format="png")["data"])
             coloured, state = coloured_fraction(shot), p.viewer_state()
+            if state:
+                for panel in a.expand:
+                    p.on_viewer("function(panel) { this[0].override_panel_state(panel, 'expanded'); return true; }", panel)
             first = first or (state if state and state["sim_time"] else None)
             print(f"{time.time() - started:6.1f} s: {coloured * 100:.2f} % plot colour; viewer {state}", flush=True)
             if shows_data(state, coloured, a):

@@ -10,4 +10,5 @@ pub mod recorder;
 pub mod signals;
 pub mod trajectory;
 pub mod watch;
+#[cfg(feature = "web")]
 pub mod web;

@@ -22,6 +22,8 @@ pub struct Recording {
     /// The recording ids the files hold (a run's monitors share its run id; a campaign viewer's
     /// stream holds one a case).
     pub recording_ids: BTreeSet<String>,
+    /// The name each recording gave itself (its properties), by id.
+    pub names: BTreeMap<String, String>,
 }
 
 impl Recording {
@@ -33,6 +35,7 @@ impl Recording {
         let mut r = Recording::default();
         let scalars = Scalars::descriptor_scalars().component;
         let text = TextLog::descriptor_text().component;
+        let name = rerun::RecordingInfo::descriptor_name().component;
         for path in paths {
             let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
             let decoder = DecoderApp::decode_eager(std::io::BufReader::new(f)).with_context(|| format!("{}: not a Rerun recording", path.display()))?;
@@ -57,6 +60,12 @@ impl Recording {
                 }
                 let chunk = Chunk::from_arrow_msg(&arrow).with_context(|| format!("{}: a chunk", path.display()))?;
                 let entity = chunk.entity_path().to_string().trim_start_matches('/').to_owned();
+                if entity == "__properties" {
+                    if let Some(n) = chunk.iter_slices::<String>(name).flat_map(|s| s.first().map(ToString::to_string)).last() {
+                        r.names.insert(id.to_owned(), n);
+                    }
+                    continue;
+                }
                 let Some(ticks) = chunk.timelines().get(&timeline::TICK.into()) else { continue };
                 let ticks = ticks.times_raw();
                 for (t, v) in ticks.iter().zip(chunk.iter_slices::<f64>(scalars)) {

@@ -49,7 +49,8 @@ pub enum Sink {
     Web(u16),
 }
 
-use crate::web::{listening, WebViewer};
+#[cfg(feature = "web")]
+use crate::web::WebViewer;
 pub use simbus_shared::viewer::local_url;
 
 /// One tick as the monitor records it.
@@ -155,6 +156,7 @@ impl Recorder {
 /// The recording stream over the requested sinks. Every monitor of one run uses the same
 /// recording id (the run id), so that the viewer merges a rejoined monitor's file with the
 /// first one's; the name is what the viewer lists it by.
+#[cfg_attr(not(feature = "web"), allow(unused_variables))]
 fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<dyn std::any::Any + Send>>) -> Result<RecordingStream> {
     if sinks.is_empty() {
         bail!("no Rerun sink (use --viewer none to log nothing)");
@@ -176,6 +178,9 @@ fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<
             Sink::Connect(url) => {
                 boxed.push(Box::new(GrpcSink::new(url.parse().map_err(|e| anyhow!("--viewer connect={url}: not a Rerun proxy URL ({e}); expected e.g. {}", local_url(DEFAULT_PORT)))?)));
             }
+            #[cfg(not(feature = "web"))]
+            Sink::Web(port) => bail!("--viewer web={port}: this monitor-proc was built without the web viewer (cargo feature `web`)"),
+            #[cfg(feature = "web")]
             Sink::Web(port) => {
                 let web = WebViewer::serve(*port, crate::web::HISTORY_BYTES, &format!("--viewer web={port}"))?;
                 eprintln!("monitor: web viewer at {}", simbus_shared::viewer::web_url(*port));
@@ -187,6 +192,9 @@ fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<
     RecordingStreamBuilder::new("simbus")
         .recording_id(run_id)
         .recording_name(name.map_or_else(|| format!("simbus run {run_id}"), str::to_owned))
+        // An explicit id leaves the properties (name, start time) unsent unless asked; without
+        // them a viewer lists every run as "<unknown>" (a rejoined monitor sends the same name).
+        .send_properties(true)
         .set_sinks(boxed)
         .map_err(|e| anyhow!("opening the Rerun stream: {e}"))
 }
@@ -205,6 +213,7 @@ pub fn preflight(sinks: &[Sink]) -> Result<()> {
                 }
             }
             Sink::Connect(url) => check_listening(url)?,
+            #[cfg(feature = "web")]
             Sink::Web(port) => WebViewer::check_free(*port, &format!("--viewer web={port}"))?,
             _ => {}
         }
@@ -229,6 +238,12 @@ fn spawn_viewer(port: u16) -> Result<()> {
         std::thread::sleep(Duration::from_millis(50));
     }
     Ok(())
+}
+
+/// Whether something accepts connections at `host` (`ip:port`).
+pub fn listening(host: &str) -> bool {
+    use std::net::ToSocketAddrs;
+    host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_millis(300)).is_ok())
 }
 
 /// A gRPC sink with nobody listening accepts everything and then blocks; say so at once instead.

@@ -8,7 +8,7 @@
 
 use anyhow::{anyhow, bail, Result};
 use simbus_shared::viewer;
-use std::time::Duration;
+use crate::recorder::listening;
 
 /// How much of the stream the proxy keeps for a browser that connects late: all of a 160 s
 /// paper run (~25 MB of recording) many times over.
@@ -50,8 +50,3 @@ impl WebViewer {
     }
 }
 
-/// Whether something accepts connections at `host` (`ip:port`).
-pub fn listening(host: &str) -> bool {
-    use std::net::ToSocketAddrs;
-    host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_millis(300)).is_ok())
-}

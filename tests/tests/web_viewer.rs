@@ -206,9 +206,10 @@ fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it
     let cases = finished_cases(&out);
     assert_eq!(cases.len(), 4, "{said}");
     let listed = simbus_rrd(&[ "recordings".as_ref(), capture.as_os_str()]);
-    let mut streamed: Vec<(String, usize)> = listed.lines().map(|l| {
-        let (id, ticks) = l.split_once(' ').unwrap();
-        (id.to_owned(), ticks.parse().unwrap())
+    let mut streamed: Vec<(String, usize, String)> = listed.lines().map(|l| {
+        let mut words = l.splitn(3, ' ');
+        let (id, ticks, name) = (words.next().unwrap(), words.next().unwrap(), words.next().unwrap_or(""));
+        (id.to_owned(), ticks.parse().unwrap(), name.to_owned())
     }).collect();
     streamed.sort();
     let mut ids = Vec::new();
@@ -220,7 +221,9 @@ fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it
         assert_eq!((check.csv_rows, check.recorded_rows_min, check.values_different), (3_001, 3_001, 0), "case {}: {check:?}", run.display());
         // And the case's own recording, saved beside it, is the same flight.
         assert!(rrd_check(&run).ok(), "{}", run.display());
-        ids.push((id, 3_001));
+        // Named in the viewer by the campaign and the case.
+        let case_id = case.parent().unwrap().file_name().unwrap().to_string_lossy().into_owned();
+        ids.push((id, 3_001, format!("short-sample {case_id}")));
     }
     ids.sort();
     assert_eq!(streamed, ids, "the stream's recordings are the cases'");

@@ -34,8 +34,8 @@ enum Command {
     },
     /// Print a recording's text events (faults, controller, monitor), in tick order.
     Events { run_dir: PathBuf },
-    /// Print the recording ids .rrd files hold (a campaign viewer's stream: one a case), one a
-    /// line, with the ticks of each.
+    /// Print the recordings .rrd files hold (a campaign viewer's stream: one a case), one a
+    /// line: its id, its ticks and its name.
     Recordings {
         #[arg(required = true)]
         files: Vec<PathBuf>,
@@ -81,7 +81,7 @@ fn run(cli: Cli) -> Result<bool> {
             for id in &all.recording_ids {
                 let one = Recording::read(&files, Some(id))?;
                 let ticks = one.scalars.values().map(|s| s.len()).max().unwrap_or(0);
-                println!("{id} {ticks}");
+                println!("{id} {ticks} {}", all.names.get(id).map_or("", String::as_str));
             }
             Ok(true)
         }
