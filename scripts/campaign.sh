@@ -4,6 +4,7 @@
 # machine, or as a Slurm job array (--engine slurm; docs/cluster.md).
 #   scripts/campaign.sh CAMPAIGN.toml [--jobs N] [--out DIR] [--record | --lean] [--mode trio|in-process]
 #                       [--engine local|slurm] [--partition P] [--time T] [--account A] [--sbatch-arg=ARG]
+#                       [--viewer web[=PORT]] [--pace F]
 # Builds the launcher and the trio in release (or uses $SIMBUS_BIN), then runs `simbus campaign`
 # with the same arguments: plans the folder, a progress bar with ETA; resumable (finished cases
 # are skipped on a rerun; Ctrl-C keeps them); leaves campaign.csv, campaign.json, REPORT.md with

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fly a scenario through the three processes — plant, controller, monitor — over iceoryx2.
 #   scripts/run.sh SCENARIO [--controller nominal|adaptive|adaptive-only] [--out DIR] [--in-process]
-#                  [--viewer save|spawn|connect[=URL]|none]... [--monitor record|live] [--pace FACTOR]
+#                  [--viewer save|spawn|connect[=URL]|web[=PORT]|none]... [--monitor record|live] [--pace FACTOR]
 #                  [--max-restarts N] [--no-pin]
 # Builds the launcher and the three processes in release (or uses $SIMBUS_BIN), then runs
 # `simbus run` with the same arguments: see `simbus run --help` and docs/running.md.
