@@ -82,7 +82,7 @@ struct RunArgs {
     /// Where the monitor streams besides <out>/recording.rrd: spawn (a viewer), connect[=URL]
     /// (a running one), web[=PORT] (Rerun's web viewer served on localhost:PORT, default 9090,
     /// for a browser), save[=FILE], or none (no recording at all). Repeatable.
-    #[arg(long = "viewer", value_name = "SINK", conflicts_with = "in_process")]
+    #[arg(long = "viewer", value_name = "SINK")]
     viewers: Vec<String>,
     /// record (the plant waits for the monitor: nothing lost) or live (it never waits).
     #[arg(long, value_enum, conflicts_with = "in_process")]
@@ -238,6 +238,11 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
 }
 
 fn run_command(a: RunArgs) -> Result<ExitCode> {
+    // One process has no monitor: it records nothing but its trajectory, so `none` is all a
+    // sink can be there.
+    if let (true, Some(v)) = (a.in_process, a.viewers.iter().find(|v| *v != "none")) {
+        return Err(anyhow!("--viewer {v}: an --in-process run has no monitor to stream from (it writes trajectory.csv only); fly it through the trio to record or watch it"));
+    }
     let no_recording = a.viewers.iter().any(|v| v == "none");
     let viewers = a.viewers.into_iter().filter(|v| v != "none" && v != "save").collect();
     let o = RunOptions {

@@ -55,8 +55,10 @@ fn free_port_pair() -> u16 {
     }
 }
 
-/// The launcher's stderr, line by line as it prints them, and all of it when it is done.
-fn lines_of(child: &mut std::process::Child) -> (mpsc::Receiver<String>, std::thread::JoinHandle<String>) {
+/// `simbus` with `args`, started: the child, its stderr line by line as it prints them, and all
+/// of it when it is done.
+fn launch(args: &[&std::ffi::OsStr]) -> (std::process::Child, mpsc::Receiver<String>, std::thread::JoinHandle<String>) {
+    let mut child = Command::new(bin("simbus")).args(args).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     let (tx, rx) = mpsc::channel();
     let stderr = child.stderr.take().unwrap();
     let all = std::thread::spawn(move || {
@@ -68,7 +70,14 @@ fn lines_of(child: &mut std::process::Child) -> (mpsc::Receiver<String>, std::th
         }
         all
     });
-    (rx, all)
+    (child, rx, all)
+}
+
+/// The web viewer's address as the launcher printed it, checked to be on `port`.
+fn printed_url(rx: &mpsc::Receiver<String>, port: u16) -> String {
+    let url = line_after(rx, "web viewer: ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
+    assert!(url.starts_with(&format!("http://127.0.0.1:{port}/?url=")), "{url}");
+    url
 }
 
 /// The first line starting with `lead`, its rest; a panic after `within`.
@@ -106,18 +115,11 @@ fn open_in_chromium(url: &str, out: &Path) -> BrowserResult {
 fn a_browser_opening_the_printed_url_late_watches_the_paced_paper_run_from_its_start() {
     let port = free_port_pair();
     let out: PathBuf = simbus_tests::scratch("simbus-web", "paper");
-    let mut run = Command::new(bin("simbus"))
-        .args(["run", SCENARIO, "--pace", "1", "--viewer", &format!("web={port}"), "--out"])
-        .arg(&out)
-        .current_dir(root())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (rx, all) = lines_of(&mut run);
+    let web = format!("web={port}");
+    let args = ["run", SCENARIO, "--pace", "1", "--viewer", &web, "--out"].map(std::ffi::OsStr::new);
+    let (mut run, rx, all) = launch(&[&args[..], &[out.as_os_str()]].concat());
     let run_id = line_after(&rx, "run ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
-    let url = line_after(&rx, "web viewer: ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
-    assert!(url.starts_with(&format!("http://127.0.0.1:{port}/?url=")), "{url}");
+    let url = printed_url(&rx, port);
 
     // A late joiner: the browser opens 20 s into the 160 s run.
     std::thread::sleep(Duration::from_secs(20));
@@ -164,17 +166,10 @@ fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it
     let campaign = short_campaign(&dir, 2);
     let (port, out) = (free_port_pair(), dir.join("out"));
     // Paced (a 30 s case takes 10 s), so the campaign outlasts the reader's start by far.
-    let mut c = Command::new(bin("simbus"))
-        .args(["campaign".as_ref(), campaign.as_os_str(), "--out".as_ref(), out.as_os_str()])
-        .args(["--jobs", "2", "--pace", "3", "--record", "--viewer", &format!("web={port}")])
-        .current_dir(root())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (rx, all) = lines_of(&mut c);
-    let url = line_after(&rx, "web viewer: ", Duration::from_secs(60)).split_whitespace().next().unwrap().to_owned();
-    assert!(url.starts_with(&format!("http://127.0.0.1:{port}/?url=")), "{url}");
+    let web = format!("web={port}");
+    let flags = ["--jobs", "2", "--pace", "3", "--record", "--viewer", &web].map(std::ffi::OsStr::new);
+    let (mut c, rx, all) = launch(&[&["campaign".as_ref(), campaign.as_os_str(), "--out".as_ref(), out.as_os_str()][..], &flags[..]].concat());
+    printed_url(&rx, port);
     // A reader of the viewer's stream as a browser reads it (Rerun's own client, saving what
     // it receives); it stops when the stream ends.
     let capture = dir.join("stream.rrd");
@@ -246,4 +241,18 @@ fn a_campaign_viewer_where_it_cannot_serve_is_refused_saying_what_to_do() {
     assert!(refused(&["--pace", "1", "--engine", "slurm"]).contains("--pace is for --engine local"));
     // Refused before anything was planned.
     assert!(!dir.join("out").join("plan.json").exists());
+}
+
+#[test]
+fn an_in_process_run_refuses_the_trios_viewer_and_pace_instead_of_ignoring_them() {
+    let out = simbus_tests::scratch("simbus-web", "in-process");
+    let refused = |extra: &[&str]| {
+        let o = Command::new(bin("simbus")).args(["run", SCENARIO, "--in-process", "--out"]).arg(&out).args(extra).current_dir(root()).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    assert!(refused(&["--viewer", "web"]).contains("--viewer web: an --in-process run has no monitor to stream from"));
+    assert!(refused(&["--pace", "1"]).contains("'--in-process' cannot be used with '--pace <PACE>'"));
+    assert!(refused(&["--monitor", "live"]).contains("'--in-process' cannot be used with '--monitor <MONITOR>'"));
+    assert!(!out.exists(), "a refused run leaves no folder");
 }
