@@ -51,6 +51,18 @@ fi
 if ! getent hosts "$(hostname -s)" >/dev/null; then
     echo "127.0.0.1 $(hostname -s)" | $sudo_ tee -a /etc/hosts >/dev/null
 fi
+# Cargo shares a target folder's artifacts between checkouts at different paths, and each test
+# binary has its package's folder (where its fixtures are) compiled in: when this folder was last
+# built from another checkout, the workspace's own crates are rebuilt (their dependencies, Rerun
+# above all, are kept), so that no test reads another checkout's files.
+stamp="$CARGO_TARGET_DIR/simbus-checkout"
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" != "$PWD" ]; then
+    echo "scripts/test.sh: $CARGO_TARGET_DIR was last built from $(cat "$stamp"); rebuilding this checkout's crates" >&2
+    members=$(cargo metadata -q --no-deps --format-version 1 | python3 -c 'import json, sys; print(" ".join("-p " + p["name"] for p in json.load(sys.stdin)["packages"]))')
+    # shellcheck disable=SC2086
+    cargo clean -q $members
+fi
+mkdir -p "$CARGO_TARGET_DIR" && echo "$PWD" > "$stamp"
 # Every test binary runs even after one fails (--no-fail-fast), so one failure cannot hide the
 # others' results. The last line totals every test binary's result (cargo's own last line is a
 # doc-test binary's, often "0 passed", which would read as if nothing ran).
