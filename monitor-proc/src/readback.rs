@@ -32,55 +32,34 @@ impl Recording {
     /// seen is in [`Recording::recording_ids`]). A file cut short (its monitor was killed
     /// mid-write) is read up to the damage, which is reported in [`Recording::truncated`].
     pub fn read(paths: &[PathBuf], only: Option<&str>) -> Result<Self> {
-        let mut r = Recording::default();
+        let mut r = Recording { files: paths.to_vec(), ..Default::default() };
         let scalars = Scalars::descriptor_scalars().component;
         let text = TextLog::descriptor_text().component;
-        let name = rerun::RecordingInfo::descriptor_name().component;
-        for path in paths {
-            let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-            let decoder = DecoderApp::decode_eager(std::io::BufReader::new(f)).with_context(|| format!("{}: not a Rerun recording", path.display()))?;
-            for msg in decoder {
-                let msg = match msg {
-                    Ok(m) => m,
-                    Err(e) => {
-                        r.truncated.push(format!("{}: {e}", path.display()));
-                        break;
-                    }
-                };
-                let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
-                if store.kind() != StoreKind::Recording {
-                    continue;
-                }
-                let id = store.recording_id().as_str();
-                if !r.recording_ids.contains(id) {
-                    r.recording_ids.insert(id.to_owned());
-                }
-                if only.is_some_and(|o| o != id) {
-                    continue;
-                }
-                let chunk = Chunk::from_arrow_msg(&arrow).with_context(|| format!("{}: a chunk", path.display()))?;
-                let entity = chunk.entity_path().to_string().trim_start_matches('/').to_owned();
-                if entity == "__properties" {
-                    if let Some(n) = chunk.iter_slices::<String>(name).flat_map(|s| s.first().map(ToString::to_string)).last() {
-                        r.names.insert(id.to_owned(), n);
-                    }
-                    continue;
-                }
-                let Some(ticks) = chunk.timelines().get(&timeline::TICK.into()) else { continue };
-                let ticks = ticks.times_raw();
-                for (t, v) in ticks.iter().zip(chunk.iter_slices::<f64>(scalars)) {
-                    if let Some(&v) = v.first() {
-                        r.scalars.entry(entity.clone()).or_default().insert(*t, v);
-                    }
-                }
-                for (t, s) in ticks.iter().zip(chunk.iter_slices::<String>(text)) {
-                    if let Some(s) = s.first() {
-                        r.events.push((entity.clone(), *t, s.to_string()));
-                    }
+        let mut truncated = Vec::new();
+        for_each_chunk(paths, &mut truncated, |id, entity, chunk| {
+            if !r.recording_ids.contains(id) {
+                r.recording_ids.insert(id.to_owned());
+            }
+            if only.is_some_and(|o| o != id) {
+                return;
+            }
+            if let Some(n) = name_of(entity, chunk) {
+                r.names.insert(id.to_owned(), n);
+            }
+            let Some(ticks) = chunk.timelines().get(&timeline::TICK.into()) else { return };
+            let ticks = ticks.times_raw();
+            for (t, v) in ticks.iter().zip(chunk.iter_slices::<f64>(scalars)) {
+                if let Some(&v) = v.first() {
+                    r.scalars.entry(entity.to_owned()).or_default().insert(*t, v);
                 }
             }
-            r.files.push(path.clone());
-        }
+            for (t, s) in ticks.iter().zip(chunk.iter_slices::<String>(text)) {
+                if let Some(s) = s.first() {
+                    r.events.push((entity.to_owned(), *t, s.to_string()));
+                }
+            }
+        })?;
+        r.truncated = truncated;
         r.events.sort_by(|a, b| a.1.cmp(&b.1).then_with(|| a.0.cmp(&b.0)));
         Ok(r)
     }
@@ -98,6 +77,71 @@ impl Recording {
         }
         Ok(v)
     }
+}
+
+/// One recording of a set of files, as [`list`] finds it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Listed {
+    pub id: String,
+    /// The name it gave itself, if it sent its properties.
+    pub name: Option<String>,
+    /// Distinct ticks it holds data at.
+    pub ticks: usize,
+}
+
+/// The recordings `paths` hold (a campaign viewer's stream: one a case), in id order, read in
+/// one pass without keeping their values.
+pub fn list(paths: &[PathBuf]) -> Result<Vec<Listed>> {
+    let mut found: BTreeMap<String, (Option<String>, BTreeSet<i64>)> = BTreeMap::new();
+    let mut truncated = Vec::new();
+    for_each_chunk(paths, &mut truncated, |id, entity, chunk| {
+        let (name, ticks) = found.entry(id.to_owned()).or_default();
+        if let Some(n) = name_of(entity, chunk) {
+            *name = Some(n);
+        }
+        if let Some(t) = chunk.timelines().get(&timeline::TICK.into()) {
+            ticks.extend(t.times_raw().iter().copied());
+        }
+    })?;
+    if let Some(t) = truncated.first() {
+        bail!("{t}");
+    }
+    Ok(found.into_iter().map(|(id, (name, ticks))| Listed { id, name, ticks: ticks.len() }).collect())
+}
+
+/// Calls `f(recording id, entity path without its leading slash, chunk)` for every chunk of a
+/// recording store in `paths`, in file order. A file that cannot be decoded to its end is read
+/// up to the damage, which goes into `truncated`.
+fn for_each_chunk(paths: &[PathBuf], truncated: &mut Vec<String>, mut f: impl FnMut(&str, &str, &Chunk)) -> Result<()> {
+    for path in paths {
+        let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+        let decoder = DecoderApp::decode_eager(std::io::BufReader::new(file)).with_context(|| format!("{}: not a Rerun recording", path.display()))?;
+        for msg in decoder {
+            let msg = match msg {
+                Ok(m) => m,
+                Err(e) => {
+                    truncated.push(format!("{}: {e}", path.display()));
+                    break;
+                }
+            };
+            let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
+            if store.kind() != StoreKind::Recording {
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).with_context(|| format!("{}: a chunk", path.display()))?;
+            let entity = chunk.entity_path().to_string();
+            f(store.recording_id().as_str(), entity.trim_start_matches('/'), &chunk);
+        }
+    }
+    Ok(())
+}
+
+/// The recording's name, when `chunk` is its properties' (`__properties`: Rerun's RecordingInfo).
+fn name_of(entity: &str, chunk: &Chunk) -> Option<String> {
+    if entity != "__properties" {
+        return None;
+    }
+    chunk.iter_slices::<String>(rerun::RecordingInfo::descriptor_name().component).filter_map(|s| s.first().map(ToString::to_string)).last()
 }
 
 pub use simbus_shared::summary::RecordingCheck as Comparison;

@@ -77,11 +77,8 @@ fn run(cli: Cli) -> Result<bool> {
             Ok(c.ok())
         }
         Command::Recordings { files } => {
-            let all = Recording::read(&files, None)?;
-            for id in &all.recording_ids {
-                let one = Recording::read(&files, Some(id))?;
-                let ticks = one.scalars.values().map(|s| s.len()).max().unwrap_or(0);
-                println!("{id} {ticks} {}", all.names.get(id).map_or("", String::as_str));
+            for r in monitor_proc::readback::list(&files)? {
+                println!("{} {} {}", r.id, r.ticks, r.name.as_deref().unwrap_or(""));
             }
             Ok(true)
         }
