@@ -258,7 +258,6 @@ fn check_listening(url: &str) -> Result<()> {
     Ok(())
 }
 
-
 /// The default layout: one time-series plot a group, events beside them.
 pub fn layout(telemetry: &[TelemetrySignal]) -> Blueprint {
     let plots = Group::ALL.iter().filter(|&&g| g != Group::Telemetry || telemetry.iter().any(|t| t.group == g)).map(|&g| {

@@ -49,4 +49,3 @@ impl WebViewer {
         Ok(Self { stream, files: Box::new(files) })
     }
 }
-

@@ -351,15 +351,6 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
         Some(Ok(None)) => return Err(anyhow!("--viewer {}: a campaign serves only web[=PORT] (one web viewer, each case its own recording); keep the cases' recordings with --record to open them in a viewer afterwards", a.viewer.unwrap_or_default())),
         Some(Err(e)) => return Err(anyhow!(e)),
     };
-    if web_port.is_some() {
-        campaign::viewer::check_possible(a.flight.mode, engine.engine())?;
-    }
-    if a.pace.is_some() && a.engine == Engine::Slurm {
-        return Err(anyhow!("--pace is for --engine local (a Slurm task flies its case unpaced)"));
-    }
-    if a.pace.is_some() && a.flight.mode == Mode::InProcess {
-        return Err(anyhow!("--pace: in-process cases are flown unpaced; pace trio cases (--mode trio)"));
-    }
     let opt = campaign::Options { out: out.clone(), flight: a.flight.flight(), engine, bin: None, web_port, pace: a.pace };
     if opt.flight.mode == Mode::Trio {
         simbus::trio::check_bin_dir(&simbus::trio::bin_dir()?)?;

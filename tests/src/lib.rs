@@ -202,7 +202,12 @@ pub fn free_port() -> u16 {
 
 /// `simbus-rrd check`: the run's recording read back with Rerun's decoder against its CSV.
 pub fn rrd_check(out: &Path) -> simbus_shared::summary::RecordingCheck {
-    let o = Command::new(bin("simbus-rrd")).args(["check", "--json"]).arg(out).output().unwrap();
+    rrd_check_with(out, &[])
+}
+
+/// [`rrd_check`] with more arguments (`--file RRD --recording ID`: another file's recording).
+pub fn rrd_check_with(out: &Path, extra: &[&std::ffi::OsStr]) -> simbus_shared::summary::RecordingCheck {
+    let o = Command::new(bin("simbus-rrd")).args(["check", "--json"]).arg(out).args(extra).output().unwrap();
     assert!(o.status.code().is_some_and(|c| c <= 1), "simbus-rrd: {}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }

@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use serde::Deserialize;
 use simbus_shared::run_folder::RunMarker;
-use simbus_tests::{bin, coloured_fraction, finished_cases, free_port, rerun_binary, root, rrd_check, short_campaign, summary_of};
+use simbus_tests::{bin, coloured_fraction, finished_cases, free_port, rerun_binary, root, rrd_check, rrd_check_with, short_campaign, summary_of};
 
 const SCENARIO: &str = "scenarios/paper-elevator-loss.toml";
 
@@ -152,13 +152,6 @@ fn a_browser_opening_the_printed_url_late_watches_the_paced_paper_run_from_its_s
     eprintln!("web viewer screenshot {} ({w}×{h}), {:.2} % plot colour after {} s; run wall time {:.1} s", out.join("viewer-web.png").display(), coloured * 100.0, r.seconds, summary.wall_time_s);
 }
 
-/// `simbus-rrd` with `args`: its stdout, asserting it succeeded.
-fn simbus_rrd(args: &[&std::ffi::OsStr]) -> String {
-    let o = Command::new(bin("simbus-rrd")).args(args).output().unwrap();
-    assert!(o.status.success(), "simbus-rrd {args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout).unwrap()
-}
-
 #[test]
 fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it_runs() {
     let dir = simbus_tests::scratch("simbus-web", "campaign");
@@ -200,7 +193,9 @@ fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it
     // ticks, the very values of its trajectory.csv.
     let cases = finished_cases(&out);
     assert_eq!(cases.len(), 4, "{said}");
-    let listed = simbus_rrd(&[ "recordings".as_ref(), capture.as_os_str()]);
+    let o = Command::new(bin("simbus-rrd")).arg("recordings").arg(&capture).output().unwrap();
+    assert!(o.status.success(), "simbus-rrd recordings: {}", String::from_utf8_lossy(&o.stderr));
+    let listed = String::from_utf8(o.stdout).unwrap();
     let mut streamed: Vec<(String, usize, String)> = listed.lines().map(|l| {
         let mut words = l.splitn(3, ' ');
         let (id, ticks, name) = (words.next().unwrap(), words.next().unwrap(), words.next().unwrap_or(""));
@@ -211,8 +206,7 @@ fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it
     for case in &cases {
         let run = case.parent().unwrap().join("run");
         let id = RunMarker::read(&run).unwrap().expect("run.json").run_id;
-        let json = simbus_rrd(&["check".as_ref(), run.as_os_str(), "--json".as_ref(), "--file".as_ref(), capture.as_os_str(), "--recording".as_ref(), id.as_ref()]);
-        let check: simbus_shared::summary::RecordingCheck = serde_json::from_str(&json).unwrap();
+        let check = rrd_check_with(&run, &["--file".as_ref(), capture.as_os_str(), "--recording".as_ref(), id.as_ref()]);
         assert_eq!((check.csv_rows, check.recorded_rows_min, check.values_different), (3_001, 3_001, 0), "case {}: {check:?}", run.display());
         // And the case's own recording, saved beside it, is the same flight.
         assert!(rrd_check(&run).ok(), "{}", run.display());

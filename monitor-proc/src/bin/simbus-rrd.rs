@@ -57,7 +57,7 @@ fn run(cli: Cli) -> Result<bool> {
     match cli.command {
         Command::Check { run_dir, json, files, recording } => {
             let files = if files.is_empty() { Recording::files_in(&run_dir)? } else { files };
-            let own = simbus_shared::run_folder::RunMarker::read(&run_dir).map_err(anyhow::Error::msg)?.map(|m| m.run_id);
+            let own = own_recording(&run_dir)?;
             let rec = Recording::read(&files, recording.as_deref().or(own.as_deref()))?;
             if recording.is_none() && own.is_none() && rec.recording_ids.len() > 1 {
                 anyhow::bail!("{}: {} recordings ({}); name one with --recording ID", files[0].display(), rec.recording_ids.len(), rec.recording_ids.iter().cloned().collect::<Vec<_>>().join(", "));
@@ -83,12 +83,16 @@ fn run(cli: Cli) -> Result<bool> {
             Ok(true)
         }
         Command::Events { run_dir } => {
-            let own = simbus_shared::run_folder::RunMarker::read(&run_dir).map_err(anyhow::Error::msg)?.map(|m| m.run_id);
-            let rec = Recording::read(&Recording::files_in(&run_dir)?, own.as_deref())?;
+            let rec = Recording::read(&Recording::files_in(&run_dir)?, own_recording(&run_dir)?.as_deref())?;
             for (entity, tick, text) in &rec.events {
                 println!("{tick:>7}  {entity:<16} {text}");
             }
             Ok(true)
         }
     }
+}
+
+/// The recording id of the run in `run_dir` (its run id, from `run.json`), if the folder has one.
+fn own_recording(run_dir: &std::path::Path) -> Result<Option<String>> {
+    Ok(simbus_shared::run_folder::RunMarker::read(run_dir).map_err(anyhow::Error::msg)?.map(|m| m.run_id))
 }

@@ -49,6 +49,22 @@ pub struct Options {
     pub pace: Option<f64>,
 }
 
+impl Options {
+    /// Refuses what the engine or the mode cannot honour, before anything is planned.
+    fn check(&self) -> Result<()> {
+        if self.web_port.is_some() {
+            viewer::check_possible(self.flight.mode, self.engine.engine())?;
+        }
+        if self.pace.is_some() && self.engine.engine() == Engine::Slurm {
+            return Err(anyhow!("--pace is for --engine local (a Slurm task flies its case unpaced)"));
+        }
+        if self.pace.is_some() && self.flight.mode == Mode::InProcess {
+            return Err(anyhow!("--pace: in-process cases are flown unpaced; pace trio cases (--mode trio)"));
+        }
+        Ok(())
+    }
+}
+
 /// What an engine's run flew: counts (each failure's record is its case's `failure.json`, which
 /// the gathering reads).
 #[derive(Debug, Default)]
@@ -98,6 +114,7 @@ fn absolute_folder(out: &Path) -> Result<PathBuf> {
 
 /// Plans `c` into the folder, flies its unfinished cases on the engine, and gathers the folder.
 pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
+    opt.check()?;
     // Slurm's tasks find the folder from any node: by its absolute path.
     let dir = absolute_folder(&opt.out)?;
     let _lock = Lock::hold(&dir)?;
@@ -144,7 +161,6 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
 
 /// The campaign's web viewer, started and announced.
 fn serve_web(opt: &Options, port: u16, dir: &Path) -> Result<viewer::WebViewer> {
-    viewer::check_possible(opt.flight.mode, opt.engine.engine())?;
     let bin = match &opt.bin {
         Some(b) => b.clone(),
         None => crate::trio::bin_dir()?,
