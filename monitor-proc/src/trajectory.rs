@@ -5,6 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use simbus_shared::bus::Declaration;
+use simbus_shared::files;
 use simbus_shared::interface::Channel;
 use simbus_shared::trajectory::{csv_header, telemetry_columns, write_csv_line, ControlSample, PlantSample};
 use std::collections::BTreeMap;
@@ -31,7 +32,9 @@ impl TrajectoryFile {
     pub fn open(path: &Path) -> Result<(Self, Option<u64>)> {
         let mut columns = None;
         let mut resumed_at = None;
-        let file = match std::fs::OpenOptions::new().read(true).write(true).open(path) {
+        // Never through a link: one planted in a live run's folder would have this monitor
+        // append to whatever it leads to.
+        let file = match files::open_no_follow(std::fs::OpenOptions::new().read(true).write(true), path) {
             Ok(mut f) => {
                 let mut text = String::new();
                 f.read_to_string(&mut text).with_context(|| format!("reading {}", path.display()))?;
@@ -49,7 +52,8 @@ impl TrajectoryFile {
                 }
                 f
             }
-            Err(_) => std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => files::open_no_follow(std::fs::OpenOptions::new().write(true).create_new(true), path)?,
+            Err(e) => return Err(e.into()),
         };
         let t = Self { path: path.into(), out: std::io::BufWriter::new(file), columns, maps: BTreeMap::new(), line: String::with_capacity(2048), values: Vec::new(), undeclared_rows: 0 };
         Ok((t, resumed_at))
@@ -142,6 +146,14 @@ mod tests {
         std::fs::write(&path, "time,value\n1,2\n").unwrap();
         let e = TrajectoryFile::open(&path).err().unwrap().to_string();
         assert!(e.contains("not a trajectory"), "{e}");
+        // A link planted in the trajectory's place is refused, and what it leads to untouched.
+        let victim = dir.join("victim.csv");
+        std::fs::write(&victim, "mine").unwrap();
+        std::fs::remove_file(&path).unwrap();
+        std::os::unix::fs::symlink(&victim, &path).unwrap();
+        let e = TrajectoryFile::open(&path).err().unwrap().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "mine");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -173,13 +173,36 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-/// Writes `bytes` to `path` atomically: to `path` with a `.tmp` suffix added, then renamed.
+/// Writes `bytes` to `path` atomically: to `path` with a `.tmp` suffix added, then renamed. A
+/// link planted at either name is replaced, never followed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", tmp.display())))?;
-    std::fs::rename(&tmp, path).map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+    let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
+    if tmp.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink()) {
+        std::fs::remove_file(&tmp).map_err(|e| named(e, &tmp))?;
+    }
+    let mut file = open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), &tmp)?;
+    file.write_all(bytes).map_err(|e| named(e, &tmp))?;
+    drop(file);
+    std::fs::rename(&tmp, path).map_err(|e| named(e, path))
+}
+
+/// Opens `path` with `options`, never through a symbolic link at `path` itself: a file simbus
+/// writes into a run's folder (a log, a trajectory it continues, a lock) is the one there, not
+/// whatever a link planted in its place leads to. The error names the file, and says so of a
+/// link.
+pub fn open_no_follow(options: &mut std::fs::OpenOptions, path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    options.custom_flags(libc::O_NOFOLLOW).open(path).map_err(|e| {
+        if e.raw_os_error() == Some(libc::ELOOP) {
+            std::io::Error::new(e.kind(), format!("{}: is a symbolic link; simbus writes nothing through a link in a folder it writes (it could lead anywhere): remove it", path.display()))
+        } else {
+            std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+        }
+    })
 }
 
 #[cfg(test)]
@@ -243,6 +266,14 @@ mod tests {
         std::fs::remove_file(dir.join("REPORT.md")).unwrap();
         write_inside(&dir, "REPORT.md", b"report").unwrap();
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "mine");
+        // Nor is one planted at the temporary name a write goes through first.
+        std::os::unix::fs::symlink(&victim, dir.join("status.json.tmp")).unwrap();
+        write_atomic(&dir.join("status.json"), b"{}").unwrap();
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "mine");
+        assert_eq!(std::fs::read_to_string(dir.join("status.json")).unwrap(), "{}");
+        std::os::unix::fs::symlink(&victim, dir.join("plant.log")).unwrap();
+        let e = open_no_follow(std::fs::OpenOptions::new().append(true), &dir.join("plant.log")).unwrap_err();
+        assert!(e.to_string().contains("symbolic link") && e.to_string().contains("plant.log"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

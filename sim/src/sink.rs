@@ -62,7 +62,8 @@ pub struct CsvFile {
 impl CsvFile {
     /// Creates (truncates) `path`; the writer starts when the telemetry is declared.
     pub fn create(path: &Path) -> Result<Self> {
-        let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        // Never through a link planted where the trajectory goes.
+        let file = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), path).with_context(|| format!("creating {}", path.display()))?;
         Ok(Self { shown: path.display().to_string(), file: Some(file), layout: 0, batch: Vec::with_capacity(BATCH), tx: None, writer: None })
     }
 

@@ -320,15 +320,25 @@ fn clean_bus(mut run_ids: Vec<String>, prefix: Option<String>, force: bool) -> R
             return Err(anyhow!("run {id} is live (a process of it still holds it): not removing its resources; stop it first, or pass --force"));
         }
     }
+    let mut left = false;
     for id in &run_ids {
         if bus::run_resources(id).is_empty() {
             eprintln!("run {id}: nothing on the bus to remove");
             continue;
         }
-        bus::remove_run_resources(id).map_err(anyhow::Error::msg)?;
-        eprintln!("removed the bus resources of run {id}");
+        match bus::remove_run_resources(id) {
+            Ok(()) => eprintln!("removed the bus resources of run {id}"),
+            Err(e) => {
+                eprintln!("simbus clean-bus: {e}");
+                left = true;
+            }
+        }
     }
-    Ok(ExitCode::SUCCESS)
+    let swept = bus::sweep_stale_locks();
+    if swept > 0 {
+        eprintln!("removed {swept} lock file(s) of runs long gone");
+    }
+    Ok(if left { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }
 
 fn run_command(a: RunArgs) -> Result<ExitCode> {

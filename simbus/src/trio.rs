@@ -72,7 +72,7 @@ impl TrioOptions {
             None => eprintln!("simbus: {message}"),
             Some(path) => {
                 use std::io::Write;
-                if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
+                if let Ok(mut f) = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().create(true).append(true), path) {
                     let _ = writeln!(f, "simbus: {message}");
                 }
             }
@@ -213,7 +213,7 @@ fn guard_exe(o: &TrioOptions) -> Result<PathBuf> {
 
 fn spawn_command(mut cmd: Command, p: &Proc, core: Option<usize>) -> Result<Child> {
     let _ = std::fs::remove_file(&p.status_file);
-    let log = std::fs::OpenOptions::new().create(true).append(true).open(&p.log).with_context(|| format!("opening {}", p.log.display()))?;
+    let log = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().create(true).append(true), &p.log).context("opening a process's log")?;
     cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(log);
     let launcher = std::process::id();
     // SAFETY: between fork and exec only async-signal-safe calls (prctl, getppid, _exit,
@@ -544,6 +544,8 @@ pub struct TrioEnd {
 /// Flies the trio; the caller has designed `o.schedule`. `stop` is raised by Ctrl-C.
 pub fn run(o: &TrioOptions, stop: &AtomicBool) -> Result<TrioEnd> {
     std::fs::create_dir_all(o.out.join("status")).with_context(|| format!("creating {}", o.out.display()))?;
+    // Locks that runs killed outright left behind go first: they guard nothing and pile up.
+    bus::sweep_stale_locks();
     // Held until every process is gone: whoever of the run leaves last removes its resources.
     let hold = bus::RunHold::take(&o.run_id).map_err(|e| anyhow!(e))?;
     let mut t = Trio {

@@ -66,7 +66,7 @@ impl Claim {
         let claims = files::inside(dir, &["claims"]).map_err(anyhow::Error::msg)?;
         std::fs::create_dir_all(&claims).with_context(|| format!("creating {}", claims.display()))?;
         let path = files::inside(dir, &["claims", &format!("{}.lock", case.id)]).map_err(anyhow::Error::msg)?;
-        let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).with_context(|| format!("opening {}", path.display()))?;
+        let file = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().create(true).truncate(false).write(true), &path)?;
         // SAFETY: flock(2) on a descriptor we own.
         let got = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0;
         Ok(got.then_some(Self { _file: file }))

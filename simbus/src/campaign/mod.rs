@@ -213,7 +213,7 @@ impl Lock {
     fn hold(dir: &Path) -> Result<Self> {
         use std::os::fd::AsRawFd;
         let path = simbus_shared::files::inside(dir, &["campaign.lock"]).map_err(anyhow::Error::msg)?;
-        let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).with_context(|| format!("opening {}", path.display()))?;
+        let file = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().create(true).truncate(false).write(true), &path)?;
         // SAFETY: flock on a descriptor we own; the lock goes with the file.
         if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
             return Err(anyhow!("{}: another simbus campaign is running on this folder; wait for it or stop it first", dir.display()));
