@@ -218,7 +218,12 @@ impl DesignFile {
     pub fn schedule_for(self, path: &Path, s: &Scenario) -> Result<Schedule> {
         let d = &self.design_inputs;
         if d.weight_lb != s.aircraft.weight_lb {
-            bail!("{}: design_inputs.weight_lb = {}, but the scenario's aircraft weighs {} lb; design a schedule for it (controller-proc design --scenario …)", path.display(), d.weight_lb, s.aircraft.weight_lb);
+            bail!(
+                "{}: design_inputs.weight_lb = {}, but the scenario's aircraft weighs {} lb; design a schedule for it (controller-proc design --scenario …)",
+                path.display(),
+                d.weight_lb,
+                s.aircraft.weight_lb
+            );
         }
         if d.limits != s.aircraft.limits {
             bail!("{}: design_inputs.limits = {}, but the scenario's are {}", path.display(), d.limits.name(), s.aircraft.limits.name());

@@ -34,4 +34,3 @@ pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits
     cfg.surface_limits_rad = [limits.aileron_rad, limits.elevator_rad.1.min(-limits.elevator_rad.0), limits.rudder_rad];
     cfg
 }
-

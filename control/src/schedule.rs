@@ -54,12 +54,7 @@ impl Default for Weights {
     /// models of neighbouring points alike, which Assumption 3 (slowly varying P) asks for.
     fn default() -> Self {
         let d = std::f64::consts::PI / 180.0;
-        Self {
-            state_max: [2.0 * d, 1.0 * d, 10.0 * d, 5.0 * d, 5.0 * d],
-            input_max: [30.0 * d, 30.0 * d, 15.0 * d],
-            lyapunov_q: [1.0; 5],
-            max_pole_rad_s: 12.0,
-        }
+        Self { state_max: [2.0 * d, 1.0 * d, 10.0 * d, 5.0 * d, 5.0 * d], input_max: [30.0 * d, 30.0 * d, 15.0 * d], lyapunov_q: [1.0; 5], max_pole_rad_s: 12.0 }
     }
 }
 
@@ -87,10 +82,7 @@ impl Default for Grid {
     /// V 2,000–7,000 ft/s every 500, h 40,000–120,000 ft every 20,000: the paper's command
     /// (50,000 → 100,000 ft, V + 4,500 ft/s) and its three pole-plot points lie on or inside it.
     fn default() -> Self {
-        Self {
-            velocities_fps: (0..=10).map(|i| 2_000.0 + 500.0 * i as f64).collect(),
-            altitudes_ft: (0..=4).map(|i| 40_000.0 + 20_000.0 * i as f64).collect(),
-        }
+        Self { velocities_fps: (0..=10).map(|i| 2_000.0 + 500.0 * i as f64).collect(), altitudes_ft: (0..=4).map(|i| 40_000.0 + 20_000.0 * i as f64).collect() }
     }
 }
 
@@ -203,8 +195,7 @@ fn fastest_in(l: &riccati::Lqr, a: &Mat5, b: &Mat53, block: &[usize]) -> f64 {
 fn lqr_with_pole_cap(a: &Mat5, b: &Mat53, w: &Weights) -> Result<(riccati::Lqr, [f64; 3]), String> {
     let solve3 = |rho: [f64; 3]| {
         let scale = SMatrix::<f64, 3, 3>::from_diagonal(&Vec3::from_column_slice(&rho));
-        riccati::lqr(&dyn_of(a), &dyn_of(b), &dyn_of(&w.q()), &dyn_of(&(w.r() * scale)))
-            .map_err(|e| format!("LQR (ρ {rho:.3?}): {e}"))
+        riccati::lqr(&dyn_of(a), &dyn_of(b), &dyn_of(&w.q()), &dyn_of(&(w.r() * scale))).map_err(|e| format!("LQR (ρ {rho:.3?}): {e}"))
     };
     // Smallest ρ in [1, ρ_max] (bisection on log10 ρ, to 1 %) with fastest(ρ) ≤ cap.
     let cap = |f: &dyn Fn(f64) -> Result<f64, String>, rho_max: f64| -> Result<f64, String> {
@@ -284,7 +275,11 @@ impl Schedule {
         }
         let cells = |c: f64, n: usize| {
             let i = (c.floor() as usize).min(n - 2);
-            if c == i as f64 && i > 0 { vec![i, i - 1] } else { vec![i] }
+            if c == i as f64 && i > 0 {
+                vec![i, i - 1]
+            } else {
+                vec![i]
+            }
         };
         for &i in &cells(x, nv) {
             for &j in &cells(y, nh) {
@@ -304,12 +299,7 @@ impl Schedule {
             4 => Some(corners.to_vec()),
             3 => {
                 // Barycentric on the triangle of the three present corners (unit-square coords).
-                let tri: Vec<(usize, usize, f64, f64)> = corners
-                    .iter()
-                    .zip(&present)
-                    .filter(|(_, p)| **p)
-                    .map(|(&(a, b, _), _)| (a, b, (a - i) as f64, (b - j) as f64))
-                    .collect();
+                let tri: Vec<(usize, usize, f64, f64)> = corners.iter().zip(&present).filter(|(_, p)| **p).map(|(&(a, b, _), _)| (a, b, (a - i) as f64, (b - j) as f64)).collect();
                 let l = barycentric(&tri, u, w);
                 (l.iter().all(|&c| c >= -1e-12)).then(|| tri.iter().zip(l).map(|(&(a, b, _, _), c)| (a, b, c.max(0.0))).collect())
             }

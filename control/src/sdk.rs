@@ -52,7 +52,11 @@ impl simbus_controller::Controller for Paper<'_> {
         for (slot, v) in telemetry.iter_mut().zip(values) {
             *slot = v;
         }
-        simbus_controller::Command { surfaces: Surfaces::Channels { aileron_rad: o.aileron_rad, elevator_rad: o.elevator_rad, rudder_rad: o.rudder_rad }, throttle: o.throttle, speed_brake: o.speed_brake }
+        simbus_controller::Command {
+            surfaces: Surfaces::Channels { aileron_rad: o.aileron_rad, elevator_rad: o.elevator_rad, rudder_rad: o.rudder_rad },
+            throttle: o.throttle,
+            speed_brake: o.speed_brake,
+        }
     }
 
     fn save(&self, w: &mut Writer) -> Result<(), CheckpointError> {

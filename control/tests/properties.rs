@@ -13,12 +13,7 @@ use proptest::prelude::*;
 
 fn system() -> impl Strategy<Value = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
     (2usize..=6, 1usize..=3).prop_flat_map(|(n, m)| {
-        (
-            proptest::collection::vec(-2.0f64..2.0, n * n),
-            proptest::collection::vec(-2.0f64..2.0, n * m),
-            proptest::collection::vec(-1.0f64..1.0, n * n),
-            proptest::collection::vec(0.1f64..10.0, m),
-        )
+        (proptest::collection::vec(-2.0f64..2.0, n * n), proptest::collection::vec(-2.0f64..2.0, n * m), proptest::collection::vec(-1.0f64..1.0, n * n), proptest::collection::vec(0.1f64..10.0, m))
             .prop_map(move |(a, b, c, r)| {
                 let a = DMatrix::from_row_slice(n, n, &a);
                 let b = DMatrix::from_row_slice(n, m, &b);

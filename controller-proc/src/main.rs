@@ -6,9 +6,9 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use control::design_file::{check_coverage, DesignFile, ASSUMPTION3_SAMPLE_S, COVERAGE_STEP_S};
 use flight::mass::DEFAULT_WEIGHT_LB;
+use simbus_controller::bus::Options;
 use simbus_shared::scenario::{LimitSet, Variant};
 use simbus_shared::status::{ProcessStatus, RunExit};
-use simbus_controller::bus::Options;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -97,7 +97,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
     let started = simbus_shared::trace::now_ns();
     match cli.command {
         Command::Run { run_id, scenario, controller, cold, takeover, plant_timeout_s, schedule, restarted, protocol_version, status, tag, scenario_sha256, schedule_sha256 } => {
-            let options = Options { cold, takeover, plant_timeout: simbus_shared::args::duration(plant_timeout_s), restarted, status: status.clone(), protocol: protocol_version, tag, ..Options::new(&run_id) };
+            let options =
+                Options { cold, takeover, plant_timeout: simbus_shared::args::duration(plant_timeout_s), restarted, status: status.clone(), protocol: protocol_version, tag, ..Options::new(&run_id) };
             let _ = ProcessStatus::Starting.write(status.as_deref());
             match paper(&scenario, controller, schedule.as_deref(), [scenario_sha256.as_deref(), schedule_sha256.as_deref()]) {
                 // Its bus work: the SDK's runner, which says how it ended in its exit code.
@@ -151,7 +152,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
 
 /// The paper's controller for a scenario, as its configuration and its schedule: the schedule
 /// loaded (or designed), the command checked to stay inside it.
-fn paper(scenario: &Path, variant: Option<Variant>, schedule: Option<&Path>, [scenario_sha256, schedule_sha256]: [Option<&str>; 2]) -> Result<(control::controller::ControllerConfig, control::schedule::Schedule)> {
+fn paper(
+    scenario: &Path,
+    variant: Option<Variant>,
+    schedule: Option<&Path>,
+    [scenario_sha256, schedule_sha256]: [Option<&str>; 2],
+) -> Result<(control::controller::ControllerConfig, control::schedule::Schedule)> {
     let text = simbus_shared::scenario::Scenario::read(scenario)?;
     simbus_shared::files::check_sha256(scenario, &text, scenario_sha256).map_err(anyhow::Error::msg)?;
     let p = sim::Prepared::parse(&text, scenario)?;

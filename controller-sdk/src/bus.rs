@@ -199,7 +199,10 @@ impl Ports {
             match st.header.check(run, 0, None) {
                 Ok(()) => latest = Some(st),
                 Err(bus::Rejection::Protocol { got }) => {
-                    return Err(Failure { exit: RunExit::ProtocolMismatch, error: anyhow!("the plant speaks protocol {got}, this controller protocol {}: build them from one simbus", bus::PROTOCOL_VERSION) });
+                    return Err(Failure {
+                        exit: RunExit::ProtocolMismatch,
+                        error: anyhow!("the plant speaks protocol {got}, this controller protocol {}: build them from one simbus", bus::PROTOCOL_VERSION),
+                    });
                 }
                 Err(r) => simbus_shared::say!("{tag}: refused a plant state: {r:?}"),
             }

@@ -14,9 +14,9 @@
 //! function of the observation and the state `save` writes — no clocks, no unseeded randomness,
 //! no state left out of the checkpoint.
 
-pub mod checkpoint;
 #[cfg(feature = "bus")]
 pub mod bus;
+pub mod checkpoint;
 
 pub use checkpoint::{CheckpointError, Reader, Writer, CHECKPOINT_BYTES};
 
@@ -36,7 +36,6 @@ pub mod env {
     /// controller that declares it may answer under the running epoch.
     pub const CONTROLLER_TAG: &str = "SIMBUS_CONTROLLER_TAG";
 }
-
 
 pub use simbus_shared::interface::{check_controller_name, check_telemetry, layout_of, Channel, Command, Observation, Surfaces, TelemetryError, MAX_NAME_BYTES, MAX_TELEMETRY, MAX_UNIT_BYTES};
 

@@ -190,10 +190,8 @@ impl<'a, 'input> Loader<'a, 'input> {
             let initial = self.optional_number(node, "initialValue")?;
             if let Some(x) = initial {
                 if min.is_some_and(|m| x < m) || max.is_some_and(|m| x > m) {
-                    return Err(self.err(
-                        node,
-                        ErrorKind::OutOfLimits { field: "initialValue".into(), variable: id.into(), value: x, min: min.unwrap_or(f64::NEG_INFINITY), max: max.unwrap_or(f64::INFINITY) },
-                    ));
+                    return Err(self
+                        .err(node, ErrorKind::OutOfLimits { field: "initialValue".into(), variable: id.into(), value: x, min: min.unwrap_or(f64::NEG_INFINITY), max: max.unwrap_or(f64::INFINITY) }));
                 }
             }
             let flag = |tag: &str| Self::child(node, tag).is_some();
@@ -257,10 +255,7 @@ impl<'a, 'input> Loader<'a, 'input> {
         }
         for u in &uses {
             if computed_by[u.out].is_some() {
-                return Err(Error {
-                    place: Place { file: self.file.to_path_buf(), line: u.line, element: "function".into() },
-                    kind: Box::new(ErrorKind::ComputedTwice(variables[u.out].id.clone())),
-                });
+                return Err(Error { place: Place { file: self.file.to_path_buf(), line: u.line, element: "function".into() }, kind: Box::new(ErrorKind::ComputedTwice(variables[u.out].id.clone())) });
             }
             computed_by[u.out] = Some(u.line);
         }

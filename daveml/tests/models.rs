@@ -95,7 +95,9 @@ fn an_unknown_variable_is_named_with_its_line_and_element() {
 
 #[test]
 fn cyclic_definitions_are_refused_with_the_cycle() {
-    let calc = |id: &str, reads: &str| format!("<variableDef name=\"{id}\" varID=\"{id}\" units=\"nd\"><calculation><math><apply><plus/><ci>{reads}</ci><cn>1</cn></apply></math></calculation></variableDef>\n");
+    let calc = |id: &str, reads: &str| {
+        format!("<variableDef name=\"{id}\" varID=\"{id}\" units=\"nd\"><calculation><math><apply><plus/><ci>{reads}</ci><cn>1</cn></apply></math></calculation></variableDef>\n")
+    };
     let e = refused(&(calc("a", "b") + &calc("b", "c") + &calc("c", "a")));
     assert_eq!(*e.kind, ErrorKind::Cycle("a → b → c → a".into()));
     assert!(e.place.element.contains("varID=\"a\""), "{}", e.place.element);
@@ -157,7 +159,8 @@ fn a_check_case_that_disagrees_with_the_model_fails() {
     .unwrap();
     let r = &m.run_checks()[0];
     assert!(!r.passes());
-    let negative = document(&format!("{X}<checkData><staticShot name=\"s\"><checkOutputs><signal><varID>x</varID><signalValue>1</signalValue><tol>-0.1</tol></signal></checkOutputs></staticShot></checkData>"));
+    let negative =
+        document(&format!("{X}<checkData><staticShot name=\"s\"><checkOutputs><signal><varID>x</varID><signalValue>1</signalValue><tol>-0.1</tol></signal></checkOutputs></staticShot></checkData>"));
     let e = parse(&negative, Path::new("t.dml")).unwrap_err();
     assert_eq!((*e.kind).clone(), ErrorKind::Invalid("tol = -0.1: a tolerance is 0 or more".into()));
     assert_eq!(e.place.element, "tol");
@@ -173,7 +176,11 @@ fn deep_nesting_is_refused_and_a_large_model_loads_in_linear_time() {
     let e = parse(&deep, Path::new("deep.dml")).unwrap_err();
     assert_eq!(*e.kind, ErrorKind::Invalid("elements nested deeper than 256".into()));
     assert_eq!(e.place.line, 5);
-    let nested = document(&format!("{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math>{}<ci>x</ci>{}</math></calculation></variableDef>", "<apply><minus/>".repeat(10_000), "</apply>".repeat(10_000)));
+    let nested = document(&format!(
+        "{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math>{}<ci>x</ci>{}</math></calculation></variableDef>",
+        "<apply><minus/>".repeat(10_000),
+        "</apply>".repeat(10_000)
+    ));
     assert!(matches!(*parse(&nested, Path::new("n.dml")).unwrap_err().kind, ErrorKind::Invalid(_)));
     // At the limit, with comments, quoted '>' and a DOCTYPE in the way: loaded.
     let ok = format!("<?xml version=\"1.0\"?>\n<!DOCTYPE DAVEfunc [<!ENTITY e \"x\">]>\n<DAVEfunc><!-- <a><a> --><fileHeader name=\"a > b\"/>{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math>{}<ci>x</ci>{}</math></calculation></variableDef></DAVEfunc>", "<apply><minus/>".repeat(250), "</apply>".repeat(250));

@@ -10,8 +10,8 @@
 //! `simbus_step_is_wide`) and `simbus_portable_steps_per_s` for the baseline x86-64 copy.
 
 use flight::actuators::{Controls, SurfaceFaults};
-use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::state::State;
+use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::X15;
 use std::hint::black_box;
 use std::time::Instant;
@@ -43,20 +43,31 @@ fn median_rate(t: &flight::trim::TrimPoint, name: &str, step: impl Fn(&State, &C
         let start = Instant::now();
         for k in 0..steps {
             let time = k as f64 * dt;
-            let doublet = |start: f64| if (start..start + 1.0).contains(&time) { 0.01 } else if (start + 1.0..start + 2.0).contains(&time) { -0.01 } else { 0.0 };
-            let c = Controls {
-                elevator_rad: t.controls.elevator_rad + doublet(1.0),
-                aileron_rad: doublet(5.0),
-                rudder_rad: doublet(9.0),
-                ..t.controls
+            let doublet = |start: f64| {
+                if (start..start + 1.0).contains(&time) {
+                    0.01
+                } else if (start + 1.0..start + 2.0).contains(&time) {
+                    -0.01
+                } else {
+                    0.0
+                }
             };
+            let c = Controls { elevator_rad: t.controls.elevator_rad + doublet(1.0), aileron_rad: doublet(5.0), rudder_rad: doublet(9.0), ..t.controls };
             s = step(black_box(&s), &c, &faults, dt);
         }
         let wall = start.elapsed().as_secs_f64();
         black_box(&s);
         if run == 0 {
             let f = flight::airdata::FlightData::of(&s);
-            eprintln!("after 160 s: V {:.0} ft/s h {:.0} ft α {:.2}° β {:.3}° φ {:.1}° θ {:.1}°", f.velocity_fps, f.altitude_ft, f.alpha_rad.to_degrees(), f.beta_rad.to_degrees(), f.roll_rad.to_degrees(), f.pitch_rad.to_degrees());
+            eprintln!(
+                "after 160 s: V {:.0} ft/s h {:.0} ft α {:.2}° β {:.3}° φ {:.1}° θ {:.1}°",
+                f.velocity_fps,
+                f.altitude_ft,
+                f.alpha_rad.to_degrees(),
+                f.beta_rad.to_degrees(),
+                f.roll_rad.to_degrees(),
+                f.pitch_rad.to_degrees()
+            );
         }
         let rate = steps as f64 / wall;
         println!("{run:>4} {wall:>10.4} {rate:>14.0}");

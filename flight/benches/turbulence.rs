@@ -28,14 +28,14 @@ fn main() {
     let speed = |k: usize| 2000.0 + 28.75 * (k % 16_000) as f64 * dt;
     let altitude = |k: usize| 50_000.0 + 3.125 * (k % 16_000) as f64;
     let mut rows = Vec::new();
-    for (name, intensity) in [
-        ("σ given (6 ft/s)", Intensity::Sigma([6.0; 3])),
-        ("chart, moderate (10⁻³)", Intensity::Exceedance { level: Exceedance::MODERATE, wind_20ft_fps: None }),
-    ] {
+    for (name, intensity) in [("σ given (6 ft/s)", Intensity::Sigma([6.0; 3])), ("chart, moderate (10⁻³)", Intensity::Exceedance { level: Exceedance::MODERATE, wind_20ft_fps: None })] {
         let mut d = Dryden::new(DrydenConfig { intensity, seed: 1, span_ft: flight::aero::SPAN_FT, start_s: 0.0, end_s: None }, 50_000.0);
-        rows.push((name, best_ns(n, |k| {
-            black_box(d.step(k as f64 * dt, speed(k), altitude(k), dt));
-        })));
+        rows.push((
+            name,
+            best_ns(n, |k| {
+                black_box(d.step(k as f64 * dt, speed(k), altitude(k), dt));
+            }),
+        ));
     }
     let model = X15::default();
     let t = trim(&model, &TrimRequest { velocity_fps: 3000.0, altitude_ft: 60_000.0, flight_path_rad: 0.0, engine: EngineTrim::Lit }).expect("trims");

@@ -60,24 +60,14 @@ impl Limits {
     /// The paper's saturation: elevator ±30°, aileron ±30°, rudder ±15° (Jang et al., sec. V-B).
     /// The paper limits the channels only, so each tail may reach δe + δa (±60°).
     pub fn paper() -> Self {
-        Self {
-            elevator_rad: (-30.0 * DEG, 30.0 * DEG),
-            aileron_rad: 30.0 * DEG,
-            rudder_rad: 15.0 * DEG,
-            stabilizer_rad: (-60.0 * DEG, 60.0 * DEG),
-        }
+        Self { elevator_rad: (-30.0 * DEG, 30.0 * DEG), aileron_rad: 30.0 * DEG, rudder_rad: 15.0 * DEG, stabilizer_rad: (-60.0 * DEG, 60.0 * DEG) }
     }
 
     /// The aircraft's own travel, NASA TN D-2532 table I: stabilizer leading edge up 15°, down
     /// 35° (δh ∈ [−35°, +15°]); differential ±15° (pilot authority; the autopilot had ±30°);
     /// upper and lower rudders ±7.5°.
     pub fn aircraft() -> Self {
-        Self {
-            elevator_rad: (-35.0 * DEG, 15.0 * DEG),
-            aileron_rad: 15.0 * DEG,
-            rudder_rad: 7.5 * DEG,
-            stabilizer_rad: (-35.0 * DEG, 15.0 * DEG),
-        }
+        Self { elevator_rad: (-35.0 * DEG, 15.0 * DEG), aileron_rad: 15.0 * DEG, rudder_rad: 7.5 * DEG, stabilizer_rad: (-35.0 * DEG, 15.0 * DEG) }
     }
 
     /// Surface position limits (min, max) in [`LEFT`], [`RIGHT`], [`RUDDER`] order.
@@ -124,14 +114,7 @@ pub struct SurfaceFaults {
 
 impl Default for SurfaceFaults {
     fn default() -> Self {
-        Self {
-            channel_effectiveness: [1.0; 3],
-            surface_effectiveness: [1.0; 3],
-            stuck: [false; 3],
-            jammed_at_rad: [None; 3],
-            rate_limit_rad_s: [None; 3],
-            travel_limit_rad: [None; 3],
-        }
+        Self { channel_effectiveness: [1.0; 3], surface_effectiveness: [1.0; 3], stuck: [false; 3], jammed_at_rad: [None; 3], rate_limit_rad_s: [None; 3], travel_limit_rad: [None; 3] }
     }
 }
 
@@ -196,11 +179,7 @@ pub fn effective_deflections(positions: &[f64; 3], faults: &SurfaceFaults) -> Ef
     let [la, le, lr] = faults.channel_effectiveness;
     let eta = faults.surface_effectiveness;
     let (l, r) = (eta[LEFT] * positions[LEFT], eta[RIGHT] * positions[RIGHT]);
-    EffectiveDeflections {
-        elevator_rad: le * 0.5 * (l + r),
-        aileron_rad: la * 0.5 * (l - r),
-        rudder_rad: lr * eta[RUDDER] * positions[RUDDER],
-    }
+    EffectiveDeflections { elevator_rad: le * 0.5 * (l + r), aileron_rad: la * 0.5 * (l - r), rudder_rad: lr * eta[RUDDER] * positions[RUDDER] }
 }
 
 /// Surface positions that realise channel deflections exactly (no faults): δL = δe + δa, δR = δe − δa.
@@ -245,12 +224,7 @@ mod tests {
     #[test]
     fn jam_rate_and_travel_faults_act_on_their_surface_only() {
         let cfg = ActuatorConfig::default();
-        let f = SurfaceFaults {
-            jammed_at_rad: [Some(-0.1), None, None],
-            rate_limit_rad_s: [None, Some(5.0 * DEG), None],
-            travel_limit_rad: [None, None, Some(2.0 * DEG)],
-            ..Default::default()
-        };
+        let f = SurfaceFaults { jammed_at_rad: [Some(-0.1), None, None], rate_limit_rad_s: [None, Some(5.0 * DEG), None], travel_limit_rad: [None, None, Some(2.0 * DEG)], ..Default::default() };
         // The jammed left tail runs to −0.1 rad whatever the command; the right tail moves at 5°/s
         // at most; the rudder's command is cut to ±2°.
         let r = cfg.surface_rates(&[0.0, 0.0, 1.5 * DEG], &[0.2, 0.2, 0.2], &f);

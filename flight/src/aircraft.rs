@@ -9,8 +9,8 @@ use crate::actuators::{effective_deflections, ActuatorConfig, Controls, Effectiv
 use crate::aero::{AeroCoefficients, AeroInput, Aerodynamics, CHORD_FT, SPAN_FT, S_REF_FT2};
 use crate::airdata::AirData;
 use crate::earth;
-use crate::error::{check_range, FlightError};
 use crate::eom::{rigid_body_derivative, rk4_step, BodyLoads};
+use crate::error::{check_range, FlightError};
 use crate::mass::{MassModel, MassProperties, DEFAULT_WEIGHT_LB};
 use crate::propulsion::Xlr99;
 use crate::state::State;
@@ -42,12 +42,7 @@ pub struct X15Config {
 
 impl Default for X15Config {
     fn default() -> Self {
-        Self {
-            mass: MassModel::constant_x15(DEFAULT_WEIGHT_LB),
-            actuators: ActuatorConfig::default(),
-            engine: Xlr99::default(),
-            physics: Physics::default(),
-        }
+        Self { mass: MassModel::constant_x15(DEFAULT_WEIGHT_LB), actuators: ActuatorConfig::default(), engine: Xlr99::default(), physics: Physics::default() }
     }
 }
 

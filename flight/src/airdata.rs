@@ -45,15 +45,7 @@ impl AirData {
         let velocity_fps = v.norm();
         let alpha_rad = trig::atan2(v.z, v.x);
         let beta_rad = if velocity_fps > 0.0 { (v.y / velocity_fps).clamp(-1.0, 1.0).asin() } else { 0.0 };
-        AirData {
-            altitude_ft,
-            velocity_fps,
-            alpha_rad,
-            beta_rad,
-            mach: velocity_fps * air.inverse_sound_speed_s_per_ft,
-            qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
-            air,
-        }
+        AirData { altitude_ft, velocity_fps, alpha_rad, beta_rad, mach: velocity_fps * air.inverse_sound_speed_s_per_ft, qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps, air }
     }
 }
 
@@ -96,22 +88,7 @@ impl FlightData {
         let climb_rate_fps = -v_ned.z;
         let ground_speed_fps = v.norm();
         let flight_path_rad = if ground_speed_fps > 0.0 { (climb_rate_fps / ground_speed_fps).clamp(-1.0, 1.0).asin() } else { 0.0 };
-        FlightData {
-            altitude_ft,
-            latitude_rad,
-            longitude_rad,
-            velocity_fps,
-            alpha_rad,
-            beta_rad,
-            mach,
-            qbar_psf,
-            roll_rad,
-            pitch_rad,
-            heading_rad,
-            flight_path_rad,
-            climb_rate_fps,
-            air,
-        }
+        FlightData { altitude_ft, latitude_rad, longitude_rad, velocity_fps, alpha_rad, beta_rad, mach, qbar_psf, roll_rad, pitch_rad, heading_rad, flight_path_rad, climb_rate_fps, air }
     }
 }
 

@@ -31,14 +31,8 @@ const H_BASE: [f64; 8] = [0.0, 11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0,
 const LAPSE: [f64; 7] = [-0.0065, 0.0, 0.001, 0.0028, 0.0, -0.0028, -0.002];
 
 /// Molecular-weight ratio M/M₀ vs geometric altitude 80–86 km, USSA-1976 Table 8.
-const MW_RATIO_Z_M: [f64; 13] = [
-    80_000.0, 80_500.0, 81_000.0, 81_500.0, 82_000.0, 82_500.0, 83_000.0, 83_500.0, 84_000.0,
-    84_500.0, 85_000.0, 85_500.0, 86_000.0,
-];
-const MW_RATIO: [f64; 13] = [
-    1.000_000, 0.999_996, 0.999_989, 0.999_971, 0.999_941, 0.999_909, 0.999_870, 0.999_829,
-    0.999_786, 0.999_741, 0.999_694, 0.999_641, 0.999_579,
-];
+const MW_RATIO_Z_M: [f64; 13] = [80_000.0, 80_500.0, 81_000.0, 81_500.0, 82_000.0, 82_500.0, 83_000.0, 83_500.0, 84_000.0, 84_500.0, 85_000.0, 85_500.0, 86_000.0];
+const MW_RATIO: [f64; 13] = [1.000_000, 0.999_996, 0.999_989, 0.999_971, 0.999_941, 0.999_909, 0.999_870, 0.999_829, 0.999_786, 0.999_741, 0.999_694, 0.999_641, 0.999_579];
 
 /// Base temperatures (K) and pressures (Pa) of each layer, derived once from sea level
 /// (computed at first use because `powf`/`exp` are not `const`).
@@ -239,10 +233,7 @@ fn molecular_weight_ratio(z_m: f64) -> f64 {
         return 1.0;
     }
     // Linear between the standard's 500 m entries: its own recommended interpolation.
-    let k = MW_RATIO_Z_M
-        .windows(2)
-        .position(|w| z_m <= w[1])
-        .unwrap_or(MW_RATIO_Z_M.len() - 2);
+    let k = MW_RATIO_Z_M.windows(2).position(|w| z_m <= w[1]).unwrap_or(MW_RATIO_Z_M.len() - 2);
     let f = ((z_m - MW_RATIO_Z_M[k]) / (MW_RATIO_Z_M[k + 1] - MW_RATIO_Z_M[k])).clamp(0.0, 1.0);
     MW_RATIO[k] + f * (MW_RATIO[k + 1] - MW_RATIO[k])
 }

@@ -61,9 +61,15 @@ pub fn ned_from_inertial(position_ft: &Vector3<f64>) -> Matrix3<f64> {
     let (sl, cl) = lat.sin_cos();
     let (so, co) = lon.sin_cos();
     Matrix3::new(
-        -sl * co, -sl * so, cl, //
-        -so, co, 0.0, //
-        -cl * co, -cl * so, -sl,
+        -sl * co,
+        -sl * so,
+        cl, //
+        -so,
+        co,
+        0.0, //
+        -cl * co,
+        -cl * so,
+        -sl,
     )
 }
 

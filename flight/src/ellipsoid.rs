@@ -145,9 +145,15 @@ impl EarthModel {
         let (sl, cl) = latitude_rad.sin_cos();
         let (so, co) = longitude_rad.sin_cos();
         Matrix3::new(
-            -sl * co, -sl * so, cl, //
-            -so, co, 0.0, //
-            -cl * co, -cl * so, -sl,
+            -sl * co,
+            -sl * so,
+            cl, //
+            -so,
+            co,
+            0.0, //
+            -cl * co,
+            -cl * so,
+            -sl,
         )
     }
 

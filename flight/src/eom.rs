@@ -34,11 +34,7 @@ pub fn angular_acceleration(m: &MassProperties, omega: &Vector3<f64>, moment: &V
 
 /// Angular momentum in body axes, J ω.
 pub fn angular_momentum(m: &MassProperties, omega: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(
-        m.ix_slug_ft2 * omega.x - m.ixz_slug_ft2 * omega.z,
-        m.iy_slug_ft2 * omega.y,
-        m.iz_slug_ft2 * omega.z - m.ixz_slug_ft2 * omega.x,
-    )
+    Vector3::new(m.ix_slug_ft2 * omega.x - m.ixz_slug_ft2 * omega.z, m.iy_slug_ft2 * omega.y, m.iz_slug_ft2 * omega.z - m.ixz_slug_ft2 * omega.x)
 }
 
 /// Time derivative of the rigid-body part of the state (position, velocity, attitude, rates).

@@ -117,7 +117,13 @@ impl Grid {
         let n = x.len();
         let (lo, hi) = (x[0], x[n - 1]);
         let inside = xq >= lo && xq <= hi;
-        let xc = if xq < lo { lo } else if xq > hi { hi } else { xq };
+        let xc = if xq < lo {
+            lo
+        } else if xq > hi {
+            hi
+        } else {
+            xq
+        };
         // The last k in 0..n−1 with x[k] ≤ xc (segment n−2 takes the upper end).
         let (mut k, mut top) = (0, n - 2);
         while k < top {
@@ -147,13 +153,8 @@ impl Grid {
         let h = p[k + 1] - p[k];
         let t = (x - p[k]) / h;
         let (t2, t3) = (t * t, t * t * t);
-        let value = (2.0 * t3 - 3.0 * t2 + 1.0) * c.y[k]
-            + (t3 - 2.0 * t2 + t) * h * c.m[k]
-            + (-2.0 * t3 + 3.0 * t2) * c.y[k + 1]
-            + (t3 - t2) * h * c.m[k + 1];
-        let slope = ((6.0 * t2 - 6.0 * t) * c.y[k] + (-6.0 * t2 + 6.0 * t) * c.y[k + 1]) / h
-            + (3.0 * t2 - 4.0 * t + 1.0) * c.m[k]
-            + (3.0 * t2 - 2.0 * t) * c.m[k + 1];
+        let value = (2.0 * t3 - 3.0 * t2 + 1.0) * c.y[k] + (t3 - 2.0 * t2 + t) * h * c.m[k] + (-2.0 * t3 + 3.0 * t2) * c.y[k + 1] + (t3 - t2) * h * c.m[k + 1];
+        let slope = ((6.0 * t2 - 6.0 * t) * c.y[k] + (-6.0 * t2 + 6.0 * t) * c.y[k + 1]) / h + (3.0 * t2 - 4.0 * t + 1.0) * c.m[k] + (3.0 * t2 - 2.0 * t) * c.m[k + 1];
         (value, slope)
     }
 
@@ -359,8 +360,7 @@ pub fn slopes(x: &[f64], y: &[f64], slope: &mut [f64]) {
                 };
             }
             slope[0] = end_slope(x[1] - x[0], x[2] - x[1], secant(0), secant(1));
-            slope[n - 1] =
-                end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(n - 2), secant(n - 3));
+            slope[n - 1] = end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(n - 2), secant(n - 3));
         }
     }
 }

@@ -58,11 +58,9 @@ impl State {
         }
         State {
             position_ft: s.position_ft + (k[0].position_ft + (k[1].position_ft + k[2].position_ft) * 2.0 + k[3].position_ft) * h,
-            velocity_body_fps: s.velocity_body_fps
-                + (k[0].velocity_body_fps + (k[1].velocity_body_fps + k[2].velocity_body_fps) * 2.0 + k[3].velocity_body_fps) * h,
+            velocity_body_fps: s.velocity_body_fps + (k[0].velocity_body_fps + (k[1].velocity_body_fps + k[2].velocity_body_fps) * 2.0 + k[3].velocity_body_fps) * h,
             attitude: s.attitude + (k[0].attitude + (k[1].attitude + k[2].attitude) * 2.0 + k[3].attitude) * h,
-            rates_body_rad_s: s.rates_body_rad_s
-                + (k[0].rates_body_rad_s + (k[1].rates_body_rad_s + k[2].rates_body_rad_s) * 2.0 + k[3].rates_body_rad_s) * h,
+            rates_body_rad_s: s.rates_body_rad_s + (k[0].rates_body_rad_s + (k[1].rates_body_rad_s + k[2].rates_body_rad_s) * 2.0 + k[3].rates_body_rad_s) * h,
             surfaces_rad,
             weight_lb: s.weight_lb + h * mix(k[0].weight_lb, k[1].weight_lb, k[2].weight_lb, k[3].weight_lb),
         }
@@ -128,9 +126,15 @@ pub fn body_from_ned_euler(roll: f64, pitch: f64, heading: f64) -> Matrix3<f64> 
     let (st, ct) = pitch.sin_cos();
     let (sp, cp) = heading.sin_cos();
     Matrix3::new(
-        ct * cp, ct * sp, -st, //
-        sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct, //
-        cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct,
+        ct * cp,
+        ct * sp,
+        -st, //
+        sf * st * cp - cf * sp,
+        sf * st * sp + cf * cp,
+        sf * ct, //
+        cf * st * cp + sf * sp,
+        cf * st * sp - sf * cp,
+        cf * ct,
     )
 }
 

@@ -107,11 +107,7 @@ impl TrimRequest {
         check_range("gamma_deg", self.flight_path_rad.to_degrees(), -80.0, 80.0, "deg")?;
         let weight = model.config.mass.initial_weight_lb();
         if !model.config.mass.at(weight).is_physical() {
-            return Err(FlightError::InvalidInput {
-                field: "weight_lb",
-                value: weight,
-                allowed: "a positive weight with a physical inertia tensor".into(),
-            });
+            return Err(FlightError::InvalidInput { field: "weight_lb", value: weight, allowed: "a positive weight with a physical inertia tensor".into() });
         }
         Ok(())
     }
@@ -264,11 +260,7 @@ fn finish(model: &X15, req: &TrimRequest, inner: Inner, throttle: f64, hold: Spe
     }
     let limits = model.config.actuators.limits.elevator_rad;
     if inner.elevator < limits.0 || inner.elevator > limits.1 {
-        return Err(FlightError::ElevatorOutOfRange {
-            elevator_deg: inner.elevator.to_degrees(),
-            min_deg: limits.0.to_degrees(),
-            max_deg: limits.1.to_degrees(),
-        });
+        return Err(FlightError::ElevatorOutOfRange { elevator_deg: inner.elevator.to_degrees(), min_deg: limits.0.to_degrees(), max_deg: limits.1.to_degrees() });
     }
     let (state, controls) = candidate(model, req, inner.alpha, inner.elevator, throttle);
     Ok(TrimPoint {

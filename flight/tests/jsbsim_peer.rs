@@ -33,10 +33,7 @@ struct Response {
 impl Response {
     /// Local minima of q: (time, value).
     fn q_minima(&self) -> Vec<(f64, f64)> {
-        (1..self.q_dps.len() - 1)
-            .filter(|&i| self.q_dps[i] < self.q_dps[i - 1] && self.q_dps[i] <= self.q_dps[i + 1])
-            .map(|i| (self.t[i], self.q_dps[i]))
-            .collect()
+        (1..self.q_dps.len() - 1).filter(|&i| self.q_dps[i] < self.q_dps[i - 1] && self.q_dps[i] <= self.q_dps[i + 1]).map(|i| (self.t[i], self.q_dps[i])).collect()
     }
 
     fn period_s(&self) -> f64 {
@@ -74,20 +71,9 @@ fn elevator_step_matches_jsbsim_up_to_the_derivative_differences() {
 
     // This model with JSBSim's mass properties, at JSBSim's flight condition, engine off.
     let c = &fx["condition"];
-    let mass = MassProperties {
-        weight_lb: num(c, &["weight_lb"]),
-        ix_slug_ft2: num(c, &["ixx_slug_ft2"]),
-        iy_slug_ft2: num(c, &["iyy"]),
-        iz_slug_ft2: num(c, &["izz"]),
-        ixz_slug_ft2: 590.0,
-    };
+    let mass = MassProperties { weight_lb: num(c, &["weight_lb"]), ix_slug_ft2: num(c, &["ixx_slug_ft2"]), iy_slug_ft2: num(c, &["iyy"]), iz_slug_ft2: num(c, &["izz"]), ixz_slug_ft2: 590.0 };
     let model = X15::new(X15Config { mass: MassModel::Constant(mass), ..X15Config::default() });
-    let req = TrimRequest {
-        velocity_fps: num(c, &["velocity_fps"]),
-        altitude_ft: num(c, &["altitude_ft"]),
-        flight_path_rad: 0.0,
-        engine: EngineTrim::Off,
-    };
+    let req = TrimRequest { velocity_fps: num(c, &["velocity_fps"]), altitude_ft: num(c, &["altitude_ft"]), flight_path_rad: 0.0, engine: EngineTrim::Off };
     let t = trim(&model, &req).expect("trims");
     let step = num(&fx, &["step_deg"]).to_radians();
     let de = t.elevator_rad + step;
@@ -105,9 +91,7 @@ fn elevator_step_matches_jsbsim_up_to_the_derivative_differences() {
     }
 
     // This model's derivatives at the trim point, per rad, by central differences.
-    let at = |alpha: f64, elevator: f64| {
-        model.aero.coefficients(&AeroInput { mach: t.mach, alpha_rad: alpha, elevator_rad: elevator, ..Default::default() }).pitch
-    };
+    let at = |alpha: f64, elevator: f64| model.aero.coefficients(&AeroInput { mach: t.mach, alpha_rad: alpha, elevator_rad: elevator, ..Default::default() }).pitch;
     let h = 1e-5;
     let cm_alpha = (at(t.alpha_rad + h, t.elevator_rad) - at(t.alpha_rad - h, t.elevator_rad)) / (2.0 * h);
     let cm_de = (at(t.alpha_rad, t.elevator_rad + h) - at(t.alpha_rad, t.elevator_rad - h)) / (2.0 * h);

@@ -52,10 +52,7 @@ fn cr2144_point_trim_and_modes() {
     let roll = num(&reference, &["roll", "tau_s"]);
     let dutch = m.dutch_roll.expect("Dutch roll oscillates");
     let roll_tau = m.roll.expect("a real roll root").tau_s;
-    eprintln!(
-        "CR-2144: ω_sp {:.3} vs {sp:.3}; ω_dr {:.3} vs {dr:.3}; τ_roll {:.3} vs {roll:.3}",
-        m.short_period.omega_rad_s, dutch.omega_rad_s, roll_tau
-    );
+    eprintln!("CR-2144: ω_sp {:.3} vs {sp:.3}; ω_dr {:.3} vs {dr:.3}; τ_roll {:.3} vs {roll:.3}", m.short_period.omega_rad_s, dutch.omega_rad_s, roll_tau);
     assert!(within(m.short_period.omega_rad_s, sp, 0.25), "short period ω {} vs {sp}", m.short_period.omega_rad_s);
     assert!(within(dutch.omega_rad_s, dr, 0.25), "Dutch roll ω {} vs {dr}", dutch.omega_rad_s);
     assert!(within(roll_tau, roll, 0.30), "roll τ {roll_tau} vs {roll}");

@@ -52,11 +52,13 @@ fn variance(component: usize, sigma: f64, l: f64, v: f64) -> f64 {
     let s = v / l;
     let n = 200_000;
     let h = (PI / 2.0) / n as f64;
-    (1..n).map(|i| {
-        let th = i as f64 * h;
-        let om = s * th.tan();
-        dryden(component, om, sigma, l, v) * s / th.cos().powi(2)
-    }).sum::<f64>()
+    (1..n)
+        .map(|i| {
+            let th = i as f64 * h;
+            let om = s * th.tan();
+            dryden(component, om, sigma, l, v) * s / th.cos().powi(2)
+        })
+        .sum::<f64>()
         * h
 }
 

@@ -13,14 +13,14 @@ use clap::Parser;
 use iceoryx2::service::header::payload_header::PayloadHeader;
 use monitor_proc::recorder::{self, Event, Recorder, Row, Sink};
 use monitor_proc::signals::events;
+use monitor_proc::trajectory::TrajectoryFile;
 use monitor_proc::watch::{Ready, Watch};
 use simbus_shared::bus;
+use simbus_shared::bus::Declaration;
 use simbus_shared::scenario::{Fault, MonitorMode, Restart, Scenario};
 use simbus_shared::status::{ProcessStatus, RunExit};
 use simbus_shared::summary::MonitorReport;
 use simbus_shared::trajectory::outcome::Outcome;
-use monitor_proc::trajectory::TrajectoryFile;
-use simbus_shared::bus::Declaration;
 use simbus_shared::trajectory::PlantSample;
 use std::collections::{BTreeMap, VecDeque};
 use std::path::PathBuf;
@@ -138,7 +138,11 @@ fn sinks(cli: &Cli) -> Result<Vec<Sink>> {
                 if !cli.replace_recording {
                     // The claim itself: made atomically, so that two runs given the same file
                     // cannot both write it.
-                    std::fs::OpenOptions::new().write(true).create_new(true).open(&p).map_err(|e| anyhow!("--viewer save={}: {e}; pass --replace-recording to write over it, or choose another file", p.display()))?;
+                    std::fs::OpenOptions::new()
+                        .write(true)
+                        .create_new(true)
+                        .open(&p)
+                        .map_err(|e| anyhow!("--viewer save={}: {e}; pass --replace-recording to write over it, or choose another file", p.display()))?;
                 }
                 Sink::Save(p)
             }
@@ -209,7 +213,14 @@ impl Monitor {
     fn send_progress(&self, finished: bool) {
         let w = &self.watch;
         let run = bus::run_number(&self.cli.run_id);
-        let p = bus::MonitorProgress { header: bus::Header::new(run, 0, w.next), written: w.written, missed: w.missed, dropped: self.dropped, finished: u32::from(finished), record: u32::from(self.record) };
+        let p = bus::MonitorProgress {
+            header: bus::Header::new(run, 0, w.next),
+            written: w.written,
+            missed: w.missed,
+            dropped: self.dropped,
+            finished: u32::from(finished),
+            record: u32::from(self.record),
+        };
         let _ = self.progress.send_copy(p);
     }
 

@@ -6,20 +6,20 @@
 //! recording that ends where its trajectory does (give or take that interval).
 
 use crate::signals::{events, timeline, Group, TelemetrySignal, SIGNALS};
-use simbus_shared::interface::Channel;
-use std::collections::BTreeMap;
 use anyhow::{anyhow, bail, Context, Result};
 use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender, TrySendError};
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{Blueprint, BlueprintActivation, BlueprintPanel, Grid, SelectionPanel, TextLogView, TimePanel, TimeSeriesView, Vertical};
-use rerun::sink::{FileSink, GrpcSink, LogSink};
+use rerun::external::re_log_types::BlueprintActivationCommand;
 use rerun::external::re_sdk_types::blueprint::archetypes::{TimeAxis, ViewBlueprint};
 use rerun::external::re_sdk_types::blueprint::components::TimeRange;
 use rerun::external::re_sdk_types::datatypes::TimeRangeBoundary;
 use rerun::log::{Chunk, LogMsg, RowId};
-use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::{Clear, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
+use simbus_shared::interface::Channel;
 use simbus_shared::trajectory::{ControlSample, PlantSample};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -72,12 +72,18 @@ pub struct Event {
 
 enum Message {
     /// A controller's declaration: its telemetry joins the logged signals and the layout.
-    Declare { layout: u32, telemetry: Vec<Channel> },
+    Declare {
+        layout: u32,
+        telemetry: Vec<Channel>,
+    },
     Row(Box<Row>),
     Event(Event),
     /// Ticks from here on were not seen: break every plotted line (a `Clear`), so that the plot
     /// shows the gap instead of a straight line across it.
-    Gap { tick: u64, t_s: f64 },
+    Gap {
+        tick: u64,
+        t_s: f64,
+    },
 }
 
 /// What the logger did, for `monitor.json`.

@@ -28,7 +28,9 @@ impl ControllerSeen {
         let e = match verdict {
             Verdict::First => Some(("INFO", format!("controller {name} answering (epoch {epoch})"))),
             Verdict::Swap { from } => Some(("WARN", format!("swap: controller {name} takes over under epoch {epoch} (was {} under {from})", self.name.as_deref().unwrap_or("?")))),
-            Verdict::Intruder { first: true } => Some(("WARN", format!("a second controller ({name}) answers under epoch {epoch} beside the running one, or not started by the run's launcher: the plant ignores it"))),
+            Verdict::Intruder { first: true } => {
+                Some(("WARN", format!("a second controller ({name}) answers under epoch {epoch} beside the running one, or not started by the run's launcher: the plant ignores it")))
+            }
             Verdict::Restart => {
                 let cold = CheckpointFlags::of(c.flags).is_ok_and(|f| f.cold_join);
                 let start = if cold { "cold: its own fresh state, the trajectory changes" } else { "warm: from the checkpoint" };

@@ -6,9 +6,9 @@
 //! browser that opens late (past it, the oldest goes) and only queues, so no browser, slow or
 //! absent, holds a sender back.
 
+use crate::recorder::listening;
 use anyhow::{anyhow, bail, Result};
 use simbus_shared::viewer;
-use crate::recorder::listening;
 
 /// How much of the stream the proxy keeps for a browser that connects late: all of a 160 s
 /// paper run (~25 MB of recording) many times over.
@@ -38,13 +38,8 @@ impl WebViewer {
     pub fn serve(port: u16, history_bytes: u64, what: &str) -> Result<Self> {
         let options = rerun::ServerOptions { memory_limit: rerun::MemoryLimit::from_bytes(history_bytes), ..Default::default() };
         let stream = rerun::grpc_server::GrpcServerSink::new("127.0.0.1", port + 1, options).map_err(|e| anyhow!("{what}: {e}"))?;
-        let config = rerun::web_viewer::WebViewerConfig {
-            bind_ip: "127.0.0.1".into(),
-            web_port: port.into(),
-            connect_to: vec![viewer::web_stream_url(port)],
-            open_browser: false,
-            ..Default::default()
-        };
+        let config =
+            rerun::web_viewer::WebViewerConfig { bind_ip: "127.0.0.1".into(), web_port: port.into(), connect_to: vec![viewer::web_stream_url(port)], open_browser: false, ..Default::default() };
         let files = config.host_web_viewer().map_err(|e| anyhow!("{what}: serving the web viewer: {e}"))?;
         Ok(Self { stream, files: Box::new(files) })
     }

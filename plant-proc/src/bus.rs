@@ -7,11 +7,11 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::header::payload_header::PayloadHeader;
 use sim::fly::{ControlLink, Ending, LinkAccount, TickInput, TickOutput};
-use simbus_shared::status::RunExit;
-use simbus_shared::succession::{Succession, Verdict};
 use simbus_shared::bus::{self, ControlCommand, ControlSample, Header, PlantState, ProcessFault, Rejection, Telemetry, TickKind};
 use simbus_shared::interface::Command;
 use simbus_shared::scenario::{Fault, MonitorMode, SilentPolicy};
+use simbus_shared::status::RunExit;
+use simbus_shared::succession::{Succession, Verdict};
 use simbus_shared::summary::{BusAccount, ControllerEvent, MonitorAccount, RunMode, Start};
 use simbus_shared::trajectory::outcome::Outcome;
 use std::collections::BTreeMap;
@@ -578,14 +578,7 @@ impl ControlLink for BusLink<'_> {
     fn account(&self) -> LinkAccount {
         let m = &self.monitor;
         let (missed, dropped): (u64, u64) = m.reports.values().fold((0, 0), |(a, b), r| (a + r.missed, b + r.dropped));
-        let monitor = MonitorAccount {
-            mode: m.mode,
-            processes: m.reports.len(),
-            ticks_missed: missed,
-            rerun_dropped: dropped,
-            waits: m.waits,
-            saw_end: m.reports.values().any(|r| r.finished == 1),
-        };
+        let monitor = MonitorAccount { mode: m.mode, processes: m.reports.len(), ticks_missed: missed, rerun_dropped: dropped, waits: m.waits, saw_end: m.reports.values().any(|r| r.finished == 1) };
         let c = &self.controller;
         LinkAccount {
             // The controller that answered last, by the name it declared (none before a first
@@ -623,7 +616,14 @@ impl ControlLink for BusLink<'_> {
 /// Joins the run as its plant, waits for its peers as the monitor mode asks, and flies the
 /// scenario. `monitor`: None for the scenario's choice, Some(None) to run without a monitor;
 /// `tag`: the launcher's, which its controllers declare (see [`Succession`]).
-pub fn run_on_bus(prepared: &sim::Prepared, run_id: &str, max_wait_s: Option<f64>, pace: Option<f64>, monitor: Option<Option<MonitorMode>>, tag: Option<u64>) -> Result<simbus_shared::summary::Summary> {
+pub fn run_on_bus(
+    prepared: &sim::Prepared,
+    run_id: &str,
+    max_wait_s: Option<f64>,
+    pace: Option<f64>,
+    monitor: Option<Option<MonitorMode>>,
+    tag: Option<u64>,
+) -> Result<simbus_shared::summary::Summary> {
     let _hold = bus::RunHold::take(run_id).map_err(|e| anyhow!(e))?;
     let b = prepared.scenario.bus;
     let policy = WaitPolicy { max_wait_s: max_wait_s.unwrap_or(b.max_wait_s), deadline_s: b.controller_deadline_s, on_silent: b.on_controller_silent, pace };

@@ -135,22 +135,13 @@ impl AircraftArgs {
 
 impl Condition {
     fn request(&self) -> TrimRequest {
-        TrimRequest {
-            velocity_fps: self.velocity_fps,
-            altitude_ft: self.altitude_ft,
-            flight_path_rad: self.gamma_deg.to_radians(),
-            engine: self.aircraft.engine(),
-        }
+        TrimRequest { velocity_fps: self.velocity_fps, altitude_ft: self.altitude_ft, flight_path_rad: self.gamma_deg.to_radians(), engine: self.aircraft.engine() }
     }
 }
 
 /// Parses `start:stop:step` into the inclusive list of values.
 fn parse_range(field: &str, text: &str) -> Result<Vec<f64>> {
-    let parts: Vec<f64> = text
-        .split(':')
-        .map(|p| p.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--{field}: expected start:stop:step in numbers, got {text:?}"))?;
+    let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--{field}: expected start:stop:step in numbers, got {text:?}"))?;
     let [start, stop, step] = parts[..] else {
         anyhow::bail!("--{field}: expected start:stop:step, got {text:?}");
     };
@@ -199,7 +190,16 @@ fn failed(e: anyhow::Error) -> Failure {
 
 /// Flies a scenario on the bus; the exit code says how the run ended (docs/running.md).
 #[allow(clippy::too_many_arguments)]
-fn fly_on_bus(scenario: &std::path::Path, run_id: &str, controller_wait_s: Option<f64>, monitor: Option<MonitorArg>, pace: Option<f64>, out: &std::path::Path, tag: Option<u64>, sha256: Option<&str>) -> Result<RunExit, Failure> {
+fn fly_on_bus(
+    scenario: &std::path::Path,
+    run_id: &str,
+    controller_wait_s: Option<f64>,
+    monitor: Option<MonitorArg>,
+    pace: Option<f64>,
+    out: &std::path::Path,
+    tag: Option<u64>,
+    sha256: Option<&str>,
+) -> Result<RunExit, Failure> {
     let monitor = monitor.map(|m| match m {
         MonitorArg::Record => Some(MonitorMode::Record),
         MonitorArg::Live => Some(MonitorMode::Live),
@@ -228,7 +228,9 @@ fn fly_on_bus(scenario: &std::path::Path, run_id: &str, controller_wait_s: Optio
 
 fn run(cli: Cli) -> Result<RunExit, Failure> {
     let done = match cli.command {
-        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256 } => return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref()),
+        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256 } => {
+            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref())
+        }
         Command::Trim(c) => trim(&c),
         Command::Linearize(c) => linearize(&c),
         Command::Envelope { velocity_fps, altitude_ft, aircraft } => envelope(&velocity_fps, &altitude_ft, &aircraft),

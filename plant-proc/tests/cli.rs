@@ -100,13 +100,8 @@ fn a_plant_no_controller_answers_aborts_with_no_tick_flown() {
     let out = simbus_tests::scratch("simbus-plant-cli", "no-controller");
     let run_id = simbus_tests::bus_run_id("plant-alone");
     let scenario = simbus_tests::root().join("scenarios/paper-elevator-loss.toml");
-    let o = Command::new(env!("CARGO_BIN_EXE_plant-proc"))
-        .arg("run")
-        .arg(&scenario)
-        .args(["--run-id", &run_id, "--controller-wait-s", "0.3", "--monitor", "none", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o =
+        Command::new(env!("CARGO_BIN_EXE_plant-proc")).arg("run").arg(&scenario).args(["--run-id", &run_id, "--controller-wait-s", "0.3", "--monitor", "none", "--out"]).arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(simbus_shared::status::RunExit::Aborted.code().into()), "{}", String::from_utf8_lossy(&o.stderr));
     let s = simbus_shared::summary::Summary::read(&out).unwrap();
     assert_eq!((s.ticks, s.sim_time_s, s.completed), (0, 0.0, false));

@@ -139,7 +139,11 @@ impl Table {
     }
 
     fn second_of(&self, r: &CaseRow) -> String {
-        if self.parameters.len() < 2 { String::new() } else { r.params[1].clone() }
+        if self.parameters.len() < 2 {
+            String::new()
+        } else {
+            r.params[1].clone()
+        }
     }
 
     pub fn boundary(&self, controller: &str) -> Boundary {
@@ -203,7 +207,11 @@ fn loss_word(kind: &str) -> &str {
 fn fmt_opt(v: Option<f64>) -> String {
     v.map_or("none".to_owned(), |v| {
         let exact = format!("{v}");
-        if exact.len() <= 6 { exact } else { format!("{v:.3}") }
+        if exact.len() <= 6 {
+            exact
+        } else {
+            format!("{v:.3}")
+        }
     })
 }
 
@@ -228,7 +236,12 @@ pub fn headline(dir: &Path) -> Result<String> {
         h.sort_by(f64::total_cmp);
         let median = (!h.is_empty()).then(|| if h.len() % 2 == 1 { h[h.len() / 2] } else { (h[h.len() / 2 - 1] + h[h.len() / 2]) / 2.0 });
         let boundary = if t.first_values().is_empty() { String::new() } else { format!("; survives every case from {p1} = {}", fmt_opt(t.boundary(c).survives_all_from)) };
-        writeln!(out, "  {c:<width$}  {n} cases: {ok} survived, {track} lost track, {} diverged, {aborted} aborted{boundary}; median RMS altitude error {} ft", n - ok - track - aborted, fmt_metric(median, 1))?;
+        writeln!(
+            out,
+            "  {c:<width$}  {n} cases: {ok} survived, {track} lost track, {} diverged, {aborted} aborted{boundary}; median RMS altitude error {} ft",
+            n - ok - track - aborted,
+            fmt_metric(median, 1)
+        )?;
     }
     Ok(out)
 }
@@ -286,12 +299,7 @@ pub fn report(dir: &Path) -> Result<()> {
                     .iter()
                     .zip(&bounds)
                     .enumerate()
-                    .map(|(i, (c, b))| Series {
-                        label: c.clone(),
-                        color: COLORS[i % 3],
-                        dashed: false,
-                        points: b.by_second.iter().filter_map(|(s, v)| Some((num(s)?, (*v)?))).collect(),
-                    })
+                    .map(|(i, (c, b))| Series { label: c.clone(), color: COLORS[i % 3], dashed: false, points: b.by_second.iter().filter_map(|(s, v)| Some((num(s)?, (*v)?))).collect() })
                     .collect();
                 let markers: Vec<Markers> = lines.iter().map(|s| Markers { label: String::new(), color: s.color, size: 4, filled: true, points: s.points.clone() }).collect();
                 plot::scatter(&dir.join("boundary.png"), &format!("survival boundary: smallest {p1} survived, by {p2}"), p2, p1, &lines, &markers, (900, 560))?;
@@ -304,14 +312,14 @@ pub fn report(dir: &Path) -> Result<()> {
             writeln!(md, "| `{p1}` | {} |\n|---|{}", t.controllers.iter().map(|c| format!("{c}: RMS α − α_m (deg) / h (ft)")).collect::<Vec<_>>().join(" | "), "---|".repeat(t.controllers.len()))?;
         }
         for &v in firsts.iter().take(if grid { usize::MAX } else { 0 }) {
-            let cells: Vec<String> = t
-                .controllers
-                .iter()
-                .map(|c| format!("{} / {}", fmt_metric(t.mean_at(c, v, |r| r.rms_alpha_deg), 3), fmt_metric(t.mean_at(c, v, |r| r.rms_altitude_ft), 1)))
-                .collect();
+            let cells: Vec<String> =
+                t.controllers.iter().map(|c| format!("{} / {}", fmt_metric(t.mean_at(c, v, |r| r.rms_alpha_deg), 3), fmt_metric(t.mean_at(c, v, |r| r.rms_altitude_ft), 1))).collect();
             writeln!(md, "| {v} | {} |", cells.join(" | "))?;
         }
-        for (file, metric, label) in [("rms_alpha.png", (|r: &CaseRow| r.rms_alpha_deg) as fn(&CaseRow) -> f64, "RMS α − α_m after the fault (deg)"), ("rms_altitude.png", |r: &CaseRow| r.rms_altitude_ft, "RMS altitude error after the fault (ft)")] {
+        for (file, metric, label) in [
+            ("rms_alpha.png", (|r: &CaseRow| r.rms_alpha_deg) as fn(&CaseRow) -> f64, "RMS α − α_m after the fault (deg)"),
+            ("rms_altitude.png", |r: &CaseRow| r.rms_altitude_ft, "RMS altitude error after the fault (ft)"),
+        ] {
             let lines: Vec<Series> = t
                 .controllers
                 .iter()
@@ -330,28 +338,28 @@ pub fn report(dir: &Path) -> Result<()> {
             }
             for c in &t.controllers {
                 if grid {
-                writeln!(md, "**{c}**\n\n| `{p1}` \\ `{p2}` | {} |\n|---|{}", seconds.join(" | "), "---|".repeat(seconds.len()))?;
-                for &v in &firsts {
-                    let cells: Vec<String> = seconds
-                        .iter()
-                        .map(|s| {
-                            // Every case in the cell (more than one with further parameters): ✓ only if all survived.
-                            let cell: Vec<&CaseRow> = t.of(c).filter(|r| num(&r.params[0]) == Some(v) && &r.params[1] == s).collect();
-                            let lost: Vec<&&CaseRow> = cell.iter().filter(|r| !r.survived).collect();
-                            match (cell.is_empty(), lost.first()) {
-                                (true, _) => " ".to_owned(),
-                                (false, None) => "✓".to_owned(),
-                                (false, Some(_)) => lost
-                                    .iter()
-                                    .filter_map(|r| Some((r.diverged_at_s?, r.loss.as_deref().unwrap_or(""))))
-                                    .min_by(|a, b| a.0.total_cmp(&b.0))
-                                    .map_or("✗ aborted".to_owned(), |(d, kind)| format!("✗ {d:.0} ({})", loss_word(kind))),
-                            }
-                        })
-                        .collect();
-                    writeln!(md, "| {v} | {} |", cells.join(" | "))?;
-                }
-                writeln!(md)?;
+                    writeln!(md, "**{c}**\n\n| `{p1}` \\ `{p2}` | {} |\n|---|{}", seconds.join(" | "), "---|".repeat(seconds.len()))?;
+                    for &v in &firsts {
+                        let cells: Vec<String> = seconds
+                            .iter()
+                            .map(|s| {
+                                // Every case in the cell (more than one with further parameters): ✓ only if all survived.
+                                let cell: Vec<&CaseRow> = t.of(c).filter(|r| num(&r.params[0]) == Some(v) && &r.params[1] == s).collect();
+                                let lost: Vec<&&CaseRow> = cell.iter().filter(|r| !r.survived).collect();
+                                match (cell.is_empty(), lost.first()) {
+                                    (true, _) => " ".to_owned(),
+                                    (false, None) => "✓".to_owned(),
+                                    (false, Some(_)) => lost
+                                        .iter()
+                                        .filter_map(|r| Some((r.diverged_at_s?, r.loss.as_deref().unwrap_or(""))))
+                                        .min_by(|a, b| a.0.total_cmp(&b.0))
+                                        .map_or("✗ aborted".to_owned(), |(d, kind)| format!("✗ {d:.0} ({})", loss_word(kind))),
+                                }
+                            })
+                            .collect();
+                        writeln!(md, "| {v} | {} |", cells.join(" | "))?;
+                    }
+                    writeln!(md)?;
                 }
                 if seconds.iter().all(|s| num(s).is_some()) {
                     let pts = |ok: bool| t.of(c).filter(|r| r.survived == ok).filter_map(|r| Some((num(&r.params[1])?, num(&r.params[0])?))).collect::<Vec<_>>();
@@ -376,7 +384,16 @@ mod tests {
     use super::*;
 
     fn row(controller: &str, l: f64, t: f64, survived: bool) -> CaseRow {
-        CaseRow { controller: controller.into(), params: vec![l.to_string(), t.to_string()], survived, diverged_at_s: (!survived).then_some(t + 5.0), loss: (!survived).then(|| "altitude-error".to_string()), rms_alpha_deg: l, rms_altitude_ft: 10.0 * l, rms_velocity_fps: 1.0 }
+        CaseRow {
+            controller: controller.into(),
+            params: vec![l.to_string(), t.to_string()],
+            survived,
+            diverged_at_s: (!survived).then_some(t + 5.0),
+            loss: (!survived).then(|| "altitude-error".to_string()),
+            rms_alpha_deg: l,
+            rms_altitude_ft: 10.0 * l,
+            rms_velocity_fps: 1.0,
+        }
     }
 
     #[test]

@@ -31,7 +31,8 @@ pub fn figures(schedule_path: &Path, scenario: Option<&Path>, out: &Path) -> Res
 
     let at = |v: f64, h: f64| s.points.iter().find(|p| p.velocity_fps == v && p.altitude_ft == h);
     type Poles = fn(&control::design_file::PointRecord) -> &[control::design_file::Eigenvalue];
-    let figures: [(Poles, &str, &str); 2] = [(|p| &p.eig_a, "fig3a-poles-open-loop.png", "Poles of A_p (cf. paper fig. 3a)"), (|p| &p.eig_a_m, "fig3b-poles-reference-model.png", "Poles of A_m (cf. paper fig. 3b)")];
+    let figures: [(Poles, &str, &str); 2] =
+        [(|p| &p.eig_a, "fig3a-poles-open-loop.png", "Poles of A_p (cf. paper fig. 3a)"), (|p| &p.eig_a_m, "fig3b-poles-reference-model.png", "Poles of A_m (cf. paper fig. 3b)")];
     for (poles, file, title) in figures {
         let mut m = Vec::new();
         for (i, (v, h)) in [(2000.0, 40000.0), (5000.0, 60000.0), (5000.0, 120000.0)].iter().enumerate() {

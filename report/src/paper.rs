@@ -16,10 +16,8 @@ const GREY: RGBColor = RGBColor(60, 60, 60);
 const VARIANTS: [&str; 3] = ["nominal", "adaptive", "adaptive-only"];
 
 /// The two readings of the paper's Λ = diag(1, 0.8, 1), in the order the report gives them.
-pub const READINGS: [(&str, &str, &str); 2] = [
-    ("right-flap", "the right flap at 80 % (the paper's words)", "right flap at 80 %"),
-    ("elevator-channel", "Λ on the elevator channel (the paper's matrix)", "Λ on the elevator channel"),
-];
+pub const READINGS: [(&str, &str, &str); 2] =
+    [("right-flap", "the right flap at 80 % (the paper's words)", "right flap at 80 %"), ("elevator-channel", "Λ on the elevator channel (the paper's matrix)", "Λ on the elevator channel")];
 
 /// What `simbus-report paper` is given.
 pub struct Inputs {
@@ -153,7 +151,11 @@ fn figures(r: &Reading, out: &Path) -> Result<Vec<(String, String)>> {
         Ok(())
     };
     figure("4", format!("V and h against the command (paper fig. 4): {}", r.short), vec![v, h])?;
-    figure("5", format!("α, β, p, q, r (paper fig. 5): {}", r.short), panels(runs, &[("alpha_deg", "α (deg)"), ("beta_deg", "β (deg)"), ("p_dps", "p (deg/s)"), ("q_dps", "q (deg/s)"), ("r_dps", "r (deg/s)")])?)?;
+    figure(
+        "5",
+        format!("α, β, p, q, r (paper fig. 5): {}", r.short),
+        panels(runs, &[("alpha_deg", "α (deg)"), ("beta_deg", "β (deg)"), ("p_dps", "p (deg/s)"), ("q_dps", "q (deg/s)"), ("r_dps", "r (deg/s)")])?,
+    )?;
     figure(
         "6",
         format!("Control inputs (paper fig. 6): {}", r.short),
@@ -417,7 +419,11 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
         writeln!(md)?;
     }
     writeln!(md, "## Figures\n")?;
-    for (file, caption) in [("fig2-operating-points.png", "Operating points and the command (paper fig. 2)"), ("fig3a-poles-open-loop.png", "Poles of A_p at three points (paper fig. 3a)"), ("fig3b-poles-reference-model.png", "Poles of A_m at the same points (paper fig. 3b)")] {
+    for (file, caption) in [
+        ("fig2-operating-points.png", "Operating points and the command (paper fig. 2)"),
+        ("fig3a-poles-open-loop.png", "Poles of A_p at three points (paper fig. 3a)"),
+        ("fig3b-poles-reference-model.png", "Poles of A_m at the same points (paper fig. 3b)"),
+    ] {
         if out.join(file).exists() {
             writeln!(md, "![{caption}]({file})\n\n*{caption}.*\n")?;
         }

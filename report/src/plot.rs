@@ -70,28 +70,15 @@ fn stacked_into(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks
     let ((x0, x1), _) = bounds(panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.points.iter().copied())));
     for (n, (area, panel)) in areas.iter().zip(panels).enumerate() {
         let (_, (y0, y1)) = bounds(panel.series.iter().flat_map(|s| s.points.iter().copied()));
-        let mut chart = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| anyhow!("{e}"))?;
+        let mut chart = ChartBuilder::on(area).margin(10).x_label_area_size(35).y_label_area_size(80).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| anyhow!("{e}"))?;
         chart.configure_mesh().x_desc(x_label).y_desc(&panel.y_label).label_style(("sans-serif", 15)).draw().map_err(|e| anyhow!("{e}"))?;
         for s in &panel.series {
             let style = ShapeStyle { color: s.color.to_rgba(), filled: false, stroke_width: if s.dashed { 1 } else { 2 } };
             let pts = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite());
             if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 6, 4, style))
-                    .map_err(|e| anyhow!("{e}"))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)).map_err(|e| anyhow!("{e}"))?.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             } else {
-                chart
-                    .draw_series(LineSeries::new(pts, style))
-                    .map_err(|e| anyhow!("{e}"))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                chart.draw_series(LineSeries::new(pts, style)).map_err(|e| anyhow!("{e}"))?.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             }
         }
         for m in marks.iter().filter(|m| m.x.is_finite()) {

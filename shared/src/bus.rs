@@ -19,15 +19,15 @@
 use iceoryx2::prelude::*;
 use std::time::Duration;
 
-pub use crate::interface::{Observation, WireCommand};
-pub use crate::trajectory::{ControlSample, PlantSample, Telemetry};
-use crate::scenario::Restart;
 use crate::interface::{check_controller_name, check_telemetry, layout_of, Channel, MAX_NAME_BYTES, MAX_TELEMETRY, MAX_UNIT_BYTES};
-/// Which publisher sent a sample: a new one means a new process (a restarted peer).
-pub use iceoryx2::identifiers::UniquePublisherId as PublisherId;
+pub use crate::interface::{Observation, WireCommand};
+use crate::scenario::Restart;
+pub use crate::trajectory::{ControlSample, PlantSample, Telemetry};
 /// Which node (process) sent a sample (`sample.header().node_id()`, through
 /// [`iceoryx2::service::header::payload_header::PayloadHeader`]).
 pub use iceoryx2::identifiers::UniqueNodeId as NodeId;
+/// Which publisher sent a sample: a new one means a new process (a restarted peer).
+pub use iceoryx2::identifiers::UniquePublisherId as PublisherId;
 
 pub use crate::wire::{UnknownCode, PROTOCOL_VERSION};
 
@@ -111,9 +111,16 @@ pub enum ProcessFault {
     None,
     /// Crash (SIGABRT) before answering, as the scenario's `fault[index]` asks; the launcher
     /// restarts it as `restart` says, `after_s` later.
-    Crash { index: u32, restart: Restart, after_s: f64 },
+    Crash {
+        index: u32,
+        restart: Restart,
+        after_s: f64,
+    },
     /// Sleep this long before answering.
-    Hang { index: u32, duration_s: f64 },
+    Hang {
+        index: u32,
+        duration_s: f64,
+    },
 }
 
 const RESTARTS: [Restart; 3] = [Restart::Warm, Restart::Cold, Restart::None];
@@ -617,7 +624,12 @@ mod tests {
             assert_eq!(TickKind::of(k.code()), Ok(k));
         }
         assert_eq!(TickKind::of(3), Err(UnknownCode { field: "PlantState.kind", code: 3 }));
-        for f in [ProcessFault::None, ProcessFault::Crash { index: 3, restart: Restart::Cold, after_s: 0.2 }, ProcessFault::Crash { index: 0, restart: Restart::None, after_s: 0.0 }, ProcessFault::Hang { index: 1, duration_s: 0.5 }] {
+        for f in [
+            ProcessFault::None,
+            ProcessFault::Crash { index: 3, restart: Restart::Cold, after_s: 0.2 },
+            ProcessFault::Crash { index: 0, restart: Restart::None, after_s: 0.0 },
+            ProcessFault::Hang { index: 1, duration_s: 0.5 },
+        ] {
             let mut st = PlantState::default();
             f.put(&mut st);
             assert_eq!(ProcessFault::of(&st), Ok(f));

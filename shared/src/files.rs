@@ -126,7 +126,11 @@ pub fn inside(root: &Path, parts: &[&str]) -> Result<PathBuf, String> {
         }
         at.push(part);
         if at.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink()) {
-            return Err(format!("{} is a symbolic link: simbus writes and removes nothing through a link inside a folder it was given ({}), since it could lead outside; replace it by a folder", at.display(), root.display()));
+            return Err(format!(
+                "{} is a symbolic link: simbus writes and removes nothing through a link inside a folder it was given ({}), since it could lead outside; replace it by a folder",
+                at.display(),
+                root.display()
+            ));
         }
     }
     Ok(at)
@@ -151,7 +155,10 @@ pub fn check_sha256(path: &Path, text: &str, expected: Option<&str>) -> Result<(
     let Some(expected) = expected else { return Ok(()) };
     let got = sha256_hex(text.as_bytes());
     if got != expected {
-        return Err(format!("{}: changed since the run began (its SHA-256 is {got}, the run's {expected}): every process of a run flies the files the launcher checked; restore the file or fly a new run", path.display()));
+        return Err(format!(
+            "{}: changed since the run began (its SHA-256 is {got}, the run's {expected}): every process of a run flies the files the launcher checked; restore the file or fly a new run",
+            path.display()
+        ));
     }
     Ok(())
 }

@@ -156,7 +156,9 @@ impl std::fmt::Display for TelemetryError {
             TelemetryError::BadName { index, name } => write!(f, "telemetry[{index}] = {name:?}: a name is 1 to {MAX_NAME_BYTES} bytes of a-z, 0-9 and _, starting with a letter"),
             TelemetryError::BadUnit { index, unit } => write!(f, "telemetry[{index}] unit {unit:?}: at most {MAX_UNIT_BYTES} bytes of printable text"),
             TelemetryError::Duplicate { name } => write!(f, "telemetry {name:?} declared twice"),
-            TelemetryError::Reserved { name } => write!(f, "telemetry {name:?} is a column trajectory.csv already has (the plant's or the command's) or the Rerun event log control/events: choose another name"),
+            TelemetryError::Reserved { name } => {
+                write!(f, "telemetry {name:?} is a column trajectory.csv already has (the plant's or the command's) or the Rerun event log control/events: choose another name")
+            }
             TelemetryError::BadControllerName { name } => write!(f, "controller name {name:?}: 1 to {MAX_NAME_BYTES} bytes of a-z, 0-9, _ and -, starting with a letter"),
         }
     }

@@ -10,18 +10,18 @@
 pub mod args;
 #[cfg(feature = "bus")]
 pub mod bus;
-#[cfg(feature = "bus")]
-pub mod succession;
 pub mod campaign;
-pub mod viewer;
 pub mod files;
 pub mod interface;
 pub mod run_folder;
 pub mod scenario;
 pub mod status;
+#[cfg(feature = "bus")]
+pub mod succession;
 pub mod summary;
 pub mod trace;
 pub mod trajectory;
+pub mod viewer;
 pub mod wire;
 
 /// `eprintln!` that cannot panic: a process's log goes to a file in its run folder, and a log

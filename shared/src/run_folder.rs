@@ -49,17 +49,38 @@ impl RunMarker {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FolderError {
     /// It holds files already (another run's, or anything else).
-    Occupied { dir: PathBuf, run: Option<String>, entries: Vec<String> },
+    Occupied {
+        dir: PathBuf,
+        run: Option<String>,
+        entries: Vec<String>,
+    },
     /// `--force` on a folder that is not a run's (no marker): nothing is cleared.
-    NotARun { dir: PathBuf, entries: Vec<String> },
+    NotARun {
+        dir: PathBuf,
+        entries: Vec<String>,
+    },
     /// `--force` on a run's folder that holds files no run writes: nothing is cleared.
-    Foreign { dir: PathBuf, run: String, entries: Vec<String> },
+    Foreign {
+        dir: PathBuf,
+        run: String,
+        entries: Vec<String>,
+    },
     /// `--force` on the folder that holds one of the command's own inputs.
-    HoldsInput { dir: PathBuf, input: PathBuf },
+    HoldsInput {
+        dir: PathBuf,
+        input: PathBuf,
+    },
     /// Its marker names another run.
-    OtherRun { dir: PathBuf, theirs: String, ours: String },
+    OtherRun {
+        dir: PathBuf,
+        theirs: String,
+        ours: String,
+    },
     /// `--force` on the folder of a run that is still flying (its processes hold it).
-    Live { dir: PathBuf, run: String },
+    Live {
+        dir: PathBuf,
+        run: String,
+    },
     Io(String),
 }
 
@@ -70,11 +91,25 @@ impl std::fmt::Display for FolderError {
                 let whose = run.as_ref().map_or("files".to_string(), |r| format!("the files of run {r}"));
                 write!(f, "{}: holds {whose} ({}); choose another --out, or pass --force to clear it first", dir.display(), entries.join(", "))
             }
-            FolderError::NotARun { dir, entries } => write!(f, "{}: holds files that are not a simbus run's ({}; no {MARKER}): --force clears only an empty folder or a run's; move them or choose another --out", dir.display(), entries.join(", ")),
-            FolderError::Foreign { dir, run, entries } => write!(f, "{}: the folder of run {run} also holds files no run writes ({}): --force clears only a run's own files; move them or choose another --out", dir.display(), entries.join(", ")),
-            FolderError::HoldsInput { dir, input } => write!(f, "{}: holds {}, an input of this very command: --force would delete it; copy it elsewhere or choose another --out", dir.display(), input.display()),
+            FolderError::NotARun { dir, entries } => write!(
+                f,
+                "{}: holds files that are not a simbus run's ({}; no {MARKER}): --force clears only an empty folder or a run's; move them or choose another --out",
+                dir.display(),
+                entries.join(", ")
+            ),
+            FolderError::Foreign { dir, run, entries } => write!(
+                f,
+                "{}: the folder of run {run} also holds files no run writes ({}): --force clears only a run's own files; move them or choose another --out",
+                dir.display(),
+                entries.join(", ")
+            ),
+            FolderError::HoldsInput { dir, input } => {
+                write!(f, "{}: holds {}, an input of this very command: --force would delete it; copy it elsewhere or choose another --out", dir.display(), input.display())
+            }
             FolderError::OtherRun { dir, theirs, ours } => write!(f, "{}: belongs to run {theirs} ({MARKER}), not to this run {ours}", dir.display()),
-            FolderError::Live { dir, run } => write!(f, "{}: run {run} is still flying into it: --force clears only a finished run's folder; wait for it, stop it, or choose another --out", dir.display()),
+            FolderError::Live { dir, run } => {
+                write!(f, "{}: run {run} is still flying into it: --force clears only a finished run's folder; wait for it, stop it, or choose another --out", dir.display())
+            }
             FolderError::Io(e) => f.write_str(e),
         }
     }
@@ -96,7 +131,9 @@ pub const STATUS: &str = "status";
 /// temporary of an atomic write (`….tmp`) counts as its file.
 pub fn is_artefact(name: &str) -> bool {
     let name = name.strip_suffix(".tmp").unwrap_or(name);
-    let numbered = |stem: &str, ext: &str| name.strip_prefix(stem).and_then(|r| r.strip_suffix(ext)).is_some_and(|n| n.is_empty() || (n.len() > 1 && n.starts_with('.') && n[1..].bytes().all(|b| b.is_ascii_digit())));
+    let numbered = |stem: &str, ext: &str| {
+        name.strip_prefix(stem).and_then(|r| r.strip_suffix(ext)).is_some_and(|n| n.is_empty() || (n.len() > 1 && n.starts_with('.') && n[1..].bytes().all(|b| b.is_ascii_digit())))
+    };
     [MARKER, "summary.json", "trajectory.csv", SCENARIO, SCHEDULE, "plant.log", "controller.log", "monitor.log"].contains(&name) || numbered("recording", ".rrd") || numbered("monitor", ".json")
 }
 
@@ -188,7 +225,13 @@ pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool) -
     if let Ok(m) = std::fs::symlink_metadata(file) {
         let t = m.file_type();
         if !t.is_file() {
-            let kind = if t.is_symlink() { "a symbolic link" } else if t.is_dir() { "a folder" } else { "not a regular file (a FIFO, a socket or a device)" };
+            let kind = if t.is_symlink() {
+                "a symbolic link"
+            } else if t.is_dir() {
+                "a folder"
+            } else {
+                "not a regular file (a FIFO, a socket or a device)"
+            };
             return Err(format!("--viewer save={}: is {kind}; a recording is written to a regular file or a new one", file.display()));
         }
     }
@@ -196,7 +239,12 @@ pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool) -
     if let (Some(f), Some(o)) = (resolved(file), resolved(own)) {
         let real = |p: &Path| p.ancestors().find_map(|a| std::fs::canonicalize(a).ok().map(|c| c.join(p.strip_prefix(a).unwrap_or(Path::new("")))));
         if f.starts_with(&o) || real(&f).zip(real(&o)).is_some_and(|(f, o)| f.starts_with(o)) {
-            return Err(format!("--viewer save={}: inside the run's own folder {}, where the run writes its own files (its recording is {}/recording.rrd already)", file.display(), own.display(), own.display()));
+            return Err(format!(
+                "--viewer save={}: inside the run's own folder {}, where the run writes its own files (its recording is {}/recording.rrd already)",
+                file.display(),
+                own.display(),
+                own.display()
+            ));
         }
     }
     if replace {
@@ -210,7 +258,12 @@ pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool) -
     for folder in start.ancestors() {
         if let Ok(Some(m)) = RunMarker::read(folder) {
             if m.run_id != run_id {
-                return Err(format!("--viewer save={}: {} is the folder of run {} ({MARKER}); pass --replace-recording to write into it anyway, or choose another file", file.display(), folder.display(), m.run_id));
+                return Err(format!(
+                    "--viewer save={}: {} is the folder of run {} ({MARKER}); pass --replace-recording to write into it anyway, or choose another file",
+                    file.display(),
+                    folder.display(),
+                    m.run_id
+                ));
             }
         }
     }

@@ -70,7 +70,8 @@ pub fn reserve(status: &Path) {
     let mut path = status.as_os_str().to_owned();
     path.push(".reserve");
     let path = std::path::PathBuf::from(path);
-    let written = crate::files::open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), &path).and_then(|mut f| std::io::Write::write_all(&mut f, &vec![0u8; RESERVE_BYTES]));
+    let written =
+        crate::files::open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), &path).and_then(|mut f| std::io::Write::write_all(&mut f, &vec![0u8; RESERVE_BYTES]));
     if written.is_ok() {
         if let Some(old) = RESERVE.lock().unwrap_or_else(|e| e.into_inner()).replace(path) {
             let _ = std::fs::remove_file(old);

@@ -19,12 +19,71 @@ macro_rules! layout {
 fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
     let mut m = BTreeMap::new();
     layout!(m, "simbus::Header", Header, [protocol, epoch, run_id, tick]);
-    layout!(m, "simbus::Observation", Observation, [tick, t_s, dt_s, alpha_rad, beta_rad, p_rad_s, q_rad_s, r_rad_s, phi_rad, theta_rad, psi_rad, velocity_fps, altitude_ft, flight_path_rad, mach, qbar_psf, velocity_cmd_fps, altitude_cmd_ft, velocity_cmd_rate_fps2, altitude_cmd_rate_fps]);
+    layout!(
+        m,
+        "simbus::Observation",
+        Observation,
+        [
+            tick,
+            t_s,
+            dt_s,
+            alpha_rad,
+            beta_rad,
+            p_rad_s,
+            q_rad_s,
+            r_rad_s,
+            phi_rad,
+            theta_rad,
+            psi_rad,
+            velocity_fps,
+            altitude_ft,
+            flight_path_rad,
+            mach,
+            qbar_psf,
+            velocity_cmd_fps,
+            altitude_cmd_ft,
+            velocity_cmd_rate_fps2,
+            altitude_cmd_rate_fps
+        ]
+    );
     layout!(m, "simbus::WireCommand", WireCommand, [surfaces, surface_rad, throttle, speed_brake]);
     layout!(m, "simbus::Telemetry", Telemetry, [layout, len, values]);
     layout!(m, "simbus::ControlSample", ControlSample, [aileron_cmd_deg, elevator_cmd_deg, rudder_cmd_deg, throttle, speed_brake, telemetry]);
-    layout!(m, "simbus::PlantSample", PlantSample, [tick, t_s, velocity_fps, altitude_ft, velocity_cmd_fps, altitude_cmd_ft, mach, qbar_psf, alpha_deg, beta_deg, p_dps, q_dps, r_dps, theta_deg, phi_deg, left_deg, right_deg, rudder_deg, fault_active, command_status, measured, gust]);
-    layout!(m, "simbus::PlantState", PlantState, [header, kind, outcome, previous_applied, controller_fault, controller_fault_index, controller_fault_restart, controller_fault_s, observation, applied, sample]);
+    layout!(
+        m,
+        "simbus::PlantSample",
+        PlantSample,
+        [
+            tick,
+            t_s,
+            velocity_fps,
+            altitude_ft,
+            velocity_cmd_fps,
+            altitude_cmd_ft,
+            mach,
+            qbar_psf,
+            alpha_deg,
+            beta_deg,
+            p_dps,
+            q_dps,
+            r_dps,
+            theta_deg,
+            phi_deg,
+            left_deg,
+            right_deg,
+            rudder_deg,
+            fault_active,
+            command_status,
+            measured,
+            gust
+        ]
+    );
+    layout!(
+        m,
+        "simbus::PlantState",
+        PlantState,
+        [header, kind, outcome, previous_applied, controller_fault, controller_fault_index, controller_fault_restart, controller_fault_s, observation, applied, sample]
+    );
     layout!(m, "simbus::ControlCommand", ControlCommand, [header, flags, command, telemetry]);
     layout!(m, "simbus::ControllerInfo", ControllerInfo, [header, layout, len, tag, name, names, units]);
     layout!(m, "simbus::CheckpointHeader", CheckpointHeader, [header]);

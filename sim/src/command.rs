@@ -66,7 +66,16 @@ mod tests {
             let (a, b) = (w[0].t_s, w[1].t_s);
             let n = 200;
             let h = (b - a) / f64::from(n);
-            let f = |i: i32| c.rate_at(a + f64::from(i) * h).1 * if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let f = |i: i32| {
+                c.rate_at(a + f64::from(i) * h).1
+                    * if i == 0 || i == n {
+                        1.0
+                    } else if i % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    }
+            };
             let integral = (0..=n).map(f).sum::<f64>() * h / 3.0;
             let dh = w[1].altitude_ft - w[0].altitude_ft;
             assert!((integral - dh).abs() < 1e-6 * dh.abs().max(1.0), "{a}–{b} s: ∫ dh/dt = {integral}, Δh = {dh}");

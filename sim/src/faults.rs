@@ -91,7 +91,6 @@ impl Injector {
         self.faults.iter().enumerate().filter(|(_, f)| f.is_active(t_s, self.dt_s)).fold(0, |m, (i, _)| m | 1 << i)
     }
 
-
     /// Actuator faults (the paper's Λ among them) for the step from `t_s`.
     pub fn surfaces(&self, t_s: f64) -> SurfaceFaults {
         let mut f = SurfaceFaults::default();
@@ -216,9 +215,8 @@ mod tests {
 
     #[test]
     fn a_delay_gives_the_value_of_n_ticks_ago_and_frozen_holds_the_first() {
-        let mut inj = Injector::new(&scenario(
-            "[[fault]]\nkind = \"sensor-delay\"\nstart_s = 0.0\nsignal = \"q\"\nticks = 3\n[[fault]]\nkind = \"sensor-frozen\"\nstart_s = 0.05\nsignal = \"altitude\"\n",
-        ));
+        let mut inj =
+            Injector::new(&scenario("[[fault]]\nkind = \"sensor-delay\"\nstart_s = 0.0\nsignal = \"q\"\nticks = 3\n[[fault]]\nkind = \"sensor-frozen\"\nstart_s = 0.05\nsignal = \"altitude\"\n"));
         for k in 0..10 {
             let mut truth = TRUTH;
             truth[3] = k as f64;

@@ -168,7 +168,9 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Res
         };
         // A command of NaN or infinity is the controller's failure, not the aircraft's loss.
         let c = &output.controls;
-        if let Some((what, v)) = [("aileron", c.aileron_rad), ("elevator", c.elevator_rad), ("rudder", c.rudder_rad), ("throttle", c.throttle), ("speed brake", c.speed_brake)].into_iter().find(|(_, v)| !v.is_finite()) {
+        if let Some((what, v)) =
+            [("aileron", c.aileron_rad), ("elevator", c.elevator_rad), ("rudder", c.rudder_rad), ("throttle", c.throttle), ("speed brake", c.speed_brake)].into_iter().find(|(_, v)| !v.is_finite())
+        {
             end.stop(&Ending::new(RunExit::ProcessFailed, "controller", format!("it commanded {what} = {v} at tick {k}: a command must be finite")).into());
             break;
         }
@@ -266,12 +268,7 @@ fn summary(p: &Prepared, account: LinkAccount, mode: RunMode, (dropped, delayed)
         rms_error_after_fault: TrackingErrors { h_ft, v_fps, alpha_deg, from_s: rms_from },
         theta_norm_max: stats.theta_norm_max,
         saturated_ticks: stats.saturated_ticks,
-        faults: scenario
-            .faults
-            .iter()
-            .enumerate()
-            .map(|(index, f)| FaultRecord { index, fault: f.clone(), description: f.describe() })
-            .collect(),
+        faults: scenario.faults.iter().enumerate().map(|(index, f)| FaultRecord { index, fault: f.clone(), description: f.describe() }).collect(),
         turbulence: scenario.turbulence.clone(),
         gusts: scenario.gusts.clone(),
         commands_dropped: dropped,

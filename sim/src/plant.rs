@@ -42,10 +42,9 @@ pub fn disturbance(s: &Scenario) -> Disturbance {
     let dryden = s.turbulence.as_ref().map(|t| {
         let intensity = match (t.sigma_fps, t.exceedance) {
             (Some(sigma), _) => Intensity::Sigma(sigma.components()),
-            (None, Some(level)) => Intensity::Exceedance {
-                level: Exceedance::of(level.probability()).expect("validated: a curve of the chart"),
-                wind_20ft_fps: t.wind_20ft_kt.map(|kt| kt * flight::units::FPS_PER_KT),
-            },
+            (None, Some(level)) => {
+                Intensity::Exceedance { level: Exceedance::of(level.probability()).expect("validated: a curve of the chart"), wind_20ft_fps: t.wind_20ft_kt.map(|kt| kt * flight::units::FPS_PER_KT) }
+            }
             (None, None) => unreachable!("validated: one of sigma_fps and exceedance"),
         };
         let config = DrydenConfig { intensity, seed: t.seed, span_ft: flight::aero::SPAN_FT, start_s: t.start_s, end_s: t.end_s };
@@ -192,7 +191,14 @@ impl<'m> Plant<'m> {
         let f = FlightData::in_wind(s, &wind);
         let command = self.profile.at(t_s);
         let d = f64::to_degrees;
-        let excursion = Excursion { alpha_deg: d(f.alpha_rad), beta_deg: d(f.beta_rad), altitude_ft: f.altitude_ft, altitude_cmd_ft: command.altitude_ft, velocity_fps: f.velocity_fps, velocity_cmd_fps: command.velocity_fps };
+        let excursion = Excursion {
+            alpha_deg: d(f.alpha_rad),
+            beta_deg: d(f.beta_rad),
+            altitude_ft: f.altitude_ft,
+            altitude_cmd_ft: command.altitude_ft,
+            velocity_fps: f.velocity_fps,
+            velocity_cmd_fps: command.velocity_fps,
+        };
         let loss = self.divergence.check(&excursion);
         let measured = self.injector.sense(t_s, &signals(&f, s));
         let rate = self.profile.rate_at(t_s);

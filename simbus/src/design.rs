@@ -8,7 +8,6 @@ use sim::fly::Prepared;
 use sim::CommandProfile;
 use std::path::Path;
 
-
 /// Designs the schedule for the scenario's aircraft, with Assumption 3 along its command.
 pub fn design(p: &Prepared) -> DesignFile {
     let s = &p.scenario;

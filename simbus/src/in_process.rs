@@ -9,8 +9,8 @@ use sim::fly::{ControlLink, LinkAccount, Prepared, TickInput, TickOutput};
 use sim::sink::Sink;
 use simbus_controller::{Channel, Controller};
 use simbus_shared::scenario::Variant;
-use simbus_shared::trajectory::Telemetry;
 use simbus_shared::summary::{RunMode, Summary};
+use simbus_shared::trajectory::Telemetry;
 
 /// A controller of the open interface as a [`ControlLink`]: called, not reached through the
 /// bus, with the same conversions of its answer the plant process makes.

@@ -6,8 +6,8 @@ use anyhow::{anyhow, Result};
 use clap::{Parser, Subcommand};
 use simbus::campaign::case::{self, CaseEnd, Host, Schedules};
 use simbus::campaign::{self, spec::Campaign, Engine, EngineOptions, Flight, Mode};
-use simbus_shared::campaign::CampaignPlan;
 use simbus::run::{run, Placement, RunOptions};
+use simbus_shared::campaign::CampaignPlan;
 use simbus_shared::scenario::{MonitorMode, Variant};
 use simbus_shared::status::RunExit;
 use std::path::PathBuf;
@@ -439,19 +439,18 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
     }
     let engine = match a.engine {
         Engine::Local => EngineOptions::Local { jobs: a.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), usize::from) },
-        Engine::Slurm => EngineOptions::Slurm(campaign::slurm::Options {
-            partition: a.partition,
-            time: a.time,
-            account: a.account,
-            limit: a.jobs.map(usize::from),
-            extra: a.sbatch_args,
-        }),
+        Engine::Slurm => EngineOptions::Slurm(campaign::slurm::Options { partition: a.partition, time: a.time, account: a.account, limit: a.jobs.map(usize::from), extra: a.sbatch_args }),
     };
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/campaign-{}", c.file.name)));
     let web_port = match a.viewer.as_deref().map(simbus_shared::viewer::web_port) {
         None => None,
         Some(Ok(Some(port))) => Some(port),
-        Some(Ok(None)) => return Err(anyhow!("--viewer {}: a campaign serves only web[=PORT] (one web viewer, each case its own recording); keep the cases' recordings with --record to open them in a viewer afterwards", a.viewer.unwrap_or_default())),
+        Some(Ok(None)) => {
+            return Err(anyhow!(
+                "--viewer {}: a campaign serves only web[=PORT] (one web viewer, each case its own recording); keep the cases' recordings with --record to open them in a viewer afterwards",
+                a.viewer.unwrap_or_default()
+            ))
+        }
         Some(Err(e)) => return Err(anyhow!(e)),
     };
     let opt = campaign::Options { out: out.clone(), flight: a.flight.flight(), engine, bin: None, web_port, pace: a.pace };
@@ -463,7 +462,16 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
     let m = &done.meta;
     if let (true, Some(r)) = (done.flew, &m.last_run) {
         let at = r.jobs.map_or(String::new(), |j| format!(" at {j} jobs"));
-        eprintln!("{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}", m.campaign.name, m.finished, m.cases, r.flown, r.cases_per_minute, r.engine.name(), out.join("campaign.csv").display());
+        eprintln!(
+            "{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}",
+            m.campaign.name,
+            m.finished,
+            m.cases,
+            r.flown,
+            r.cases_per_minute,
+            r.engine.name(),
+            out.join("campaign.csv").display()
+        );
     }
     let code = report_gathered(&out, m)?;
     if done.flew && m.last_run.as_ref().is_some_and(|r| r.interrupted) {
@@ -479,8 +487,12 @@ fn report_gathered(dir: &std::path::Path, m: &campaign::CampaignMeta) -> Result<
         simbus_report::cli::run(simbus_report::cli::Command::Campaign { dir: dir.to_path_buf() })?;
         println!("{}: {} of {} cases finished", m.campaign.name, m.finished, m.cases);
         print!("{}", simbus_report::campaign::headline(dir)?);
-        println!("  table     {}
-  report    {}", dir.join("campaign.csv").display(), dir.join("REPORT.md").display());
+        println!(
+            "  table     {}
+  report    {}",
+            dir.join("campaign.csv").display(),
+            dir.join("REPORT.md").display()
+        );
     }
     for f in &m.failed {
         eprintln!("failed: {}: {}{}", f.case, f.error, f.log.as_ref().map_or(String::new(), |l| format!("; log: {l}")));

@@ -239,7 +239,16 @@ fn spawn_command(mut cmd: Command, p: &Proc, core: Option<usize>) -> Result<Chil
 fn describe(status: ExitStatus) -> String {
     match (status.code(), status.signal()) {
         (Some(c), _) => format!("exit status {c}"),
-        (None, Some(s)) => format!("signal {s}{}", if s == libc::SIGKILL { " (killed)" } else if s == libc::SIGABRT { " (aborted)" } else { "" }),
+        (None, Some(s)) => format!(
+            "signal {s}{}",
+            if s == libc::SIGKILL {
+                " (killed)"
+            } else if s == libc::SIGABRT {
+                " (aborted)"
+            } else {
+                ""
+            }
+        ),
         _ => "an unknown end".into(),
     }
 }
@@ -345,7 +354,8 @@ impl<'a> Trio<'a> {
             self.controller.child = Some(child);
             return Ok(());
         }
-        let mut args: Vec<String> = vec!["run".into(), "--run-id".into(), o.run_id.clone(), "--scenario".into(), o.scenario.display().to_string(), "--schedule".into(), o.schedule.display().to_string()];
+        let mut args: Vec<String> =
+            vec!["run".into(), "--run-id".into(), o.run_id.clone(), "--scenario".into(), o.scenario.display().to_string(), "--schedule".into(), o.schedule.display().to_string()];
         args.extend(["--scenario-sha256".into(), o.scenario_sha256.clone(), "--schedule-sha256".into(), o.schedule_sha256.clone()]);
         if let Some(v) = o.controller {
             args.extend(["--controller".into(), v.name().into()]);
@@ -462,7 +472,11 @@ impl<'a> Trio<'a> {
             // a crash like any other.
             _ if c.restarts >= self.o.max_restarts => {
                 c.done = true;
-                Some(Ended { exit: RunExit::ProcessFailed, process: "controller", reason: format!("it crashed {} times (--max-restarts {}); the last time: {}", c.restarts + 1, self.o.max_restarts, crash_reason(c, status)) })
+                Some(Ended {
+                    exit: RunExit::ProcessFailed,
+                    process: "controller",
+                    reason: format!("it crashed {} times (--max-restarts {}); the last time: {}", c.restarts + 1, self.o.max_restarts, crash_reason(c, status)),
+                })
             }
             _ => {
                 c.restarts += 1;
@@ -614,7 +628,12 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
         }
         (None, Some(RunExit::ProcessFailed)) => {
             let why = reason(&t.plant, status);
-            TrioEnd { exit: RunExit::ProcessFailed, summary: None, message: Some(format!("the plant failed: {why}")), ended: Some(RunEnd { exit: RunExit::ProcessFailed, process: "plant".into(), reason: why }) }
+            TrioEnd {
+                exit: RunExit::ProcessFailed,
+                summary: None,
+                message: Some(format!("the plant failed: {why}")),
+                ended: Some(RunEnd { exit: RunExit::ProcessFailed, process: "plant".into(), reason: why }),
+            }
         }
         (s, _) => {
             let rows = csv_rows(&t.o.out.join("trajectory.csv"));
@@ -691,7 +710,8 @@ fn account_recording(s: &mut Summary, o: &TrioOptions) -> Option<String> {
     if let Some(d) = defect {
         return Some(format!("the recording is not the run's: {d}"));
     }
-    (incomplete && s.aborted.is_none() && !s.diverged).then(|| format!("flown to the end, but the recording lacks {lacking} of the {} ticks flown (a monitor died or fell behind; see monitor.log and summary.json's bus.monitor)", s.ticks))
+    (incomplete && s.aborted.is_none() && !s.diverged)
+        .then(|| format!("flown to the end, but the recording lacks {lacking} of the {} ticks flown (a monitor died or fell behind; see monitor.log and summary.json's bus.monitor)", s.ticks))
 }
 
 /// What makes a run's recording not the run's: more rows than ticks flown (another run's rows),

@@ -167,7 +167,12 @@ fn a_planned_folder_flies_case_by_case_and_gathers_whatever_is_there() {
     let o = cmd(&["campaign", c.to_str().unwrap(), "--out", out.to_str().unwrap(), "--partition", "short"]);
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && e.contains("--partition is for --engine slurm"), "{e}");
-    let o = Command::new(&simbus).args(["campaign", c.to_str().unwrap(), "--out", dir.join("no-slurm").to_str().unwrap(), "--engine", "slurm", "--mode", "in-process"]).env("SIMBUS_BIN", bin_dir()).env("PATH", "/nonexistent").output().unwrap();
+    let o = Command::new(&simbus)
+        .args(["campaign", c.to_str().unwrap(), "--out", dir.join("no-slurm").to_str().unwrap(), "--engine", "slurm", "--mode", "in-process"])
+        .env("SIMBUS_BIN", bin_dir())
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && e.contains("sbatch is not on PATH"), "{e}");
     let o = campaign_sh(&c, &local, 2).args(["--mode", "in-process"]).output().unwrap();

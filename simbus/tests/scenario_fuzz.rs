@@ -18,7 +18,8 @@ fn seeds() -> Vec<String> {
 
 /// Numbers that break naive code: NaN, infinities, huge, tiny, negative zero, integers past
 /// f64's mantissa, and the edges of the ranges.
-const HOSTILE: &[&str] = &["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "-0.0", "0", "-1", "9007199254740993", "18446744073709551616", "1e-9", "0.001", "0.05", "36000", "1e6", "\"x\"", "[]", "{}", "true"];
+const HOSTILE: &[&str] =
+    &["nan", "inf", "-inf", "1e308", "-1e308", "5e-324", "-0.0", "0", "-1", "9007199254740993", "18446744073709551616", "1e-9", "0.001", "0.05", "36000", "1e6", "\"x\"", "[]", "{}", "true"];
 
 /// A valid scenario's promises to its users (sim's loop and command profile, the launcher).
 fn holds_its_promises(s: &Scenario) -> Result<(), String> {
@@ -74,7 +75,11 @@ fn check(text: &str) -> Result<(), TestCaseError> {
 #[derive(Debug, Clone)]
 enum Edit {
     /// Replace the n-th number of line `line` with a hostile value.
-    Number { line: usize, nth: usize, value: usize },
+    Number {
+        line: usize,
+        nth: usize,
+        value: usize,
+    },
     Drop(usize),
     Duplicate(usize),
     Swap(usize, usize),

@@ -49,7 +49,6 @@ pub fn bin_dir() -> PathBuf {
     bin("plant-proc").parent().unwrap().to_path_buf()
 }
 
-
 /// A run's `trajectory.csv`, as numbers by column name.
 pub struct Trajectory {
     pub header: Vec<String>,
@@ -92,8 +91,8 @@ fn finished(pid: u32) -> bool {
     pid != std::process::id() && !std::path::Path::new("/proc").join(pid.to_string()).exists()
 }
 
-pub use simbus_shared::summary::Summary;
 use simbus_shared::scenario::SilentPolicy;
+pub use simbus_shared::summary::Summary;
 use simbus_shared::summary::{BusAccount, ControllerEvent};
 
 /// A run folder's `summary.json`, typed.
@@ -215,10 +214,7 @@ pub fn rrd_check_with(out: &Path, extra: &[&std::ffi::OsStr]) -> simbus_shared::
 /// The Rerun binary itself (the `rerun` on PATH is a Python wrapper that runs it as a child, so
 /// a signal to the wrapper would not reach it).
 pub fn rerun_binary() -> PathBuf {
-    let o = Command::new("python3")
-        .args(["-c", "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))"])
-        .output()
-        .expect("python3");
+    let o = Command::new("python3").args(["-c", "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))"]).output().expect("python3");
     assert!(o.status.success(), "the Rerun viewer is not installed (pip install rerun-sdk==0.36.3; scripts/test.sh does it)");
     PathBuf::from(String::from_utf8(o.stdout).unwrap().trim())
 }

@@ -206,14 +206,7 @@ fn launch(name: &str, faults: &str, bus: &str) -> (PathBuf, Summary, std::proces
     let dir = scratch(name);
     let s = scenario(&dir, &format!("{bus}\n{faults}"));
     let out = dir.join("run");
-    let o = Command::new(root().join("scripts/run.sh"))
-        .arg(&s)
-        .args(["--viewer", "save", "--no-pin", "--out"])
-        .arg(&out)
-        .env("SIMBUS_BIN", bin_dir())
-        .current_dir(root())
-        .output()
-        .unwrap();
+    let o = Command::new(root().join("scripts/run.sh")).arg(&s).args(["--viewer", "save", "--no-pin", "--out"]).arg(&out).env("SIMBUS_BIN", bin_dir()).current_dir(root()).output().unwrap();
     let summary = summary_of(&out);
     assert_bus_resources_removed(&out, &o);
     (out, summary, o)

@@ -393,7 +393,12 @@ fn twenty_killed_launchers_of_python_controller_runs_leave_nothing_behind_and_a_
         std::thread::sleep(Duration::from_millis(100 + 130 * i as u64));
         if i == 10 {
             wait_for_rows(&out, 10);
-            let shm: Vec<(String, u32)> = std::fs::read_dir("/dev/shm").unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with(&format!("sb{run_id}_"))).map(|e| (e.file_name().to_string_lossy().into_owned(), e.metadata().unwrap().permissions().mode() & 0o777)).collect();
+            let shm: Vec<(String, u32)> = std::fs::read_dir("/dev/shm")
+                .unwrap()
+                .flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(&format!("sb{run_id}_")))
+                .map(|e| (e.file_name().to_string_lossy().into_owned(), e.metadata().unwrap().permissions().mode() & 0o777))
+                .collect();
             assert!(!shm.is_empty() && shm.iter().all(|(_, m)| m & 0o077 == 0), "{shm:?}");
             let domain = std::fs::metadata(simbus_shared::bus::root().join(&run_id)).unwrap().permissions().mode() & 0o777;
             assert_eq!(domain, 0o700);
@@ -402,7 +407,13 @@ fn twenty_killed_launchers_of_python_controller_runs_leave_nothing_behind_and_a_
         let _ = child.wait();
         let t0 = Instant::now();
         while !with_marker(&run_id).is_empty() || !with_marker("pitch_hold_killed").is_empty() || !simbus_shared::bus::run_resources(&run_id).is_empty() {
-            assert!(t0.elapsed() < Duration::from_secs(20), "kill {i}: left behind: processes {:?} {:?}, resources {:?}", with_marker(&run_id), with_marker("pitch_hold_killed"), simbus_shared::bus::run_resources(&run_id));
+            assert!(
+                t0.elapsed() < Duration::from_secs(20),
+                "kill {i}: left behind: processes {:?} {:?}, resources {:?}",
+                with_marker(&run_id),
+                with_marker("pitch_hold_killed"),
+                simbus_shared::bus::run_resources(&run_id)
+            );
             std::thread::sleep(Duration::from_millis(20));
         }
     }
@@ -450,7 +461,17 @@ fn every_end_of_a_run_has_its_own_exit_and_the_failing_processs_own_reason() {
     ] {
         let out = dir.join(name);
         let t0 = Instant::now();
-        let o = Command::new(bin("simbus")).arg("run").arg(&s).arg("--out").arg(&out).args(["--viewer", "none", "--no-pin", "--controller-cmd", &bad]).env("SIMBUS_BIN", bin_dir()).env("BAD", bad_as).current_dir(root()).output().unwrap();
+        let o = Command::new(bin("simbus"))
+            .arg("run")
+            .arg(&s)
+            .arg("--out")
+            .arg(&out)
+            .args(["--viewer", "none", "--no-pin", "--controller-cmd", &bad])
+            .env("SIMBUS_BIN", bin_dir())
+            .env("BAD", bad_as)
+            .current_dir(root())
+            .output()
+            .unwrap();
         let wall = t0.elapsed();
         let e = stderr(&o);
         assert_eq!(o.status.code(), code(exit), "{name}: {e}");
@@ -564,7 +585,15 @@ fn the_launchers_restart_wins_against_a_controller_started_by_hand_in_the_gap() 
     }
     std::thread::sleep(Duration::from_millis(200));
     // As the launcher would start it (a restart: the crash is behind it), but by hand, untagged.
-    let hand = Command::new(bin("controller-proc")).args(["run", "--restarted", "--run-id", &run_id, "--scenario"]).arg(&s).arg("--schedule").arg(out.join("schedule.json")).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let hand = Command::new(bin("controller-proc"))
+        .args(["run", "--restarted", "--run-id", &run_id, "--scenario"])
+        .arg(&s)
+        .arg("--schedule")
+        .arg(out.join("schedule.json"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let o = wait_within(child, Duration::from_secs(60), "the run");
     let h = wait_within(hand, Duration::from_secs(30), "the hand-started controller");
     assert_eq!(o.status.code(), code(RunExit::Completed), "{}\nthe hand one: {}", stderr(&o), stderr(&h));

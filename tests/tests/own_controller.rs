@@ -92,7 +92,9 @@ fn a_python_controller_that_crashes_as_scheduled_is_restarted_warm_from_its_own_
     assert!(bus(&s).controller_events.iter().any(|e| matches!(e, ControllerEvent::Restart { start: Start::Warm, tick: 5000, .. })), "{:?}", bus(&s).controller_events);
     // The crash is a fault of the scenario's: the fault mask differs, nothing else does.
     let mask = simbus_shared::trajectory::FIXED_COLUMNS.iter().position(|c| *c == "fault_active").unwrap();
-    let strip = |t: Vec<u8>| -> Vec<String> { String::from_utf8(t).unwrap().lines().skip(1).map(|l| l.split(',').enumerate().filter(|(i, _)| *i != mask).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect() };
+    let strip = |t: Vec<u8>| -> Vec<String> {
+        String::from_utf8(t).unwrap().lines().skip(1).map(|l| l.split(',').enumerate().filter(|(i, _)| *i != mask).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect()
+    };
     assert!(strip(trajectory(rust)) == strip(trajectory(&out)), "the restarted run differs from the uninterrupted one");
 }
 
@@ -109,7 +111,8 @@ impl Trio {
         let (run_id, out) = (simbus_tests::bus_run_id(tag), scratch(tag));
         std::fs::create_dir_all(&out).unwrap();
         let monitor = Command::new(bin("monitor-proc")).args(["--run-id", &run_id, "--viewer", "none", "--out"]).arg(&out).stderr(Stdio::null()).spawn().unwrap();
-        let plant = Command::new(bin("plant-proc")).args(["run", SCENARIO, "--run-id", &run_id, "--pace", &pace.to_string(), "--out"]).arg(&out).current_dir(root()).stderr(Stdio::null()).spawn().unwrap();
+        let plant =
+            Command::new(bin("plant-proc")).args(["run", SCENARIO, "--run-id", &run_id, "--pace", &pace.to_string(), "--out"]).arg(&out).current_dir(root()).stderr(Stdio::null()).spawn().unwrap();
         Self { run_id, out, plant, monitor }
     }
 
@@ -191,7 +194,8 @@ fn swapped_mid_flight_from_rust_to_python_and_back_the_flight_is_the_same_to_the
         let _ = c.wait();
     }
     assert!(s.completed, "{s:?}");
-    let swaps: Vec<(u32, String)> = bus(&s).controller_events.iter().filter_map(|e| if let ControllerEvent::Swap { epoch, controller, .. } = e { Some((*epoch, controller.clone())) } else { None }).collect();
+    let swaps: Vec<(u32, String)> =
+        bus(&s).controller_events.iter().filter_map(|e| if let ControllerEvent::Swap { epoch, controller, .. } = e { Some((*epoch, controller.clone())) } else { None }).collect();
     assert_eq!(swaps, [(1, "pitch-hold-py".to_string()), (2, "pitch-hold".to_string())]);
     assert_eq!(s.controller.as_deref(), Some("pitch-hold"));
     assert!(trajectory(rust) == trajectory(&out), "the swapped run differs from the unswapped one");
@@ -239,7 +243,28 @@ fn the_papers_law_in_numpy_flies_the_paper_scenario_as_the_rust_controller_does_
     // Two implementations of one law, in other orders of floating-point operations: over the
     // 160 s climb they may part by rounding only — here within 1e-7 of each signal's largest
     // magnitude (measured: 1e-9 at worst, in q; the altitude within 3e-8 ft of 100,000).
-    for name in ["altitude_ft", "velocity_fps", "alpha_deg", "beta_deg", "p_dps", "q_dps", "r_dps", "phi_deg", "theta_deg", "aileron_cmd_deg", "elevator_cmd_deg", "rudder_cmd_deg", "throttle", "speed_brake", "theta_norm", "theta_x_norm", "theta_d_norm", "e_norm", "e_alpha_deg", "u_ad_e_deg"] {
+    for name in [
+        "altitude_ft",
+        "velocity_fps",
+        "alpha_deg",
+        "beta_deg",
+        "p_dps",
+        "q_dps",
+        "r_dps",
+        "phi_deg",
+        "theta_deg",
+        "aileron_cmd_deg",
+        "elevator_cmd_deg",
+        "rudder_cmd_deg",
+        "throttle",
+        "speed_brake",
+        "theta_norm",
+        "theta_x_norm",
+        "theta_d_norm",
+        "e_norm",
+        "e_alpha_deg",
+        "u_ad_e_deg",
+    ] {
         let (a, b) = (r.column(name), p.column(name));
         let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let worst = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
@@ -264,7 +289,15 @@ fn controller_pid(script: &str, out: &Path) -> Option<i32> {
 fn a_python_controller_sigkilled_under_the_launcher_is_restarted_warm_and_the_flight_is_unchanged() {
     let (rust, _) = reference();
     let out = scratch("launcher-kill");
-    let run = Command::new(root().join("scripts/run.sh")).args([SCENARIO, "--pace", "8", "--controller-cmd", PYTHON, "--out"]).arg(&out).env("SIMBUS_BIN", bin_dir()).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let run = Command::new(root().join("scripts/run.sh"))
+        .args([SCENARIO, "--pace", "8", "--controller-cmd", PYTHON, "--out"])
+        .arg(&out)
+        .env("SIMBUS_BIN", bin_dir())
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let deadline = Instant::now() + Duration::from_secs(60);
     let rows = || std::fs::read_to_string(out.join("trajectory.csv")).map(|t| t.lines().count()).unwrap_or(0);
     while rows() < 4_000 {

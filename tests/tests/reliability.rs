@@ -39,7 +39,8 @@ fn code(e: RunExit) -> Option<i32> {
 
 /// Every file of a folder with its bytes, to see that a refused run changed nothing.
 fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir).unwrap().flatten().filter(|e| e.path().is_file()).map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())).collect();
+    let mut v: Vec<(String, Vec<u8>)> =
+        std::fs::read_dir(dir).unwrap().flatten().filter(|e| e.path().is_file()).map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())).collect();
     v.sort();
     v
 }
@@ -145,7 +146,11 @@ fn hostile_controller(run_id: &str) -> std::thread::JoinHandle<u64> {
                 if TickKind::of(st.kind) == Ok(TickKind::End) {
                     return sent;
                 }
-                let c = ControlCommand { header: Header::new(run, st.header.epoch, st.header.tick), command: bus::WireCommand { surface_rad: [0.0, 0.5, 0.0], throttle: 1.0, ..Default::default() }, ..ControlCommand::default() };
+                let c = ControlCommand {
+                    header: Header::new(run, st.header.epoch, st.header.tick),
+                    command: bus::WireCommand { surface_rad: [0.0, 0.5, 0.0], throttle: 1.0, ..Default::default() },
+                    ..ControlCommand::default()
+                };
                 commands.send_copy(c).unwrap();
                 let _ = notify.notify();
                 sent += 1;
@@ -209,7 +214,15 @@ fn a_monitor_that_dies_unrestarted_makes_the_run_incomplete_and_counts_what_is_m
     let scenario = short_scenario(&dir, 40.0);
     let out = dir.join("run");
     let mut cmd = Command::new(bin("simbus"));
-    cmd.arg("run").arg(&scenario).arg("--out").arg(&out).args(["--no-pin", "--pace", "10", "--max-restarts", "0"]).env("SIMBUS_BIN", bin_dir()).current_dir(root()).stdout(Stdio::null()).stderr(Stdio::piped());
+    cmd.arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .args(["--no-pin", "--pace", "10", "--max-restarts", "0"])
+        .env("SIMBUS_BIN", bin_dir())
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
     let child = cmd.spawn().unwrap();
     let t0 = std::time::Instant::now();
     let run_id = loop {

@@ -1,12 +1,12 @@
 //! The trio as real processes: plant, controller and monitor over iceoryx2, against the same
 //! scenario flown in one process.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
 use simbus_shared::scenario::SilentPolicy;
 use simbus_shared::summary::{ControllerEvent, RunMode, Start};
 use simbus_tests::{bin, bus, coloured_fraction, free_port, missed_deadline, rerun_binary, root, rrd_check, summary_of, Summary};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
 
 fn scratch(name: &str) -> PathBuf {
     let d = simbus_tests::scratch("simbus-trio", name);
@@ -95,7 +95,6 @@ impl Trio {
         (self.out, summary)
     }
 }
-
 
 fn rrd_events(out: &Path) -> String {
     let o = Command::new(bin("simbus-rrd")).arg("events").arg(out).output().unwrap();
@@ -186,18 +185,8 @@ fn after_all_three_are_killed_a_new_run_on_the_same_id_runs_cleanly() {
 #[test]
 fn a_controller_of_another_protocol_version_ends_the_run_at_once_naming_both_versions() {
     let (run_id, out) = (run_id("old"), scratch("old"));
-    let mut old = Command::new(bin("controller-proc"))
-        .args(["run", "--run-id", &run_id, "--scenario", SCENARIO, "--protocol-version", "0"])
-        .current_dir(root())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let o = Command::new(bin("plant-proc"))
-        .args(["run", SCENARIO, "--run-id", &run_id, "--monitor", "none", "--controller-wait-s", "1", "--out"])
-        .arg(&out)
-        .current_dir(root())
-        .output()
-        .unwrap();
+    let mut old = Command::new(bin("controller-proc")).args(["run", "--run-id", &run_id, "--scenario", SCENARIO, "--protocol-version", "0"]).current_dir(root()).stderr(Stdio::null()).spawn().unwrap();
+    let o = Command::new(bin("plant-proc")).args(["run", SCENARIO, "--run-id", &run_id, "--monitor", "none", "--controller-wait-s", "1", "--out"]).arg(&out).current_dir(root()).output().unwrap();
     let _ = old.kill();
     let _ = old.wait();
     assert_eq!(o.status.code(), Some(6), "the run ends as a protocol mismatch");
@@ -306,7 +295,8 @@ fn a_swap_from_nominal_to_adaptive_at_20_s_is_recorded_and_the_aircraft_flies_on
     let s = summary_of(&out);
     assert!(s.completed);
     assert_eq!(s.controller.as_deref(), Some("adaptive"));
-    let (at, controller) = bus(&s).controller_events.iter().find_map(|e| if let ControllerEvent::Swap { t_s, controller, .. } = e { Some((*t_s, controller.clone())) } else { None }).expect("the swap is recorded");
+    let (at, controller) =
+        bus(&s).controller_events.iter().find_map(|e| if let ControllerEvent::Swap { t_s, controller, .. } = e { Some((*t_s, controller.clone())) } else { None }).expect("the swap is recorded");
     assert_eq!(controller, "adaptive");
     assert!(at > 15.0 && at < 30.0, "swap at {at} s");
     assert!(s.rms_error_after_fault.h_ft < 2_000.0, "{s:?}");
@@ -490,8 +480,6 @@ fn the_viewer_opens_the_paper_recording_under_xvfb_and_shows_the_flight() {
     eprintln!("viewer screenshot {} ({w}×{h}), {:.2} % plot colour", shot.display(), coloured * 100.0);
 }
 
-
-
 #[test]
 fn the_live_stream_to_a_viewer_carries_the_same_flight_as_the_recording() {
     // `rerun --port P --save FILE` is a viewer-less gRPC server that writes what it receives:
@@ -591,7 +579,9 @@ fn a_cold_restart_is_recorded_as_cold_and_changes_the_trajectory() {
 #[test]
 fn the_paper_run_ends_with_a_block_a_person_reads_and_json_for_a_script() {
     let out = scratch("brief");
-    let run = |extra: &[&str]| Command::new(bin("simbus")).args(["run", SCENARIO, "--no-pin", "--out"]).arg(&out).args(extra).env("SIMBUS_BIN", simbus_tests::bin_dir()).current_dir(root()).output().unwrap();
+    let run = |extra: &[&str]| {
+        Command::new(bin("simbus")).args(["run", SCENARIO, "--no-pin", "--out"]).arg(&out).args(extra).env("SIMBUS_BIN", simbus_tests::bin_dir()).current_dir(root()).output().unwrap()
+    };
     let o = run(&[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let block = String::from_utf8(o.stdout).unwrap();

@@ -105,8 +105,7 @@ fn open_in_chromium(url: &str, out: &Path) -> BrowserResult {
         .expect("python3");
     let said = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert_ne!(o.status.code(), Some(2), "no browser (scripts/test.sh installs chromium): {said}");
-    let r: BrowserResult = serde_json::from_slice(&std::fs::read(&result).unwrap_or_else(|e| panic!("{}: {e}; {said}", result.display())))
-        .unwrap_or_else(|e| panic!("{}: {e}", result.display()));
+    let r: BrowserResult = serde_json::from_slice(&std::fs::read(&result).unwrap_or_else(|e| panic!("{}: {e}; {said}", result.display()))).unwrap_or_else(|e| panic!("{}: {e}", result.display()));
     assert!(o.status.success(), "the viewer showed no flight within 300 s: {r:?}; {said}");
     r
 }
@@ -196,11 +195,14 @@ fn a_campaign_served_on_the_web_streams_every_case_as_its_own_recording_while_it
     let o = Command::new(bin("simbus-rrd")).arg("recordings").arg(&capture).output().unwrap();
     assert!(o.status.success(), "simbus-rrd recordings: {}", String::from_utf8_lossy(&o.stderr));
     let listed = String::from_utf8(o.stdout).unwrap();
-    let mut streamed: Vec<(String, usize, String)> = listed.lines().map(|l| {
-        let mut words = l.splitn(3, ' ');
-        let (id, ticks, name) = (words.next().unwrap(), words.next().unwrap(), words.next().unwrap_or(""));
-        (id.to_owned(), ticks.parse().unwrap(), name.to_owned())
-    }).collect();
+    let mut streamed: Vec<(String, usize, String)> = listed
+        .lines()
+        .map(|l| {
+            let mut words = l.splitn(3, ' ');
+            let (id, ticks, name) = (words.next().unwrap(), words.next().unwrap(), words.next().unwrap_or(""));
+            (id.to_owned(), ticks.parse().unwrap(), name.to_owned())
+        })
+        .collect();
     streamed.sort();
     let mut ids = Vec::new();
     for case in &cases {

@@ -53,10 +53,7 @@ pub const CN_ALPHA: BandTable = BandTable {
     source: "NASA TN D-2532 fig. 14 (α bands −2.7–8°, 8–16°)",
     alpha_deg: &[4.0, 12.0],
     mach: MACH_Y64_LON,
-    values: &[
-        &[0.0667, 0.0707, 0.0803, 0.0787, 0.0712, 0.0600, 0.0510, 0.0441, 0.0348, 0.0310, 0.0300],
-        &[0.0652, 0.0744, 0.0870, 0.0852, 0.0752, 0.0632, 0.0558, 0.0509, 0.0442, 0.0402, 0.0379],
-    ],
+    values: &[&[0.0667, 0.0707, 0.0803, 0.0787, 0.0712, 0.0600, 0.0510, 0.0441, 0.0348, 0.0310, 0.0300], &[0.0652, 0.0744, 0.0870, 0.0852, 0.0752, 0.0632, 0.0558, 0.0509, 0.0442, 0.0402, 0.0379]],
 };
 
 pub const CM_ALPHA: BandTable = BandTable {
@@ -76,18 +73,11 @@ pub const CM_DELTA_H: BandTable = BandTable {
     source: "NASA TN D-2532 fig. 18",
     alpha_deg: &[4.0, 14.0],
     mach: MACH_Y64_LON,
-    values: &[
-        &[-0.026, -0.027, -0.028, -0.024, -0.018, -0.012, -0.010, -0.009, -0.0075, -0.006, -0.0055],
-        &[NAN, -0.028, -0.029, -0.025, -0.019, -0.014, -0.012, -0.011, -0.010, -0.010, -0.009],
-    ],
+    values: &[&[-0.026, -0.027, -0.028, -0.024, -0.018, -0.012, -0.010, -0.009, -0.0075, -0.006, -0.0055], &[NAN, -0.028, -0.029, -0.025, -0.019, -0.014, -0.012, -0.011, -0.010, -0.010, -0.009]],
 };
 
-pub const CM_Q: MachTable = MachTable {
-    name: "Cmq + Cmα̇, pitch damping, 1/rad",
-    source: "NASA TN D-2532 fig. 17",
-    mach: MACH_Y64_LON,
-    values: &[-11.0, -13.0, -20.0, -14.0, -9.0, -6.5, -5.5, -5.0, -4.6, -4.5, -4.3],
-};
+pub const CM_Q: MachTable =
+    MachTable { name: "Cmq + Cmα̇, pitch damping, 1/rad", source: "NASA TN D-2532 fig. 17", mach: MACH_Y64_LON, values: &[-11.0, -13.0, -20.0, -14.0, -9.0, -6.5, -5.5, -5.0, -4.6, -4.5, -4.3] };
 
 /// Trim angle of attack at fixed stabilizer, the calibration target for Cm0(M).
 /// Rows: δh = −10°, −20°, −35°; columns: `mach`.
@@ -105,11 +95,7 @@ pub const TRIM_ALPHA_W62: TrimCurves = TrimCurves {
     source: "NASA TM X-714 fig. 8 (trim capability: α_trim vs M for fixed stabilizer)",
     mach: &[1.2, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0],
     delta_h_deg: &[-10.0, -20.0, -35.0],
-    alpha_deg: &[
-        &[10.5, 7.7, 5.6, 5.1, 5.9, 7.3, 8.9],
-        &[17.6, 13.8, 11.2, 10.3, 14.8, 18.7, 20.5],
-        &[20.5, 19.2, 16.7, 19.1, 26.1, 30.1, 31.7],
-    ],
+    alpha_deg: &[&[10.5, 7.7, 5.6, 5.1, 5.9, 7.3, 8.9], &[17.6, 13.8, 11.2, 10.3, 14.8, 18.7, 20.5], &[20.5, 19.2, 16.7, 19.1, 26.1, 30.1, 31.7]],
 };
 
 // ---- Lift and drag [S66 figs. 8–10] ---------------------------------------------------------
@@ -145,12 +131,8 @@ pub const DRAG: DragPolar = DragPolar {
 
 /// Drag increment of the four speed brakes fully open (35°), vs Mach; the model scales it
 /// linearly with the opening. Lift and moments of the brakes are not published.
-pub const SPEED_BRAKE_CD: MachTable = MachTable {
-    name: "ΔCD, speed brakes at 35°",
-    source: "NASA TN D-3343 fig. 19",
-    mach: &[1.1, 1.4, 2.0, 3.0, 4.0, 5.0, 5.8],
-    values: &[0.12, 0.10, 0.082, 0.065, 0.058, 0.055, 0.054],
-};
+pub const SPEED_BRAKE_CD: MachTable =
+    MachTable { name: "ΔCD, speed brakes at 35°", source: "NASA TN D-3343 fig. 19", mach: &[1.1, 1.4, 2.0, 3.0, 4.0, 5.0, 5.8], values: &[0.12, 0.10, 0.082, 0.065, 0.058, 0.055, 0.054] };
 
 // ---- Lateral-directional [Y64 figs. 19–25], lower rudder on ---------------------------------
 
@@ -190,12 +172,8 @@ pub const CY_BETA: BandTable = BandTable {
     ],
 };
 
-pub const CN_R: MachTable = MachTable {
-    name: "Cnr − Cnβ̇, yaw damping, 1/rad (α 0–16°)",
-    source: "NASA TN D-2532 fig. 22",
-    mach: MACH_Y64_LAT,
-    values: &[-1.2, -1.7, -1.95, -1.8, -1.6, -1.5, -1.2, -1.05, -0.95],
-};
+pub const CN_R: MachTable =
+    MachTable { name: "Cnr − Cnβ̇, yaw damping, 1/rad (α 0–16°)", source: "NASA TN D-2532 fig. 22", mach: MACH_Y64_LAT, values: &[-1.2, -1.7, -1.95, -1.8, -1.6, -1.5, -1.2, -1.05, -0.95] };
 
 pub const CN_DELTA_V: MachTable = MachTable {
     name: "Cnδv, rudder yaw effectiveness, 1/deg (α ≈ 4°)",
@@ -204,12 +182,10 @@ pub const CN_DELTA_V: MachTable = MachTable {
     values: &[-0.0045, -0.0055, -0.0062, -0.0057, -0.0050, -0.0040, -0.0033, -0.0027, -0.0025],
 };
 
-pub const CL_DELTA_V: MachTable = MachTable {
-    name: "Clδv, rudder roll effectiveness, 1/deg (α ≈ 4°)",
-    source: "NASA TN D-2532 fig. 23",
-    mach: MACH_Y64_LAT,
-    values: &[0.0001, 0.0001, 0.0002, 0.0004, 0.0002, 0.0, 0.0, 0.0, 0.0],
-};
+pub const CL_DELTA_V: MachTable =
+    MachTable {
+        name: "Clδv, rudder roll effectiveness, 1/deg (α ≈ 4°)", source: "NASA TN D-2532 fig. 23", mach: MACH_Y64_LAT, values: &[0.0001, 0.0001, 0.0002, 0.0004, 0.0002, 0.0, 0.0, 0.0, 0.0]
+    };
 
 pub const CN_DELTA_A: MachTable = MachTable {
     name: "Cnδa, yaw due to differential stabilizer, 1/deg (α ≈ 8°)",
@@ -234,26 +210,14 @@ pub const CL_P: MachTable = MachTable {
     values: &[-0.290, -0.207, -0.160, -0.128, -0.107, -0.077],
 };
 
-pub const CN_P: MachTable = MachTable {
-    name: "Cnp, yaw due to roll rate, 1/rad (α = 8°)",
-    source: "NASA TM X-287 (theory)",
-    mach: MACH_W60,
-    values: &[-0.071, -0.048, -0.040, -0.036, -0.035, -0.036],
-};
+pub const CN_P: MachTable =
+    MachTable { name: "Cnp, yaw due to roll rate, 1/rad (α = 8°)", source: "NASA TM X-287 (theory)", mach: MACH_W60, values: &[-0.071, -0.048, -0.040, -0.036, -0.035, -0.036] };
 
-pub const CL_R: MachTable = MachTable {
-    name: "Clr, roll due to yaw rate, 1/rad (α = 8°)",
-    source: "NASA TM X-287 (theory)",
-    mach: MACH_W60,
-    values: &[-0.046, -0.055, -0.071, -0.085, -0.096, -0.115],
-};
+pub const CL_R: MachTable =
+    MachTable { name: "Clr, roll due to yaw rate, 1/rad (α = 8°)", source: "NASA TM X-287 (theory)", mach: MACH_W60, values: &[-0.046, -0.055, -0.071, -0.085, -0.096, -0.115] };
 
-pub const CY_R: MachTable = MachTable {
-    name: "CYr, side force due to yaw rate, 1/rad (α = 8°)",
-    source: "NASA TM X-287 (theory)",
-    mach: MACH_W60,
-    values: &[-0.85, -1.34, -1.49, -1.52, -1.52, -1.46],
-};
+pub const CY_R: MachTable =
+    MachTable { name: "CYr, side force due to yaw rate, 1/rad (α = 8°)", source: "NASA TM X-287 (theory)", mach: MACH_W60, values: &[-0.85, -1.34, -1.49, -1.52, -1.52, -1.46] };
 
 // ---- Single-point values [HJ72] ------------------------------------------------------------
 

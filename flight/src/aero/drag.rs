@@ -35,16 +35,15 @@ impl Drag {
     /// Cells beyond a row's measured CL are filled with the report's drag-due-to-lift rule
     /// CD = CD(CL_max) + K·(CL² − CL_max²) before the surface is built.
     pub(super) fn add_to(set: &mut SetBuilder, t: &'static data::DragPolar) -> Self {
-        let rows: Vec<Vec<f64>> = t
-            .cd
-            .iter()
-            .zip(t.k)
-            .map(|(row, &k)| {
-                let last = row.iter().rposition(|v| v.is_finite()).expect("a drag row with data");
-                let (cl_max, cd_max) = (t.cl[last], row[last]);
-                row.iter().zip(t.cl).map(|(&cd, &cl)| if cd.is_finite() { cd } else { cd_max + k * (cl * cl - cl_max * cl_max) }).collect()
-            })
-            .collect();
+        let rows: Vec<Vec<f64>> =
+            t.cd.iter()
+                .zip(t.k)
+                .map(|(row, &k)| {
+                    let last = row.iter().rposition(|v| v.is_finite()).expect("a drag row with data");
+                    let (cl_max, cd_max) = (t.cl[last], row[last]);
+                    row.iter().zip(t.cl).map(|(&cd, &cl)| if cd.is_finite() { cd } else { cd_max + k * (cl * cl - cl_max * cl_max) }).collect()
+                })
+                .collect();
         // CL slopes: PCHIP inside, with the two ends set by what the polar is beyond them — zero at
         // CL = 0 (the polar is even in CL, so a nonzero slope there would put a kink at zero lift)
         // and 2·K·CL_max at the last column, where the report's parabola takes over (C¹ there).
@@ -60,11 +59,7 @@ impl Drag {
             })
             .collect();
         let step = t.cl[1] - t.cl[0];
-        assert!(
-            t.cl[0] == 0.0 && t.cl.windows(2).all(|w| ((w[1] - w[0]) - step).abs() < 1e-12),
-            "{}: the polar's CL nodes must be evenly spaced from 0",
-            t.source
-        );
+        assert!(t.cl[0] == 0.0 && t.cl.windows(2).all(|w| ((w[1] - w[0]) - step).abs() < 1e-12), "{}: the polar's CL nodes must be evenly spaced from 0", t.source);
         let pchip = |y: Vec<f64>| {
             let mut m = vec![0.0; y.len()];
             slopes(t.mach, &y, &mut m);

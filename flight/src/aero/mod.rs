@@ -198,11 +198,7 @@ impl Aerodynamics {
         let mut t = [0.0; MAX_CURVES];
         self.tables.eval_first(&mach_basis, &mut t[..self.tables.len()]);
         let ix = &self.index;
-        let mut flags = AeroFlags {
-            mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m),
-            alpha_outside: !(ALPHA_DATA_DEG.0..=ALPHA_DATA_DEG.1).contains(&a),
-            lift_outside: false,
-        };
+        let mut flags = AeroFlags { mach_outside: !(MACH_DATA.0..=MACH_DATA.1).contains(&m), alpha_outside: !(ALPHA_DATA_DEG.0..=ALPHA_DATA_DEG.1).contains(&a), lift_outside: false };
 
         // Longitudinal.
         let cm_dh = self.cm_delta_h.eval(&t, a);
@@ -243,20 +239,9 @@ impl Aerodynamics {
         // Lateral-directional.
         let cn_dv = t[ix.cn_delta_v];
         let cy_dv = -cn_dv * (1.0 / data::RUDDER_ARM_SPAN);
-        let side = self.cy_beta.eval(&t, a) * b
-            + data::CY_DELTA_A_PER_RAD * da_total_rad
-            + cy_dv * dr
-            + t[ix.cy_r] * x.r_hat;
-        let roll = self.cl_beta.eval(&t, a) * b
-            + t[ix.cl_p] * x.p_hat
-            + t[ix.cl_r] * x.r_hat
-            + t[ix.cl_delta_a] * da
-            + t[ix.cl_delta_v] * dr;
-        let yaw = self.cn_beta.eval(&t, a) * b
-            + t[ix.cn_p] * x.p_hat
-            + t[ix.cn_r] * x.r_hat
-            + t[ix.cn_delta_a] * da
-            + cn_dv * dr;
+        let side = self.cy_beta.eval(&t, a) * b + data::CY_DELTA_A_PER_RAD * da_total_rad + cy_dv * dr + t[ix.cy_r] * x.r_hat;
+        let roll = self.cl_beta.eval(&t, a) * b + t[ix.cl_p] * x.p_hat + t[ix.cl_r] * x.r_hat + t[ix.cl_delta_a] * da + t[ix.cl_delta_v] * dr;
+        let yaw = self.cn_beta.eval(&t, a) * b + t[ix.cn_p] * x.p_hat + t[ix.cn_r] * x.r_hat + t[ix.cn_delta_a] * da + cn_dv * dr;
 
         AeroCoefficients { lift, drag, normal, axial, side, roll, pitch, yaw, flags }
     }
@@ -265,10 +250,7 @@ impl Aerodynamics {
     /// with q = 0: the "trim α for fixed stabilizer" of TM X-714 fig. 8. `None` when Cm does
     /// not change sign within α ∈ [−10°, 40°].
     pub fn alpha_for_zero_pitch(&self, mach: f64, elevator_rad: f64) -> Option<f64> {
-        let cm = |alpha_deg: f64| {
-            self.coefficients(&AeroInput { mach, alpha_rad: alpha_deg.to_radians(), elevator_rad, ..Default::default() })
-                .pitch
-        };
+        let cm = |alpha_deg: f64| self.coefficients(&AeroInput { mach, alpha_rad: alpha_deg.to_radians(), elevator_rad, ..Default::default() }).pitch;
         let (mut lo, mut hi) = (-10.0, 40.0);
         let (flo, fhi) = (cm(lo), cm(hi));
         if flo * fhi > 0.0 {
@@ -295,8 +277,7 @@ impl Aerodynamics {
 /// low-α trim where the aircraft flies.
 fn fit_cm0(tables: &CurveSet, cm_alpha: &Bands, cm_delta_h: &Bands) -> Vec<f64> {
     let t = &data::TRIM_ALPHA_W62;
-    t
-        .mach
+    t.mach
         .iter()
         .enumerate()
         .map(|(j, &m)| {
@@ -337,9 +318,7 @@ mod tests {
     fn slopes_are_the_published_derivatives() {
         let aero = Aerodynamics::new();
         // dCN/dα and dCm/dα at the band centres equal the tabulated values (M 2: 0.0600, −0.027).
-        let at = |alpha_deg: f64| {
-            aero.coefficients(&AeroInput { mach: 2.0, alpha_rad: alpha_deg.to_radians(), ..Default::default() })
-        };
+        let at = |alpha_deg: f64| aero.coefficients(&AeroInput { mach: 2.0, alpha_rad: alpha_deg.to_radians(), ..Default::default() });
         let h = 1e-4;
         let dcn = (at(4.0 + h).normal - at(4.0 - h).normal) / (2.0 * h);
         let dcm = (at(4.0 + h).pitch - at(4.0 - h).pitch) / (2.0 * h);

@@ -68,9 +68,20 @@ fn run(cli: Cli) -> Result<bool> {
             } else {
                 let files: Vec<String> = rec.files.iter().map(|f| f.display().to_string()).collect();
                 println!("recording     {}", files.join(", "));
-                println!("signals       {} ({} missing{})", c.signals, c.missing_entities.len(), if c.missing_entities.is_empty() { String::new() } else { format!(": {}", c.missing_entities.join(", ")) });
+                println!(
+                    "signals       {} ({} missing{})",
+                    c.signals,
+                    c.missing_entities.len(),
+                    if c.missing_entities.is_empty() { String::new() } else { format!(": {}", c.missing_entities.join(", ")) }
+                );
                 println!("rows          csv {}, recorded {}–{} per signal", c.csv_rows, c.recorded_rows_min, c.recorded_rows_max);
-                println!("values        {} compared, {} different (worst relative {:.1e}{})", c.values_compared, c.values_different, c.worst_relative_difference, if c.worst_signal.is_empty() { String::new() } else { format!(", {}", c.worst_signal) });
+                println!(
+                    "values        {} compared, {} different (worst relative {:.1e}{})",
+                    c.values_compared,
+                    c.values_different,
+                    c.worst_relative_difference,
+                    if c.worst_signal.is_empty() { String::new() } else { format!(", {}", c.worst_signal) }
+                );
                 println!("events        {}", c.events);
                 println!("{}", if c.ok() { "OK: the recording equals trajectory.csv" } else { "DIFFERENT" });
             }

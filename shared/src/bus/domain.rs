@@ -47,10 +47,24 @@ pub fn run_config(run_id: &str) -> Result<Config, String> {
 fn iceoryx2_suffixes(cfg: &Config) -> Vec<String> {
     let s = &cfg.global.service;
     let n = &cfg.global.node;
-    let mut suffixes: Vec<String> = [&s.data_segment_suffix, &s.static_config_storage_suffix, &s.dynamic_config_storage_suffix, &s.connection_suffix, &s.event_connection_suffix, &s.blackboard_mgmt_suffix, &s.blackboard_data_suffix, &s.type_definition_suffix, &n.monitor_suffix, &n.static_config_suffix, &n.service_tag_suffix, &n.port_tag_suffix, &n.global_mgmt_suffix]
-        .iter()
-        .map(|f| String::from_utf8_lossy(f.as_bytes()).into_owned())
-        .collect();
+    let mut suffixes: Vec<String> = [
+        &s.data_segment_suffix,
+        &s.static_config_storage_suffix,
+        &s.dynamic_config_storage_suffix,
+        &s.connection_suffix,
+        &s.event_connection_suffix,
+        &s.blackboard_mgmt_suffix,
+        &s.blackboard_data_suffix,
+        &s.type_definition_suffix,
+        &n.monitor_suffix,
+        &n.static_config_suffix,
+        &n.service_tag_suffix,
+        &n.port_tag_suffix,
+        &n.global_mgmt_suffix,
+    ]
+    .iter()
+    .map(|f| String::from_utf8_lossy(f.as_bytes()).into_owned())
+    .collect();
     suffixes.extend([".event_mgmt", ".node_monitor_owner_lock", ".node_monitor_context"].map(str::to_owned));
     suffixes
 }
@@ -59,7 +73,8 @@ fn iceoryx2_suffixes(cfg: &Config) -> Vec<String> {
 /// its names hold (hex digits, decimal ids, `_`, `.`, lower-case words), ending in one of its
 /// suffixes. A user's `sb<run id>_notes.txt` is not one.
 fn made_by_iceoryx2(name: &str, prefix: &str, suffixes: &[String]) -> bool {
-    name.strip_prefix(prefix).is_some_and(|rest| rest.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_' || b == b'.') && suffixes.iter().any(|s| rest.len() > s.len() && rest.ends_with(s.as_str())))
+    name.strip_prefix(prefix)
+        .is_some_and(|rest| rest.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_' || b == b'.') && suffixes.iter().any(|s| rest.len() > s.len() && rest.ends_with(s.as_str())))
 }
 
 /// A run's files as they are on the machine: what iceoryx2 made for it (removable once its
@@ -82,7 +97,8 @@ pub fn run_files(run_id: &str) -> RunFiles {
     let prefix = resource_prefix(run_id);
     let suffixes = iceoryx2_suffixes(&cfg);
     if let Ok(entries) = std::fs::read_dir(SHM) {
-        let mut shm: Vec<_> = entries.flatten().filter(|e| e.file_type().is_ok_and(|t| t.is_file()) && e.file_name().to_str().is_some_and(|n| made_by_iceoryx2(n, &prefix, &suffixes))).map(|e| e.path()).collect();
+        let mut shm: Vec<_> =
+            entries.flatten().filter(|e| e.file_type().is_ok_and(|t| t.is_file()) && e.file_name().to_str().is_some_and(|n| made_by_iceoryx2(n, &prefix, &suffixes))).map(|e| e.path()).collect();
         shm.sort();
         files.made.extend(shm);
     }
@@ -141,7 +157,14 @@ fn lock_path(run_id: &str) -> std::path::PathBuf {
 /// The run ids that have resources on the machine (a domain folder, shared-memory files that
 /// iceoryx2 made, a lock).
 pub fn runs_with_resources() -> Vec<String> {
-    let mut ids: Vec<String> = std::fs::read_dir(root()).into_iter().flatten().flatten().filter_map(|e| e.file_name().into_string().ok()).map(|n| n.strip_suffix(".lock").map_or(n.clone(), str::to_owned)).filter(|id| check_run_id(id).is_ok()).collect();
+    let mut ids: Vec<String> = std::fs::read_dir(root())
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().into_string().ok())
+        .map(|n| n.strip_suffix(".lock").map_or(n.clone(), str::to_owned))
+        .filter(|id| check_run_id(id).is_ok())
+        .collect();
     if let Ok(entries) = std::fs::read_dir(SHM) {
         ids.extend(entries.flatten().filter_map(|e| {
             let name = e.file_name().into_string().ok()?;
@@ -323,7 +346,10 @@ pub(crate) fn restrict_permissions(run_id: &str) {
     let Ok(cfg) = run_config(run_id) else { return };
     let (prefix, suffixes) = (resource_prefix(run_id), iceoryx2_suffixes(&cfg));
     for e in std::fs::read_dir(SHM).into_iter().flatten().flatten() {
-        if e.file_type().is_ok_and(|t| t.is_file()) && e.file_name().to_str().is_some_and(|n| made_by_iceoryx2(n, &prefix, &suffixes)) && e.metadata().is_ok_and(|m| m.permissions().mode() & 0o077 != 0) {
+        if e.file_type().is_ok_and(|t| t.is_file())
+            && e.file_name().to_str().is_some_and(|n| made_by_iceoryx2(n, &prefix, &suffixes))
+            && e.metadata().is_ok_and(|m| m.permissions().mode() & 0o077 != 0)
+        {
             let _ = std::fs::set_permissions(e.path(), std::fs::Permissions::from_mode(0o600));
         }
     }
@@ -418,7 +444,12 @@ mod tests {
     fn iceoryx2_names_are_told_from_a_users() {
         let cfg = run_config("r1").unwrap();
         let s = iceoryx2_suffixes(&cfg);
-        for ours in ["sbr1_0354a209029e7d094a819e2d4030ea331e6caaf0_158456763618682140202511640745.data", "sbr1_9204dd183d1c4d8e1ff592a30766ffa6765aa8b5_node.0_10_0.global_mgmt", "sbr1_node.details", "sbr1_79228601104394575541795039401.node_monitor_owner_lock"] {
+        for ours in [
+            "sbr1_0354a209029e7d094a819e2d4030ea331e6caaf0_158456763618682140202511640745.data",
+            "sbr1_9204dd183d1c4d8e1ff592a30766ffa6765aa8b5_node.0_10_0.global_mgmt",
+            "sbr1_node.details",
+            "sbr1_79228601104394575541795039401.node_monitor_owner_lock",
+        ] {
             assert!(made_by_iceoryx2(ours, "sbr1_", &s), "{ours}");
         }
         for users in ["sbr1_notes.txt", "sbr1_.data", "sbr1_My.data", "sbr2_0354.data", "sbr1_x.data.bak", "sbr1_a b.data"] {

@@ -132,7 +132,12 @@ pub enum Fault {
     CommandDrop { start_s: f64, end_s: Option<f64>, probability: f64, seed: u64 },
     /// The controller process dies at `start_s` (SIGABRT) and the launcher restarts it
     /// `restart_after_s` wall-clock seconds later, warm, cold or not at all.
-    ControllerCrash { start_s: f64, restart: Restart, #[serde(default)] restart_after_s: f64 },
+    ControllerCrash {
+        start_s: f64,
+        restart: Restart,
+        #[serde(default)]
+        restart_after_s: f64,
+    },
     /// The controller process stops answering at `start_s` for `duration_s` wall-clock seconds;
     /// the plant's `bus.on_controller_silent` policy decides what the aircraft does meanwhile.
     ControllerHang { start_s: f64, duration_s: f64 },
@@ -282,17 +287,8 @@ impl Scenario {
                 let (first, later) = if sa <= sb { (a, b) } else { (b, a) };
                 let after_death = a.is_process() && dead(first) && later.window().0 > first.window().0;
                 if overlap || after_death {
-                    let why = if after_death {
-                        format!("the process is gone after the {} (no restart)", first.describe())
-                    } else {
-                        "they act on the same thing at the same time".to_string()
-                    };
-                    return Err(ScenarioError::Range {
-                        path: path.into(),
-                        key: format!("fault[{j}]"),
-                        value: b.describe(),
-                        allowed: format!("no overlap with fault[{i}] ({}): {why}", a.describe()),
-                    });
+                    let why = if after_death { format!("the process is gone after the {} (no restart)", first.describe()) } else { "they act on the same thing at the same time".to_string() };
+                    return Err(ScenarioError::Range { path: path.into(), key: format!("fault[{j}]"), value: b.describe(), allowed: format!("no overlap with fault[{i}] ({}): {why}", a.describe()) });
                 }
             }
         }

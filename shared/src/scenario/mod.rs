@@ -432,7 +432,8 @@ start_s = 3.0
         assert!(e.contains("fault[1]") && e.contains("fault[0]") && e.contains("same thing"), "{e}");
         // Back to back is fine.
         assert!(with_faults(&(stuck(1.0, "end_s = 5.0\n") + &stuck(5.0, ""))).is_ok());
-        let e = with_faults("[[fault]]\nkind = \"controller-crash\"\nstart_s = 2.0\nrestart = \"none\"\n[[fault]]\nkind = \"controller-hang\"\nstart_s = 4.0\nduration_s = 1.0\n").unwrap_err().to_string();
+        let e =
+            with_faults("[[fault]]\nkind = \"controller-crash\"\nstart_s = 2.0\nrestart = \"none\"\n[[fault]]\nkind = \"controller-hang\"\nstart_s = 4.0\nduration_s = 1.0\n").unwrap_err().to_string();
         assert!(e.contains("no restart"), "{e}");
         let e = with_faults("[[fault]]\nkind = \"sensor-delay\"\nstart_s = 2.0\nsignal = \"beta\"\nticks = 0\n").unwrap_err().to_string();
         assert!(e.contains("fault[0].ticks") && e.contains("1 to 10000"), "{e}");
@@ -505,4 +506,3 @@ start_s = 3.0
         assert!(e.contains("divergence.max_velocity_error_fps") && e.contains("1000000"), "{e}");
     }
 }
-

@@ -58,7 +58,11 @@ impl Scenario {
         c.range("dt_s", self.dt_s, lo, hi, "s (RK4 is stable and accurate on the plant's fastest mode, the 50 ms actuator lag, up to 0.05 s; below 0.001 s nothing in the model changes)")?;
         let ticks = self.ticks() - 1;
         if ticks as f64 > MAX_TICKS {
-            return c.refuse("duration_s / dt_s", format!("{ticks} ticks"), format!("at most {MAX_TICKS} ticks (ten hours at 10 ms; a trajectory of ~{} bytes a tick)", crate::trajectory::ROW_BYTES_ESTIMATE));
+            return c.refuse(
+                "duration_s / dt_s",
+                format!("{ticks} ticks"),
+                format!("at most {MAX_TICKS} ticks (ten hours at 10 ms; a trajectory of ~{} bytes a tick)", crate::trajectory::ROW_BYTES_ESTIMATE),
+            );
         }
         c.range("aircraft.weight_lb", self.aircraft.weight_lb, 14_000.0, 33_500.0, "lb (inertia data of NASA TN D-2532 fig. 3)")
     }

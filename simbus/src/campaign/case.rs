@@ -267,7 +267,10 @@ fn set_aside_unreadable(dir: &Path) -> Result<()> {
 /// Moves a case's folder aside, to the first free `<id>.<why>`, `<id>.<why>.2`, …
 fn set_aside(dir: &Path, why: &str) -> Result<PathBuf> {
     let name = dir.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-    let aside = (1..).map(|n| dir.with_file_name(if n == 1 { format!("{name}.{why}") } else { format!("{name}.{why}.{n}") })).find(|p| !p.exists()).ok_or_else(|| anyhow!("no free name beside {}", dir.display()))?;
+    let aside = (1..)
+        .map(|n| dir.with_file_name(if n == 1 { format!("{name}.{why}") } else { format!("{name}.{why}.{n}") }))
+        .find(|p| !p.exists())
+        .ok_or_else(|| anyhow!("no free name beside {}", dir.display()))?;
     std::fs::rename(dir, &aside).with_context(|| format!("setting aside {}", dir.display()))?;
     Ok(aside)
 }

@@ -12,8 +12,8 @@ pub mod slurm;
 pub mod spec;
 pub mod viewer;
 
-pub use simbus_shared::campaign::{CampaignMeta, Engine, Flight, Mode};
 use anyhow::{anyhow, Context, Result};
+pub use simbus_shared::campaign::{CampaignMeta, Engine, Flight, Mode};
 use simbus_shared::campaign::{CampaignPlan, EngineRun};
 use spec::Campaign;
 use std::path::{Path, PathBuf};
@@ -24,7 +24,9 @@ use std::time::Instant;
 #[derive(Debug, Clone)]
 pub enum EngineOptions {
     /// `jobs` cases at once on this machine.
-    Local { jobs: usize },
+    Local {
+        jobs: usize,
+    },
     Slurm(slurm::Options),
 }
 
@@ -123,7 +125,12 @@ fn absolute_folder(out: &Path) -> Result<PathBuf> {
         entries.sort();
         if let Err(e) = CampaignPlan::read(&dir) {
             let shown: Vec<&str> = entries.iter().take(8).map(String::as_str).collect();
-            return Err(anyhow!("{}: holds files ({}{}) but is not a campaign folder of this simbus ({e}); choose an empty or new --out", dir.display(), shown.join(", "), if entries.len() > 8 { ", …" } else { "" }));
+            return Err(anyhow!(
+                "{}: holds files ({}{}) but is not a campaign folder of this simbus ({e}); choose an empty or new --out",
+                dir.display(),
+                shown.join(", "),
+                if entries.len() > 8 { ", …" } else { "" }
+            ));
         }
     }
     for f in FOLDERS {
@@ -186,7 +193,11 @@ fn serve_web(opt: &Options, port: u16, dir: &Path) -> Result<viewer::WebViewer> 
         None => crate::trio::bin_dir()?,
     };
     let web = viewer::WebViewer::start(&bin, port, dir)?;
-    eprintln!("web viewer: {} (one for the campaign, each case its own recording; served on localhost until the campaign ends; forward ports {port} and {} to watch from elsewhere)", web.url(), port + 1);
+    eprintln!(
+        "web viewer: {} (one for the campaign, each case its own recording; served on localhost until the campaign ends; forward ports {port} and {} to watch from elsewhere)",
+        web.url(),
+        port + 1
+    );
     Ok(web)
 }
 

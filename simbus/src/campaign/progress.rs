@@ -15,11 +15,7 @@ pub struct Bar {
 pub fn bar(plan: &CampaignPlan, finished_before: usize) -> Bar {
     let total = plan.cases.len();
     let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:32}] {pos}/{len} cases  {elapsed_precise} elapsed, ETA {eta_precise}  {msg}")
-            .expect("a valid progress template")
-            .progress_chars("=> "),
-    );
+    bar.set_style(ProgressStyle::with_template("{prefix} [{bar:32}] {pos}/{len} cases  {elapsed_precise} elapsed, ETA {eta_precise}  {msg}").expect("a valid progress template").progress_chars("=> "));
     bar.set_prefix(plan.campaign.name.clone());
     bar.set_position(finished_before as u64);
     if finished_before > 0 {

@@ -148,9 +148,7 @@ fn check(plan: &CampaignPlan, bin: &Path) -> Result<PathBuf> {
 fn max_array_size() -> usize {
     let out = Command::new("scontrol").args(["show", "config"]).output();
     let text = out.map(|o| String::from_utf8_lossy(&o.stdout).into_owned()).unwrap_or_default();
-    text.lines()
-        .find_map(|l| l.strip_prefix("MaxArraySize").and_then(|v| v.trim().trim_start_matches('=').trim().parse().ok()))
-        .unwrap_or(1001)
+    text.lines().find_map(|l| l.strip_prefix("MaxArraySize").and_then(|v| v.trim().trim_start_matches('=').trim().parse().ok())).unwrap_or(1001)
 }
 
 /// Indices as an `--array` list: `0-3,7,9-12`.

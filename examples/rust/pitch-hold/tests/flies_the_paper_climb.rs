@@ -10,7 +10,15 @@ fn the_pitch_hold_example_flies_the_papers_climb_to_the_end() {
     let mut c = pitch_hold::PitchHold::default();
     let mut link = simbus::in_process::InProcess::new(&mut c).unwrap();
     let s = sim::fly(&p, &mut link, &mut sim::sink::Discard).unwrap();
-    eprintln!("{}: RMS h {:.0} ft, V {:.0} ft/s; max |α| {:.1}°, |β| {:.2}°, |p| {:.1}°/s", s.outcome(), s.rms_error_after_fault.h_ft, s.rms_error_after_fault.v_fps, s.max_abs_deg.alpha, s.max_abs_deg.beta, s.max_abs_dps.p);
+    eprintln!(
+        "{}: RMS h {:.0} ft, V {:.0} ft/s; max |α| {:.1}°, |β| {:.2}°, |p| {:.1}°/s",
+        s.outcome(),
+        s.rms_error_after_fault.h_ft,
+        s.rms_error_after_fault.v_fps,
+        s.max_abs_deg.alpha,
+        s.max_abs_deg.beta,
+        s.max_abs_dps.p
+    );
     assert!(s.completed, "{}", s.outcome());
     assert_eq!(s.controller.as_deref(), Some("pitch-hold"));
     assert!(s.rms_error_after_fault.h_ft < 1_000.0 && s.rms_error_after_fault.v_fps < 100.0, "{:?}", s.rms_error_after_fault);
