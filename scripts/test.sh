@@ -102,5 +102,19 @@ trap 'rm -f "$log"' EXIT
 status=0
 cargo test --release --workspace --no-fail-fast "$@" 2>&1 | tee "$log" || status=$?
 total() { awk -v word="$1" '/^test result:/ {for (i = 1; i <= NF; i++) if ($(i+1) ~ "^" word) s += $i} END {print s + 0}' "$log"; }
-echo "tests: $(total passed) passed, $(total failed) failed"
+tests="tests: $(total passed) passed, $(total failed) failed"
+# The code reads one way (rustfmt.toml) and clippy finds nothing in it, tests included: checked
+# on the whole workspace, in the release profile (its check build of the dependencies is the
+# only one of its kind, ~2.5 min on two cores).
+style=ok
+if ! cargo fmt --all --check >/dev/null 2>&1; then
+    echo "scripts/test.sh: rustfmt: these files are not formatted (run cargo fmt --all):" >&2
+    cargo fmt --all --check 2>&1 | grep "^Diff in" | cut -d: -f1 | sort -u >&2
+    style=failed status=1
+fi
+if ! cargo clippy --release -q --workspace --all-targets -- -D warnings; then
+    echo "scripts/test.sh: clippy found the warnings above" >&2
+    style=failed status=1
+fi
+echo "$tests; rustfmt and clippy: $style"
 exit "$status"

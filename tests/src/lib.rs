@@ -45,6 +45,22 @@ pub fn bin(name: &str) -> PathBuf {
 }
 
 /// The folder of [`bin`]'s binaries, for `SIMBUS_BIN` (scripts/run.sh then uses them as built).
+/// The run id of the launcher `child` flies into `out`, once it has claimed the folder (its
+/// marker written); a launcher that claims nothing in 30 s is killed and reaped, and the test
+/// fails.
+pub fn run_id_once_claimed(child: &mut std::process::Child, out: &Path) -> String {
+    let t0 = std::time::Instant::now();
+    while t0.elapsed() < std::time::Duration::from_secs(30) {
+        if let Ok(Some(m)) = simbus_shared::run_folder::RunMarker::read(out) {
+            return m.run_id;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    panic!("no run marker in {} after 30 s", out.display());
+}
+
 pub fn bin_dir() -> PathBuf {
     bin("plant-proc").parent().unwrap().to_path_buf()
 }

@@ -48,15 +48,9 @@ fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
 
 /// The same, started: the child and the run's id once the launcher has marked the folder.
 fn launch(scenario: &Path, out: &Path, extra: &[&str]) -> (Child, String) {
-    let child = run_command(scenario, out, extra).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
-    let t0 = Instant::now();
-    loop {
-        if let Ok(Some(m)) = simbus_shared::run_folder::RunMarker::read(out) {
-            return (child, m.run_id);
-        }
-        assert!(t0.elapsed() < Duration::from_secs(30), "no run marker in {}", out.display());
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let mut child = run_command(scenario, out, extra).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let run_id = simbus_tests::run_id_once_claimed(&mut child, out);
+    (child, run_id)
 }
 
 fn stderr(o: &Output) -> String {

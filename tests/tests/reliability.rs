@@ -96,7 +96,7 @@ fn a_monitor_or_plant_of_another_run_is_refused_by_the_folder() {
 /// Starts `simbus run` through the trio at `pace`; returns the child and the run's id, read
 /// from the run folder's marker once the launcher has claimed it.
 fn launch_trio(scenario: &Path, out: &Path, pace: &str) -> (std::process::Child, String) {
-    let child = Command::new(bin("simbus"))
+    let mut child = Command::new(bin("simbus"))
         .arg("run")
         .arg(scenario)
         .arg("--out")
@@ -108,14 +108,8 @@ fn launch_trio(scenario: &Path, out: &Path, pace: &str) -> (std::process::Child,
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let t0 = std::time::Instant::now();
-    loop {
-        if let Ok(Some(m)) = simbus_shared::run_folder::RunMarker::read(out) {
-            return (child, m.run_id);
-        }
-        assert!(t0.elapsed().as_secs() < 30, "no run marker in {}", out.display());
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let run_id = simbus_tests::run_id_once_claimed(&mut child, out);
+    (child, run_id)
 }
 
 /// Waits until the monitor has written `rows` rows.
