@@ -536,6 +536,17 @@ impl Ports {
                 return Ok(());
             }
             if bus::terminated() {
+                // Stopped with the plant (the launcher's death signals all at once), or after it:
+                // a last look once the plant is gone (a second at most) records every tick it flew.
+                let t0 = Instant::now();
+                while self.m.present(bus::node::PLANT) && t0.elapsed() < Duration::from_secs(1) {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+                self.drain(mon)?;
+                while let Some(row) = mon.watch.next_row() {
+                    mon.write(row)?;
+                }
+                mon.write_pending()?;
                 simbus_shared::say!("monitor-proc: stopped by a signal after tick {}; keeping what was recorded", mon.watch.next.saturating_sub(1));
                 return Ok(());
             }

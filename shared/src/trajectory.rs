@@ -227,6 +227,60 @@ pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample, tele
     }
 }
 
+/// One `trajectory.csv` line back as the samples [`write_csv_line`] wrote it from, to the bit;
+/// its telemetry (the columns after the fixed ones, `telemetry_len` of them) under `layout`.
+/// The error says which field is not what.
+pub fn read_csv_line(line: &str, telemetry_len: usize, layout: u32) -> Result<(PlantSample, ControlSample), String> {
+    let fields: Vec<&str> = line.split(',').collect();
+    if fields.len() != FIXED_COLUMNS.len() + telemetry_len {
+        return Err(format!("{} fields where the header has {}", fields.len(), FIXED_COLUMNS.len() + telemetry_len));
+    }
+    let int = |i: usize| fields[i].parse::<u64>().map_err(|_| format!("{} = {:?} is not a whole number", FIXED_COLUMNS[i], fields[i]));
+    let float = |i: usize| fields[i].parse::<f64>().map_err(|_| format!("{} = {:?} is not a number", FIXED_COLUMNS.get(i).copied().unwrap_or("telemetry"), fields[i]));
+    let narrow = |i: usize| int(i).and_then(|v| u32::try_from(v).map_err(|_| format!("{} = {v} is out of range", FIXED_COLUMNS[i])));
+    let mut p = PlantSample { tick: int(0)?, fault_active: narrow(23)?, command_status: narrow(24)?, ..Default::default() };
+    for (i, v) in [
+        &mut p.t_s,
+        &mut p.velocity_fps,
+        &mut p.altitude_ft,
+        &mut p.velocity_cmd_fps,
+        &mut p.altitude_cmd_ft,
+        &mut p.mach,
+        &mut p.qbar_psf,
+        &mut p.alpha_deg,
+        &mut p.beta_deg,
+        &mut p.p_dps,
+        &mut p.q_dps,
+        &mut p.r_dps,
+        &mut p.theta_deg,
+        &mut p.phi_deg,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        *v = float(1 + i)?;
+    }
+    for (i, v) in [&mut p.left_deg, &mut p.right_deg, &mut p.rudder_deg].into_iter().enumerate() {
+        *v = float(20 + i)?;
+    }
+    for (i, v) in p.measured.iter_mut().chain(&mut p.gust).enumerate() {
+        *v = float(25 + i)?;
+    }
+    let telemetry = (FIXED_COLUMNS.len()..fields.len()).map(float).collect::<Result<Vec<f64>, String>>()?;
+    if telemetry.len() > MAX_TELEMETRY {
+        return Err(format!("{} telemetry columns, at most {MAX_TELEMETRY}", telemetry.len()));
+    }
+    let c = ControlSample {
+        aileron_cmd_deg: float(15)?,
+        elevator_cmd_deg: float(16)?,
+        rudder_cmd_deg: float(17)?,
+        throttle: float(18)?,
+        speed_brake: float(19)?,
+        telemetry: Telemetry::new(layout, &telemetry),
+    };
+    Ok((p, c))
+}
+
 /// How a run ended, as the plant's end marker tells its peers.
 pub mod outcome {
     use crate::wire::UnknownCode;
@@ -367,6 +421,13 @@ mod tests {
         for (field, name) in fields.iter().zip(&names) {
             assert!(field.parse::<f64>().is_ok(), "{name} = {field:?} is a number");
         }
+        // And the whole line reads back into the samples it came from, to the bit.
+        let (p2, c2) = read_csv_line(&line, 3, 7).unwrap();
+        assert_eq!(format!("{p2:?}"), format!("{p:?}"));
+        assert_eq!(format!("{c2:?}"), format!("{c:?}"));
+        assert_eq!(csv_line(&p2, &c2, c2.telemetry.values()), line);
+        assert!(read_csv_line(&line, 2, 7).unwrap_err().contains("fields"));
+        assert!(read_csv_line(&line.replacen("16000", "x", 1), 3, 7).unwrap_err().contains("tick"));
     }
 
     #[test]

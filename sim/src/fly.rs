@@ -240,6 +240,33 @@ pub fn unflown_summary(p: &Prepared, mode: RunMode, ended: RunEnd, message: &str
     summary(p, account, mode, (0, 0), &RunStats::default(), end, rms_from_s(&p.scenario), wall_s)
 }
 
+/// The summary of a run whose plant died before it wrote one (killed outright): what its
+/// recording holds, read back from `trajectory` (its rows to the first that is not whole: a
+/// row being written when the plant died), with `ended` saying who ended it and why. Its
+/// ticks are the rows recorded — the ticks known to have flown — and its statistics theirs.
+pub fn summary_of_recording(p: &Prepared, mode: RunMode, ended: RunEnd, message: &str, trajectory: &Path, wall_s: f64) -> Summary {
+    let mut stats = RunStats::default();
+    let mut rows = 0;
+    let rms_from = rms_from_s(&p.scenario);
+    if let Ok(text) = std::fs::read_to_string(trajectory) {
+        let mut lines = text.lines();
+        if let Some(Ok(columns)) = lines.next().map(simbus_shared::trajectory::telemetry_columns) {
+            let at = |name: &str| columns.iter().position(|c| c == name);
+            let names = SummaryTelemetry { layout: 1, theta_norm: at("theta_norm"), e_alpha_deg: at("e_alpha_deg"), saturated: at("saturated") };
+            // Rows are whole when a newline ends them: the last, unended, may be cut short.
+            let whole = text.matches('\n').count().saturating_sub(1);
+            for line in lines.take(whole) {
+                let Ok((ps, cs)) = simbus_shared::trajectory::read_csv_line(line, columns.len(), 1) else { break };
+                stats.observe(&ps, &cs, &names, rms_from);
+                rows += 1;
+            }
+        }
+    }
+    let account = LinkAccount { controller: None, controller_restarts: 0, monitor_dropped: 0, bus: None };
+    let end = End { rows, loss: None, aborted: Some(message.to_string()), ended: Some(ended) };
+    summary(p, account, mode, (0, 0), &stats, end, rms_from, wall_s)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn summary(p: &Prepared, account: LinkAccount, mode: RunMode, (dropped, delayed): (u64, u64), stats: &RunStats, end: End, rms_from: f64, wall_s: f64) -> Summary {
     let scenario = &p.scenario;

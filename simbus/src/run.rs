@@ -285,9 +285,14 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
     let mut end = trio::run(&t, stop)?;
     // A process that refused the run at its start may have done so before the plant wrote its
     // summary (they start together): the run folder says how the run ended all the same.
-    if let (None, Some(ended), RunExit::Refused | RunExit::ProtocolMismatch) = (&end.summary, end.ended.take(), end.exit) {
+    // A plant killed outright wrote none: the summary is then the recording's.
+    if let (None, Some(ended)) = (&end.summary, end.ended.take()) {
         let message = end.message.clone().unwrap_or_else(|| ended.reason.clone());
-        let mut s = sim::fly::unflown_summary(&r.prepared, RunMode::Bus, ended, &message, started.elapsed().as_secs_f64());
+        let wall_s = started.elapsed().as_secs_f64();
+        let mut s = match end.exit {
+            RunExit::Refused | RunExit::ProtocolMismatch => sim::fly::unflown_summary(&r.prepared, RunMode::Bus, ended, &message, wall_s),
+            _ => sim::fly::summary_of_recording(&r.prepared, RunMode::Bus, ended, &message, &r.out.join("trajectory.csv"), wall_s),
+        };
         trio::rewrite_summary(&t, &mut s);
         end.summary = Some(s);
     }

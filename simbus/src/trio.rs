@@ -535,11 +535,16 @@ impl<'a> Trio<'a> {
         }
     }
 
+    /// The plant first, and gone before the others are told: then nothing more flies, and the
+    /// monitor's last look at the bus finds every tick the plant flew (the summary's ticks and the
+    /// recording's rows agree).
     fn stop_all(&mut self) {
-        for p in [&mut self.plant, &mut self.controller, &mut self.monitor] {
+        self.plant.stop();
+        self.plant.reap(Duration::from_secs(5));
+        for p in [&mut self.controller, &mut self.monitor] {
             p.stop();
         }
-        for p in [&mut self.plant, &mut self.controller, &mut self.monitor] {
+        for p in [&mut self.controller, &mut self.monitor] {
             p.reap(Duration::ZERO);
         }
     }
@@ -604,7 +609,16 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
     simbus_shared::trace::mark(&t.o.run_id, "launcher", "spawned");
     let status = match t.supervise(stop)? {
         Supervised::PlantEnded(status) => status,
-        Supervised::Stopped => return Ok(TrioEnd { exit: RunExit::Interrupted, summary: None, message: Some("interrupted; stopping the trio".into()), ended: None }),
+        Supervised::Stopped => {
+            // The plant's summary (it aborts the run at the signal), with what was recorded of it.
+            t.stop_all();
+            let mut summary = Summary::read(&t.o.out).ok();
+            if let Some(s) = summary.as_mut() {
+                account_recording(s, t.o);
+                rewrite_summary(t.o, s);
+            }
+            return Ok(TrioEnd { exit: RunExit::Interrupted, summary, message: Some("interrupted; stopping the trio".into()), ended: None });
+        }
         Supervised::PeerEnded(end) => return ended_by_peer(t, end),
     };
     simbus_shared::trace::mark(&t.o.run_id, "launcher", "plant-exited");
@@ -638,7 +652,9 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
         (s, _) => {
             let rows = csv_rows(&t.o.out.join("trajectory.csv"));
             let message = format!("the plant died ({}) with {rows} ticks recorded; {}", describe(status), reason(&t.plant, status));
-            TrioEnd { exit: RunExit::ProcessFailed, summary: s, message: Some(message), ended: None }
+            // With no summary of the plant's, the caller makes one of the recording.
+            let ended = s.is_none().then(|| RunEnd { exit: RunExit::ProcessFailed, process: "plant".into(), reason: message.clone() });
+            TrioEnd { exit: RunExit::ProcessFailed, summary: s, message: Some(message), ended }
         }
     })
 }
@@ -664,6 +680,9 @@ fn ended_by_peer(t: &mut Trio, end: Ended) -> Result<TrioEnd> {
         s.aborted = Some(format!("aborted: {message}"));
         s.end = Some(ended.clone());
         s.completed = false;
+        // The plant counts the restarts it saw join; one that crashed before joining it did not.
+        s.controller_restarts = s.controller_restarts.max(t.controller.restarts.into());
+        account_recording(s, t.o);
         rewrite_summary(t.o, s);
     }
     Ok(TrioEnd { exit, summary, message: Some(message), ended: Some(ended) })

@@ -477,6 +477,11 @@ fn every_end_of_a_run_has_its_own_exit_and_the_failing_processs_own_reason() {
         assert!(end.reason.contains(words) && e.contains(words), "{name}: {end:?} / {e}");
         // Said as the failing process's end, never as the plant's "stopped by a signal".
         assert!(!sm.completed && !sm.aborted.as_deref().unwrap_or("").contains("waiting for the command"), "{name}: {sm:?}");
+        // And what was recorded of it is counted, whoever ended it.
+        if ticks > 0 {
+            let recording = sm.recording.as_ref().unwrap_or_else(|| panic!("{name}: no recording account in {sm:?}"));
+            assert_eq!(recording.rows + recording.lacking, sm.ticks, "{name}: {recording:?}");
+        }
     }
     // A controller of another protocol, in Python and in Rust.
     for (name, extra) in [("python", vec!["--controller-cmd", &bad]), ("rust", vec!["--controller", "adaptive"])] {
@@ -839,4 +844,57 @@ fn force_never_clears_a_flying_run_a_fifo_is_no_recording_and_gather_writes_noth
     let o = simbus(["gather"], &root()).arg(&foreign).output().unwrap();
     assert!(!o.status.success());
     assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 0, "gather wrote into a folder that is no campaign's");
+}
+
+// ---- The fourth hostile session ----------------------------------------------------------------
+
+/// Was: a launcher stopped by SIGTERM or killed left a summary one tick ahead of its recording
+/// (the monitor stopped before the plant's last tick reached it) and with no account of the
+/// recording; a plant killed outright left no summary at all; a controller command that crashed
+/// before joining, restarted three times, read `controller_restarts: 0`.
+#[test]
+fn every_end_leaves_a_summary_whose_ticks_are_the_rows_recorded_and_whose_restarts_are_the_launchers() {
+    let dir = scratch("fourth");
+    let s = scenario(&dir, "s", 60.0, "");
+    for (name, signal) in [("launcher-term", 15), ("launcher-kill", 9), ("plant-kill", 9)] {
+        let out = dir.join(name);
+        let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "5"]);
+        wait_for_rows(&out, 300);
+        let target = if name.starts_with("plant") { simbus_tests::processes().into_iter().find(|(_, c)| c.contains("plant-proc") && c.contains(&run_id)).unwrap().0 } else { child.id() as i32 };
+        // SAFETY: kill(2) on the run's own launcher or plant.
+        unsafe { kill(target, signal) };
+        let o = wait_within(child, Duration::from_secs(30), name);
+        let t0 = Instant::now();
+        // A killed launcher's processes end on their own (the parent-death signal).
+        while !with_marker(&run_id).is_empty() {
+            assert!(t0.elapsed() < Duration::from_secs(20), "{name}: processes left {:?}", with_marker(&run_id));
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let sm = summary_of(&out);
+        let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+        let rows = text.lines().count() as u64 - 1;
+        assert_eq!(sm.ticks, rows, "{name}: {sm:?}");
+        assert!(!sm.completed && sm.aborted.is_some(), "{name}: {sm:?}");
+        match name {
+            "launcher-term" => {
+                assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+                assert_eq!(sm.recording.as_ref().map(|r| (r.rows, r.lacking)), Some((rows, 0)), "{sm:?}");
+            }
+            "plant-kill" => {
+                assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+                let end = sm.end.as_ref().unwrap();
+                assert_eq!((end.exit, end.process.as_str()), (RunExit::ProcessFailed, "plant"), "{end:?}");
+                // Its statistics are the recording's: the largest |α| of its rows, to the bit.
+                let alpha = text.lines().skip(1).map(|l| l.split(',').nth(8).unwrap().parse::<f64>().unwrap().abs()).fold(0.0, f64::max);
+                assert_eq!(sm.max_abs_deg.alpha.to_bits(), alpha.to_bits(), "{sm:?}");
+            }
+            _ => {}
+        }
+    }
+    let out = dir.join("crash-before-join");
+    let o = run(&s, &out, &["--viewer", "none", "--controller-cmd", "exit 3", "--max-restarts", "3"]);
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    let sm = summary_of(&out);
+    assert_eq!((sm.ticks, sm.controller_restarts), (0, 3), "{sm:?}");
+    assert!(sm.end.as_ref().unwrap().reason.contains("crashed 4 times"), "{sm:?}");
 }
