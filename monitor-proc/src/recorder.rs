@@ -252,7 +252,28 @@ pub fn listening(host: &str) -> bool {
     host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_millis(300)).is_ok())
 }
 
-/// A gRPC sink with nobody listening accepts everything and then blocks; say so at once instead.
+/// Whether what listens at `host` speaks HTTP/2, as a Rerun viewer's gRPC server does: sent the
+/// client's connection preface (RFC 9113 §3.4: the 24-byte magic, then a SETTINGS frame), an
+/// HTTP/2 server answers with a SETTINGS frame of its own (frame type 4, §6.5) before anything
+/// else. Anything that accepts the connection and stays silent, or answers otherwise, is not one.
+pub fn speaks_http2(host: &str, within: Duration) -> bool {
+    use std::io::{Read, Write};
+    use std::net::ToSocketAddrs;
+    const PREFACE: &[u8] = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n";
+    // An empty SETTINGS frame: length 0, type 4, no flags, stream 0.
+    const SETTINGS: [u8; 9] = [0, 0, 0, 4, 0, 0, 0, 0, 0];
+    let Some(addr) = host.to_socket_addrs().ok().into_iter().flatten().next() else { return false };
+    let Ok(mut s) = std::net::TcpStream::connect_timeout(&addr, Duration::from_millis(300)) else { return false };
+    if s.set_read_timeout(Some(within)).is_err() || s.write_all(PREFACE).and_then(|()| s.write_all(&SETTINGS)).is_err() {
+        return false;
+    }
+    let mut frame = [0u8; 9];
+    s.read_exact(&mut frame).is_ok() && frame[3] == 4
+}
+
+/// A gRPC sink with nobody listening, or with something listening that is no gRPC server,
+/// accepts everything and then blocks (the run's end waited out its final flush); say so at
+/// once instead.
 fn check_listening(url: &str) -> Result<()> {
     let host = url.split("://").nth(1).and_then(|rest| rest.split('/').next()).unwrap_or("");
     if host.is_empty() {
@@ -260,6 +281,9 @@ fn check_listening(url: &str) -> Result<()> {
     }
     if !listening(host) {
         bail!("--viewer connect={url}: no Rerun viewer is listening at {host} (start one with `rerun`, or use --viewer spawn)");
+    }
+    if !speaks_http2(host, Duration::from_secs(2)) {
+        bail!("--viewer connect={url}: what listens at {host} is no Rerun viewer (it did not answer as a gRPC server within 2 s); start one with `rerun`, or use --viewer spawn");
     }
     Ok(())
 }
@@ -491,4 +515,43 @@ pub fn next_free(file: &Path) -> PathBuf {
     let stem = file.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     let ext = file.extension().map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
     (1..).map(|n| file.with_file_name(format!("{stem}.{n}{ext}"))).find(|p| p.symlink_metadata().is_err()).expect("some numbered name is free")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{Read, Write};
+
+    /// A listener on a free port whose every connection gets `answer` (after reading the
+    /// client's first bytes), or nothing.
+    fn server(answer: Option<&'static [u8]>) -> String {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let host = l.local_addr().unwrap().to_string();
+        std::thread::spawn(move || {
+            for mut s in l.incoming().flatten() {
+                let mut first = [0u8; 24];
+                let _ = s.read_exact(&mut first);
+                match answer {
+                    Some(a) => {
+                        let _ = s.write_all(a);
+                    }
+                    None => std::thread::sleep(Duration::from_secs(30)),
+                }
+            }
+        });
+        host
+    }
+
+    #[test]
+    fn only_a_server_that_answers_the_http2_preface_with_settings_is_taken_for_a_viewer() {
+        let t0 = Instant::now();
+        assert!(!speaks_http2(&server(None), Duration::from_millis(500)), "a silent listener");
+        assert!(t0.elapsed() < Duration::from_secs(2), "given up within its bound: {:?}", t0.elapsed());
+        assert!(!speaks_http2(&server(Some(b"HTTP/1.1 400 Bad Request\r\n\r\n")), Duration::from_millis(500)), "an HTTP/1 server");
+        // A SETTINGS frame with one setting (MAX_CONCURRENT_STREAMS = 100), as servers send.
+        assert!(speaks_http2(&server(Some(&[0, 0, 6, 4, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 100])), Duration::from_millis(500)));
+        assert!(!speaks_http2("127.0.0.1:1", Duration::from_millis(500)), "nothing listening");
+        let e = check_listening(&format!("rerun+http://{}/proxy", server(None))).unwrap_err().to_string();
+        assert!(e.contains("no Rerun viewer") && e.contains("gRPC"), "{e}");
+    }
 }

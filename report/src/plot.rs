@@ -51,8 +51,15 @@ fn drawn(path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     // The image encoder picks the format from the extension, so the temporary keeps it.
     let tmp = path.with_file_name(format!(".{name}.tmp.png"));
     let _ = std::fs::remove_file(&tmp);
-    draw(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|e| anyhow!("writing {}: {e}", path.display()))
+    // A figure that cannot be drawn (a full disk) leaves no temporary behind, and says which.
+    if let Err(e) = draw(&tmp) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(anyhow!("drawing {}: {e:#}", path.display()));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        anyhow!("writing {}: {e}", path.display())
+    })
 }
 
 /// Panels stacked vertically over a shared x axis, with event lines across all of them.
@@ -161,4 +168,27 @@ fn scatter_into(path: &Path, title: &str, x_label: &str, y_label: &str, lines: &
         .map_err(|e| anyhow!("{e}"))?;
     root.present().map_err(|e| anyhow!("{e}"))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_figure_that_cannot_be_drawn_leaves_no_temporary_and_names_its_file() {
+        let dir = std::env::temp_dir().join(format!("simbus-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("rms_alpha.png");
+        // Half a figure written, then the disk is full.
+        let e = drawn(&path, |tmp| {
+            std::fs::write(tmp, b"\x89PNG half").unwrap();
+            Err(anyhow!("No space left on device (os error 28)"))
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("rms_alpha.png") && e.to_string().contains("No space left"), "{e}");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "nothing left in the folder");
+        drawn(&path, |tmp| std::fs::write(tmp, b"figure").map_err(Into::into)).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"figure");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

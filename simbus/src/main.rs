@@ -348,6 +348,10 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
         return Err(anyhow!("--viewer {v}: an --in-process run has no monitor to stream from (it writes trajectory.csv only); fly it through the trio to record or watch it"));
     }
     let no_recording = a.viewers.iter().any(|v| v == "none");
+    // `none` records nothing: beside a sink that records or shows, one of the two is a mistake.
+    if let (true, Some(v)) = (no_recording, a.viewers.iter().flat_map(|v| v.split(',')).find(|v| *v != "none")) {
+        return Err(anyhow!("--viewer none records and shows nothing, yet --viewer {v} asks for a sink: give one or the other"));
+    }
     let viewers = a.viewers.into_iter().filter(|v| v != "none" && v != "save").collect();
     let o = RunOptions {
         scenario: a.scenario,

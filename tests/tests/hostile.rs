@@ -898,3 +898,36 @@ fn every_end_leaves_a_summary_whose_ticks_are_the_rows_recorded_and_whose_restar
     assert_eq!((sm.ticks, sm.controller_restarts), (0, 3), "{sm:?}");
     assert!(sm.end.as_ref().unwrap().reason.contains("crashed 4 times"), "{sm:?}");
 }
+
+/// Was: `bus.controller_deadline_s = 5e-324` was accepted (every other duration starts at a
+/// millisecond); `--viewer none` beside `--viewer save=FILE` was accepted (and recorded
+/// nothing); a second `simbus plan` racing the first into one folder said "not a campaign
+/// folder" of the folder the first was planning into.
+#[test]
+fn a_denormal_deadline_none_beside_a_sink_and_a_second_planner_are_each_refused_for_what_they_are() {
+    let dir = scratch("fourth-inputs");
+    let s = scenario(&dir, "s", 40.0, "[bus]\ncontroller_deadline_s = 5e-324\n");
+    let o = run(&s, &dir.join("deadline"), &["--viewer", "none"]);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bus.controller_deadline_s") && stderr(&o).contains("0.001 to 60"), "{}", stderr(&o));
+    let s = scenario(&dir, "ok", 40.0, "");
+    let o = run(&s, &dir.join("none-and-save"), &["--viewer", "none", "--viewer", "save=x.rrd"]);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--viewer none") && stderr(&o).contains("save=x.rrd"), "{}", stderr(&o));
+    assert!(!dir.join("none-and-save").exists(), "nothing flew");
+    // The first planner holds the folder's lock and has written a file, not yet its plan.
+    let folder = dir.join("racing");
+    std::fs::create_dir_all(folder.join("plan")).unwrap();
+    let mut first = Command::new("flock").arg(folder.join("campaign.lock")).args(["sleep", "30"]).spawn().unwrap();
+    let t0 = Instant::now();
+    while !folder.join("campaign.lock").exists() {
+        assert!(t0.elapsed() < Duration::from_secs(5));
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let campaign = simbus_tests::short_campaign(&dir, 1);
+    let o = simbus(["plan"], &root()).arg(&campaign).arg("--out").arg(&folder).output().unwrap();
+    let _ = first.kill();
+    let _ = first.wait();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another simbus campaign is running on this folder"), "{}", stderr(&o));
+}

@@ -150,8 +150,9 @@ impl Scenario {
     }
 
     fn validate_bus_and_divergence(&self, c: &Check) -> Checked {
-        c.positive("bus.controller_deadline_s", self.bus.controller_deadline_s, 60.0, "s")?;
-        c.positive("bus.max_wait_s", self.bus.max_wait_s, 3_600.0, "s")?;
+        // From a millisecond, as every duration simbus takes: shorter is no wait a clock can keep.
+        c.range("bus.controller_deadline_s", self.bus.controller_deadline_s, 0.001, 60.0, "s")?;
+        c.range("bus.max_wait_s", self.bus.max_wait_s, 0.001, 3_600.0, "s")?;
         let d = &self.divergence;
         c.range("divergence.max_abs_alpha_deg", d.max_abs_alpha_deg, 1.0, 90.0, "deg")?;
         c.range("divergence.max_abs_beta_deg", d.max_abs_beta_deg, 1.0, 90.0, "deg")?;

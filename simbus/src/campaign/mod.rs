@@ -124,6 +124,10 @@ fn absolute_folder(out: &Path) -> Result<PathBuf> {
     if !entries.is_empty() {
         entries.sort();
         if let Err(e) = CampaignPlan::read(&dir) {
+            // Another runner planning into it (its plan not written yet) is that, not a stranger.
+            if Lock::held_by_another(&dir) {
+                return Err(Lock::busy(&dir));
+            }
             let shown: Vec<&str> = entries.iter().take(8).map(String::as_str).collect();
             return Err(anyhow!(
                 "{}: holds files ({}{}) but is not a campaign folder of this simbus ({e}); choose an empty or new --out",
@@ -227,8 +231,22 @@ impl Lock {
         let file = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().create(true).truncate(false).write(true), &path)?;
         // SAFETY: flock on a descriptor we own; the lock goes with the file.
         if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-            return Err(anyhow!("{}: another simbus campaign is running on this folder; wait for it or stop it first", dir.display()));
+            return Err(Self::busy(dir));
         }
         Ok(Self { _file: file })
+    }
+
+    fn busy(dir: &Path) -> anyhow::Error {
+        anyhow!("{}: another simbus campaign is running on this folder; wait for it or stop it first", dir.display())
+    }
+
+    /// Whether a runner holds the folder's lock now (looked at without making the lock file).
+    fn held_by_another(dir: &Path) -> bool {
+        use std::os::fd::AsRawFd;
+        let Ok(path) = simbus_shared::files::inside(dir, &["campaign.lock"]) else { return false };
+        let Ok(file) = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().read(true), &path) else { return false };
+        // SAFETY: flock on a descriptor we own, given up at once.
+        let free = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0;
+        !free
     }
 }
