@@ -7,6 +7,7 @@
 //! | [`atmosphere`] | U.S. Standard Atmosphere 1976 to 86 km |
 //! | [`earth`] | non-rotating spherical Earth, inverse-square gravity, local frames |
 //! | [`ellipsoid`] | the check cases' Earths: WGS-84 rotating with J2 gravitation, the round Earth; geodetic coordinates |
+//! | [`earth_frame`] | the inertial state seen from a rotating Earth: ground-relative velocity, attitude over the horizon, gravitation |
 //! | [`aero`] | coefficient build-up from NASA TN D-2532, TM X-714, TN D-3343 (tables in [`aero::data`]) |
 //! | [`propulsion`] | XLR-99 thrust, Isp and pressure thrust |
 //! | [`mass`] | weight and inertia (TN D-2532 fig. 3), constant or burning |
@@ -27,6 +28,7 @@ pub mod aircraft;
 pub mod airdata;
 pub mod atmosphere;
 pub mod earth;
+pub mod earth_frame;
 pub mod ellipsoid;
 pub mod eom;
 pub mod error;

@@ -79,11 +79,17 @@ pub struct Distance {
     pub simulations: usize,
 }
 
+/// A distance that meets the target whatever the farthest simulation's: ten millionths of the
+/// variable's unit (ft, ft/s, deg, deg/s, …), below anything these variables mean physically.
+/// Where every simulation keeps a quantity at an exact zero (the north velocity of a body
+/// dropped on the equator), a state integrated in body axes keeps it at 10⁻⁸.
+pub const FLOOR: f64 = 1e-5;
+
 impl Distance {
     /// No farther from the consensus than the farthest simulation (a hair of rounding allowed:
-    /// the published text carries 10 to 17 digits).
+    /// the published text carries 10 to 17 digits), or under [`FLOOR`].
     pub fn meets(&self) -> bool {
-        self.ours <= self.farthest * (1.0 + 1e-9) + 1e-12
+        self.ours <= (self.farthest * (1.0 + 1e-9) + 1e-12).max(FLOOR)
     }
 }
 
