@@ -17,6 +17,7 @@
 //! | [`eom`] | rigid-body equations and the RK4 integrator |
 //! | [`trig`] | the arctangent for α, in line rather than a libm call |
 //! | [`aircraft`] | the X-15 assembled from the above |
+//! | [`vehicle`] | what the loop needs of any vehicle (the X-15 is one) |
 //! | [`trim`], [`linearize`] | operating points and the fast subsystem's (A, B) and modes |
 //!
 //! Units: US customary (ft, slug, lbf, s) and radians everywhere inside; degrees only at user
@@ -41,9 +42,11 @@ pub mod trig;
 pub mod trim;
 pub mod turbulence;
 pub mod units;
+pub mod vehicle;
 
 pub use actuators::{Controls, SurfaceFaults};
 pub use aircraft::{X15Config, X15};
 pub use error::FlightError;
 pub use state::{FlightCondition, State};
 pub use turbulence::Wind;
+pub use vehicle::Vehicle;

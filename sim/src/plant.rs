@@ -10,7 +10,7 @@ use flight::mass::{MassModel, MassProperties};
 use flight::state::State;
 use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::turbulence::{self, DiscreteGust, Disturbance, Dryden, DrydenConfig, Exceedance, Intensity};
-use flight::{Wind, X15Config, X15};
+use flight::{Vehicle, Wind, X15Config, X15};
 use simbus_controller::Observation;
 use simbus_shared::scenario::{Divergence, Excursion, GustAxis, LimitSet, Loss, Scenario};
 use simbus_shared::trajectory::{command, PlantSample};
@@ -37,8 +37,9 @@ pub fn plant_model(s: &Scenario) -> Result<X15> {
 }
 
 /// The air's motion the scenario asks for: its Dryden turbulence (started from the field's
-/// stationary distribution at the first waypoint's altitude) and its discrete gusts.
-pub fn disturbance(s: &Scenario) -> Disturbance {
+/// stationary distribution at the first waypoint's altitude, its scales the vehicle's span)
+/// and its discrete gusts.
+pub fn disturbance(s: &Scenario, span_ft: f64) -> Disturbance {
     let dryden = s.turbulence.as_ref().map(|t| {
         let intensity = match (t.sigma_fps, t.exceedance) {
             (Some(sigma), _) => Intensity::Sigma(sigma.components()),
@@ -47,7 +48,7 @@ pub fn disturbance(s: &Scenario) -> Disturbance {
             }
             (None, None) => unreachable!("validated: one of sigma_fps and exceedance"),
         };
-        let config = DrydenConfig { intensity, seed: t.seed, span_ft: flight::aero::SPAN_FT, start_s: t.start_s, end_s: t.end_s };
+        let config = DrydenConfig { intensity, seed: t.seed, span_ft, start_s: t.start_s, end_s: t.end_s };
         Dryden::new(config, s.command.waypoints[0].altitude_ft)
     });
     let gusts = s
@@ -161,7 +162,7 @@ pub struct Tick {
 
 /// A scenario's aircraft in flight: its state and everything that acts on it between ticks.
 pub struct Plant<'m> {
-    model: &'m X15,
+    model: &'m dyn Vehicle,
     state: State,
     air: Disturbance,
     pub injector: Injector,
@@ -175,11 +176,16 @@ pub struct Plant<'m> {
 impl<'m> Plant<'m> {
     /// Trimmed wings-level at the first waypoint, engine lit.
     pub fn start(model: &'m X15, s: &Scenario, path: &Path) -> Result<Self> {
-        let profile = CommandProfile::new(s);
-        let first = profile.at(0.0);
+        let first = CommandProfile::new(s).at(0.0);
         let req = TrimRequest { velocity_fps: first.velocity_fps, altitude_ft: first.altitude_ft, flight_path_rad: 0.0, engine: EngineTrim::Lit };
         let t0 = trim(model, &req).with_context(|| format!("{}: trimming at the first waypoint", path.display()))?;
-        Ok(Self { model, state: t0.state, air: disturbance(s), injector: Injector::new(s), profile, divergence: s.divergence, dt_s: s.dt_s, command_status: command::FRESH })
+        Ok(Self::at(model, t0.state, s))
+    }
+
+    /// Any vehicle from a given state, the scenario's air, faults, command and bounds acting on
+    /// it.
+    pub fn at(model: &'m dyn Vehicle, state: State, s: &Scenario) -> Self {
+        Self { model, state, air: disturbance(s, model.span_ft()), injector: Injector::new(s), profile: CommandProfile::new(s), divergence: s.divergence, dt_s: s.dt_s, command_status: command::FRESH }
     }
 
     /// Tick k: the air drawn at the aircraft's speed over the ground (the mean airspeed: there is
@@ -187,8 +193,8 @@ impl<'m> Plant<'m> {
     pub fn observe(&mut self, tick: u64) -> Tick {
         let t_s = tick as f64 * self.dt_s;
         let s = &self.state;
-        let wind = self.air.step(t_s, s.velocity_body_fps.norm(), flight::earth::altitude_ft(&s.position_ft), self.dt_s);
-        let f = FlightData::in_wind(s, &wind);
+        let wind = self.air.step(t_s, s.velocity_body_fps.norm(), self.model.altitude_ft(s), self.dt_s);
+        let f = self.model.flight_data(s, &wind);
         let command = self.profile.at(t_s);
         let d = f64::to_degrees;
         let excursion = Excursion {
@@ -249,6 +255,60 @@ mod tests {
         assert_eq!((o.phi_rad.to_degrees(), o.theta_rad.to_degrees()), (t.sample.phi_deg, t.sample.theta_deg));
         assert_eq!((o.velocity_cmd_fps, o.altitude_cmd_ft), (t.command.velocity_fps, t.command.altitude_ft));
         assert!((o.velocity_cmd_rate_fps2 - 28.75).abs() < 1e-9 && o.dt_s == 0.01 && o.tick == 0);
+    }
+
+    /// A body with no aerodynamics: only gravity acts on it.
+    struct Stone;
+
+    impl Vehicle for Stone {
+        fn flight_data(&self, s: &State, wind: &Wind) -> FlightData {
+            FlightData::in_wind(s, wind)
+        }
+        fn altitude_ft(&self, s: &State) -> f64 {
+            flight::earth::altitude_ft(&s.position_ft)
+        }
+        fn try_step(&self, s: &State, _: &Controls, _: &flight::SurfaceFaults, _: &Wind, dt_s: f64) -> Result<State, flight::FlightError> {
+            let m = MassProperties { weight_lb: 1.0, ix_slug_ft2: 1.0, iy_slug_ft2: 1.0, iz_slug_ft2: 1.0, ixz_slug_ft2: 0.0 };
+            let f = |x: &State| flight::eom::rigid_body_derivative(x, &m, &flight::eom::BodyLoads::default(), &flight::earth::gravity_inertial(&x.position_ft));
+            Ok(flight::eom::rk4_step(s, dt_s, f))
+        }
+        fn span_ft(&self) -> f64 {
+            1.0
+        }
+    }
+
+    /// The loop's plant flies whatever vehicle it is given: a stone let go at rest over a
+    /// non-rotating Earth falls ½ g t² (g at its height), its tick's sample says so.
+    #[test]
+    fn the_plant_flies_any_vehicle_a_dropped_stone_falls_half_g_t_squared() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-no-fault.toml");
+        let s = Scenario::parse(&Scenario::read(&path).unwrap(), &path).unwrap();
+        let h0 = 30_000.0;
+        let start = State::from(&flight::FlightCondition {
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+            altitude_ft: h0,
+            velocity_fps: 0.0,
+            alpha_rad: 0.0,
+            beta_rad: 0.0,
+            roll_rad: 0.0,
+            pitch_rad: 0.0,
+            heading_rad: 0.0,
+            rates_body_rad_s: nalgebra::Vector3::zeros(),
+            surfaces_rad: [0.0; 3],
+            weight_lb: 1.0,
+        });
+        let mut plant = Plant::at(&Stone, start, &s);
+        let still = Controls { elevator_rad: 0.0, aileron_rad: 0.0, rudder_rad: 0.0, throttle: 0.0, speed_brake: 0.0 };
+        for k in 0..100 {
+            let t = plant.observe(k);
+            plant.advance(&t, still).unwrap();
+        }
+        let t = plant.observe(100);
+        let g = flight::earth::gravity_fps2(flight::earth::RADIUS_FT + h0);
+        let fallen = h0 - t.sample.altitude_ft;
+        assert!((fallen - 0.5 * g).abs() < 1e-3, "fell {fallen} ft in 1 s, ½ g = {}", 0.5 * g);
+        assert!((t.sample.velocity_fps - g).abs() < 1e-3, "{}", t.sample.velocity_fps);
     }
 
     /// The scenario validates exceedance levels against its list of the chart's curves and the
