@@ -18,6 +18,7 @@
 //! | [`trig`] | the arctangent for α, in line rather than a libm call |
 //! | [`aircraft`] | the X-15 assembled from the above |
 //! | [`vehicle`] | what the loop needs of any vehicle (the X-15 is one) |
+//! | [`data_vehicle`] | a vehicle given as DAVE-ML models, over a check case's Earth, in a mean wind |
 //! | [`trim`], [`linearize`] | operating points and the fast subsystem's (A, B) and modes |
 //!
 //! Units: US customary (ft, slug, lbf, s) and radians everywhere inside; degrees only at user
@@ -28,6 +29,7 @@ pub mod aero;
 pub mod aircraft;
 pub mod airdata;
 pub mod atmosphere;
+pub mod data_vehicle;
 pub mod earth;
 pub mod earth_frame;
 pub mod ellipsoid;

@@ -5,15 +5,15 @@
 //! them (`checkcases/reference`): on every case and compared variable, the core is no farther
 //! from the simulations' median trace than the farthest of them.
 //!
-//! The vehicles are the package's files, unchanged (`models/nesc`): the brick's and the
+//! The vehicles are the package's files, unchanged (`models/nesc`), flown as
+//! `flight::data_vehicle::DataVehicle`s through `flight::Vehicle`: the brick's and the
 //! cannonball's inertia and aerodynamics, with the cases' own changes to them (case 1's sphere
 //! and cases 2–3's brick have no drag; case 2's brick no damping either).
 
+use flight::data_vehicle::{DataVehicle, MeanWind};
 use flight::earth_frame::{EarthStart, EarthView};
 use flight::ellipsoid::{EarthModel, Geodetic, ROUND, WGS84};
-use flight::eom::{rigid_body_derivative, rk4_step, BodyLoads};
-use flight::mass::MassProperties;
-use flight::state::State;
+use flight::{Controls, SurfaceFaults, Vehicle, Wind};
 use nalgebra::Vector3;
 use simbus::consensus::{compare, Trace, SAMPLES_PER_S};
 use std::collections::BTreeMap;
@@ -28,39 +28,23 @@ fn model(file: &str) -> daveml::Model {
     daveml::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
 }
 
-/// A model's output by id, its inputs set.
-fn outputs(m: &daveml::Model, inputs: &[(&str, f64)], wanted: &[&str]) -> Vec<f64> {
-    let mut v = m.values();
-    for (id, x) in inputs {
-        v[m.slot(id).unwrap_or_else(|| panic!("{} has no {id}", m.name))] = *x;
+/// The case's vehicle: the package's brick or cannonball, over the case's Earth, in its wind,
+/// with the case's own changes to the file's constants.
+fn vehicle(vehicle: &str, earth: EarthModel, wind: MeanWind, set: &[(&str, f64)]) -> DataVehicle {
+    let mut v = DataVehicle::new(model(&format!("{vehicle}_aero.dml")), &model(&format!("{vehicle}_inertia.dml")), earth, wind).unwrap();
+    for (id, value) in set {
+        v.set(id, *value).unwrap();
     }
-    m.evaluate(&mut v);
-    wanted.iter().map(|id| v[m.slot(id).unwrap_or_else(|| panic!("{} has no {id}", m.name))]).collect()
-}
-
-/// The aerodynamics a case flies: none, or a model's coefficients (drag along the air-relative
-/// velocity, moments in body axes) with the case's drag coefficient in place of the file's when
-/// it sets one.
-enum Aero {
-    None,
-    Model { m: Box<daveml::Model>, drag: Option<f64> },
+    v
 }
 
 struct Case {
     number: &'static str,
-    earth: EarthModel,
     start: EarthStart,
-    inertia: &'static str,
-    aero: Aero,
-    /// The wind (towards north, east, down, ft/s) at a height.
-    wind: fn(f64) -> Vector3<f64>,
+    vehicle: DataVehicle,
 }
 
 const KT_FPS: f64 = 1_852.0 / 0.3048 / 3_600.0;
-
-fn still(_: f64) -> Vector3<f64> {
-    Vector3::zeros()
-}
 
 fn dropped(rates_dps: [f64; 3]) -> EarthStart {
     EarthStart {
@@ -77,7 +61,9 @@ fn dropped(rates_dps: [f64; 3]) -> EarthStart {
 /// setups simupy-flight publishes beside the data).
 fn cases() -> Vec<Case> {
     let round_rotating = EarthModel { rotation_rad_s: WGS84.rotation_rad_s, ..ROUND };
-    let sphere = || Aero::Model { m: Box::new(model("cannonball_aero.dml")), drag: None };
+    let still = MeanWind::default();
+    let no_drag = [("CD", 0.0)];
+    let no_damping = [("CD", 0.0), ("CLP_DAMPING", 0.0), ("CMQ_DAMPING", 0.0), ("CNR_DAMPING", 0.0)];
     let launched = |velocity_ned_fps: Vector3<f64>, heading_deg: f64, rates_body_rad_s: Vector3<f64>| EarthStart {
         at: Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: 0.0 },
         velocity_ned_fps,
@@ -87,112 +73,67 @@ fn cases() -> Vec<Case> {
         rates_body_rad_s,
     };
     let w = WGS84.rotation_rad_s;
+    let east = |at_zero: f64, per_ft: f64| MeanWind { at_zero_fps: Vector3::new(0.0, at_zero, 0.0), per_ft: Vector3::new(0.0, per_ft, 0.0) };
+    let tumbling = [10.0, 20.0, 30.0];
     vec![
-        Case { number: "01", earth: WGS84, start: dropped([0.0; 3]), inertia: "cannonball_inertia.dml", aero: Aero::None, wind: still },
-        Case { number: "02", earth: WGS84, start: dropped([10.0, 20.0, 30.0]), inertia: "brick_inertia.dml", aero: Aero::None, wind: still },
-        Case { number: "03", earth: WGS84, start: dropped([10.0, 20.0, 30.0]), inertia: "brick_inertia.dml", aero: Aero::Model { m: Box::new(model("brick_aero.dml")), drag: Some(0.0) }, wind: still },
-        Case { number: "04", earth: ROUND, start: dropped([10.0, 20.0, 30.0]), inertia: "cannonball_inertia.dml", aero: sphere(), wind: still },
-        Case { number: "05", earth: round_rotating, start: dropped([10.0, 20.0, 30.0]), inertia: "cannonball_inertia.dml", aero: sphere(), wind: still },
-        Case { number: "06", earth: WGS84, start: dropped([0.0; 3]), inertia: "cannonball_inertia.dml", aero: sphere(), wind: still },
-        Case { number: "07", earth: WGS84, start: dropped([0.0; 3]), inertia: "cannonball_inertia.dml", aero: sphere(), wind: |_| Vector3::new(0.0, 20.0, 0.0) },
-        Case { number: "08", earth: WGS84, start: dropped([0.0; 3]), inertia: "cannonball_inertia.dml", aero: sphere(), wind: |h| Vector3::new(0.0, 0.003 * h - 20.0, 0.0) },
+        Case { number: "01", start: dropped([0.0; 3]), vehicle: vehicle("cannonball", WGS84, still, &no_drag) },
+        Case { number: "02", start: dropped(tumbling), vehicle: vehicle("brick", WGS84, still, &no_damping) },
+        Case { number: "03", start: dropped(tumbling), vehicle: vehicle("brick", WGS84, still, &no_drag) },
+        Case { number: "04", start: dropped(tumbling), vehicle: vehicle("cannonball", ROUND, still, &[]) },
+        Case { number: "05", start: dropped(tumbling), vehicle: vehicle("cannonball", round_rotating, still, &[]) },
+        Case { number: "06", start: dropped([0.0; 3]), vehicle: vehicle("cannonball", WGS84, still, &[]) },
+        Case { number: "07", start: dropped([0.0; 3]), vehicle: vehicle("cannonball", WGS84, east(20.0, 0.0), &[]) },
+        Case { number: "08", start: dropped([0.0; 3]), vehicle: vehicle("cannonball", WGS84, east(-20.0, 0.003), &[]) },
         // Rates relative to the inertial frame: at rest relative to the turning Earth.
-        Case { number: "09", earth: WGS84, start: launched(Vector3::new(0.0, 1_000.0, -1_000.0), 90.0, Vector3::new(0.0, -w, 0.0)), inertia: "cannonball_inertia.dml", aero: sphere(), wind: still },
-        Case { number: "10", earth: WGS84, start: launched(Vector3::new(1_000.0, 0.0, -1_000.0), 0.0, Vector3::new(w, 0.0, 0.0)), inertia: "cannonball_inertia.dml", aero: sphere(), wind: still },
+        Case { number: "09", start: launched(Vector3::new(0.0, 1_000.0, -1_000.0), 90.0, Vector3::new(0.0, -w, 0.0)), vehicle: vehicle("cannonball", WGS84, still, &[]) },
+        Case { number: "10", start: launched(Vector3::new(1_000.0, 0.0, -1_000.0), 0.0, Vector3::new(w, 0.0, 0.0)), vehicle: vehicle("cannonball", WGS84, still, &[]) },
     ]
-}
-
-/// Air-relative velocity in body axes, and the body's rates relative to the air (the Earth), at a
-/// state: in the inertial frame, where ω × r and the local axes at the inertial longitude are
-/// what they are in Earth-fixed axes turned by ω t (both Earths are symmetric about the pole).
-fn air_relative(c: &Case, s: &State) -> (Vector3<f64>, Vector3<f64>, f64) {
-    let at = c.earth.geodetic_of(&s.position_ft).expect("above the Earth");
-    let ned_from_inertial = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
-    let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
-    let wind_inertial = ned_from_inertial.transpose() * (c.wind)(at.altitude_ft);
-    let v_air = inertial_from_body * s.velocity_body_fps - c.earth.rotation().cross(&s.position_ft) - wind_inertial;
-    let rates = s.rates_body_rad_s - inertial_from_body.transpose() * c.earth.rotation();
-    (inertial_from_body.transpose() * v_air, rates, at.altitude_ft)
-}
-
-fn loads(c: &Case, s: &State) -> BodyLoads {
-    let Aero::Model { m, drag } = &c.aero else { return BodyLoads::default() };
-    let (v_body, rates, h) = air_relative(c, s);
-    let speed = v_body.norm();
-    let qbar = 0.5 * flight::atmosphere::exact_at_altitude_ft(h).density_slug_ft3 * speed * speed;
-    // At rest in the air the rate terms' ω b / 2V is 0/0 and their loads 0: q̄ is.
-    if qbar == 0.0 {
-        return BodyLoads::default();
-    }
-    let has = |id: &str| m.slot(id).is_some();
-    let inputs: Vec<(&str, f64)> = [("VRW", speed), ("PB", rates.x), ("QB", rates.y), ("RB", rates.z)].into_iter().filter(|(id, _)| has(id)).collect();
-    let o = outputs(m, &inputs, &["SWING", "CD", "CL", "CY", "Cl", "Cm", "Cn"]);
-    let (area, cd) = (o[0], drag.unwrap_or(o[1]));
-    assert_eq!((o[2], o[3]), (0.0, 0.0), "the check cases' vehicles have neither lift nor side force");
-    let (span, chord) = if has("BSPAN") {
-        let g = outputs(m, &[], &["BSPAN", "CBAR"]);
-        (g[0], g[1])
-    } else {
-        (0.0, 0.0)
-    };
-    BodyLoads { force_lbf: -v_body / speed * qbar * area * cd, moment_ft_lbf: Vector3::new(o[4] * span, o[5] * chord, o[6] * span) * qbar * area }
-}
-
-fn mass(c: &Case) -> MassProperties {
-    let m = model(c.inertia);
-    let o = outputs(&m, &[], &["XMASS", "XIXX", "XIYY", "XIZZ", "XIZX", "XIXY", "XIYZ"]);
-    assert_eq!((o[5], o[6]), (0.0, 0.0), "products of inertia out of the plane of symmetry");
-    MassProperties { weight_lb: o[0] * flight::units::G0_FPS2, ix_slug_ft2: o[1], iy_slug_ft2: o[2], iz_slug_ft2: o[3], ixz_slug_ft2: o[4] }
 }
 
 /// The case's columns on the 0.1 s grid, as the check cases name them.
 fn fly(c: &Case, dt_s: f64) -> Trace {
-    let m = mass(c);
-    let mut s = c.start.state(&c.earth, m.weight_lb);
+    let v = &c.vehicle;
+    let mut s = c.start.state(&v.earth, v.mass.weight_lb);
     let per_sample = (1.0 / SAMPLES_PER_S / dt_s).round() as usize;
     let samples = (30.0 * SAMPLES_PER_S) as usize + 1;
     let mut columns: BTreeMap<String, Vec<Option<f64>>> = BTreeMap::new();
+    let none = Controls { elevator_rad: 0.0, aileron_rad: 0.0, rudder_rad: 0.0, throttle: 0.0, speed_brake: 0.0 };
     for k in 0..samples {
         let t = k as f64 / SAMPLES_PER_S;
-        let v = EarthView::of(&c.earth, &s, t).unwrap();
-        let (v_air, _, h) = air_relative(c, &s);
-        let air = flight::atmosphere::exact_at_altitude_ft(h);
-        let speed = v_air.norm();
+        let e = EarthView::of(&v.earth, &s, t).unwrap();
+        let f = v.flight_data(&s, &Wind::CALM);
         let rates = s.rates_body_rad_s.map(f64::to_degrees);
         let row = [
-            ("altitudeMsl_ft", v.at.altitude_ft),
-            ("latitude_deg", v.at.latitude_rad.to_degrees()),
-            ("longitude_deg", v.at.longitude_rad.to_degrees()),
-            ("gePosition_ft_X", v.position_ecef_ft.x),
-            ("gePosition_ft_Y", v.position_ecef_ft.y),
-            ("gePosition_ft_Z", v.position_ecef_ft.z),
-            ("feVelocity_ft_s_X", v.velocity_ned_fps.x),
-            ("feVelocity_ft_s_Y", v.velocity_ned_fps.y),
-            ("feVelocity_ft_s_Z", v.velocity_ned_fps.z),
-            ("eulerAngle_deg_Yaw", v.heading_rad.to_degrees()),
-            ("eulerAngle_deg_Pitch", v.pitch_rad.to_degrees()),
-            ("eulerAngle_deg_Roll", v.roll_rad.to_degrees()),
+            ("altitudeMsl_ft", e.at.altitude_ft),
+            ("latitude_deg", e.at.latitude_rad.to_degrees()),
+            ("longitude_deg", e.at.longitude_rad.to_degrees()),
+            ("gePosition_ft_X", e.position_ecef_ft.x),
+            ("gePosition_ft_Y", e.position_ecef_ft.y),
+            ("gePosition_ft_Z", e.position_ecef_ft.z),
+            ("feVelocity_ft_s_X", e.velocity_ned_fps.x),
+            ("feVelocity_ft_s_Y", e.velocity_ned_fps.y),
+            ("feVelocity_ft_s_Z", e.velocity_ned_fps.z),
+            ("eulerAngle_deg_Yaw", e.heading_rad.to_degrees()),
+            ("eulerAngle_deg_Pitch", e.pitch_rad.to_degrees()),
+            ("eulerAngle_deg_Roll", e.roll_rad.to_degrees()),
             ("bodyAngularRateWrtEi_deg_s_Roll", rates.x),
             ("bodyAngularRateWrtEi_deg_s_Pitch", rates.y),
             ("bodyAngularRateWrtEi_deg_s_Yaw", rates.z),
-            ("localGravity_ft_s2", v.gravitation_fps2),
-            ("airDensity_slug_ft3", air.density_slug_ft3),
-            ("speedOfSound_ft_s", air.sound_speed_fps),
-            ("ambientPressure_lbf_ft2", air.pressure_psf),
-            ("ambientTemperature_dgR", air.temperature_k * 1.8),
-            ("mach", speed / air.sound_speed_fps),
-            ("dynamicPressure_lbf_ft2", 0.5 * air.density_slug_ft3 * speed * speed),
-            ("trueAirspeed_nmi_h", speed / KT_FPS),
+            ("localGravity_ft_s2", e.gravitation_fps2),
+            ("airDensity_slug_ft3", f.air.density_slug_ft3),
+            ("speedOfSound_ft_s", f.air.sound_speed_fps),
+            ("ambientPressure_lbf_ft2", f.air.pressure_psf),
+            ("ambientTemperature_dgR", f.air.temperature_k * 1.8),
+            ("mach", f.mach),
+            ("dynamicPressure_lbf_ft2", f.qbar_psf),
+            ("trueAirspeed_nmi_h", f.velocity_fps / KT_FPS),
         ];
         for (name, value) in row {
             columns.entry(name.to_string()).or_default().push(Some(value));
         }
         if k + 1 < samples {
             for _ in 0..per_sample {
-                // The gravitation in inertial axes is the Earth-fixed one at the inertial position: both
-                // fields are symmetric about the pole.
-                let f = |x: &State| rigid_body_derivative(x, &m, &loads(c, x), &c.earth.gravitation_ecef(&x.position_ft));
-                s = rk4_step(&s, dt_s, f);
+                s = v.try_step(&s, &none, &SurfaceFaults::default(), &Wind::CALM, dt_s).unwrap();
             }
         }
     }

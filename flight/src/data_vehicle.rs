@@ -1,0 +1,360 @@
+//! A vehicle given as data: its aerodynamics and its inertia as DAVE-ML models (ANSI/AIAA
+//! S-119, read by `daveml`), flown over one of the check cases' Earths ([`crate::ellipsoid`]) in
+//! a mean wind that varies with height.
+//!
+//! The state stays inertial ([`crate::earth_frame`]). The air the vehicle moves through turns
+//! with the Earth and blows with the mean wind w(h) (north, east, down) and the gusts:
+//!
+//! ```text
+//! v_air = C_bi (v_i − ω × r − C_in w(h)) − v_gust        (body axes)
+//! ω_air = ω_b − C_bi ω − ω_gust                          (the rates the damping sees)
+//! V = |v_air|,  α = atan2(w, u),  β = asin(v / V),  q̄ = ½ ρ(h) V²
+//! F = q̄ S C_bw (−C_D, C_Y, −C_L),   M = q̄ S (b C_l, c̄ C_m, b C_n)
+//! C_bw = [ cα cβ  −cα sβ  −sα ; sβ  cβ  0 ; sα cβ  −sα sβ  cα ]   (wind → body)
+//! ```
+//!
+//! with the gravitation of the Earth model (the attraction alone: in the inertial frame there is
+//! no centrifugal term), ρ(h) of the U.S. 1976 atmosphere at the geodetic height, and the
+//! rigid-body equations of [`crate::eom`] integrated by RK4. Because both Earths are symmetric
+//! about the pole, the gravitation, the local axes and ω × r at an inertial position are what
+//! they are at the same Earth-fixed one turned by ω t: the loads need no clock.
+//!
+//! The models are read by their variables' ids or AIAA standard names: the aerodynamic model's
+//! inputs the vehicle gives are the true airspeed (`VRW`, `trueAirspeed`, ft/s), the body rates
+//! relative to the air (`PB`, `QB`, `RB` or `bodyAngularRate_Roll` …, rad/s), α and β (`ALPHA`,
+//! `BETA`, `angleOfAttack`, `angleOfSideslip`, in the unit the file declares: rad or deg) and
+//! Mach (`XMACH`, `mach`); its outputs the reference area, span and chord (`SWING`, `BSPAN`,
+//! `CBAR`) and the six coefficients (`CD` `CY` `CL` `Cl` `Cm` `Cn`, each 0 when the file has
+//! none). The inertia model gives `XMASS` (slug) and `XIXX` `XIYY` `XIZZ` `XIZX` (slug·ft²); a
+//! product of inertia out of the plane of symmetry (`XIXY`, `XIYZ`) other than 0 is refused.
+
+use crate::actuators::{Controls, SurfaceFaults};
+use crate::airdata::FlightData;
+use crate::atmosphere;
+use crate::ellipsoid::EarthModel;
+use crate::eom::{rigid_body_derivative, rk4_step, BodyLoads};
+use crate::error::{check_range, FlightError};
+use crate::mass::MassProperties;
+use crate::state::{euler_of, State};
+use crate::turbulence::Wind;
+use crate::units::G0_FPS2;
+use crate::vehicle::Vehicle;
+use nalgebra::{Matrix3, Vector3};
+
+/// The mean wind: towards north, east and down, ft/s, linear in the geodetic height
+/// (`at_zero_fps + per_ft × h`): steady when `per_ft` is zero, the check cases' shear otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeanWind {
+    pub at_zero_fps: Vector3<f64>,
+    pub per_ft: Vector3<f64>,
+}
+
+impl MeanWind {
+    pub fn at(&self, altitude_ft: f64) -> Vector3<f64> {
+        self.at_zero_fps + self.per_ft * altitude_ft
+    }
+}
+
+/// What is wrong with a model as a vehicle's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DataVehicleError {
+    #[error(
+        "{model}: input {input} (line {line}) is none the vehicle gives: VRW or trueAirspeed, PB/QB/RB or bodyAngularRate_*, ALPHA/BETA or angleOfAttack/angleOfSideslip (rad or deg), XMACH or mach"
+    )]
+    UnknownInput { model: String, input: String, line: u32 },
+    #[error("{model}: {what} is {units:?}; the vehicle gives it in {allowed}")]
+    Units { model: String, what: String, units: String, allowed: &'static str },
+    #[error("{model}: has no {what}")]
+    Missing { model: String, what: &'static str },
+    #[error("{model}: {what} = {value} is out of range: {allowed}")]
+    OutOfRange { model: String, what: &'static str, value: f64, allowed: &'static str },
+    #[error("{model}: no variable {id} to set")]
+    NoSuchVariable { model: String, id: String },
+}
+
+/// An input the vehicle gives the aerodynamic model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Given {
+    Airspeed,
+    Rate(usize),
+    Alpha { degrees: bool },
+    Beta { degrees: bool },
+    Mach,
+}
+
+/// A vehicle of DAVE-ML models over an Earth, in a mean wind.
+#[derive(Debug, Clone)]
+pub struct DataVehicle {
+    pub earth: EarthModel,
+    pub wind: MeanWind,
+    aero: daveml::Model,
+    /// The aerodynamic model's values array with its constants (and what the case set) in place.
+    base: Vec<f64>,
+    inputs: Vec<(usize, Given)>,
+    /// CD, CY, CL, Cl, Cm, Cn: their slots (None: 0).
+    coefficients: [Option<usize>; 6],
+    area_ft2: f64,
+    span_ft: f64,
+    chord_ft: f64,
+    pub mass: MassProperties,
+}
+
+const COEFFICIENTS: [&str; 6] = ["CD", "CY", "CL", "Cl", "Cm", "Cn"];
+
+fn given(v: &daveml::Variable) -> Option<Given> {
+    let is = |names: &[&str]| names.iter().any(|n| v.id == *n || v.name == *n);
+    if is(&["VRW", "trueAirspeed"]) {
+        return Some(Given::Airspeed);
+    }
+    for (i, (id, name)) in [("PB", "bodyAngularRate_Roll"), ("QB", "bodyAngularRate_Pitch"), ("RB", "bodyAngularRate_Yaw")].iter().enumerate() {
+        if is(&[id, name]) {
+            return Some(Given::Rate(i));
+        }
+    }
+    let degrees = v.units.starts_with("deg");
+    if is(&["ALPHA", "angleOfAttack"]) {
+        return Some(Given::Alpha { degrees });
+    }
+    if is(&["BETA", "angleOfSideslip"]) {
+        return Some(Given::Beta { degrees });
+    }
+    is(&["XMACH", "mach"]).then_some(Given::Mach)
+}
+
+impl DataVehicle {
+    /// The vehicle of an aerodynamic and an inertia model over `earth` in `wind`.
+    pub fn new(aero: daveml::Model, inertia: &daveml::Model, earth: EarthModel, wind: MeanWind) -> Result<Self, DataVehicleError> {
+        let model = aero.name.clone();
+        let mut inputs = vec![];
+        for (slot, v) in aero.variables().iter().enumerate().filter(|(_, v)| v.role == daveml::Role::Input) {
+            let g = given(v).ok_or_else(|| DataVehicleError::UnknownInput { model: model.clone(), input: v.id.clone(), line: v.line })?;
+            let rad_or_deg = matches!(g, Given::Alpha { .. } | Given::Beta { .. }) && !(v.units.starts_with("deg") || v.units.starts_with("rad"));
+            if rad_or_deg {
+                return Err(DataVehicleError::Units { model: model.clone(), what: v.id.clone(), units: v.units.clone(), allowed: "rad or deg" });
+            }
+            inputs.push((slot, g));
+        }
+        let base = aero.values();
+        let coefficients = COEFFICIENTS.map(|id| aero.find(id));
+        let geometry = |id: &'static str| -> Result<f64, DataVehicleError> {
+            let slot = aero.find(id).ok_or(DataVehicleError::Missing { model: model.clone(), what: id })?;
+            let mut v = base.clone();
+            aero.evaluate(&mut v);
+            Ok(v[slot])
+        };
+        let area_ft2 = geometry("SWING")?;
+        if !(area_ft2.is_finite() && area_ft2 > 0.0) {
+            return Err(DataVehicleError::OutOfRange { model, what: "SWING", value: area_ft2, allowed: "a reference area above 0 ft²" });
+        }
+        // Span and chord scale only moments: a model without them has none to scale.
+        let span_ft = geometry("BSPAN").unwrap_or(0.0);
+        let chord_ft = geometry("CBAR").unwrap_or(0.0);
+        let mass = inertia_of(inertia)?;
+        Ok(Self { earth, wind, aero, base, inputs, coefficients, area_ft2, span_ft, chord_ft, mass })
+    }
+
+    /// Sets a constant of the aerodynamic model (a case's own value: no drag on a dragless
+    /// sphere) by id or name.
+    pub fn set(&mut self, id: &str, value: f64) -> Result<(), DataVehicleError> {
+        let slot = self.aero.find(id).ok_or_else(|| DataVehicleError::NoSuchVariable { model: self.aero.name.clone(), id: id.into() })?;
+        self.base[slot] = value;
+        Ok(())
+    }
+
+    /// The air-relative velocity (body axes), the rates relative to the air and the geodetic
+    /// height at a state.
+    fn relative_to_air(&self, s: &State, gust: &Wind) -> (Vector3<f64>, Vector3<f64>, f64, Matrix3<f64>) {
+        let at = self.earth.geodetic_of(&s.position_ft).unwrap_or(crate::ellipsoid::Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: f64::NAN });
+        let ned_from_inertial = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
+        let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
+        let air_inertial = inertial_from_body * s.velocity_body_fps - self.earth.rotation().cross(&s.position_ft) - ned_from_inertial.transpose() * self.wind.at(at.altitude_ft);
+        let body_from_inertial = inertial_from_body.transpose();
+        let v = body_from_inertial * air_inertial - gust.velocity_body_fps;
+        let w = s.rates_body_rad_s - body_from_inertial * self.earth.rotation() - gust.rates_body_rad_s;
+        (v, w, at.altitude_ft, body_from_inertial * ned_from_inertial.transpose())
+    }
+
+    /// The aerodynamic loads at a state.
+    fn loads(&self, s: &State, gust: &Wind) -> BodyLoads {
+        let (v, w, h, _) = self.relative_to_air(s, gust);
+        let speed = v.norm();
+        let air = atmosphere::exact_at_altitude_ft(h);
+        let qbar = 0.5 * air.density_slug_ft3 * speed * speed;
+        // At rest in the air the rate terms' ω b / 2V are 0/0 and their loads 0, as q̄ is.
+        if qbar == 0.0 {
+            return BodyLoads::default();
+        }
+        let (alpha, beta) = crate::airdata::alpha_beta(v.x, v.y, v.z);
+        let mut values = self.base.clone();
+        for &(slot, g) in &self.inputs {
+            values[slot] = match g {
+                Given::Airspeed => speed,
+                Given::Rate(i) => w[i],
+                Given::Alpha { degrees } => {
+                    if degrees {
+                        alpha.to_degrees()
+                    } else {
+                        alpha
+                    }
+                }
+                Given::Beta { degrees } => {
+                    if degrees {
+                        beta.to_degrees()
+                    } else {
+                        beta
+                    }
+                }
+                Given::Mach => speed / air.sound_speed_fps,
+            };
+        }
+        self.aero.evaluate(&mut values);
+        let [cd, cy, cl, roll, pitch, yaw] = self.coefficients.map(|slot| slot.map_or(0.0, |i| values[i]));
+        let (sa, ca) = alpha.sin_cos();
+        let (sb, cb) = beta.sin_cos();
+        let body_from_wind = Matrix3::new(ca * cb, -ca * sb, -sa, sb, cb, 0.0, sa * cb, -sa * sb, ca);
+        let qs = qbar * self.area_ft2;
+        BodyLoads { force_lbf: body_from_wind * Vector3::new(-cd, cy, -cl) * qs, moment_ft_lbf: Vector3::new(roll * self.span_ft, pitch * self.chord_ft, yaw * self.span_ft) * qs }
+    }
+}
+
+fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
+    let mut v = m.values();
+    m.evaluate(&mut v);
+    let get = |id: &'static str| m.find(id).map(|i| v[i]).ok_or(DataVehicleError::Missing { model: m.name.clone(), what: id });
+    for id in ["XIXY", "XIYZ"] {
+        let p = get(id).unwrap_or(0.0);
+        if p != 0.0 {
+            return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: id, value: p, allowed: "0 (a vehicle with a plane of symmetry)" });
+        }
+    }
+    let mass = get("XMASS")?;
+    if !(mass.is_finite() && mass > 0.0) {
+        return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: "XMASS", value: mass, allowed: "a mass above 0 slug" });
+    }
+    let p = MassProperties { weight_lb: mass * G0_FPS2, ix_slug_ft2: get("XIXX")?, iy_slug_ft2: get("XIYY")?, iz_slug_ft2: get("XIZZ")?, ixz_slug_ft2: get("XIZX").unwrap_or(0.0) };
+    if !p.is_physical() {
+        return Err(DataVehicleError::OutOfRange {
+            model: m.name.clone(),
+            what: "XIXX, XIYY, XIZZ, XIZX",
+            value: p.ix_slug_ft2,
+            allowed: "moments of inertia above 0 that meet the triangle inequality",
+        });
+    }
+    Ok(p)
+}
+
+impl Vehicle for DataVehicle {
+    fn flight_data(&self, s: &State, wind: &Wind) -> FlightData {
+        let (v, _, altitude_ft, body_from_ned) = self.relative_to_air(s, wind);
+        let at = self.earth.geodetic_of(&s.position_ft).ok();
+        let air = atmosphere::exact_at_altitude_ft(altitude_ft);
+        let velocity_fps = v.norm();
+        let (alpha_rad, beta_rad) = crate::airdata::alpha_beta(v.x, v.y, v.z);
+        let (roll_rad, pitch_rad, heading_rad) = euler_of(&body_from_ned);
+        // The flight path over the ground: the velocity relative to the turning Earth.
+        let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
+        let ground = body_from_ned.transpose() * inertial_from_body.transpose() * (inertial_from_body * s.velocity_body_fps - self.earth.rotation().cross(&s.position_ft));
+        let climb_rate_fps = -ground.z;
+        let ground_speed = ground.norm();
+        let flight_path_rad = if ground_speed > 0.0 { (climb_rate_fps / ground_speed).clamp(-1.0, 1.0).asin() } else { 0.0 };
+        FlightData {
+            altitude_ft,
+            latitude_rad: at.map_or(f64::NAN, |a| a.latitude_rad),
+            longitude_rad: at.map_or(f64::NAN, |a| a.longitude_rad),
+            velocity_fps,
+            alpha_rad,
+            beta_rad,
+            mach: velocity_fps / air.sound_speed_fps,
+            qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
+            roll_rad,
+            pitch_rad,
+            heading_rad,
+            flight_path_rad,
+            climb_rate_fps,
+            air,
+        }
+    }
+
+    fn altitude_ft(&self, s: &State) -> f64 {
+        self.earth.geodetic_of(&s.position_ft).map_or(f64::NAN, |a| a.altitude_ft)
+    }
+
+    /// The controls move nothing: the check cases' vehicles have no surfaces.
+    fn try_step(&self, s: &State, _: &Controls, _: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
+        check_range("dt_s", dt_s, 1e-6, 1.0, "s")?;
+        if self.earth.geodetic_of(&s.position_ft).is_err() {
+            return Err(FlightError::NonFinite { what: "geodetic position", context: format!("({:.1}, {:.1}, {:.1}) ft", s.position_ft.x, s.position_ft.y, s.position_ft.z) });
+        }
+        let f = |x: &State| rigid_body_derivative(x, &self.mass, &self.loads(x, wind), &self.earth.gravitation_ecef(&x.position_ft));
+        let next = rk4_step(s, dt_s, f);
+        if next.is_finite() {
+            Ok(next)
+        } else {
+            Err(FlightError::NonFinite { what: "state", context: format!("after a step of {dt_s} s") })
+        }
+    }
+
+    fn span_ft(&self) -> f64 {
+        self.span_ft.max(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ellipsoid::WGS84;
+    use std::path::Path;
+
+    fn model(body: &str) -> daveml::Model {
+        let text = format!("<?xml version=\"1.0\"?>\n<DAVEfunc xmlns=\"http://daveml.org/2010/DAVEML\">\n<fileHeader name=\"t\"/>\n{body}\n</DAVEfunc>\n");
+        daveml::parse(&text, Path::new("t.dml")).unwrap()
+    }
+
+    fn constant(id: &str, units: &str, value: f64) -> String {
+        format!("<variableDef name=\"{id}\" varID=\"{id}\" units=\"{units}\" initialValue=\"{value}\"/>\n")
+    }
+
+    fn inertia(mass: f64, ixy: f64) -> daveml::Model {
+        model(&(constant("XMASS", "slug", mass) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 2.0) + &constant("XIZZ", "slugft2", 2.5) + &constant("XIXY", "slugft2", ixy)))
+    }
+
+    #[test]
+    fn a_model_the_vehicle_cannot_fly_is_refused_naming_what_and_where() {
+        let swing = constant("SWING", "ft2", 2.0);
+        let unknown = "<variableDef name=\"flapDeflection\" varID=\"DF\" units=\"deg\"><isInput/></variableDef>\n";
+        let e = DataVehicle::new(model(&(swing.clone() + unknown)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(matches!(&e, DataVehicleError::UnknownInput { input, line: 5, .. } if input == "DF"), "{e}");
+        let e = DataVehicle::new(model(&constant("CD", "nd", 0.1)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert_eq!(e, DataVehicleError::Missing { model: "t".into(), what: "SWING" });
+        let e = DataVehicle::new(model(&swing), &inertia(-1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("XMASS = -1") && e.to_string().contains("above 0 slug"), "{e}");
+        let e = DataVehicle::new(model(&swing), &inertia(1.0, 0.3), WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("XIXY = 0.3"), "{e}");
+        let alpha_in_grads = "<variableDef name=\"angleOfAttack\" varID=\"A\" units=\"grad\"><isInput/></variableDef>\n";
+        let e = DataVehicle::new(model(&(swing + alpha_in_grads)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("rad or deg"), "{e}");
+    }
+
+    /// Lift, drag and side force are wind-axis forces turned into body axes at (α, β): at
+    /// α = 30°, β = 0 and at α = 0, β = 30°, drag is against the air-relative velocity, lift
+    /// across it in the plane of symmetry, and the three add up to their magnitude.
+    #[test]
+    fn wind_axis_coefficients_act_along_and_across_the_air_relative_velocity() {
+        let aero = model(&(constant("SWING", "ft2", 2.0) + &constant("CD", "nd", 0.5) + &constant("CL", "nd", 1.0) + &constant("CY", "nd", 0.25)));
+        let v = DataVehicle::new(aero, &inertia(1.0, 0.0), crate::ellipsoid::ROUND, MeanWind::default()).unwrap();
+        let at = crate::ellipsoid::Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: 10_000.0 };
+        for (alpha, beta) in [(30f64.to_radians(), 0.0), (0.0, 30f64.to_radians())] {
+            let start = crate::earth_frame::EarthStart { at, velocity_ned_fps: Vector3::zeros(), roll_rad: 0.0, pitch_rad: 0.0, heading_rad: 0.0, rates_body_rad_s: Vector3::zeros() };
+            let mut s = start.state(&v.earth, v.mass.weight_lb);
+            s.velocity_body_fps = crate::state::body_velocity(500.0, alpha, beta);
+            let loads = v.loads(&s, &Wind::CALM);
+            let qs = 0.5 * atmosphere::exact_at_altitude_ft(10_000.0).density_slug_ft3 * 500.0 * 500.0 * 2.0;
+            let u = s.velocity_body_fps / 500.0;
+            // Drag against the motion; lift and side force across it.
+            assert!((loads.force_lbf.dot(&u) + 0.5 * qs).abs() < 1e-9 * qs, "{alpha} {beta}: {}", loads.force_lbf);
+            let lift_dir = Vector3::new(alpha.sin(), 0.0, -alpha.cos());
+            assert!((loads.force_lbf.dot(&lift_dir) - qs).abs() < 1e-9 * qs, "lift {}", loads.force_lbf.dot(&lift_dir));
+            assert!((loads.force_lbf.norm() - qs * (0.25f64 + 1.0 + 0.0625).sqrt()).abs() < 1e-9 * qs);
+        }
+    }
+}
