@@ -200,9 +200,24 @@ impl DesignFile {
         Ok(simbus_shared::files::read_input_text(path, "schedule", MAX_SCHEDULE_BYTES)?)
     }
 
-    /// A schedule from the text of the file `path`.
+    /// A schedule from the text of the file `path`, its grid checked: at least two breakpoints
+    /// on each axis, finite and increasing, and one point (or a gap) for each of their pairs.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        serde_json::from_str(text).with_context(|| format!("{}: not a schedule written by `controller-proc design` of this version", path.display()))
+        let d: Self = serde_json::from_str(text).with_context(|| format!("{}: not a schedule written by `controller-proc design` of this version", path.display()))?;
+        let g = &d.schedule.grid;
+        for (field, points) in [("schedule.grid.velocities_fps", &g.velocities_fps), ("schedule.grid.altitudes_ft", &g.altitudes_ft)] {
+            if points.len() < 2 {
+                bail!("{}: {field} has {} breakpoints; a schedule interpolates between at least 2", path.display(), points.len());
+            }
+            if let Some(w) = points.windows(2).find(|w| !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0])) {
+                bail!("{}: {field} = [… {}, {} …]: the breakpoints must be finite and increasing", path.display(), w[0], w[1]);
+            }
+        }
+        let cells = g.velocities_fps.len() * g.altitudes_ft.len();
+        if d.schedule.points.len() != cells {
+            bail!("{}: schedule.points has {} entries for a grid of {} × {} = {cells} operating points", path.display(), d.schedule.points.len(), g.velocities_fps.len(), g.altitudes_ft.len());
+        }
+        Ok(d)
     }
 
     pub fn write(&self, path: &Path) -> Result<()> {

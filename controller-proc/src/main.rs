@@ -87,7 +87,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("controller-proc: error: {e:#}");
+            simbus_shared::say!("controller-proc: error: {e:#}");
             ExitCode::from(RunExit::Refused.code())
         }
     }
@@ -128,14 +128,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let d = DesignFile::design(&model, weight, limits, samples.as_deref());
             d.write(&out)?;
             if print {
-                println!("{}", serde_json::to_string_pretty(&d)?);
+                simbus_shared::tell!("{}", serde_json::to_string_pretty(&d)?);
             } else {
-                println!("{} of {} points designed in {:.2} s; written to {}", d.points.len(), d.schedule.points.len(), d.design_time_s, out.display());
+                simbus_shared::tell!("{} of {} points designed in {:.2} s; written to {}", d.points.len(), d.schedule.points.len(), d.design_time_s, out.display());
                 for e in &d.excluded {
-                    println!("  excluded V {:.0} ft/s, h {:.0} ft: {}", e.velocity_fps, e.altitude_ft, e.reason);
+                    simbus_shared::tell!("  excluded V {:.0} ft/s, h {:.0} ft: {}", e.velocity_fps, e.altitude_ft, e.reason);
                 }
                 if let Some(a) = &d.assumption3 {
-                    println!(
+                    simbus_shared::tell!(
                         "  Assumption 3 along the command: max ‖Ṗ‖ = {:.4} at t = {:.1} s, min eig Q = {:.4}, margin {:.4} ({})",
                         a.max_p_dot_norm,
                         a.at_s,

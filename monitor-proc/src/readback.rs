@@ -114,7 +114,7 @@ pub fn list(paths: &[PathBuf]) -> Result<Vec<Listed>> {
 /// up to the damage, which goes into `truncated`.
 fn for_each_chunk(paths: &[PathBuf], truncated: &mut Vec<String>, mut f: impl FnMut(&str, &str, &Chunk)) -> Result<()> {
     for path in paths {
-        let file = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+        let file = simbus_shared::files::open_regular(path, "Rerun recording")?;
         let decoder = DecoderApp::decode_eager(std::io::BufReader::new(file)).with_context(|| format!("{}: not a Rerun recording", path.display()))?;
         for msg in decoder {
             let msg = match msg {
@@ -149,7 +149,7 @@ pub use simbus_shared::summary::RecordingCheck as Comparison;
 /// Compares every signal that has a CSV column, tick by tick. Ticks the CSV has and the
 /// recording lacks count as missing rows (the row counts show them).
 pub fn compare(rec: &Recording, csv_path: &Path) -> Result<Comparison> {
-    let text = std::fs::read_to_string(csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    let text = simbus_shared::files::read_input_text(csv_path, "trajectory", u64::MAX)?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().ok_or_else(|| anyhow!("{}: empty", csv_path.display()))?.split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name);

@@ -476,7 +476,8 @@ impl<'w> BusLink<'w> {
             let woke = if self.controller.hung && self.policy.on_silent == SilentPolicy::Hold {
                 self.ports.waiter.drain().map_err(|e| anyhow!("reading the command event: {e}"))?
             } else {
-                self.ports.waiter.wait().map_err(|e| anyhow!("waiting for a command: {e}"))?
+                let commands = &self.ports.command_sub;
+                self.ports.waiter.wait_unless(|| commands.has_samples().unwrap_or(true)).map_err(|e| anyhow!("waiting for a command: {e}"))?
             };
             if let Some(c) = self.take_command(i)? {
                 return Ok(Ok(c));

@@ -222,7 +222,7 @@ fn fly_on_bus(
         simbus_shared::status::release_reserve();
         sim::fly::write_summary(out, &summary).map_err(failed)?;
     }
-    println!("{}", serde_json::to_string_pretty(&summary).map_err(|e| failed(e.into()))?);
+    simbus_shared::tell!("{}", serde_json::to_string_pretty(&summary).map_err(|e| failed(e.into()))?);
     Ok(RunExit::of(&summary))
 }
 

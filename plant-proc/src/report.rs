@@ -31,7 +31,7 @@ fn trim_json(t: &TrimPoint) -> Value {
 }
 
 fn print_json(v: &Value) -> Result<()> {
-    println!("{}", serde_json::to_string_pretty(v)?);
+    simbus_shared::tell!("{}", serde_json::to_string_pretty(v)?);
     Ok(())
 }
 
@@ -39,19 +39,19 @@ pub fn trim(t: &TrimPoint, json: bool) -> Result<()> {
     if json {
         return print_json(&trim_json(t));
     }
-    println!("Trim at V = {:.1} ft/s, h = {:.0} ft, γ = {:.2}°  (W = {:.0} lb)", t.request.velocity_fps, t.request.altitude_ft, t.request.flight_path_rad.to_degrees(), t.state.weight_lb);
-    println!("  Mach              {:>10.3}", t.mach);
-    println!("  q̄                 {:>10.1} lbf/ft²", t.qbar_psf);
-    println!("  α                 {:>10.3} deg", t.alpha_rad.to_degrees());
-    println!("  θ                 {:>10.3} deg", t.pitch_rad.to_degrees());
-    println!("  elevator δe       {:>10.3} deg", t.elevator_rad.to_degrees());
-    println!("  throttle          {:>10.3}", t.throttle);
-    println!("  thrust            {:>10.0} lbf", t.thrust_lbf);
-    println!("  V̇                 {:>10.3} ft/s²", t.vdot_fps2);
-    println!("  speed             {}", t.speed_hold.describe());
-    println!("  residual          {:>10.2e} (scaled, {} iterations)", t.residual, t.iterations);
+    simbus_shared::tell!("Trim at V = {:.1} ft/s, h = {:.0} ft, γ = {:.2}°  (W = {:.0} lb)", t.request.velocity_fps, t.request.altitude_ft, t.request.flight_path_rad.to_degrees(), t.state.weight_lb);
+    simbus_shared::tell!("  Mach              {:>10.3}", t.mach);
+    simbus_shared::tell!("  q̄                 {:>10.1} lbf/ft²", t.qbar_psf);
+    simbus_shared::tell!("  α                 {:>10.3} deg", t.alpha_rad.to_degrees());
+    simbus_shared::tell!("  θ                 {:>10.3} deg", t.pitch_rad.to_degrees());
+    simbus_shared::tell!("  elevator δe       {:>10.3} deg", t.elevator_rad.to_degrees());
+    simbus_shared::tell!("  throttle          {:>10.3}", t.throttle);
+    simbus_shared::tell!("  thrust            {:>10.0} lbf", t.thrust_lbf);
+    simbus_shared::tell!("  V̇                 {:>10.3} ft/s²", t.vdot_fps2);
+    simbus_shared::tell!("  speed             {}", t.speed_hold.describe());
+    simbus_shared::tell!("  residual          {:>10.2e} (scaled, {} iterations)", t.residual, t.iterations);
     if t.mach_outside_data {
-        println!("  note: Mach beyond the flight data (M 0.8–6.0); derivatives held at the table edge");
+        simbus_shared::tell!("  note: Mach beyond the flight data (M 0.8–6.0); derivatives held at the table edge");
     }
     Ok(())
 }
@@ -90,33 +90,33 @@ pub fn linearization(t: &TrimPoint, l: &Linearization, json: bool) -> Result<()>
         }));
     }
     trim(t, false)?;
-    println!("\nA_p (x = [α β p q r], rad, rad/s; per s):");
+    simbus_shared::tell!("\nA_p (x = [α β p q r], rad, rad/s; per s):");
     for (i, name) in STATES.iter().enumerate() {
         let row: Vec<String> = (0..5).map(|j| format!("{:>11.4e}", l.a[(i, j)])).collect();
-        println!("  {name:>5}  {}", row.join(" "));
+        simbus_shared::tell!("  {name:>5}  {}", row.join(" "));
     }
-    println!("B_p (u = [δa δe δr], rad):");
+    simbus_shared::tell!("B_p (u = [δa δe δr], rad):");
     for (i, name) in STATES.iter().enumerate() {
         let row: Vec<String> = (0..3).map(|j| format!("{:>11.4e}", l.b[(i, j)])).collect();
-        println!("  {name:>5}  {}", row.join(" "));
+        simbus_shared::tell!("  {name:>5}  {}", row.join(" "));
     }
-    println!("Eigenvalues of A_p (1/s):");
+    simbus_shared::tell!("Eigenvalues of A_p (1/s):");
     for e in &l.eigenvalues {
-        println!("  {:>10.4} {:+.4}i", e.re, e.im);
+        simbus_shared::tell!("  {:>10.4} {:+.4}i", e.re, e.im);
     }
-    println!("Modes:");
-    println!("  short period   ω = {:.3} rad/s, ζ = {:.3}", m.short_period.omega_rad_s, m.short_period.zeta);
+    simbus_shared::tell!("Modes:");
+    simbus_shared::tell!("  short period   ω = {:.3} rad/s, ζ = {:.3}", m.short_period.omega_rad_s, m.short_period.zeta);
     match &m.dutch_roll {
-        Some(d) => println!("  Dutch roll     ω = {:.3} rad/s, ζ = {:.3}", d.omega_rad_s, d.zeta),
-        None => println!("  Dutch roll     not oscillatory"),
+        Some(d) => simbus_shared::tell!("  Dutch roll     ω = {:.3} rad/s, ζ = {:.3}", d.omega_rad_s, d.zeta),
+        None => simbus_shared::tell!("  Dutch roll     not oscillatory"),
     }
     for (name, mode) in [("roll", &m.roll), ("spiral", &m.spiral)] {
         match mode {
-            Some(f) => println!("  {name:<14} λ = {:.4} 1/s, τ = {:.3} s", f.eigenvalue, f.tau_s),
-            None => println!("  {name:<14} coupled (no real root)"),
+            Some(f) => simbus_shared::tell!("  {name:<14} λ = {:.4} 1/s, τ = {:.3} s", f.eigenvalue, f.tau_s),
+            None => simbus_shared::tell!("  {name:<14} coupled (no real root)"),
         }
     }
-    println!("  (central-difference step check: {:.1e} relative)", l.step_check);
+    simbus_shared::tell!("  (central-difference step check: {:.1e} relative)", l.step_check);
     Ok(())
 }
 
@@ -132,10 +132,10 @@ pub fn envelope(rows: &[(flight::trim::TrimRequest, Result<TrimPoint, FlightErro
         let trimmed = rows.iter().filter(|(_, r)| r.is_ok()).count();
         return print_json(&json!({"trimmed": trimmed, "total": rows.len(), "points": points}));
     }
-    println!("{:>9} {:>9} {:>6} {:>8} {:>8} {:>7}  result", "V ft/s", "h ft", "Mach", "α deg", "δe deg", "thr");
+    simbus_shared::tell!("{:>9} {:>9} {:>6} {:>8} {:>8} {:>7}  result", "V ft/s", "h ft", "Mach", "α deg", "δe deg", "thr");
     for (req, r) in rows {
         match r {
-            Ok(t) => println!(
+            Ok(t) => simbus_shared::tell!(
                 "{:>9.0} {:>9.0} {:>6.2} {:>8.2} {:>8.2} {:>7.2}  trims ({}){}",
                 req.velocity_fps,
                 req.altitude_ft,
@@ -146,10 +146,10 @@ pub fn envelope(rows: &[(flight::trim::TrimRequest, Result<TrimPoint, FlightErro
                 if t.speed_hold.is_steady() { "steady" } else { "quasi-steady" },
                 if t.mach_outside_data { ", Mach beyond data" } else { "" }
             ),
-            Err(e) => println!("{:>9.0} {:>9.0} {:>6} {:>8} {:>8} {:>7}  {e}", req.velocity_fps, req.altitude_ft, "", "", "", ""),
+            Err(e) => simbus_shared::tell!("{:>9.0} {:>9.0} {:>6} {:>8} {:>8} {:>7}  {e}", req.velocity_fps, req.altitude_ft, "", "", "", ""),
         }
     }
     let trimmed = rows.iter().filter(|(_, r)| r.is_ok()).count();
-    println!("{trimmed} of {} points trim", rows.len());
+    simbus_shared::tell!("{trimmed} of {} points trim", rows.len());
     Ok(())
 }

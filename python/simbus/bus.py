@@ -99,8 +99,16 @@ def write_status(path: Optional[str], status: dict) -> None:
     atomically."""
     if not path:
         return
+    # Never through a link planted in the run folder: not at the status folder, not at the
+    # temporary (it would write the user's file where it leads).
+    folder = os.path.dirname(path)
+    if folder and os.path.islink(folder):
+        return
     tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
+    if os.path.islink(tmp):
+        os.unlink(tmp)
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o644)
+    with os.fdopen(fd, "w") as f:
         json.dump(status, f)
     os.replace(tmp, path)
 

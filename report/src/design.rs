@@ -42,6 +42,6 @@ pub fn figures(schedule_path: &Path, scenario: Option<&Path>, out: &Path) -> Res
         }
         plot::scatter(&out.join(file), title, "Re (1/s)", "Im (rad/s)", &[], &m, (900, 600))?;
     }
-    println!("figures written to {}", out.display());
+    simbus_shared::tell!("figures written to {}", out.display());
     Ok(())
 }

@@ -13,7 +13,7 @@ fn main() -> std::process::ExitCode {
     match simbus_report::cli::run(Cli::parse().command) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("simbus-report: error: {e:#}");
+            simbus_shared::say!("simbus-report: error: {e:#}");
             std::process::ExitCode::from(2)
         }
     }

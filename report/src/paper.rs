@@ -437,7 +437,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
     }
     let path = out.join("REPORT.md");
     simbus_shared::files::write_atomic(&path, md.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    println!("{}", path.display());
+    simbus_shared::tell!("{}", path.display());
     Ok(())
 }
 

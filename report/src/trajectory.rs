@@ -16,7 +16,7 @@ pub struct Trajectory {
 impl Trajectory {
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join("trajectory.csv");
-        let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        let text = simbus_shared::files::read_input_text(&path, "trajectory", u64::MAX)?;
         let mut lines = text.lines();
         let header: Vec<String> = lines.next().context("empty trajectory")?.split(',').map(str::to_string).collect();
         let mut columns: BTreeMap<String, Vec<f64>> = header.iter().map(|h| (h.clone(), Vec::new())).collect();

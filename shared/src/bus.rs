@@ -566,6 +566,9 @@ impl Membership {
     }
 }
 
+/// How long a waiter looks for its peer's answer before it sleeps ([`Waiter::wait_unless`]).
+pub const HANDOFF: Duration = Duration::from_micros(100);
+
 /// Sleeping until a peer notifies, bounded: an iceoryx2 `WaitSet` with the peer's event
 /// listener attached under a deadline (iceoryx2's `health_monitoring` pattern). The wait ends
 /// on a notification or when the deadline passes without one — never a busy spin, never an
@@ -603,6 +606,26 @@ impl<'w> Waiter<'w> {
         // Take the notifications, or the (level-triggered) waitset would wake at once again.
         self.drain()?;
         Ok(notified)
+    }
+
+    /// As [`Waiter::wait`], but first looks whether `ready` (the peer's sample is here: a look at
+    /// shared memory, no system call), for up to [`HANDOFF`], yielding the core between looks.
+    /// In lock-step the peer answers within microseconds: a sleep and a wake-up by notification
+    /// cost more than the answer itself, and two processes yielding to each other on one core hand
+    /// it over as coroutines would. Past [`HANDOFF`] (a slow peer, a paced run) it sleeps.
+    pub fn wait_unless(&self, mut ready: impl FnMut() -> bool) -> Result<bool, String> {
+        let t0 = std::time::Instant::now();
+        loop {
+            if ready() {
+                // The notification that came with the sample, taken so that none pile up.
+                self.drain()?;
+                return Ok(true);
+            }
+            if t0.elapsed() >= HANDOFF {
+                return self.wait();
+            }
+            std::thread::yield_now();
+        }
     }
 
     /// Takes the notifications already there without sleeping; true when there were any.

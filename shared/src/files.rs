@@ -61,6 +61,18 @@ const GENERATED_FILE_SYSTEMS: [i64; 4] = [0x9fa0, 0x6265_6572, 0x6462_6720, 0x74
 /// Reads the input file `path` (a `what`: "scenario", "campaign", …) whole, if it is a regular
 /// file of at most `limit` bytes.
 pub fn read_input(path: &Path, what: &str, limit: u64) -> Result<Vec<u8>, InputError> {
+    let file = open_regular(path, what)?;
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(|source| InputError::Io { path: path.into(), source })?;
+    if bytes.len() as u64 > limit {
+        return Err(InputError::TooLarge { path: path.into(), what: what.into(), limit });
+    }
+    Ok(bytes)
+}
+
+/// Opens the input file `path` for reading if it is a regular file (see [`read_input`]): for a
+/// reader that streams it (a recording decoded as it is read).
+pub fn open_regular(path: &Path, what: &str) -> Result<std::fs::File, InputError> {
     use std::os::unix::fs::OpenOptionsExt;
     use std::os::unix::io::AsRawFd;
     let io = |source| InputError::Io { path: path.into(), source };
@@ -80,12 +92,7 @@ pub fn read_input(path: &Path, what: &str, limit: u64) -> Result<Vec<u8>, InputE
     if unsafe { libc::fstatfs(file.as_raw_fd(), &mut fs) } == 0 && GENERATED_FILE_SYSTEMS.contains(&(fs.f_type as i64)) {
         return Err(not_regular("a file of /proc or /sys (made as it is read)"));
     }
-    let mut bytes = Vec::new();
-    file.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(io)?;
-    if bytes.len() as u64 > limit {
-        return Err(InputError::TooLarge { path: path.into(), what: what.into(), limit });
-    }
-    Ok(bytes)
+    Ok(file)
 }
 
 /// [`read_input`] as UTF-8 text.

@@ -34,3 +34,17 @@ macro_rules! say {
         let _ = writeln!(std::io::stderr(), $($arg)*);
     }};
 }
+
+/// `println!` (and, with `raw`, `print!`) that cannot panic: a standard output closed early
+/// (`simbus run … | head -1`) loses what is printed, never the run or the files it wrote.
+#[macro_export]
+macro_rules! tell {
+    (raw $($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}

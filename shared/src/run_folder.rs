@@ -166,7 +166,13 @@ fn foreign(dir: &Path) -> Result<Vec<String>, FolderError> {
         let path = dir.join(&name);
         let Ok(meta) = path.symlink_metadata() else { continue };
         let ok = if name == STATUS && meta.is_dir() {
-            all_entries(&path)?.iter().all(|f| f.ends_with(".json") || f.ends_with(".json.tmp") || f.ends_with(".json.reserve"))
+            // The processes' status files (and their temporaries and disk reserves), regular
+            // files each: a folder or a file of another name in there is a user's.
+            let status = |f: &str| {
+                let stem = f.strip_suffix(".reserve").or_else(|| f.rfind(".tmp").map(|i| &f[..i])).unwrap_or(f);
+                ["plant.json", "controller.json", "monitor.json"].contains(&stem) && path.join(f).symlink_metadata().is_ok_and(|m| m.is_file())
+            };
+            all_entries(&path)?.iter().all(|f| status(f))
         } else {
             meta.is_file() && is_artefact(&name)
         };
@@ -298,6 +304,8 @@ mod tests {
         std::fs::write(d.join("trajectory.csv"), "t_s\n").unwrap();
         std::fs::create_dir(d.join(STATUS)).unwrap();
         std::fs::write(d.join(STATUS).join("plant.json"), "{}").unwrap();
+        std::fs::write(d.join(STATUS).join("controller.json.tmp4242"), "{}").unwrap();
+        std::fs::write(d.join(STATUS).join("monitor.json.reserve"), "").unwrap();
         for f in ["recording.rrd", "recording.2.rrd", "monitor.1.json", "summary.json.tmp", SCENARIO, "controller.log"] {
             std::fs::write(d.join(f), "x").unwrap();
         }
@@ -306,6 +314,18 @@ mod tests {
         // Not while the run still flies into it (the hostile session's two runs in one folder).
         let e = claim(&d, true, &[], |id| id == "r1").unwrap_err().to_string();
         assert!(e.contains("run r1 is still flying") && d.join("trajectory.csv").exists(), "{e}");
+        // A user's file, or a folder named like a status file, in `status/` is not the run's.
+        for users in ["notes.json", "photos.json/holiday.jpg"] {
+            let f = d.join(STATUS).join(users);
+            std::fs::create_dir_all(f.parent().unwrap()).unwrap();
+            std::fs::write(&f, "mine").unwrap();
+            let e = claim(&d, true, &[], |_| false).unwrap_err().to_string();
+            assert!(e.contains("status/") && std::fs::read_to_string(&f).unwrap() == "mine", "{e}");
+            std::fs::remove_file(&f).unwrap();
+            if users.contains('/') {
+                std::fs::remove_dir(f.parent().unwrap()).unwrap();
+            }
+        }
         claim(&d, true, &[], |_| false).unwrap();
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
     }

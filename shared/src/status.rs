@@ -42,6 +42,7 @@ impl ProcessStatus {
     /// up first, so that a full disk still takes it.
     pub fn write(&self, path: Option<&Path>) -> std::io::Result<()> {
         let Some(path) = path else { return Ok(()) };
+        check_folder(path)?;
         match self {
             ProcessStatus::Starting => reserve(path),
             ProcessStatus::Ready => {}
@@ -62,11 +63,24 @@ pub const RESERVE_BYTES: usize = 64 << 10;
 
 static RESERVE: std::sync::Mutex<Option<std::path::PathBuf>> = std::sync::Mutex::new(None);
 
+/// The folder a status file goes in (the run folder's `status/`, which simbus makes) must be
+/// one: a link planted in its place would have every process write where it leads.
+fn check_folder(status: &Path) -> std::io::Result<()> {
+    let Some(folder) = status.parent().filter(|f| !f.as_os_str().is_empty()) else { return Ok(()) };
+    match std::fs::symlink_metadata(folder) {
+        Ok(m) if m.file_type().is_symlink() => Err(std::io::Error::other(format!("{}: is a symbolic link; a process writes its status into no folder a link leads to (remove it)", folder.display()))),
+        _ => Ok(()),
+    }
+}
+
 /// Keeps [`RESERVE_BYTES`] of the disk for this process's last words: a file beside its status
 /// (`<status>.reserve`), written now, removed by [`release_reserve`] just before the process
 /// writes what it must write even on a full disk. A full disk then still gets the reason of the
 /// process that found it full, and the plant's summary.
 pub fn reserve(status: &Path) {
+    if check_folder(status).is_err() {
+        return;
+    }
     let mut path = status.as_os_str().to_owned();
     path.push(".reserve");
     let path = std::path::PathBuf::from(path);

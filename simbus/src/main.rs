@@ -239,7 +239,7 @@ fn main() -> ExitCode {
     match dispatch(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("simbus: error: {e:#}");
+            simbus_shared::say!("simbus: error: {e:#}");
             ExitCode::from(RunExit::Refused.code())
         }
     }
@@ -271,7 +271,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             let p = sim::Prepared::load(&scenario)?;
             let d = simbus::design::design(&p);
             d.write(&out)?;
-            println!("{} of {} points designed in {:.2} s; written to {}", d.points.len(), d.schedule.points.len(), d.design_time_s, out.display());
+            simbus_shared::tell!("{} of {} points designed in {:.2} s; written to {}", d.points.len(), d.schedule.points.len(), d.design_time_s, out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Check(CheckCommand::Model { files }) => Ok(check_models(&files)),
@@ -290,11 +290,11 @@ fn check_models(files: &[PathBuf]) -> ExitCode {
     for file in files {
         match simbus::check::model(file) {
             Ok(c) => {
-                print!("{}", c.text);
+                simbus_shared::tell!(raw "{}", c.text);
                 failed |= !c.passed;
             }
             Err(e) => {
-                eprintln!("simbus: error: {e}");
+                simbus_shared::say!("simbus: error: {e}");
                 refused = true;
             }
         }
@@ -323,20 +323,20 @@ fn clean_bus(mut run_ids: Vec<String>, prefix: Option<String>, force: bool) -> R
     let mut left = false;
     for id in &run_ids {
         if bus::run_resources(id).is_empty() {
-            eprintln!("run {id}: nothing on the bus to remove");
+            simbus_shared::say!("run {id}: nothing on the bus to remove");
             continue;
         }
         match bus::remove_run_resources(id) {
-            Ok(()) => eprintln!("removed the bus resources of run {id}"),
+            Ok(()) => simbus_shared::say!("removed the bus resources of run {id}"),
             Err(e) => {
-                eprintln!("simbus clean-bus: {e}");
+                simbus_shared::say!("simbus clean-bus: {e}");
                 left = true;
             }
         }
     }
     let swept = bus::sweep_stale_locks();
     if swept > 0 {
-        eprintln!("removed {swept} lock file(s) of runs long gone");
+        simbus_shared::say!("removed {swept} lock file(s) of runs long gone");
     }
     Ok(if left { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }
@@ -378,14 +378,14 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
     let stop = stop_flag()?;
     let ended = run(&o, &stop)?;
     match (&ended.summary, a.json) {
-        (Some(s), true) => println!("{}", serde_json::to_string_pretty(s)?),
-        (Some(s), false) => print!("{}", simbus::brief::run_block(s, &ended.out, ended.exit, ended.message.as_deref())),
+        (Some(s), true) => simbus_shared::tell!("{}", serde_json::to_string_pretty(s)?),
+        (Some(s), false) => simbus_shared::tell!(raw "{}", simbus::brief::run_block(s, &ended.out, ended.exit, ended.message.as_deref())),
         (None, _) => {}
     }
     // The last line is how the run went: its failure's message, or the summary's outcome.
     match (&ended.message, &ended.summary) {
-        (Some(m), _) => eprintln!("simbus: {m}"),
-        (None, Some(s)) => eprintln!("simbus: {}", s.outcome()),
+        (Some(m), _) => simbus_shared::say!("simbus: {m}"),
+        (None, Some(s)) => simbus_shared::say!("simbus: {}", s.outcome()),
         (None, None) => {}
     }
     Ok(ExitCode::from(ended.exit.code()))
@@ -394,14 +394,14 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
 fn plan_command(a: PlanArgs) -> Result<ExitCode> {
     let c = Campaign::load(&a.campaign)?;
     let Some(out) = a.out else {
-        println!("{}: {} cases ({} controllers × {} parameter sets)", c.file.name, c.cases.len(), c.file.controllers.len(), c.cases.len() / c.file.controllers.len());
+        simbus_shared::tell!("{}: {} cases ({} controllers × {} parameter sets)", c.file.name, c.cases.len(), c.file.controllers.len(), c.cases.len() / c.file.controllers.len());
         for (i, case) in c.cases.iter().enumerate() {
-            println!("{i} {}", case.id);
+            simbus_shared::tell!("{i} {}", case.id);
         }
         return Ok(ExitCode::SUCCESS);
     };
     let dir = campaign::plan_folder(&c, &out, a.flight.flight())?;
-    println!("{}: {} cases planned into {} (fly case i with: simbus run-case {} i)", c.file.name, c.cases.len(), dir.display(), dir.display());
+    simbus_shared::tell!("{}: {} cases planned into {} (fly case i with: simbus run-case {} i)", c.file.name, c.cases.len(), dir.display(), dir.display());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -413,23 +413,23 @@ fn run_case_command(a: RunCaseArgs) -> Result<ExitCode> {
     let host = Host::binaries(None);
     match case::fly(&dir, &plan, a.index, &host, &Schedules::default(), &stop)? {
         CaseEnd::Finished(r) => {
-            eprintln!("case {id}: {} ({})", r.exit.name(), CampaignPlan::case_dir(&dir, &plan.cases[a.index]).display());
+            simbus_shared::say!("case {id}: {} ({})", r.exit.name(), CampaignPlan::case_dir(&dir, &plan.cases[a.index]).display());
             Ok(ExitCode::SUCCESS)
         }
         CaseEnd::AlreadyFinished => {
-            eprintln!("case {id}: finished before, not flown again");
+            simbus_shared::say!("case {id}: finished before, not flown again");
             Ok(ExitCode::SUCCESS)
         }
         CaseEnd::Stopped => {
-            eprintln!("case {id}: stopped before it finished");
+            simbus_shared::say!("case {id}: stopped before it finished");
             Ok(ExitCode::from(RunExit::Interrupted.code()))
         }
         CaseEnd::Busy => {
-            eprintln!("case {id}: another process is flying it (it holds {}); nothing done here", dir.join("claims").join(format!("{id}.lock")).display());
+            simbus_shared::say!("case {id}: another process is flying it (it holds {}); nothing done here", dir.join("claims").join(format!("{id}.lock")).display());
             Ok(ExitCode::from(BUSY))
         }
         CaseEnd::Failed(f) => {
-            eprintln!("case {id} failed: {}{}", f.error, f.log.map_or(String::new(), |l| format!("; log: {l}")));
+            simbus_shared::say!("case {id} failed: {}{}", f.error, f.log.map_or(String::new(), |l| format!("; log: {l}")));
             Ok(ExitCode::from(1))
         }
     }
@@ -466,7 +466,7 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
     let m = &done.meta;
     if let (true, Some(r)) = (done.flew, &m.last_run) {
         let at = r.jobs.map_or(String::new(), |j| format!(" at {j} jobs"));
-        eprintln!(
+        simbus_shared::say!(
             "{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}",
             m.campaign.name,
             m.finished,
@@ -489,9 +489,9 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
 fn report_gathered(dir: &std::path::Path, m: &campaign::CampaignMeta) -> Result<ExitCode> {
     if m.finished > 0 {
         simbus_report::cli::run(simbus_report::cli::Command::Campaign { dir: dir.to_path_buf() })?;
-        println!("{}: {} of {} cases finished", m.campaign.name, m.finished, m.cases);
-        print!("{}", simbus_report::campaign::headline(dir)?);
-        println!(
+        simbus_shared::tell!("{}: {} of {} cases finished", m.campaign.name, m.finished, m.cases);
+        simbus_shared::tell!(raw "{}", simbus_report::campaign::headline(dir)?);
+        simbus_shared::tell!(
             "  table     {}
   report    {}",
             dir.join("campaign.csv").display(),
@@ -499,16 +499,16 @@ fn report_gathered(dir: &std::path::Path, m: &campaign::CampaignMeta) -> Result<
         );
     }
     for f in &m.failed {
-        eprintln!("failed: {}: {}{}", f.case, f.error, f.log.as_ref().map_or(String::new(), |l| format!("; log: {l}")));
+        simbus_shared::say!("failed: {}: {}{}", f.case, f.error, f.log.as_ref().map_or(String::new(), |l| format!("; log: {l}")));
     }
     if !m.missing.is_empty() {
         let shown: Vec<&str> = m.missing.iter().take(10).map(String::as_str).collect();
         let more = if m.missing.len() > shown.len() { format!(" and {} more", m.missing.len() - shown.len()) } else { String::new() };
-        eprintln!("missing (not flown or stopped): {}{more}", shown.join(", "));
+        simbus_shared::say!("missing (not flown or stopped): {}{more}", shown.join(", "));
     }
     if m.finished == m.cases {
         return Ok(ExitCode::SUCCESS);
     }
-    eprintln!("{} of {} cases finished, {} failed, {} missing; run the campaign again to fly the rest", m.finished, m.cases, m.failed.len(), m.missing.len());
+    simbus_shared::say!("{} of {} cases finished, {} failed, {} missing; run the campaign again to fly the rest", m.finished, m.cases, m.failed.len(), m.missing.len());
     Ok(ExitCode::from(1))
 }

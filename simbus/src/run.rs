@@ -272,13 +272,13 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
     };
     // The first line a person (and a test) sees: which run, where.
     match &o.log {
-        None => eprintln!("run {} → {}", r.run_id, r.out.display()),
+        None => simbus_shared::say!("run {} → {}", r.run_id, r.out.display()),
         Some(_) => t.note(&format!("run {} → {}", r.run_id, r.out.display())),
     }
     for v in o.viewers.iter().flat_map(|v| v.split(',')) {
         // A bad port is the monitor's to refuse, with its reason.
         if let Ok(Some(port)) = simbus_shared::viewer::web_port(v) {
-            eprintln!("web viewer: {} (served by the monitor on localhost; forward ports {port} and {} to watch from elsewhere)", simbus_shared::viewer::web_url(port), port + 1);
+            simbus_shared::say!("web viewer: {} (served by the monitor on localhost; forward ports {port} and {} to watch from elsewhere)", simbus_shared::viewer::web_url(port), port + 1);
         }
     }
     let started = std::time::Instant::now();

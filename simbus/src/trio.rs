@@ -69,7 +69,7 @@ impl TrioOptions {
     /// A message of the launcher's, to its log or the terminal.
     pub fn note(&self, message: &str) {
         match &self.log {
-            None => eprintln!("simbus: {message}"),
+            None => simbus_shared::say!("simbus: {message}"),
             Some(path) => {
                 use std::io::Write;
                 if let Ok(mut f) = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().create(true).append(true), path) {
@@ -701,7 +701,8 @@ pub(crate) fn rewrite_summary(o: &TrioOptions, s: &mut Summary) {
 
 /// Rows of a trajectory.csv (its lines but the header; none when there is no file).
 fn csv_rows(path: &Path) -> u64 {
-    std::fs::read(path).map_or(0, |b| (b.iter().filter(|&&c| c == b'\n').count() as u64).saturating_sub(1))
+    // A regular file only: a FIFO planted in its place would block the launcher past SIGTERM.
+    simbus_shared::files::read_input(path, "trajectory", u64::MAX).map_or(0, |b| (b.iter().filter(|&&c| c == b'\n').count() as u64).saturating_sub(1))
 }
 
 /// Rows the run's monitors reported writing (`monitor.json`, `monitor.N.json`), for a run that
@@ -741,6 +742,11 @@ fn recording_defect(out: &Path, rows: u64, ticks: u64, no_trajectory: bool) -> O
     }
     let reports: Vec<MonitorReport> = MonitorReport::file_names().map(|f| out.join(f)).take_while(|p| p.exists()).filter_map(|p| MonitorReport::read(&p).ok()).collect();
     let trajectory = out.join("trajectory.csv").display().to_string();
+    if let Ok(m) = std::fs::symlink_metadata(out.join("trajectory.csv")) {
+        if !m.is_file() {
+            return Some(format!("{trajectory} is not a regular file"));
+        }
+    }
     for (i, r) in reports.iter().enumerate() {
         for f in &r.files {
             // The trajectory grows with each monitor that rejoins it: the last one's size is its own.

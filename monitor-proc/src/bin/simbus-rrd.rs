@@ -64,39 +64,39 @@ fn run(cli: Cli) -> Result<bool> {
             }
             let c = compare(&rec, &run_dir.join("trajectory.csv"))?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&c)?);
+                simbus_shared::tell!("{}", serde_json::to_string_pretty(&c)?);
             } else {
                 let files: Vec<String> = rec.files.iter().map(|f| f.display().to_string()).collect();
-                println!("recording     {}", files.join(", "));
-                println!(
+                simbus_shared::tell!("recording     {}", files.join(", "));
+                simbus_shared::tell!(
                     "signals       {} ({} missing{})",
                     c.signals,
                     c.missing_entities.len(),
                     if c.missing_entities.is_empty() { String::new() } else { format!(": {}", c.missing_entities.join(", ")) }
                 );
-                println!("rows          csv {}, recorded {}–{} per signal", c.csv_rows, c.recorded_rows_min, c.recorded_rows_max);
-                println!(
+                simbus_shared::tell!("rows          csv {}, recorded {}–{} per signal", c.csv_rows, c.recorded_rows_min, c.recorded_rows_max);
+                simbus_shared::tell!(
                     "values        {} compared, {} different (worst relative {:.1e}{})",
                     c.values_compared,
                     c.values_different,
                     c.worst_relative_difference,
                     if c.worst_signal.is_empty() { String::new() } else { format!(", {}", c.worst_signal) }
                 );
-                println!("events        {}", c.events);
-                println!("{}", if c.ok() { "OK: the recording equals trajectory.csv" } else { "DIFFERENT" });
+                simbus_shared::tell!("events        {}", c.events);
+                simbus_shared::tell!("{}", if c.ok() { "OK: the recording equals trajectory.csv" } else { "DIFFERENT" });
             }
             Ok(c.ok())
         }
         Command::Recordings { files } => {
             for r in monitor_proc::readback::list(&files)? {
-                println!("{} {} {}", r.id, r.ticks, r.name.as_deref().unwrap_or(""));
+                simbus_shared::tell!("{} {} {}", r.id, r.ticks, r.name.as_deref().unwrap_or(""));
             }
             Ok(true)
         }
         Command::Events { run_dir } => {
             let rec = Recording::read(&Recording::files_in(&run_dir)?, own_recording(&run_dir)?.as_deref())?;
             for (entity, tick, text) in &rec.events {
-                println!("{tick:>7}  {entity:<16} {text}");
+                simbus_shared::tell!("{tick:>7}  {entity:<16} {text}");
             }
             Ok(true)
         }

@@ -69,12 +69,37 @@ fn iceoryx2_suffixes(cfg: &Config) -> Vec<String> {
     suffixes
 }
 
-/// Whether `name` is a file iceoryx2 makes for the run of `prefix`: the prefix, then only what
-/// its names hold (hex digits, decimal ids, `_`, `.`, lower-case words), ending in one of its
-/// suffixes. A user's `sb<run id>_notes.txt` is not one.
+/// Whether `name` is a file iceoryx2 makes for the run of `prefix`, by the shapes its names
+/// take: the prefix, then a service's or a node's id — 40 hex digits (a service's hash) or a
+/// decimal number (a node's or a port's id) — then what iceoryx2 adds to it, ending in one of
+/// its suffixes:
+///
+/// ```text
+/// <hash>_<port>[_<port>].{data,dynamic,event_mgmt,connection,…}   (shared memory)
+/// <hash>_node.<version>.global_mgmt                                (shared memory)
+/// <hash>.{service,service_tag}   <id>.{event,port_tag,node_monitor…}   node.details
+/// ```
+///
+/// A user's `sb<run id>_notes.txt`, `sb<run id>_mybackup.connection` or
+/// `sb<run id>_photo.node_monitor` is none of them.
 fn made_by_iceoryx2(name: &str, prefix: &str, suffixes: &[String]) -> bool {
-    name.strip_prefix(prefix)
-        .is_some_and(|rest| rest.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_' || b == b'.') && suffixes.iter().any(|s| rest.len() > s.len() && rest.ends_with(s.as_str())))
+    let Some(rest) = name.strip_prefix(prefix) else { return false };
+    if rest == "node.details" {
+        return true;
+    }
+    let Some(suffix) = suffixes.iter().filter(|s| rest.len() > s.len() && rest.ends_with(s.as_str())).max_by_key(|s| s.len()) else { return false };
+    let stem = &rest[..rest.len() - suffix.len()];
+    let hex40 = |t: &str| t.len() == 40 && t.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b));
+    let decimal = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+    let mut parts = stem.split('_');
+    let first = parts.next().unwrap_or("");
+    let tail: Vec<&str> = parts.collect();
+    if hex40(first) {
+        // `<hash>`, `<hash>_<port>…`, or the global management segment `<hash>_node.<version>`.
+        let version = tail.first().and_then(|t| t.strip_prefix("node.")).is_some_and(|v| [v].into_iter().chain(tail[1..].iter().copied()).all(|t| t.split('.').all(decimal)));
+        return tail.iter().all(|t| decimal(t)) || version;
+    }
+    decimal(first) && tail.is_empty()
 }
 
 /// A run's files as they are on the machine: what iceoryx2 made for it (removable once its
@@ -113,8 +138,10 @@ pub fn run_files(run_id: &str) -> RunFiles {
         files.foreign.push(folder);
     }
     let lock = lock_path(run_id);
-    if std::fs::symlink_metadata(&lock).is_ok_and(|m| m.is_file()) {
-        files.made.push(lock);
+    match std::fs::symlink_metadata(&lock) {
+        Ok(m) if m.is_file() && m.len() == 0 => files.made.push(lock),
+        Ok(_) => files.foreign.push(lock),
+        Err(_) => {}
     }
     files
 }
@@ -224,8 +251,9 @@ pub fn sweep_stale_locks() -> usize {
         if !flock(&file, libc::LOCK_EX | libc::LOCK_NB) {
             continue; // held: a live run
         }
+        // Ours are empty: a lock file with something in it is a user's.
         let files = run_files(&id);
-        if files.made.len() == 1 && files.foreign.is_empty() && std::fs::remove_file(e.path()).is_ok() {
+        if e.metadata().is_ok_and(|m| m.len() == 0) && files.made.len() == 1 && files.foreign.is_empty() && std::fs::remove_file(e.path()).is_ok() {
             swept += 1;
         }
     }
@@ -431,9 +459,13 @@ mod tests {
         std::fs::create_dir_all(root()).unwrap();
         let stale = root().join("domain-test-stale.lock");
         std::fs::write(&stale, "").unwrap();
+        let users = root().join("domain-test-users.lock");
+        std::fs::write(&users, "my notes").unwrap();
         let held = RunHold::take("domain-test-held").unwrap();
         sweep_stale_locks();
         assert!(!stale.exists());
+        assert_eq!(std::fs::read_to_string(&users).unwrap(), "my notes", "a lock file with something in it is not ours");
+        std::fs::remove_file(&users).unwrap();
         assert!(root().join("domain-test-held.lock").exists());
         assert!(RunHold::held("domain-test-held"));
         drop(held);
@@ -452,7 +484,25 @@ mod tests {
         ] {
             assert!(made_by_iceoryx2(ours, "sbr1_", &s), "{ours}");
         }
-        for users in ["sbr1_notes.txt", "sbr1_.data", "sbr1_My.data", "sbr2_0354.data", "sbr1_x.data.bak", "sbr1_a b.data"] {
+        for ours in [
+            "sbr1_316913088628797824819624159401.event",
+            "sbr1_775328b64722b7f65c9f8309970488a6beebdd45.service",
+            "sbr1_b9fc73e5c1f646968758453273c6c65cb372831b_158456763618682140202511640745_237684926114531339158316656809.connection",
+        ] {
+            assert!(made_by_iceoryx2(ours, "sbr1_", &s), "{ours}");
+        }
+        for users in [
+            "sbr1_notes.txt",
+            "sbr1_.data",
+            "sbr1_My.data",
+            "sbr2_0354.data",
+            "sbr1_x.data.bak",
+            "sbr1_a b.data",
+            "sbr1_mybackup.connection",
+            "sbr1_photo.node_monitor",
+            "sbr1_mydata.service_tag",
+            "sbr1_0354a209029e7d094a819e2d4030ea331e6caaf0_x.data",
+        ] {
             assert!(!made_by_iceoryx2(users, "sbr1_", &s), "{users}");
         }
     }

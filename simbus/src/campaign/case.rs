@@ -143,7 +143,7 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, index: usize, host: &Host, schedules
             return Ok(CaseEnd::AlreadyFinished);
         }
         let aside = set_aside(&folder, "incomplete")?;
-        eprintln!("case {}: finished before, but {} gone; its folder kept as {} and the case flown again", case.id, missing.join(", "), aside.display());
+        simbus_shared::say!("case {}: finished before, but {} gone; its folder kept as {} and the case flown again", case.id, missing.join(", "), aside.display());
     }
     prepare_folder(dir, &folder)?;
     let started = Instant::now();
@@ -186,7 +186,7 @@ fn prepare_folder(_dir: &Path, folder: &Path) -> Result<()> {
         let foreign = std::fs::read_dir(folder)?.flatten().any(|e| !CASE_FILES.contains(&e.file_name().to_string_lossy().as_ref()) && !e.file_name().to_string_lossy().ends_with(".tmp"));
         if foreign {
             let aside = set_aside(folder, "kept")?;
-            eprintln!("{}: holds files no flight writes; kept as {} and the case flown again", folder.display(), aside.display());
+            simbus_shared::say!("{}: holds files no flight writes; kept as {} and the case flown again", folder.display(), aside.display());
         } else {
             std::fs::remove_dir_all(folder).with_context(|| format!("clearing the interrupted case {}", folder.display()))?;
         }
@@ -260,7 +260,7 @@ fn set_aside_unreadable(dir: &Path) -> Result<()> {
     }
     let Err(why) = CaseRecord::read(&record) else { return Ok(()) };
     let aside = set_aside(dir, "unreadable")?;
-    eprintln!("unreadable case record: {why}; kept as {} and the case flown again", aside.display());
+    simbus_shared::say!("unreadable case record: {why}; kept as {} and the case flown again", aside.display());
     Ok(())
 }
 

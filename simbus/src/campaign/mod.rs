@@ -154,7 +154,7 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
     let todo: Vec<usize> = plan.cases.iter().filter(|k| case::finished(&dir, k).is_none()).map(|k| k.index).collect();
     let finished_before = plan.cases.len() - todo.len();
     if todo.is_empty() {
-        eprintln!("all {} cases finished before: nothing to fly", plan.cases.len());
+        simbus_shared::say!("all {} cases finished before: nothing to fly", plan.cases.len());
     }
     let web = match opt.web_port {
         Some(port) if !todo.is_empty() => Some(serve_web(opt, port, &dir)?),
@@ -197,7 +197,7 @@ fn serve_web(opt: &Options, port: u16, dir: &Path) -> Result<viewer::WebViewer> 
         None => crate::trio::bin_dir()?,
     };
     let web = viewer::WebViewer::start(&bin, port, dir)?;
-    eprintln!(
+    simbus_shared::say!(
         "web viewer: {} (one for the campaign, each case its own recording; served on localhost until the campaign ends; forward ports {port} and {} to watch from elsewhere)",
         web.url(),
         port + 1

@@ -19,7 +19,7 @@ pub fn bar(plan: &CampaignPlan, finished_before: usize) -> Bar {
     bar.set_prefix(plan.campaign.name.clone());
     bar.set_position(finished_before as u64);
     if finished_before > 0 {
-        eprintln!("{finished_before} of {total} cases already finished: skipped");
+        simbus_shared::say!("{finished_before} of {total} cases already finished: skipped");
     }
     bar.reset_eta();
     let lines = bar.is_hidden();
@@ -30,12 +30,12 @@ impl Bar {
     pub fn case_done(&self, id: &str) {
         self.bar.inc(1);
         if self.lines {
-            eprintln!("[{}/{}] {id} done, ETA {:.0} s", self.bar.position(), self.total, self.bar.eta().as_secs_f64());
+            simbus_shared::say!("[{}/{}] {id} done, ETA {:.0} s", self.bar.position(), self.total, self.bar.eta().as_secs_f64());
         }
     }
 
     pub fn case_failed(&self, id: &str, error: &str) {
-        self.bar.suspend(|| eprintln!("case {id} failed: {error}"));
+        self.bar.suspend(|| simbus_shared::say!("case {id} failed: {error}"));
     }
 
     /// What an engine that queues its cases elsewhere (Slurm) reports besides the cases done.
@@ -45,7 +45,7 @@ impl Bar {
 
     /// A message above the bar.
     pub fn note(&self, line: &str) {
-        self.bar.suspend(|| eprintln!("{line}"));
+        self.bar.suspend(|| simbus_shared::say!("{line}"));
     }
 
     pub fn end(&self, interrupted: bool) {

@@ -259,7 +259,7 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], opt: &Options, bin: 
     let bin = std::fs::canonicalize(&bin).with_context(|| format!("the trio's binaries {}", bin.display()))?;
     let exe = check(plan, &bin)?;
     if dir.starts_with("/tmp") || dir.starts_with("/dev/shm") {
-        eprintln!("note: {} is on a filesystem most clusters keep per node: put campaigns on one every node sees", dir.display());
+        simbus_shared::say!("note: {} is on a filesystem most clusters keep per node: put campaigns on one every node sees", dir.display());
     }
     std::fs::create_dir_all(dir.join("slurm"))?;
     let script = write_task_script(dir, &exe, &bin)?;
@@ -267,7 +267,7 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], opt: &Options, bin: 
     let mut tasks = submit(dir, plan, todo, opt, &script)?;
     let mut ids: Vec<String> = tasks.iter().map(|t| t.job.clone()).collect();
     ids.dedup();
-    eprintln!("submitted {} cases as Slurm job {} (logs: {})", todo.len(), ids.join(", "), dir.join("slurm").display());
+    simbus_shared::say!("submitted {} cases as Slurm job {} (logs: {})", todo.len(), ids.join(", "), dir.join("slurm").display());
     let bar = progress::bar(plan, plan.cases.len() - todo.len());
     let flown = Flown::default();
     let result = Wait { dir, plan, ids: &ids, submitted_at, bar: &bar, flown: &flown }.run(&mut tasks, stop);
