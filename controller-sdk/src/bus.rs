@@ -251,7 +251,7 @@ const ECHO_WAIT: Duration = Duration::from_millis(100);
 /// guess.
 fn restore(controller: &mut dyn Controller, c: &Checkpoint) -> Result<()> {
     let mut r = Reader::new(&c.bytes);
-    guarded("restore", || controller.restore(&mut r))?.and_then(|()| r.finish()).map_err(|e| anyhow!("the checkpoint of tick {}: {e}", c.header.tick))
+    guarded(|| "restore".into(), || controller.restore(&mut r))?.and_then(|()| r.finish()).map_err(|e| anyhow!("the checkpoint of tick {}: {e}", c.header.tick))
 }
 
 /// Acts out the process fault the plant passes on at tick `k` (a restarted process skips the
@@ -296,10 +296,11 @@ fn failed(error: anyhow::Error) -> Failure {
 
 /// Calls the controller's own code, turning a panic into an error that names the call (the
 /// panic's message is on stderr too, from the default hook).
-fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T> {
+/// `f`, a panic in it an error naming `what` — made only then: the loop calls this twice a tick.
+fn guarded<T>(what: impl FnOnce() -> String, f: impl FnOnce() -> T) -> Result<T> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
         let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "a panic".into());
-        anyhow!("{what} panicked: {msg}")
+        anyhow!("{} panicked: {msg}", what())
     })
 }
 
@@ -318,8 +319,8 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
         let exit = if error.downcast_ref::<bus::JoinError>().is_some_and(|e| matches!(e, bus::JoinError::OtherProtocol { .. })) { RunExit::ProtocolMismatch } else { RunExit::Refused };
         Failure { exit, error }
     };
-    let tag = guarded("name", || controller.name()).map_err(refused)?;
-    let telemetry = guarded("telemetry", || controller.telemetry()).map_err(refused)?;
+    let tag = guarded(|| "name".into(), || controller.name()).map_err(refused)?;
+    let telemetry = guarded(|| "telemetry".into(), || controller.telemetry()).map_err(refused)?;
     check_controller_name(&tag).map_err(|e| refused(anyhow!("{e}")))?;
     check_telemetry(&telemetry).map_err(|e| refused(anyhow!("{tag}: {e}")))?;
     let run = bus::run_number(&o.run_id);
@@ -340,7 +341,7 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
         if bus::terminated() {
             return Ok(End::Stopped);
         }
-        waiter.wait().map_err(|e| Failure { exit: stage(*answered), error: anyhow!("waiting for the plant: {e}") })?;
+        waiter.wait_unless(|| ports.states.has_samples().unwrap_or(true)).map_err(|e| Failure { exit: stage(*answered), error: anyhow!("waiting for the plant: {e}") })?;
         // A monitor or plant that subscribed since gets the declaration from the history now.
         let _ = ports.info_pub.update_connections();
         let Some(st) = ports.latest(run, &tag)? else {
@@ -370,14 +371,14 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
         let first = *at.first_tick.get_or_insert(k);
         act(ProcessFault::of(&st).map_err(|e| fail(e.into(), *answered))?, k, first, o, &tag);
         values.fill(f64::NAN);
-        let command = guarded(&format!("step (tick {k})"), || controller.step(&st.observation, &mut values)).map_err(failed)?;
+        let command = guarded(|| format!("step (tick {k})"), || controller.step(&st.observation, &mut values)).map_err(failed)?;
         let mut header = Header::new(run, my_epoch, k);
         if let Some(p) = o.protocol {
             header.protocol = p;
         }
         // The checkpoint first: the plant takes it when the command comes.
         let mut w = Writer::new();
-        guarded(&format!("save (tick {k})"), || controller.save(&mut w)).and_then(|r| r.map_err(|e| anyhow!("{tag}: saving its state at tick {k}: {e}"))).map_err(failed)?;
+        guarded(|| format!("save (tick {k})"), || controller.save(&mut w)).and_then(|r| r.map_err(|e| anyhow!("{tag}: saving its state at tick {k}: {e}"))).map_err(failed)?;
         bus::send_checkpoint(&ports.checkpoint_pub, header, w.bytes()).map_err(|e| failed(anyhow!("tick {k}: {e}")))?;
         let flags = CheckpointFlags { cold_join: at.joined_cold }.bits();
         let msg = ControlCommand { header, flags, _pad: 0, command: WireCommand::of(&command), telemetry: Telemetry::new(layout, &values) };
