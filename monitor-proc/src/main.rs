@@ -393,8 +393,11 @@ impl Monitor {
         let mut files: Vec<simbus_shared::summary::WrittenFile> = Vec::new();
         let trajectory = self.cli.out.join("trajectory.csv");
         for path in self.csv.as_ref().map(|_| trajectory.display().to_string()).into_iter().chain(recording_files.iter().cloned()) {
-            if let Ok(m) = std::fs::metadata(&path) {
-                files.push(simbus_shared::summary::WrittenFile { path, bytes: m.len() });
+            match std::fs::metadata(&path) {
+                Ok(m) => files.push(simbus_shared::summary::WrittenFile { path, bytes: m.len() }),
+                // Written into, then removed (or moved) while the run flew: what was recorded
+                // is not where the run says it is.
+                Err(e) => bail!("{path}: gone at the run's end ({e}): removed or moved while the run flew; what was recorded there is lost"),
             }
         }
         let report = MonitorReport {

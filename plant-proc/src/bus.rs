@@ -321,13 +321,18 @@ impl<'w> BusLink<'w> {
         self.log.push(line);
     }
 
-    /// A paced run sleeps until tick `t_s` is due on the wall clock.
+    /// A paced run sleeps until tick `t_s` is due on the wall clock — in slices of at most
+    /// [`bus::POLL`], so that SIGTERM is seen at once however slow the pace (a tick can be due
+    /// minutes later), and the run ends with its summary.
     fn pace(&mut self, t_s: f64) {
         let Some(pace) = self.policy.pace else { return };
         let start = *self.waits.started.get_or_insert_with(Instant::now);
         let due = simbus_shared::args::duration(t_s / pace + self.waits.frozen_s);
-        if let Some(rest) = due.checked_sub(start.elapsed()) {
-            std::thread::sleep(rest);
+        while let Some(rest) = due.checked_sub(start.elapsed()).filter(|r| !r.is_zero()) {
+            if bus::terminated() {
+                return;
+            }
+            std::thread::sleep(rest.min(bus::POLL));
         }
     }
 

@@ -418,7 +418,10 @@ impl<'a> Trio<'a> {
                     m.pending = Some((Instant::now() + simbus_shared::args::duration(after_s), vec!["--rejoin".into(), "--faults-done-through".into(), tick.to_string()]));
                 }
             }
-            _ if status.success() || m.restarts >= self.o.max_restarts => {
+            // A monitor that left cleanly while the plant flies on, without having seen the
+            // run's end (stopped by someone's SIGTERM), is restarted as a crashed one is: the
+            // rest of the run is to be recorded.
+            _ if status.success() && !left_early(&self.o.out) || m.restarts >= self.o.max_restarts => {
                 if !status.success() {
                     self.o.note(&format!("the monitor ended ({}); not restarting", describe(status)));
                 }
@@ -488,20 +491,27 @@ impl<'a> Trio<'a> {
     }
 
     /// Restarts that are due.
-    fn restart_due(&mut self) -> Result<()> {
+    /// Starts the restarts that are due; one that cannot start (its binary gone, its log a
+    /// planted link) ends the run as that process's failure, with why.
+    fn restart_due(&mut self) -> Option<Ended> {
+        let failed = |process: &'static str, e: anyhow::Error| Ended { exit: RunExit::ProcessFailed, process, reason: format!("its restart could not start: {e:#}") };
         if let Some((at, extra)) = self.monitor.pending.clone() {
             if Instant::now() >= at {
                 self.monitor.pending = None;
-                self.start_monitor(&extra)?;
+                if let Err(e) = self.start_monitor(&extra) {
+                    return Some(failed("monitor", e));
+                }
             }
         }
         if let Some((at, extra)) = self.controller.pending.clone() {
             if Instant::now() >= at {
                 self.controller.pending = None;
-                self.start_controller(&extra)?;
+                if let Err(e) = self.start_controller(&extra) {
+                    return Some(failed("controller", e));
+                }
             }
         }
-        Ok(())
+        None
     }
 
     /// Until the plant exits: restarts as needed. A controller or monitor that ends the run (it
@@ -530,7 +540,9 @@ impl<'a> Trio<'a> {
                     }
                 }
             }
-            self.restart_due()?;
+            if let Some(end) = self.restart_due() {
+                return Ok(Supervised::PeerEnded(end));
+            }
             std::thread::sleep(LOOK);
         }
     }
@@ -699,6 +711,13 @@ pub(crate) fn rewrite_summary(o: &TrioOptions, s: &mut Summary) {
     }
 }
 
+/// Whether the last monitor to report left before the run's end (its report says it never saw
+/// the end marker).
+fn left_early(out: &Path) -> bool {
+    let last = MonitorReport::file_names().map(|f| out.join(f)).take_while(|p| p.exists()).last();
+    last.and_then(|p| MonitorReport::read(&p).ok()).is_some_and(|r| !r.saw_end)
+}
+
 /// Rows of a trajectory.csv (its lines but the header; none when there is no file).
 fn csv_rows(path: &Path) -> u64 {
     // A regular file only: a FIFO planted in its place would block the launcher past SIGTERM.
@@ -741,6 +760,15 @@ fn recording_defect(out: &Path, rows: u64, ticks: u64, no_trajectory: bool) -> O
         return Some(format!("trajectory.csv holds {rows} rows for the {ticks} ticks flown"));
     }
     let reports: Vec<MonitorReport> = MonitorReport::file_names().map(|f| out.join(f)).take_while(|p| p.exists()).filter_map(|p| MonitorReport::read(&p).ok()).collect();
+    // A monitor that failed at the end writes no report: a recording whole by its count is then
+    // vouched for by nobody. (One that died mid-run is short of rows: counted as lacking.)
+    if reports.is_empty() && rows >= ticks {
+        let why = match ProcessStatus::read(&out.join("status").join("monitor.json")) {
+            Some(ProcessStatus::Failed { reason }) => reason,
+            _ => "see monitor.log".into(),
+        };
+        return Some(format!("no monitor wrote its report (monitor.json): {why}"));
+    }
     let trajectory = out.join("trajectory.csv").display().to_string();
     if let Ok(m) = std::fs::symlink_metadata(out.join("trajectory.csv")) {
         if !m.is_file() {

@@ -931,3 +931,72 @@ fn a_denormal_deadline_none_beside_a_sink_and_a_second_planner_are_each_refused_
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("another simbus campaign is running on this folder"), "{}", stderr(&o));
 }
+
+/// Was (the fourth session): a FIFO planted as a live run's `trajectory.csv` hung the launcher in
+/// its `open()` past SIGTERM; a launcher whose stderr was closed (`| head -1`) panicked mid-run;
+/// a monitor stopped by SIGTERM was not restarted and the rest flew unrecorded; a recording
+/// deleted mid-run was reported complete; a controller whose restart could not start was
+/// reported as refused before anything flew.
+#[test]
+fn planted_fifos_closed_pipes_stopped_monitors_lost_recordings_and_failed_restarts_each_end_as_what_they_are() {
+    let dir = scratch("fourth-ends");
+    let s = scenario(&dir, "s", 40.0, "");
+
+    let out = dir.join("fifo");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&out, 100);
+    std::fs::rename(out.join("trajectory.csv"), dir.join("moved.csv")).unwrap();
+    let c = std::ffi::CString::new(out.join("trajectory.csv").to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo(3) on a path of the test's own folder.
+    assert_eq!(unsafe { mkfifo(c.as_ptr(), 0o600) }, 0);
+    let o = wait_within(child, Duration::from_secs(60), "a run whose trajectory became a FIFO");
+    assert_eq!(o.status.code(), code(RunExit::RecordingIncomplete), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+
+    // Its stderr read for one line, then closed: the run flies on to its end.
+    let out = dir.join("closed-stderr");
+    let mut child = run_command(&s, &out, &["--viewer", "none", "--pace", "10"]).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut first = [0u8; 16];
+    std::io::Read::read_exact(child.stderr.as_mut().unwrap(), &mut first).unwrap();
+    drop(child.stderr.take());
+    let o = wait_within(child, Duration::from_secs(60), "a run whose stderr closed");
+    assert_eq!(o.status.code(), code(RunExit::Completed));
+    assert!(summary_of(&out).completed);
+
+    // The monitor stopped by SIGTERM 2 s in: restarted, a few ticks lacking, not the rest.
+    let out = dir.join("monitor-term");
+    let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&out, 200);
+    let monitor = simbus_tests::processes().into_iter().find(|(_, c)| c.contains("monitor-proc") && c.contains(&run_id)).unwrap().0;
+    // SAFETY: kill(2) on the run's monitor.
+    unsafe { kill(monitor, 15) };
+    let o = wait_within(child, Duration::from_secs(60), "a run whose monitor was stopped");
+    let r = summary_of(&out).recording.unwrap();
+    assert!(o.status.code() == code(RunExit::RecordingIncomplete) || o.status.code() == code(RunExit::Completed), "{}", stderr(&o));
+    assert!(r.lacking < 100 && r.rows + r.lacking == 4001, "{r:?}: the monitor was restarted");
+
+    // The recording deleted while the run flies.
+    let out = dir.join("rrd-gone");
+    let (child, _) = launch(&s, &out, &["--pace", "10"]);
+    wait_for_rows(&out, 100);
+    std::fs::remove_file(out.join("recording.rrd")).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose recording was deleted");
+    assert_eq!(o.status.code(), code(RunExit::RecordingIncomplete), "{}", stderr(&o));
+    assert!(stderr(&o).contains("recording.rrd: gone"), "{}", stderr(&o));
+
+    // A controller whose restart cannot start: its binary gone from the folder the run uses.
+    let bins = dir.join("bin");
+    std::fs::create_dir_all(&bins).unwrap();
+    for b in ["simbus", "plant-proc", "controller-proc", "monitor-proc"] {
+        std::fs::copy(bin_dir().join(b), bins.join(b)).unwrap();
+    }
+    let crash = scenario(&dir, "crash", 40.0, "\n[[fault]]\nkind = \"controller-crash\"\nstart_s = 4.0\nrestart = \"warm\"\nrestart_after_s = 0.5\n");
+    let out = dir.join("restart-fails");
+    let child = run_command(&crash, &out, &["--viewer", "none", "--pace", "10"]).env("SIMBUS_BIN", &bins).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    wait_for_rows(&out, 100);
+    std::fs::remove_file(bins.join("controller-proc")).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose controller could not restart");
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    let end = summary_of(&out).end.unwrap();
+    assert!(end.process == "controller" && end.reason.contains("its restart could not start"), "{end:?}");
+}
