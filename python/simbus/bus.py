@@ -9,6 +9,7 @@ import ctypes
 import fcntl
 import json
 import os
+import re
 import shutil
 import signal
 import sys
@@ -73,10 +74,11 @@ class Options:
         if "SIMBUS_PLANT_TIMEOUT_S" in env:
             lo, hi = SECONDS_RANGE
             v = env["SIMBUS_PLANT_TIMEOUT_S"]
-            try:
-                o.plant_timeout_s = float(v)
-            except ValueError:
-                raise ValueError(f"SIMBUS_PLANT_TIMEOUT_S = {v!r} is not a number") from None
+            # A number as the Rust SDK reads one (Rust's f64 syntax): Python's float() would also
+            # take "1_0" and " 2.5 ", which the Rust side refuses.
+            if not _RUST_FLOAT.fullmatch(v):
+                raise ValueError(f"SIMBUS_PLANT_TIMEOUT_S = {v!r} is not a number")
+            o.plant_timeout_s = float(v)
             if not lo <= o.plant_timeout_s <= hi:
                 raise ValueError(f"SIMBUS_PLANT_TIMEOUT_S = {v}: a number of seconds from {lo} to at most {hi:g}")
         if "SIMBUS_PROTOCOL" in env:
@@ -92,6 +94,11 @@ class Options:
                 raise ValueError(f"SIMBUS_CONTROLLER_TAG = {v!r}: 1 to 16 hex digits, not all 0")
             o.tag = int(v, 16)
         return o
+
+
+# Rust's f64 syntax (`str::parse::<f64>`): digits with an optional point and exponent, or
+# inf/infinity/nan, with an optional sign; no underscores, no spaces.
+_RUST_FLOAT = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|(?i:inf|infinity|nan))")
 
 
 def write_status(path: Optional[str], status: dict) -> None:

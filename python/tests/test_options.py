@@ -16,7 +16,7 @@ class FromEnv(unittest.TestCase):
         self.assertEqual((o.run_id, o.takeover, o.cold, o.plant_timeout_s, o.tag), ("r-1", True, False, 2.5, 0xAB))
 
     def test_extreme_or_meaningless_durations_and_tags_are_refused_naming_the_variable(self):
-        for v in ["-1", "0", "nan", "inf", "1e300", "5e-324", "abc"]:
+        for v in ["-1", "0", "nan", "inf", "1e300", "5e-324", "abc", "1_0", " 2.5", "2.5 ", "0x10"]:
             with self.assertRaises(ValueError) as e:
                 Options.from_env({"SIMBUS_RUN_ID": "r", "SIMBUS_PLANT_TIMEOUT_S": v})
             self.assertIn("SIMBUS_PLANT_TIMEOUT_S", str(e.exception))

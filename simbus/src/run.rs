@@ -223,6 +223,11 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     // the folder is made.
     for spec in simbus_shared::viewer::parse_sinks(&o.viewers).map_err(|e| refuse(anyhow::anyhow!(e)))? {
         if let simbus_shared::viewer::SinkSpec::Save(Some(file)) = spec {
+            // The command's own inputs are never written over, --replace-recording or not.
+            let same = |input: &Path| std::fs::canonicalize(input).ok().zip(std::fs::canonicalize(&file).ok()).is_some_and(|(a, b)| a == b);
+            if let Some(input) = [Some(o.scenario.as_path()), o.schedule.as_deref()].into_iter().flatten().find(|i| same(i)) {
+                return Err(refuse(anyhow::anyhow!("--viewer save={}: is {}, an input of this run; a recording never writes over what the run reads", file.display(), input.display())));
+            }
             run_folder::check_save_target(&file, &out, &run_id, o.replace_recording).map_err(|e| refuse(anyhow::anyhow!(e)))?;
         }
     }

@@ -915,6 +915,20 @@ fn a_denormal_deadline_none_beside_a_sink_and_a_second_planner_are_each_refused_
     assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
     assert!(stderr(&o).contains("--viewer none") && stderr(&o).contains("save=x.rrd"), "{}", stderr(&o));
     assert!(!dir.join("none-and-save").exists(), "nothing flew");
+    // Gains where the law overflows to a NaN command within seconds are refused by range.
+    for (line, key) in [("gamma_x = 1e4\n", "controller.gamma_x"), ("theta_max = 1e-6\n", "controller.theta_max")] {
+        let g = scenario(&dir, "gains", 40.0, "");
+        std::fs::write(&g, std::fs::read_to_string(&g).unwrap().replacen("[controller]\n", &format!("[controller]\n{line}"), 1)).unwrap();
+        let o = run(&g, &dir.join("gains"), &["--viewer", "none"]);
+        assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+        assert!(stderr(&o).contains(key), "{}", stderr(&o));
+    }
+    // A recording never goes over the run's own scenario, --replace-recording or not.
+    let before = std::fs::read(&s).unwrap();
+    let o = run(&s, &dir.join("over-input"), &["--viewer", &format!("save={}", s.display()), "--replace-recording"]);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+    assert!(stderr(&o).contains("an input of this run"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&s).unwrap(), before);
     // The first planner holds the folder's lock and has written a file, not yet its plan.
     let folder = dir.join("racing");
     std::fs::create_dir_all(folder.join("plan")).unwrap();
