@@ -32,6 +32,9 @@ pub mod env {
     /// The gain schedule the run designed for the paper's controller (JSON, as
     /// `controller-proc design` writes it), for a controller that uses it.
     pub const SCHEDULE: &str = "SIMBUS_SCHEDULE";
+    /// The SHA-256 of that schedule as the launcher checked it (lowercase hex): a controller
+    /// (a restarted one above all) refuses a schedule file that differs.
+    pub const SCHEDULE_SHA256: &str = "SIMBUS_SCHEDULE_SHA256";
     /// The launcher's tag (hex), which the controller declares: in a launcher's run only a
     /// controller that declares it may answer under the running epoch.
     pub const CONTROLLER_TAG: &str = "SIMBUS_CONTROLLER_TAG";

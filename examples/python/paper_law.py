@@ -39,8 +39,8 @@ class Schedule:
     barycentric on cells with one corner missing, the nearest covered point outside."""
 
     def __init__(self, path):
-        with open(path) as f:
-            s = json.load(f)["schedule"]
+        # Through the SDK: the run's schedule is checked against the one the run began with.
+        s = json.loads(simbus.schedule_text(path))["schedule"]
         self.v, self.h = s["grid"]["velocities_fps"], s["grid"]["altitudes_ft"]
         self.points = []
         for p in s["points"]:

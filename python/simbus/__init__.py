@@ -13,8 +13,8 @@
 until the run ends, and resumes from the plant's checkpoint when restarted.
 """
 
-from .bus import Options, main, run
+from .bus import Options, main, run, schedule_text
 from .controller import Command, Controller, Reader, Writer, check_declaration
 from .wire import Observation
 
-__all__ = ["Command", "Controller", "Observation", "Options", "Reader", "Writer", "check_declaration", "main", "run"]
+__all__ = ["Command", "Controller", "Observation", "Options", "Reader", "Writer", "check_declaration", "main", "run", "schedule_text"]

@@ -7,6 +7,7 @@ epoch."""
 
 import ctypes
 import fcntl
+import hashlib
 import json
 import os
 import re
@@ -99,6 +100,24 @@ class Options:
 # Rust's f64 syntax (`str::parse::<f64>`): digits with an optional point and exponent, or
 # inf/infinity/nan, with an optional sign; no underscores, no spaces.
 _RUST_FLOAT = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|(?i:inf|infinity|nan))")
+
+
+def schedule_text(path: Optional[str] = None) -> str:
+    """The text of the run's gain schedule: `path`, else $SIMBUS_SCHEDULE (which the launcher
+    sets). The run's own schedule is checked against $SIMBUS_SCHEDULE_SHA256, the SHA-256 the
+    launcher checked it with: a controller (a restarted one above all) flies the schedule the run
+    began with, or none — an edited file is refused naming it."""
+    path = path or os.environ.get("SIMBUS_SCHEDULE")
+    if not path:
+        raise ValueError("no schedule given and SIMBUS_SCHEDULE is not set: which gain schedule?")
+    with open(path, "rb") as f:
+        data = f.read()
+    expected = os.environ.get("SIMBUS_SCHEDULE_SHA256")
+    if expected and os.environ.get("SIMBUS_SCHEDULE") and os.path.abspath(path) == os.path.abspath(os.environ["SIMBUS_SCHEDULE"]):
+        got = hashlib.sha256(data).hexdigest()
+        if got != expected:
+            raise ValueError(f"{path}: changed since the run began (its SHA-256 is {got}, the run's {expected}): every process of a run flies the files the launcher checked; restore the file or fly a new run")
+    return data.decode("utf-8")
 
 
 def write_status(path: Optional[str], status: dict) -> None:

@@ -32,3 +32,32 @@ class FromEnv(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class ScheduleText(unittest.TestCase):
+    def test_the_runs_schedule_is_read_only_as_the_launcher_checked_it(self):
+        import hashlib
+        import os
+        import tempfile
+        from simbus import schedule_text
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "schedule.json")
+            with open(path, "w") as f:
+                f.write('{"schedule": {}}\n')
+            digest = hashlib.sha256(b'{"schedule": {}}\n').hexdigest()
+            old = {k: os.environ.get(k) for k in ("SIMBUS_SCHEDULE", "SIMBUS_SCHEDULE_SHA256")}
+            try:
+                os.environ["SIMBUS_SCHEDULE"], os.environ["SIMBUS_SCHEDULE_SHA256"] = path, digest
+                self.assertEqual(schedule_text(), '{"schedule": {}}\n')
+                with open(path, "a") as f:
+                    f.write(" ")
+                with self.assertRaises(ValueError) as e:
+                    schedule_text()
+                self.assertIn("changed since the run began", str(e.exception))
+                self.assertIn(path, str(e.exception))
+            finally:
+                for k, v in old.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v

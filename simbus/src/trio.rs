@@ -188,7 +188,11 @@ fn spawn_user_controller(line: &str, o: &TrioOptions, tag: u64, extra: &[String]
     cmd.args(["guard", "--run-id", &o.run_id, "--", line]);
     // Absolute: the line may change its folder first (`cd dir && …`).
     let absolute = |f: &Path| std::path::absolute(f).unwrap_or_else(|_| f.to_path_buf());
-    cmd.env(env::RUN_ID, &o.run_id).env(env::STATUS, absolute(&p.status_file)).env(env::SCHEDULE, absolute(&o.schedule)).env(env::CONTROLLER_TAG, simbus_shared::args::tag_text(tag));
+    cmd.env(env::RUN_ID, &o.run_id)
+        .env(env::STATUS, absolute(&p.status_file))
+        .env(env::SCHEDULE, absolute(&o.schedule))
+        .env(env::SCHEDULE_SHA256, &o.schedule_sha256)
+        .env(env::CONTROLLER_TAG, simbus_shared::args::tag_text(tag));
     for (flag, var) in [("--restarted", env::RESTARTED), ("--cold", env::COLD), ("--takeover", env::TAKEOVER)] {
         if extra.iter().any(|e| e == flag) {
             cmd.env(var, "1");
