@@ -68,7 +68,7 @@ if [ -f "$stamp" ] && [ "$(cat "$stamp")" != "$PWD" ]; then
     echo "scripts/test.sh: $CARGO_TARGET_DIR was last built from $(cat "$stamp"); rebuilding this checkout's crates" >&2
     members=$(cargo metadata -q --no-deps --format-version 1 | python3 -c 'import json, sys; print(" ".join("-p " + p["name"] for p in json.load(sys.stdin)["packages"]))')
     # shellcheck disable=SC2086
-    cargo clean -q $members
+    cargo clean -q --release $members
 fi
 mkdir -p "$CARGO_TARGET_DIR" && echo "$PWD" > "$stamp"
 # The test build reuses the main job's only if both resolve the same features for the crates they

@@ -58,19 +58,8 @@ pub fn position_at(latitude_rad: f64, longitude_rad: f64, altitude_ft: f64) -> V
 /// the north, east and down unit vectors in inertial coordinates.
 pub fn ned_from_inertial(position_ft: &Vector3<f64>) -> Matrix3<f64> {
     let (lat, lon) = latitude_longitude(position_ft);
-    let (sl, cl) = lat.sin_cos();
-    let (so, co) = lon.sin_cos();
-    Matrix3::new(
-        -sl * co,
-        -sl * so,
-        cl, //
-        -so,
-        co,
-        0.0, //
-        -cl * co,
-        -cl * so,
-        -sl,
-    )
+    // On the sphere the local axes at (latitude, longitude) are the ellipsoid's at f = 0.
+    crate::ellipsoid::EarthModel::ned_from_ecef(lat, lon)
 }
 
 #[cfg(test)]

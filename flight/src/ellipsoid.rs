@@ -141,6 +141,7 @@ impl EarthModel {
 
     /// Rotation from ECEF to the local north-east-down axes at a geodetic latitude and
     /// longitude (down along the ellipsoid's normal): its rows are north, east and down.
+    #[inline]
     pub fn ned_from_ecef(latitude_rad: f64, longitude_rad: f64) -> Matrix3<f64> {
         let (sl, cl) = latitude_rad.sin_cos();
         let (so, co) = longitude_rad.sin_cos();
