@@ -469,8 +469,9 @@ impl<'w> BusLink<'w> {
         Ok(())
     }
 
-    /// Waits for tick `i`'s command: sleeps until the controller notifies or one poll period
-    /// passes without (no busy spinning), watching its health; holding, a tick is flown at once
+    /// Waits for tick `i`'s command: looks for it for up to [`bus::HANDOFF`] (yielding between
+    /// looks), then sleeps until the controller notifies or one poll period passes without,
+    /// watching its health; holding, a tick is flown at once
     /// on the last command unless an answer is already here.
     fn await_command(&mut self, i: &TickInput) -> Result<Result<ControlCommand, TickOutput>> {
         let mut w = Silence { started: Instant::now(), controller_alive: true, reported: false };

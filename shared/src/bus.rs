@@ -571,8 +571,9 @@ pub const HANDOFF: Duration = Duration::from_micros(100);
 
 /// Sleeping until a peer notifies, bounded: an iceoryx2 `WaitSet` with the peer's event
 /// listener attached under a deadline (iceoryx2's `health_monitoring` pattern). The wait ends
-/// on a notification or when the deadline passes without one — never a busy spin, never an
-/// unbounded sleep. The waitset and the listener are borrowed, so that a process keeps them
+/// on a notification or when the deadline passes without one — never an unbounded sleep, and
+/// no spin but [`Waiter::wait_unless`]'s bounded look ([`HANDOFF`], yielding the core between
+/// looks) before it sleeps. The waitset and the listener are borrowed, so that a process keeps them
 /// (and the node) alive for as long as it waits on them.
 pub struct Waiter<'w> {
     waitset: &'w WaitSet<Svc>,
