@@ -161,22 +161,24 @@ impl DataVehicle {
         Ok(())
     }
 
-    /// The air-relative velocity (body axes), the rates relative to the air and the geodetic
-    /// height at a state.
-    fn relative_to_air(&self, s: &State, gust: &Wind) -> (Vector3<f64>, Vector3<f64>, f64, Matrix3<f64>) {
-        let at = self.earth.geodetic_of(&s.position_ft).unwrap_or(crate::ellipsoid::Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: f64::NAN });
+    /// The air-relative velocity (body axes), the rates relative to the air, where the state is
+    /// over the Earth (None near its centre) and the rotation from north-east-down to body axes.
+    fn relative_to_air(&self, s: &State, gust: &Wind) -> (Vector3<f64>, Vector3<f64>, Option<crate::ellipsoid::Geodetic>, Matrix3<f64>) {
+        let over = self.earth.geodetic_of(&s.position_ft).ok();
+        let at = over.unwrap_or(crate::ellipsoid::Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: f64::NAN });
         let ned_from_inertial = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
         let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
         let air_inertial = inertial_from_body * s.velocity_body_fps - self.earth.rotation().cross(&s.position_ft) - ned_from_inertial.transpose() * self.wind.at(at.altitude_ft);
         let body_from_inertial = inertial_from_body.transpose();
         let v = body_from_inertial * air_inertial - gust.velocity_body_fps;
         let w = s.rates_body_rad_s - body_from_inertial * self.earth.rotation() - gust.rates_body_rad_s;
-        (v, w, at.altitude_ft, body_from_inertial * ned_from_inertial.transpose())
+        (v, w, over, body_from_inertial * ned_from_inertial.transpose())
     }
 
     /// The aerodynamic loads at a state.
     fn loads(&self, s: &State, gust: &Wind) -> BodyLoads {
-        let (v, w, h, _) = self.relative_to_air(s, gust);
+        let (v, w, over, _) = self.relative_to_air(s, gust);
+        let h = over.map_or(f64::NAN, |a| a.altitude_ft);
         let speed = v.norm();
         let air = atmosphere::exact_at_altitude_ft(h);
         let qbar = 0.5 * air.density_slug_ft3 * speed * speed;
@@ -245,8 +247,8 @@ fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
 
 impl Vehicle for DataVehicle {
     fn flight_data(&self, s: &State, wind: &Wind) -> FlightData {
-        let (v, _, altitude_ft, body_from_ned) = self.relative_to_air(s, wind);
-        let at = self.earth.geodetic_of(&s.position_ft).ok();
+        let (v, _, at, body_from_ned) = self.relative_to_air(s, wind);
+        let altitude_ft = at.map_or(f64::NAN, |a| a.altitude_ft);
         let air = atmosphere::exact_at_altitude_ft(altitude_ft);
         let velocity_fps = v.norm();
         let (alpha_rad, beta_rad) = crate::airdata::alpha_beta(v.x, v.y, v.z);

@@ -134,7 +134,8 @@ fn sinks(cli: &Cli) -> Result<Vec<Sink>> {
             SinkSpec::Save(None) => Sink::Save(recorder::recording_path(out)),
             SinkSpec::Save(Some(p)) if cli.rejoin => Sink::Save(recorder::next_free(&p)),
             SinkSpec::Save(Some(p)) => {
-                simbus_shared::run_folder::check_save_target(&p, out, &cli.run_id, cli.replace_recording).map_err(anyhow::Error::msg)?;
+                simbus_shared::run_folder::check_save_target(&p, out, &cli.run_id, cli.replace_recording, &cli.scenario.iter().map(PathBuf::as_path).collect::<Vec<_>>())
+                    .map_err(anyhow::Error::msg)?;
                 if !cli.replace_recording {
                     // The claim itself: made atomically, so that two runs given the same file
                     // cannot both write it.
@@ -513,6 +514,16 @@ impl Ports {
         Ok(Self { m, states, commands, infos, waitset })
     }
 
+    /// Drains what arrived and writes every row whose tick is complete; true when anything came.
+    fn take_in(&self, mon: &mut Monitor) -> Result<bool> {
+        let any = self.drain(mon)?;
+        while let Some(row) = mon.watch.next_row() {
+            mon.write(row)?;
+        }
+        mon.write_pending()?;
+        Ok(any)
+    }
+
     /// Reads the bus until the run's end (or the plant is gone, or nothing comes for the idle
     /// timeout), writing every row as its tick is complete.
     fn follow(&self, mon: &mut Monitor) -> Result<()> {
@@ -526,14 +537,10 @@ impl Ports {
         loop {
             // Interrupted by a signal (SIGSTOP/SIGCONT) or woken by the timer: either way, look.
             self.waitset.wait_and_process_once(|_| iceoryx2::prelude::CallbackProgression::Continue).map_err(|e| anyhow!("waiting: {e:?}"))?;
-            if self.drain(mon)? {
+            if self.take_in(mon)? {
                 last_activity = Instant::now();
                 plant_seen = true;
             }
-            while let Some(row) = mon.watch.next_row() {
-                mon.write(row)?;
-            }
-            mon.write_pending()?;
             mon.report_progress();
             if mon.watch.is_over() {
                 return Ok(());
@@ -545,11 +552,7 @@ impl Ports {
                 while self.m.present(bus::node::PLANT) && t0.elapsed() < Duration::from_secs(1) {
                     std::thread::sleep(Duration::from_millis(5));
                 }
-                self.drain(mon)?;
-                while let Some(row) = mon.watch.next_row() {
-                    mon.write(row)?;
-                }
-                mon.write_pending()?;
+                self.take_in(mon)?;
                 simbus_shared::say!("monitor-proc: stopped by a signal after tick {}; keeping what was recorded", mon.watch.next.saturating_sub(1));
                 return Ok(());
             }

@@ -225,7 +225,12 @@ pub fn claim(dir: &Path, force: bool, inputs: &[&Path], live: impl Fn(&str) -> b
 /// writes its own files there; its recording is already `recording.rrd`), and unless `replace`
 /// one that exists or lies anywhere inside the folder of a run other than `run_id`: a recording
 /// is never written over, or into another run's files, without being asked.
-pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool) -> Result<(), String> {
+pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool, inputs: &[&Path]) -> Result<(), String> {
+    // The command's own inputs are never written over, --replace-recording or not.
+    let same = |input: &Path| std::fs::canonicalize(input).ok().zip(std::fs::canonicalize(file).ok()).is_some_and(|(a, b)| a == b);
+    if let Some(input) = inputs.iter().find(|i| same(i)) {
+        return Err(format!("--viewer save={}: is {}, an input of this run; a recording never writes over what the run reads", file.display(), input.display()));
+    }
     // Only a regular file is ever replaced: a FIFO would block the monitor's open, a link would
     // write through to its target.
     if let Ok(m) = std::fs::symlink_metadata(file) {
@@ -359,30 +364,30 @@ mod tests {
         let d = dir("save");
         let own = d.join("own");
         claim(&d, false, &[], |_| false).unwrap();
-        check_save_target(&d.join("x.rrd"), &own, "r2", false).unwrap();
+        check_save_target(&d.join("x.rrd"), &own, "r2", false, &[]).unwrap();
         RunMarker::new("r1", Path::new("s.toml"), RunMode::Bus).write(&d).unwrap();
-        let e = check_save_target(&d.join("x.rrd"), &own, "r2", false).unwrap_err();
+        let e = check_save_target(&d.join("x.rrd"), &own, "r2", false, &[]).unwrap_err();
         assert!(e.contains("run r1") && e.contains("--replace-recording"), "{e}");
         // Anywhere below another run's folder, too.
-        let e = check_save_target(&d.join("status").join("x.rrd"), &own, "r2", false).unwrap_err();
+        let e = check_save_target(&d.join("status").join("x.rrd"), &own, "r2", false, &[]).unwrap_err();
         assert!(e.contains("run r1"), "{e}");
-        check_save_target(&d.join("x.rrd"), &own, "r1", false).unwrap();
+        check_save_target(&d.join("x.rrd"), &own, "r1", false, &[]).unwrap();
         std::fs::write(d.join("x.rrd"), "data").unwrap();
-        let e = check_save_target(&d.join("x.rrd"), &own, "r1", false).unwrap_err();
+        let e = check_save_target(&d.join("x.rrd"), &own, "r1", false, &[]).unwrap_err();
         assert!(e.contains("exists"), "{e}");
-        check_save_target(&d.join("x.rrd"), &own, "r1", true).unwrap();
+        check_save_target(&d.join("x.rrd"), &own, "r1", true, &[]).unwrap();
         // A FIFO (the hostile session's: the monitor blocked in its open) or a link: never, even
         // when told to replace.
         let fifo = d.join("f.rrd");
         let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         // SAFETY: mkfifo(3) on a path of the test's own folder.
         assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
-        assert!(check_save_target(&fifo, &own, "r1", true).unwrap_err().contains("not a regular file"));
+        assert!(check_save_target(&fifo, &own, "r1", true, &[]).unwrap_err().contains("not a regular file"));
         std::os::unix::fs::symlink(d.join("x.rrd"), d.join("l.rrd")).unwrap();
-        assert!(check_save_target(&d.join("l.rrd"), &own, "r1", true).unwrap_err().contains("symbolic link"));
+        assert!(check_save_target(&d.join("l.rrd"), &own, "r1", true, &[]).unwrap_err().contains("symbolic link"));
         // Never into the run's own folder, asked or not.
         for f in ["trajectory.csv", "summary.json", "mine.rrd"] {
-            let e = check_save_target(&own.join(f), &own, "r1", true).unwrap_err();
+            let e = check_save_target(&own.join(f), &own, "r1", true, &[]).unwrap_err();
             assert!(e.contains("the run's own folder"), "{e}");
         }
     }

@@ -219,19 +219,14 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     }
     let (schedule, schedule_text) = schedule_for(&prepared, o.schedule.as_deref(), o.in_process || !o.schedule_checked).map_err(refuse)?;
     let run_id = trio::run_id(&prepared.scenario.name);
+    let inputs: Vec<&Path> = [Some(o.scenario.as_path()), o.schedule.as_deref()].into_iter().flatten().collect();
     // The sinks are the monitor's to open, but a value it would refuse is refused now, before
     // the folder is made.
     for spec in simbus_shared::viewer::parse_sinks(&o.viewers).map_err(|e| refuse(anyhow::anyhow!(e)))? {
         if let simbus_shared::viewer::SinkSpec::Save(Some(file)) = spec {
-            // The command's own inputs are never written over, --replace-recording or not.
-            let same = |input: &Path| std::fs::canonicalize(input).ok().zip(std::fs::canonicalize(&file).ok()).is_some_and(|(a, b)| a == b);
-            if let Some(input) = [Some(o.scenario.as_path()), o.schedule.as_deref()].into_iter().flatten().find(|i| same(i)) {
-                return Err(refuse(anyhow::anyhow!("--viewer save={}: is {}, an input of this run; a recording never writes over what the run reads", file.display(), input.display())));
-            }
-            run_folder::check_save_target(&file, &out, &run_id, o.replace_recording).map_err(|e| refuse(anyhow::anyhow!(e)))?;
+            run_folder::check_save_target(&file, &out, &run_id, o.replace_recording, &inputs).map_err(|e| refuse(anyhow::anyhow!(e)))?;
         }
     }
-    let inputs: Vec<&Path> = [Some(o.scenario.as_path()), o.schedule.as_deref()].into_iter().flatten().collect();
     run_folder::claim(&out, o.force, &inputs, simbus_shared::bus::RunHold::held).map_err(|e| refuse(e.into()))?;
     let mode = if o.in_process { RunMode::InProcess } else { RunMode::Bus };
     RunMarker::new(&run_id, &o.scenario, mode).write(&out).map_err(|e| refuse(anyhow::anyhow!(e)))?;

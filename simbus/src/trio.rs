@@ -722,6 +722,12 @@ fn left_early(out: &Path) -> bool {
     last.and_then(|p| MonitorReport::read(&p).ok()).is_some_and(|r| !r.saw_end)
 }
 
+/// The reports of the run's monitors (`monitor.json`, `monitor.N.json`), in order; one that
+/// cannot be read is left out.
+fn monitor_reports(out: &Path) -> Vec<MonitorReport> {
+    MonitorReport::file_names().map(|f| out.join(f)).take_while(|p| p.exists()).filter_map(|p| MonitorReport::read(&p).ok()).collect()
+}
+
 /// Rows of a trajectory.csv (its lines but the header; none when there is no file).
 fn csv_rows(path: &Path) -> u64 {
     // A regular file only: a FIFO planted in its place would block the launcher past SIGTERM.
@@ -731,7 +737,7 @@ fn csv_rows(path: &Path) -> u64 {
 /// Rows the run's monitors reported writing (`monitor.json`, `monitor.N.json`), for a run that
 /// keeps no trajectory; a monitor that died wrote no report, and its rows count as lacking.
 fn reported_rows(out: &Path) -> u64 {
-    MonitorReport::file_names().map(|f| out.join(f)).take_while(|p| p.exists()).filter_map(|p| MonitorReport::read(&p).ok()).map(|r| r.rows_written).sum()
+    monitor_reports(out).iter().map(|r| r.rows_written).sum()
 }
 
 /// Counts what the recording holds against the ticks flown into the summary, and writes it
@@ -763,7 +769,7 @@ fn recording_defect(out: &Path, rows: u64, ticks: u64, no_trajectory: bool) -> O
     if rows > ticks && !no_trajectory {
         return Some(format!("trajectory.csv holds {rows} rows for the {ticks} ticks flown"));
     }
-    let reports: Vec<MonitorReport> = MonitorReport::file_names().map(|f| out.join(f)).take_while(|p| p.exists()).filter_map(|p| MonitorReport::read(&p).ok()).collect();
+    let reports = monitor_reports(out);
     // A monitor that failed at the end writes no report: a recording whole by its count is then
     // vouched for by nobody. (One that died mid-run is short of rows: counted as lacking.)
     if reports.is_empty() && rows >= ticks {

@@ -364,6 +364,11 @@ fn extreme_durations_and_inputs_that_are_not_regular_files_are_refused_at_once_b
 // ---- 5. Clean-up for every controller; 6. --controller-cmd as a shell line --------------------
 
 /// The processes whose command line holds `marker`.
+/// The pid of the run's process of that program (found by its command line).
+fn pid_of(program: &str, run_id: &str) -> i32 {
+    simbus_tests::processes().into_iter().find(|(_, c)| c.contains(program) && c.contains(run_id)).unwrap_or_else(|| panic!("no {program} of run {run_id}")).0
+}
+
 fn with_marker(marker: &str) -> Vec<i32> {
     simbus_tests::processes().into_iter().filter(|(_, cmd)| cmd.contains(marker)).map(|(pid, _)| pid).collect()
 }
@@ -798,7 +803,7 @@ fn jobs_are_bounded_and_a_stopped_plant_leaves_exactly_the_rows_it_flew() {
         let out = dir.join(format!("stopped{i}"));
         let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
         wait_for_rows(&out, 500 + 200 * i);
-        let plant = simbus_tests::processes().into_iter().find(|(_, c)| c.contains("plant-proc") && c.contains(&run_id)).unwrap().0;
+        let plant = pid_of("plant-proc", &run_id);
         // SAFETY: kill(2) on the run's plant.
         unsafe { kill(plant, 15) };
         let o = wait_within(child, Duration::from_secs(30), "the stopped run");
@@ -860,7 +865,7 @@ fn every_end_leaves_a_summary_whose_ticks_are_the_rows_recorded_and_whose_restar
         let out = dir.join(name);
         let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "5"]);
         wait_for_rows(&out, 300);
-        let target = if name.starts_with("plant") { simbus_tests::processes().into_iter().find(|(_, c)| c.contains("plant-proc") && c.contains(&run_id)).unwrap().0 } else { child.id() as i32 };
+        let target = if name.starts_with("plant") { pid_of("plant-proc", &run_id) } else { child.id() as i32 };
         // SAFETY: kill(2) on the run's own launcher or plant.
         unsafe { kill(target, signal) };
         let o = wait_within(child, Duration::from_secs(30), name);
@@ -981,7 +986,7 @@ fn planted_fifos_closed_pipes_stopped_monitors_lost_recordings_and_failed_restar
     let out = dir.join("monitor-term");
     let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
     wait_for_rows(&out, 200);
-    let monitor = simbus_tests::processes().into_iter().find(|(_, c)| c.contains("monitor-proc") && c.contains(&run_id)).unwrap().0;
+    let monitor = pid_of("monitor-proc", &run_id);
     // SAFETY: kill(2) on the run's monitor.
     unsafe { kill(monitor, 15) };
     let o = wait_within(child, Duration::from_secs(60), "a run whose monitor was stopped");
