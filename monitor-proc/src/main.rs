@@ -371,7 +371,7 @@ impl Monitor {
 
     /// The run's end, the CSV flushed, the last report to the plant, the recording closed and
     /// `monitor.json` written.
-    fn finish(mut self, recording_files: Vec<String>) -> Result<String> {
+    fn finish(mut self, recordings: Vec<(String, (u64, u64))>) -> Result<String> {
         // Rows still held for a declaration that never came are written without it.
         self.pending_since = Some(Instant::now() - DECLARATION_WAIT);
         self.write_pending()?;
@@ -392,15 +392,21 @@ impl Monitor {
         };
         let w = &self.watch;
         let mut files: Vec<simbus_shared::summary::WrittenFile> = Vec::new();
-        let trajectory = self.cli.out.join("trajectory.csv");
-        for path in self.csv.as_ref().map(|_| trajectory.display().to_string()).into_iter().chain(recording_files.iter().cloned()) {
-            match std::fs::metadata(&path) {
-                Ok(m) => files.push(simbus_shared::summary::WrittenFile { path, bytes: m.len() }),
-                // Written into, then removed (or moved) while the run flew: what was recorded
-                // is not where the run says it is.
-                Err(e) => bail!("{path}: gone at the run's end ({e}): removed or moved while the run flew; what was recorded there is lost"),
-            }
+        if let Some(csv) = self.csv.as_mut() {
+            files.push(csv.written()?);
         }
+        for (path, identity) in &recordings {
+            // Written into, then removed, moved or replaced while the run flew: what was
+            // recorded is not where the run says it is.
+            match simbus_shared::files::identity(std::path::Path::new(path)) {
+                Err(e) => bail!("{path}: gone at the run's end ({e}): removed or moved while the run flew; what was recorded there is lost"),
+                Ok(now) if now != *identity => bail!("{path}: another file at the run's end (replaced while the run flew); what this monitor recorded is not there"),
+                Ok(_) => {}
+            }
+            let (bytes, sha256) = simbus_shared::files::sha256_of_file(std::path::Path::new(path), "recording").map_err(|e| anyhow!(e))?;
+            files.push(simbus_shared::summary::WrittenFile { path: path.clone(), bytes, sha256 });
+        }
+        let recording_files: Vec<String> = recordings.into_iter().map(|(p, _)| p).collect();
         let report = MonitorReport {
             mode: if self.record { MonitorMode::Record } else { MonitorMode::Live },
             rows_written: w.written,
@@ -449,7 +455,6 @@ fn run(cli: Cli) -> Result<String, Failure> {
     check_folder(&cli).map_err(refused)?;
     let sinks = sinks(&cli).map_err(refused)?;
     recorder::preflight(&sinks).map_err(refused)?;
-    let recording_files: Vec<String> = sinks.iter().filter_map(|s| if let Sink::Save(p) = s { Some(p.display().to_string()) } else { None }).collect();
     let _hold = bus::RunHold::take(&cli.run_id).map_err(|e| refused(anyhow!(e)))?;
     let ports = Ports::open(&cli.run_id).map_err(refused)?;
     let (csv, resumed_at) = if cli.no_trajectory {
@@ -460,6 +465,14 @@ fn run(cli: Cli) -> Result<String, Failure> {
     };
     // Rerun after the bus and the file: a sink error then leaves nothing half-made behind.
     let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, cli.recording_name.as_deref(), &sinks).map_err(refused)?) };
+    // Each recording file as opened: the one at its path at the end must be it.
+    let mut recordings = Vec::new();
+    for s in &sinks {
+        if let Sink::Save(p) = s {
+            let identity = simbus_shared::files::identity(p).with_context(|| format!("{}: not there after it was opened", p.display())).map_err(refused)?;
+            recordings.push((p.display().to_string(), identity));
+        }
+    }
     let run = bus::run_number(&cli.run_id);
     let next = resumed_at.unwrap_or(0);
     let mon_tag = cli.controller_tag;
@@ -489,7 +502,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
     ports.follow(&mut mon).map_err(failed)?;
     simbus_shared::trace::mark(&mon.cli.run_id, "monitor", "end-seen");
     let run_id = mon.cli.run_id.clone();
-    let how = mon.finish(recording_files).map_err(failed)?;
+    let how = mon.finish(recordings).map_err(failed)?;
     simbus_shared::trace::mark(&run_id, "monitor", "finished");
     simbus_shared::say!("monitor-proc: {how}");
     Ok(how)

@@ -5,6 +5,7 @@
 //! [`FLUSH_EVERY`], so that a viewer stays current and a monitor killed mid-run leaves a
 //! recording that ends where its trajectory does (give or take that interval).
 
+use crate::detached::Detached;
 use crate::signals::{events, timeline, Group, TelemetrySignal, SIGNALS};
 use anyhow::{anyhow, bail, Context, Result};
 use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender, TrySendError};
@@ -179,10 +180,11 @@ fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<
             }
             Sink::Spawn => {
                 spawn_viewer(DEFAULT_PORT)?;
-                boxed.push(Box::new(GrpcSink::new(local_url(DEFAULT_PORT).parse().map_err(|e| anyhow!("viewer URL: {e}"))?)));
+                boxed.push(Box::new(Detached::new(Box::new(GrpcSink::new(local_url(DEFAULT_PORT).parse().map_err(|e| anyhow!("viewer URL: {e}"))?)))));
             }
             Sink::Connect(url) => {
-                boxed.push(Box::new(GrpcSink::new(url.parse().map_err(|e| anyhow!("--viewer connect={url}: not a Rerun proxy URL ({e}); expected e.g. {}", local_url(DEFAULT_PORT)))?)));
+                let grpc = GrpcSink::new(url.parse().map_err(|e| anyhow!("--viewer connect={url}: not a Rerun proxy URL ({e}); expected e.g. {}", local_url(DEFAULT_PORT)))?);
+                boxed.push(Box::new(Detached::new(Box::new(grpc))));
             }
             #[cfg(not(feature = "web"))]
             Sink::Web(port) => bail!("--viewer web={port}: this monitor-proc was built without the web viewer (cargo feature `web`)"),
@@ -494,7 +496,8 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>) -> Result<Report> {
     // Bounded: a live viewer closed mid-run must not hold the monitor (and the run) forever.
     // The file sinks are flushed either way.
     if let Err(e) = rec.flush_with_timeout(FINAL_FLUSH) {
-        simbus_shared::say!("monitor-proc: warning: a live viewer did not take the end of the stream within {} s ({e}); the recording file is complete", FINAL_FLUSH.as_secs());
+        // The live sinks are detached (their own queues): the files got every message.
+        simbus_shared::say!("monitor-proc: warning: a live viewer did not take the whole stream within {} s ({e}); the recording files are whole", FINAL_FLUSH.as_secs());
         report.live_flush_failed = true;
     }
     Ok(report)

@@ -23,6 +23,10 @@ pub struct TrajectoryFile {
     values: Vec<f64>,
     /// Rows whose controller's declaration this monitor never saw: their telemetry is NaN.
     pub undeclared_rows: u64,
+    /// The file's whole contents as this monitor has it (the rows of one before it included).
+    hash: files::Sha256Stream,
+    bytes: u64,
+    identity: (u64, u64),
 }
 
 impl TrajectoryFile {
@@ -32,6 +36,8 @@ impl TrajectoryFile {
     pub fn open(path: &Path) -> Result<(Self, Option<u64>)> {
         let mut columns = None;
         let mut resumed_at = None;
+        let mut hash = files::Sha256Stream::default();
+        let mut bytes = 0;
         // Never through a link: one planted in a live run's folder would have this monitor
         // append to whatever it leads to.
         let file = match files::open_no_follow(std::fs::OpenOptions::new().read(true).write(true), path) {
@@ -49,13 +55,31 @@ impl TrajectoryFile {
                     f.seek(std::io::SeekFrom::End(0))?;
                     let last = text[..keep].lines().skip(1).last().and_then(|l| l.split(',').next()).and_then(|t| t.parse::<u64>().ok());
                     resumed_at = Some(last.map_or(0, |t| t + 1));
+                    hash.update(&text.as_bytes()[..keep]);
+                    bytes = keep as u64;
                 }
                 f
             }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => files::open_no_follow(std::fs::OpenOptions::new().write(true).create_new(true), path)?,
             Err(e) => return Err(e.into()),
         };
-        let t = Self { path: path.into(), out: std::io::BufWriter::new(file), columns, maps: BTreeMap::new(), line: String::with_capacity(2048), values: Vec::new(), undeclared_rows: 0 };
+        let identity = {
+            use std::os::unix::fs::MetadataExt;
+            let m = file.metadata()?;
+            (m.dev(), m.ino())
+        };
+        let t = Self {
+            path: path.into(),
+            out: std::io::BufWriter::new(file),
+            columns,
+            maps: BTreeMap::new(),
+            line: String::with_capacity(2048),
+            values: Vec::new(),
+            undeclared_rows: 0,
+            hash,
+            bytes,
+            identity,
+        };
         Ok((t, resumed_at))
     }
 
@@ -68,7 +92,8 @@ impl TrajectoryFile {
         if self.columns.is_some() {
             bail!("{}: the header is written once", self.path.display());
         }
-        writeln!(self.out, "{}", csv_header(telemetry.iter().map(|c| c.name.as_str()))).with_context(|| format!("writing {}", self.path.display()))?;
+        let header = format!("{}\n", csv_header(telemetry.iter().map(|c| c.name.as_str())));
+        self.put(header.as_bytes())?;
         self.columns = Some(telemetry.iter().map(|c| c.name.clone()).collect());
         Ok(())
     }
@@ -96,11 +121,44 @@ impl TrajectoryFile {
         self.line.clear();
         write_csv_line(&mut self.line, p, c, &self.values);
         self.line.push('\n');
-        self.out.write_all(self.line.as_bytes()).with_context(|| format!("writing {}", self.path.display()))
+        let line = std::mem::take(&mut self.line);
+        let put = self.put(line.as_bytes());
+        self.line = line;
+        put
+    }
+
+    fn put(&mut self, bytes: &[u8]) -> Result<()> {
+        self.out.write_all(bytes).with_context(|| format!("writing {}", self.path.display()))?;
+        self.hash.update(bytes);
+        self.bytes += bytes.len() as u64;
+        Ok(())
     }
 
     pub fn flush(&mut self) -> Result<()> {
         self.out.flush().with_context(|| format!("writing {}", self.path.display()))
+    }
+
+    /// What this monitor wrote, checked against the file at its path now (flushed): the same
+    /// file, the same bytes. A trajectory swapped, cut and written on, or edited while the run
+    /// flew is refused here, not reported as the run's.
+    pub fn written(&mut self) -> Result<simbus_shared::summary::WrittenFile> {
+        self.flush()?;
+        let path = self.path.display().to_string();
+        let now = files::identity(&self.path).map_err(|e| anyhow::anyhow!("{path}: gone at the run's end ({e}): removed or moved while the run flew; what was recorded there is lost"))?;
+        if now != self.identity {
+            bail!("{path}: another file at the run's end (replaced while the run flew); what this monitor recorded is not there");
+        }
+        let written = simbus_shared::summary::WrittenFile { path, bytes: self.bytes, sha256: self.hash.hex() };
+        let (bytes, sha256) = files::sha256_of_file(&self.path, "trajectory")?;
+        if (bytes, &sha256) != (written.bytes, &written.sha256) {
+            bail!(
+                "{}: changed while the run flew (it holds {bytes} bytes of SHA-256 {sha256}; this monitor wrote {} bytes of SHA-256 {}): cut, edited or written into by another process; its rows are not the run's",
+                written.path,
+                written.bytes,
+                written.sha256
+            );
+        }
+        Ok(written)
     }
 }
 

@@ -23,7 +23,18 @@ fn write_meta(dir: &std::path::Path) {
         finished: 8,
         failed: vec![],
         missing: vec![],
-        last_run: Some(EngineRun { engine: Engine::Local, jobs: Some(2), finished_before: 0, flown: 8, failed: 0, interrupted: false, wall_s: 8.0, cases_per_minute: 60.0, slurm_jobs: vec![] }),
+        last_run: Some(EngineRun {
+            engine: Engine::Local,
+            jobs: Some(2),
+            finished_before: 0,
+            flown: 8,
+            finished_elsewhere: 0,
+            failed: 0,
+            interrupted: false,
+            wall_s: 8.0,
+            cases_per_minute: 60.0,
+            slurm_jobs: vec![],
+        }),
     };
     std::fs::write(dir.join("campaign.json"), serde_json::to_string(&meta).unwrap()).unwrap();
 }

@@ -32,9 +32,21 @@ pub struct CaseRecord {
     pub exit: RunExit,
     pub wall_s: f64,
     pub summary: Summary,
+    /// The Slurm array task that flew it (`JOB_TASK`, from `SLURM_ARRAY_JOB_ID` and
+    /// `SLURM_ARRAY_TASK_ID`), when one did: an engine counts as its own only the cases its
+    /// tasks flew, not one a `run-case` by hand finished meanwhile.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slurm_task: Option<String>,
 }
 
 impl CaseRecord {
+    /// The Slurm array task this process is, if it is one.
+    pub fn this_slurm_task() -> Option<String> {
+        let job = std::env::var("SLURM_ARRAY_JOB_ID").ok()?;
+        let task = std::env::var("SLURM_ARRAY_TASK_ID").ok()?;
+        Some(format!("{job}_{task}"))
+    }
+
     /// Reads a case's `case.json`, naming the file in errors.
     pub fn read(path: &Path) -> Result<Self, String> {
         crate::files::read_json(path, "simbus case record")
@@ -214,6 +226,10 @@ pub struct EngineRun {
     pub jobs: Option<usize>,
     pub finished_before: usize,
     pub flown: usize,
+    /// Cases it was to fly that another process (a `run-case` by hand) finished meanwhile:
+    /// finished, not flown by this run.
+    #[serde(default)]
+    pub finished_elsewhere: usize,
     pub failed: usize,
     pub interrupted: bool,
     pub wall_s: f64,

@@ -156,6 +156,49 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
     sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// A SHA-256 taken as the bytes go by: a writer hashes what it writes, so that a file changed
+/// under it (swapped, cut and written on, edited in place) no longer matches what it says it wrote.
+#[derive(Default, Clone)]
+pub struct Sha256Stream(sha2::Sha256);
+
+impl Sha256Stream {
+    pub fn update(&mut self, bytes: &[u8]) {
+        use sha2::Digest;
+        self.0.update(bytes);
+    }
+
+    /// The hash of everything so far, in lowercase hex.
+    pub fn hex(&self) -> String {
+        use sha2::Digest;
+        self.0.clone().finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// The size and SHA-256 of a regular file's contents, read in pieces (a recording may be large).
+pub fn sha256_of_file(path: &Path, what: &str) -> Result<(u64, String), InputError> {
+    use std::io::Read;
+    let mut file = open_regular(path, what)?;
+    let mut hash = Sha256Stream::default();
+    let mut bytes = 0u64;
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = file.read(&mut buf).map_err(|source| InputError::Io { path: path.into(), source })?;
+        if n == 0 {
+            return Ok((bytes, hash.hex()));
+        }
+        bytes += n as u64;
+        hash.update(&buf[..n]);
+    }
+}
+
+/// The device and inode a path names now (not following a link): what a writer compares with
+/// its open file's to notice the path was given to another file while it wrote.
+pub fn identity(path: &Path) -> std::io::Result<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    let m = std::fs::symlink_metadata(path)?;
+    Ok((m.dev(), m.ino()))
+}
+
 /// Refuses an input whose SHA-256 is not the one its run was begun with: a process of a run (a
 /// restarted one above all) flies the scenario and schedule the launcher checked, or none.
 pub fn check_sha256(path: &Path, text: &str, expected: Option<&str>) -> Result<(), String> {

@@ -220,6 +220,10 @@ pub struct RecordingAccount {
     /// a file its monitor wrote gone or of another size.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub defect: Option<String>,
+    /// A live viewer (`--viewer connect=`/`spawn`) did not take the end of the stream: it
+    /// closed or stopped answering mid-run. The files are whole; what the viewer shows is not.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub live_viewer_cut: bool,
 }
 
 impl Summary {
@@ -274,12 +278,28 @@ pub struct MonitorReport {
     pub files: Vec<WrittenFile>,
 }
 
-/// A file a process wrote, and its size in bytes once written.
+/// A file a process wrote: its size in bytes and the SHA-256 of its contents once written.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WrittenFile {
     pub path: String,
     pub bytes: u64,
+    pub sha256: String,
+}
+
+impl WrittenFile {
+    /// Why the file at `path` now is not the one written, if it is not.
+    pub fn differs(&self) -> Option<String> {
+        match crate::files::sha256_of_file(Path::new(&self.path), "recording") {
+            Err(crate::files::InputError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => Some(format!("{} is gone", self.path)),
+            Err(e) => Some(format!("{e}")),
+            Ok((bytes, _)) if bytes != self.bytes => Some(format!("{} holds {bytes} bytes, its monitor wrote {}", self.path, self.bytes)),
+            Ok((_, sha256)) if sha256 != self.sha256 => {
+                Some(format!("{} is not what its monitor wrote (its SHA-256 is {sha256}, the monitor's {}): changed after it was written", self.path, self.sha256))
+            }
+            Ok(_) => None,
+        }
+    }
 }
 
 impl MonitorReport {
@@ -318,5 +338,29 @@ pub struct RecordingCheck {
 impl RecordingCheck {
     pub fn ok(&self) -> bool {
         self.missing_entities.is_empty() && self.values_different == 0 && self.recorded_rows_min == self.csv_rows && self.recorded_rows_max == self.csv_rows
+    }
+}
+
+#[cfg(test)]
+mod written_file_tests {
+    use super::WrittenFile;
+
+    #[test]
+    fn a_written_file_edited_in_place_to_the_same_size_is_told_apart_by_its_hash() {
+        let dir = std::env::temp_dir().join(format!("simbus-written-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trajectory.csv");
+        std::fs::write(&path, "tick,t_s\n0,0.00\n1,0.01\n").unwrap();
+        // SHA-256 of those 23 bytes, by `sha256sum` (an independent implementation).
+        let w = WrittenFile { path: path.display().to_string(), bytes: 23, sha256: "c3685d984106a81b9968f01b0fbf53a3e9b228b1d5475a9ba9b15e5661b71cb5".into() };
+        assert_eq!(crate::files::sha256_of_file(&path, "test").unwrap(), (23, w.sha256.clone()));
+        assert_eq!(w.differs(), None);
+        std::fs::write(&path, "tick,t_s\n0,0.00\n1,0.02\n").unwrap();
+        assert!(w.differs().unwrap().contains("is not what its monitor wrote"), "{:?}", w.differs());
+        std::fs::write(&path, "tick,t_s\n0,0.00\n").unwrap();
+        assert!(w.differs().unwrap().contains("holds 16 bytes, its monitor wrote 23"), "{:?}", w.differs());
+        std::fs::remove_file(&path).unwrap();
+        assert!(w.differs().unwrap().ends_with("is gone"), "{:?}", w.differs());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

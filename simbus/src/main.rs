@@ -467,11 +467,12 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
     if let (true, Some(r)) = (done.flew, &m.last_run) {
         let at = r.jobs.map_or(String::new(), |j| format!(" at {j} jobs"));
         simbus_shared::say!(
-            "{}: {}/{} cases finished ({} this run, {:.1} cases/min{at}, {} engine); {}",
+            "{}: {}/{} cases finished ({} this run{}, {:.1} cases/min{at}, {} engine); {}",
             m.campaign.name,
             m.finished,
             m.cases,
             r.flown,
+            if r.finished_elsewhere > 0 { format!(", {} by another process meanwhile", r.finished_elsewhere) } else { String::new() },
             r.cases_per_minute,
             r.engine.name(),
             out.join("campaign.csv").display()

@@ -745,16 +745,33 @@ fn reported_rows(out: &Path) -> u64 {
 /// (exit 5), and the message says how many.
 fn account_recording(s: &mut Summary, o: &TrioOptions) -> Option<String> {
     let mode = s.bus.as_ref().and_then(|b| b.monitor.mode)?;
+    // A monitor that failed as it finished (the plant's summary already written) ended the run
+    // as a failure all the same, whichever of the two the launcher saw end first.
+    let failed_monitor = match (&s.end, ProcessStatus::read(&o.out.join("status").join("monitor.json"))) {
+        (None, Some(ProcessStatus::Failed { reason })) => {
+            s.end = Some(RunEnd { exit: RunExit::ProcessFailed, process: "monitor".into(), reason: reason.clone() });
+            s.completed = false;
+            Some(format!("the monitor failed: {reason}"))
+        }
+        _ => None,
+    };
     let rows = if o.no_trajectory { reported_rows(&o.out) } else { csv_rows(&o.out.join("trajectory.csv")) };
     let lacking = s.ticks.saturating_sub(rows);
     let asked = mode == MonitorMode::Record;
     let defect = recording_defect(&o.out, rows, s.ticks, o.no_trajectory);
-    s.recording = Some(RecordingAccount { asked, rows, lacking, defect: defect.clone() });
+    let live_viewer_cut = monitor_reports(&o.out).iter().any(|r| r.rerun_live_flush_failed == Some(true));
+    if live_viewer_cut {
+        o.note("warning: the live viewer did not take the end of the stream (it closed or stopped answering mid-run): what it shows is cut short; the run's files are whole (summary.json: recording.live_viewer_cut)");
+    }
+    s.recording = Some(RecordingAccount { asked, rows, lacking, defect: defect.clone(), live_viewer_cut });
     let rerun_dropped = s.bus.as_ref().map_or(0, |b| b.monitor.rerun_dropped);
     s.monitor_dropped = s.monitor_dropped.max(lacking + rerun_dropped);
     let incomplete = asked && lacking > 0;
     if incomplete || defect.is_some() {
         s.completed = false;
+    }
+    if failed_monitor.is_some() {
+        return failed_monitor;
     }
     if let Some(d) = defect {
         return Some(format!("the recording is not the run's: {d}"));
@@ -792,10 +809,8 @@ fn recording_defect(out: &Path, rows: u64, ticks: u64, no_trajectory: bool) -> O
             if f.path == trajectory && later {
                 continue;
             }
-            match std::fs::metadata(&f.path) {
-                Err(_) => return Some(format!("{} is gone", f.path)),
-                Ok(m) if m.len() != f.bytes => return Some(format!("{} holds {} bytes, its monitor wrote {}", f.path, m.len(), f.bytes)),
-                Ok(_) => {}
+            if let Some(why) = f.differs() {
+                return Some(why);
             }
         }
     }

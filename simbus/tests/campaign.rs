@@ -179,3 +179,20 @@ fn a_planned_folder_flies_case_by_case_and_gathers_whatever_is_there() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(read(&out.join("campaign.csv")), read(&local.join("campaign.csv")));
 }
+
+#[test]
+fn a_case_another_process_finished_while_the_engine_worked_counts_as_finished_not_as_flown_by_it() {
+    use simbus::campaign::case::{self, CaseEnd, Host, Schedules};
+    use simbus::campaign::{local, spec::Campaign, Flight, Mode};
+    use std::sync::atomic::AtomicBool;
+    let dir = scratch("elsewhere");
+    let c = Campaign::load(&campaign(&dir, 1)).unwrap();
+    let out = simbus::campaign::plan_folder(&c, &dir.join("out"), Flight { mode: Mode::InProcess, record: false, lean: false }).unwrap();
+    let plan = simbus_shared::campaign::CampaignPlan::read(&out).unwrap();
+    assert_eq!(plan.cases.len(), 2);
+    let (stop, host) = (AtomicBool::new(false), Host::binaries(Some(bin_dir())));
+    // Case 0 is finished by "another process" after the engine listed both cases to fly.
+    assert!(matches!(case::fly(&out, &plan, 0, &host, &Schedules::default(), &stop).unwrap(), CaseEnd::Finished(_)));
+    let flown = local::fly(&out, &plan, &[0, 1], 1, host, &stop).unwrap();
+    assert_eq!((flown.count(), flown.elsewhere(), flown.failures()), (1, 1, 0), "the engine flew case 1 only");
+}

@@ -969,8 +969,9 @@ fn planted_fifos_closed_pipes_stopped_monitors_lost_recordings_and_failed_restar
     // SAFETY: mkfifo(3) on a path of the test's own folder.
     assert_eq!(unsafe { mkfifo(c.as_ptr(), 0o600) }, 0);
     let o = wait_within(child, Duration::from_secs(60), "a run whose trajectory became a FIFO");
-    assert_eq!(o.status.code(), code(RunExit::RecordingIncomplete), "{}", stderr(&o));
-    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    // The monitor sees it first (exit 4); were it to pass, the launcher's own look refuses it.
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another file at the run's end"), "{}", stderr(&o));
 
     // Its stderr read for one line, then closed: the run flies on to its end.
     let out = dir.join("closed-stderr");
@@ -1000,7 +1001,7 @@ fn planted_fifos_closed_pipes_stopped_monitors_lost_recordings_and_failed_restar
     wait_for_rows(&out, 100);
     std::fs::remove_file(out.join("recording.rrd")).unwrap();
     let o = wait_within(child, Duration::from_secs(60), "a run whose recording was deleted");
-    assert_eq!(o.status.code(), code(RunExit::RecordingIncomplete), "{}", stderr(&o));
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
     assert!(stderr(&o).contains("recording.rrd: gone"), "{}", stderr(&o));
 
     // A controller whose restart cannot start: its binary gone from the folder the run uses.
@@ -1018,4 +1019,78 @@ fn planted_fifos_closed_pipes_stopped_monitors_lost_recordings_and_failed_restar
     assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
     let end = summary_of(&out).end.unwrap();
     assert!(end.process == "controller" && end.reason.contains("its restart could not start"), "{end:?}");
+}
+
+/// Was: only a recording's size was compared, so a trajectory swapped for a copy of the same
+/// rows, or cut to nothing and written on (a sparse file of the same length), passed as the run's.
+/// Now the monitor hashes what it writes and refuses at the end a file that is not it: the
+/// monitor failed (exit 4), with its reason.
+#[test]
+fn a_recording_swapped_for_its_copy_or_cut_and_written_on_mid_run_is_not_taken_for_the_runs() {
+    let dir = scratch("fifth-recordings");
+    let s = scenario(&dir, "s", 30.0, "");
+
+    // The trajectory replaced by a copy of itself (another file, the same rows so far).
+    let out = dir.join("swapped");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&out, 100);
+    std::fs::copy(out.join("trajectory.csv"), dir.join("copy.csv")).unwrap();
+    std::fs::rename(dir.join("copy.csv"), out.join("trajectory.csv")).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose trajectory was swapped");
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    assert!(stderr(&o).contains("replaced while the run flew"), "{}", stderr(&o));
+    assert!(!summary_of(&out).completed);
+
+    // The trajectory cut to nothing: the monitor writes on at its offset, the file is as long as
+    // the rows it wrote, and holds zeros where the first rows were.
+    let out = dir.join("cut");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&out, 100);
+    std::fs::OpenOptions::new().write(true).open(out.join("trajectory.csv")).unwrap().set_len(0).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose trajectory was cut");
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    assert!(stderr(&o).contains("changed while the run flew"), "{}", stderr(&o));
+
+    // The Rerun recording swapped for a copy of itself.
+    let out = dir.join("rrd-swapped");
+    let (child, _) = launch(&s, &out, &["--pace", "10"]);
+    wait_for_rows(&out, 100);
+    std::fs::copy(out.join("recording.rrd"), dir.join("copy.rrd")).unwrap();
+    std::fs::rename(dir.join("copy.rrd"), out.join("recording.rrd")).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose recording was swapped");
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    assert!(stderr(&o).contains("recording.rrd: another file"), "{}", stderr(&o));
+}
+
+/// Was: a live viewer that stopped taking the stream left only a warning in monitor.log.
+#[test]
+fn a_live_viewer_that_stops_answering_mid_run_is_said_at_the_end_and_in_the_summary() {
+    use std::io::{Read, Write};
+    let dir = scratch("fifth-viewer");
+    let s = scenario(&dir, "s", 30.0, "");
+    // Answers HTTP/2's connection preface with a SETTINGS frame (so the monitor takes it for a
+    // viewer), then reads and never answers: a viewer hung mid-run.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    std::thread::spawn(move || {
+        for conn in listener.incoming().flatten() {
+            std::thread::spawn(move || {
+                let mut conn = conn;
+                let mut buf = [0u8; 4096];
+                let _ = conn.read(&mut buf);
+                let _ = conn.write_all(&[0, 0, 0, 4, 0, 0, 0, 0, 0]);
+                while conn.read(&mut buf).is_ok_and(|n| n > 0) {}
+            });
+        }
+    });
+    let out = dir.join("hung-viewer");
+    let o = run(&s, &out, &["--viewer", &format!("connect=rerun+http://127.0.0.1:{port}/proxy"), "--viewer", "save"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{e}");
+    assert!(e.contains("the live viewer did not take the end of the stream"), "{e}");
+    let r = summary_of(&out).recording.unwrap();
+    assert!(r.live_viewer_cut && r.lacking == 0 && r.defect.is_none(), "{r:?}");
+    // The recording file holds every row whatever the viewer did.
+    let check = Command::new(bin_dir().join("simbus-rrd")).arg("check").arg(&out).output().unwrap();
+    assert!(check.status.success(), "{}{}", String::from_utf8_lossy(&check.stdout), String::from_utf8_lossy(&check.stderr));
 }

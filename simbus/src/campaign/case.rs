@@ -152,7 +152,16 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, index: usize, host: &Host, schedules
         Ok(None) => Ok(CaseEnd::Stopped),
         Err(_) if stop.load(Ordering::SeqCst) => Ok(CaseEnd::Stopped),
         Ok(Some((exit, summary))) => {
-            let record = CaseRecord { case: case.id.clone(), controller: case.controller, values: case.values.clone(), mode: plan.flight.mode, exit, wall_s: started.elapsed().as_secs_f64(), summary };
+            let record = CaseRecord {
+                case: case.id.clone(),
+                controller: case.controller,
+                values: case.values.clone(),
+                mode: plan.flight.mode,
+                exit,
+                wall_s: started.elapsed().as_secs_f64(),
+                summary,
+                slurm_task: CaseRecord::this_slurm_task(),
+            };
             files::write_json(&folder.join("case.json"), &record)?;
             if simbus_shared::trace::on() {
                 if let Ok(Some(m)) = simbus_shared::run_folder::RunMarker::read(&folder.join("run")) {

@@ -28,8 +28,14 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, host: H
                     let Some(index) = queue.lock().unwrap().next() else { break };
                     let id = &plan.cases[index].id;
                     match case::fly(dir, plan, index, &host, schedules, stop) {
-                        Ok(CaseEnd::Finished(_) | CaseEnd::AlreadyFinished) => {
+                        Ok(CaseEnd::Finished(_)) => {
                             flown.done(1);
+                            bar.case_done(id);
+                        }
+                        // A `run-case` by hand finished it after this run planned it: finished,
+                        // not this run's.
+                        Ok(CaseEnd::AlreadyFinished) => {
+                            flown.finished_elsewhere();
                             bar.case_done(id);
                         }
                         // Another process (a `run-case` by hand) flies it; gathering counts it

@@ -73,11 +73,21 @@ impl Options {
 pub struct Flown {
     done: AtomicUsize,
     failed: AtomicUsize,
+    elsewhere: AtomicUsize,
 }
 
 impl Flown {
     pub fn done(&self, n: usize) {
         self.done.fetch_add(n, Ordering::SeqCst);
+    }
+
+    /// A case to fly that another process finished first.
+    pub fn finished_elsewhere(&self) {
+        self.elsewhere.fetch_add(1, Ordering::SeqCst);
+    }
+
+    pub fn elsewhere(&self) -> usize {
+        self.elsewhere.load(Ordering::SeqCst)
     }
 
     pub fn failed(&self) {
@@ -179,6 +189,7 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
         jobs,
         finished_before,
         flown: flown.count(),
+        finished_elsewhere: flown.elsewhere(),
         failed: flown.failures(),
         interrupted: stop.load(Ordering::SeqCst),
         wall_s,

@@ -13,7 +13,7 @@ use super::progress::{self, Bar};
 use super::Flown;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
-use simbus_shared::campaign::{CampaignPlan, CaseFailure, Mode};
+use simbus_shared::campaign::{CampaignPlan, CaseFailure, CaseRecord, Mode};
 use simbus_shared::files::on_path;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -321,9 +321,14 @@ impl Wait<'_> {
     fn count_records(&self, tasks: &mut [Task]) {
         for t in tasks.iter_mut().filter(|t| !t.done && !t.failed) {
             let case = &self.plan.cases[t.index];
-            if CampaignPlan::case_dir(self.dir, case).join("case.json").exists() {
+            let record = CampaignPlan::case_dir(self.dir, case).join("case.json");
+            if record.exists() {
                 t.done = true;
-                self.flown.done(1);
+                // Its own task's record, or one a `run-case` by hand (or another engine) wrote.
+                match CaseRecord::read(&record) {
+                    Ok(r) if r.slurm_task.as_deref() == Some(format!("{}_{}", t.job, t.task).as_str()) => self.flown.done(1),
+                    _ => self.flown.finished_elsewhere(),
+                }
                 self.bar.case_done(&case.id);
             }
         }
