@@ -299,6 +299,10 @@ impl Vehicle for DataVehicle {
     fn span_ft(&self) -> f64 {
         self.span_ft.max(1.0)
     }
+
+    fn earth(&self) -> &EarthModel {
+        &self.earth
+    }
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 
 use crate::actuators::{Controls, SurfaceFaults};
 use crate::airdata::FlightData;
+use crate::ellipsoid::EarthModel;
 use crate::error::FlightError;
 use crate::state::State;
 use crate::turbulence::Wind;
@@ -29,6 +30,9 @@ pub trait Vehicle {
 
     /// The span the turbulence's scale lengths and rotary gusts take, ft.
     fn span_ft(&self) -> f64;
+
+    /// The Earth this vehicle flies over: its shape, rotation and gravitation.
+    fn earth(&self) -> &EarthModel;
 }
 
 impl Vehicle for crate::X15 {
@@ -49,5 +53,9 @@ impl Vehicle for crate::X15 {
 
     fn span_ft(&self) -> f64 {
         crate::aero::SPAN_FT
+    }
+
+    fn earth(&self) -> &EarthModel {
+        &crate::earth::MODEL
     }
 }

@@ -8,7 +8,7 @@
 //! the controller's telemetry joins it, by name, once the controller has declared it.
 
 use simbus_shared::interface::Channel;
-use simbus_shared::trajectory::{ControlSample, PlantSample};
+use simbus_shared::trajectory::{earth, ControlSample, PlantSample};
 
 /// The plot a signal belongs to in the default layout.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -27,12 +27,18 @@ pub enum Group {
     Engine,
     Errors,
     Gusts,
+    /// Latitude and longitude over the vehicle's Earth.
+    Position,
+    /// The velocity relative to the ground, north-east-down.
+    Ground,
+    /// The gravitation and the air's speed of sound and temperature where the vehicle is.
+    EarthModel,
     /// A controller's telemetry the default layout does not place by name.
     Telemetry,
 }
 
 impl Group {
-    pub const ALL: [Group; 15] = [
+    pub const ALL: [Group; 18] = [
         Group::Angles,
         Group::Rates,
         Group::ThetaNorms,
@@ -47,6 +53,9 @@ impl Group {
         Group::Engine,
         Group::Gusts,
         Group::Lyapunov,
+        Group::Position,
+        Group::Ground,
+        Group::EarthModel,
         Group::Telemetry,
     ];
 
@@ -61,12 +70,15 @@ impl Group {
             Group::Altitude => "h vs command (ft)",
             Group::Mach => "Mach",
             Group::Qbar => "dynamic pressure q̄ (lbf/ft²)",
-            Group::Attitude => "θ, φ (deg)",
+            Group::Attitude => "θ, φ, ψ (deg)",
             Group::Control => "u_nom and u_ad (deg)",
             Group::Surfaces => "surfaces: commanded and actual (deg)",
             Group::Engine => "throttle, speed brake, saturation, faults, command status",
             Group::Errors => "tracking errors: ‖e‖, α − α_m (deg)",
             Group::Gusts => "turbulence and gusts: u_g v_g w_g (ft/s), p_g q_g r_g (deg/s)",
+            Group::Position => "latitude, longitude (deg)",
+            Group::Ground => "velocity over the ground: north, east, down (ft/s)",
+            Group::EarthModel => "gravity (ft/s²), speed of sound (ft/s), air temperature (°R)",
             Group::Telemetry => "controller telemetry",
         }
     }
@@ -107,6 +119,15 @@ pub const SIGNALS: &[Signal] = &[
     signal!("flight/state/qbar", "q̄ (lbf/ft²)", Qbar, Some("qbar_psf"), |p, _c| p.qbar_psf),
     signal!("flight/state/theta", "θ pitch (deg)", Attitude, Some("theta_deg"), |p, _c| p.theta_deg),
     signal!("flight/state/phi", "φ roll (deg)", Attitude, Some("phi_deg"), |p, _c| p.phi_deg),
+    signal!("flight/state/psi", "ψ heading (deg)", Attitude, Some("psi_deg"), |p, _c| p.earth[earth::PSI_DEG]),
+    signal!("flight/position/latitude", "geodetic latitude (deg)", Position, Some("latitude_deg"), |p, _c| p.earth[earth::LATITUDE_DEG]),
+    signal!("flight/position/longitude", "longitude (deg)", Position, Some("longitude_deg"), |p, _c| p.earth[earth::LONGITUDE_DEG]),
+    signal!("flight/ground/north", "north (ft/s)", Ground, Some("velocity_north_fps"), |p, _c| p.earth[earth::VELOCITY_NED_FPS]),
+    signal!("flight/ground/east", "east (ft/s)", Ground, Some("velocity_east_fps"), |p, _c| p.earth[earth::VELOCITY_NED_FPS + 1]),
+    signal!("flight/ground/down", "down (ft/s)", Ground, Some("velocity_down_fps"), |p, _c| p.earth[earth::VELOCITY_NED_FPS + 2]),
+    signal!("atmosphere/gravity", "g (ft/s²)", EarthModel, Some("gravity_fps2"), |p, _c| p.earth[earth::GRAVITY_FPS2]),
+    signal!("atmosphere/sound_speed", "a (ft/s)", EarthModel, Some("sound_speed_fps"), |p, _c| p.earth[earth::SOUND_SPEED_FPS]),
+    signal!("atmosphere/temperature", "T (°R)", EarthModel, Some("air_temperature_degr"), |p, _c| p.earth[earth::TEMPERATURE_DEGR]),
     signal!("command/surface/aileron", "δa cmd (deg)", Surfaces, Some("aileron_cmd_deg"), |_p, c| c.aileron_cmd_deg),
     signal!("command/surface/elevator", "δe cmd (deg)", Surfaces, Some("elevator_cmd_deg"), |_p, c| c.elevator_cmd_deg),
     signal!("command/surface/rudder", "δr cmd (deg)", Surfaces, Some("rudder_cmd_deg"), |_p, c| c.rudder_cmd_deg),

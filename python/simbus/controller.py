@@ -15,7 +15,9 @@ FIXED_COLUMNS = (
     "p_dps q_dps r_dps theta_deg phi_deg aileron_cmd_deg elevator_cmd_deg rudder_cmd_deg throttle speed_brake "
     "left_deg right_deg rudder_deg fault_active command_status alpha_measured_deg beta_measured_deg "
     "p_measured_dps q_measured_dps r_measured_dps velocity_measured_fps altitude_measured_ft gust_u_fps "
-    "gust_v_fps gust_w_fps gust_p_dps gust_q_dps gust_r_dps"
+    "gust_v_fps gust_w_fps gust_p_dps gust_q_dps gust_r_dps psi_deg latitude_deg longitude_deg "
+    "ecef_x_ft ecef_y_ft ecef_z_ft velocity_north_fps velocity_east_fps velocity_down_fps gravity_fps2 "
+    "air_density_slug_ft3 sound_speed_fps air_pressure_psf air_temperature_degr"
 ).split()
 
 _TELEMETRY_NAME = re.compile(r"[a-z][a-z0-9_]{0,%d}\Z" % (MAX_NAME_BYTES - 1))

@@ -6,7 +6,7 @@ writes (`shared/tests/fixtures/wire_layout.json`)."""
 
 import ctypes
 
-PROTOCOL_VERSION = 11
+PROTOCOL_VERSION = 12
 MAX_TELEMETRY = 64
 MAX_NAME_BYTES = 31
 MAX_UNIT_BYTES = 15
@@ -74,7 +74,7 @@ class PlantSample(_Named):
                 "phi_deg", "left_deg", "right_deg", "rudder_deg",
             )
         ]
-        + [("fault_active", u32), ("command_status", u32), ("measured", f64 * 7), ("gust", f64 * 6)]
+        + [("fault_active", u32), ("command_status", u32), ("measured", f64 * 7), ("gust", f64 * 6), ("earth", f64 * 14)]
     )
 
 

@@ -11,7 +11,7 @@ import unittest
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
 from simbus import wire  # noqa: E402
-from simbus.controller import check_declaration  # noqa: E402
+from simbus.controller import FIXED_COLUMNS, check_declaration  # noqa: E402
 
 LAYOUT = os.path.join(HERE, "..", "..", "shared", "tests", "fixtures", "wire_layout.json")
 
@@ -28,6 +28,11 @@ class WireLayout(unittest.TestCase):
             self.assertEqual((ctypes.sizeof(t), ctypes.alignment(t)), (rust["size"], rust["align"]), name)
             for field, offset in rust["fields"].items():
                 self.assertEqual(getattr(t, field).offset, offset, f"{name}.{field}")
+
+    def test_the_trajectorys_fixed_columns_are_the_rust_sides(self):
+        with open(LAYOUT) as f:
+            doc = json.load(f)
+        self.assertEqual(list(FIXED_COLUMNS), doc["trajectory_columns"])
 
     def test_run_numbers_and_layouts_are_the_rust_sides_fnv1a(self):
         # FNV-1a test vectors (draft-eastlake-fnv): 64-bit "" and "a"; 32-bit "a" is 0xe40c292c.

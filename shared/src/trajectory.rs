@@ -45,6 +45,44 @@ pub struct PlantSample {
     /// The air's motion at the aircraft this tick (turbulence and gusts, body axes): u_g, v_g,
     /// w_g (ft/s), p_g, q_g, r_g (deg/s). α, β and V above are relative to this moving air.
     pub gust: [f64; 6],
+    /// Where the vehicle is over its Earth, how it moves over the ground and the air and gravity
+    /// there, in [`EARTH_COLUMNS`]' order (indices in [`earth`]).
+    pub earth: [f64; EARTH_COLUMNS.len()],
+}
+
+/// The trajectory's columns of [`PlantSample::earth`], in order: heading, geodetic latitude and
+/// longitude, the position in Earth-centred Earth-fixed axes, the velocity relative to the
+/// ground (north, east, down), the gravitation's magnitude, and the atmosphere's density, speed
+/// of sound, pressure and temperature.
+pub const EARTH_COLUMNS: [&str; 14] = [
+    "psi_deg",
+    "latitude_deg",
+    "longitude_deg",
+    "ecef_x_ft",
+    "ecef_y_ft",
+    "ecef_z_ft",
+    "velocity_north_fps",
+    "velocity_east_fps",
+    "velocity_down_fps",
+    "gravity_fps2",
+    "air_density_slug_ft3",
+    "sound_speed_fps",
+    "air_pressure_psf",
+    "air_temperature_degr",
+];
+
+/// Indices into [`PlantSample::earth`].
+pub mod earth {
+    pub const PSI_DEG: usize = 0;
+    pub const LATITUDE_DEG: usize = 1;
+    pub const LONGITUDE_DEG: usize = 2;
+    pub const ECEF_FT: usize = 3;
+    pub const VELOCITY_NED_FPS: usize = 6;
+    pub const GRAVITY_FPS2: usize = 9;
+    pub const DENSITY_SLUG_FT3: usize = 10;
+    pub const SOUND_SPEED_FPS: usize = 11;
+    pub const PRESSURE_PSF: usize = 12;
+    pub const TEMPERATURE_DEGR: usize = 13;
 }
 
 /// Values of [`PlantSample::command_status`].
@@ -114,7 +152,7 @@ pub const ROW_BYTES_ESTIMATE: u64 = 1_200;
 
 /// The columns every `trajectory.csv` has, in order; the controller's telemetry follows them,
 /// one column a declared value, in the declaration's order.
-pub const FIXED_COLUMNS: [&str; 38] = [
+pub const FIXED_COLUMNS: [&str; 52] = [
     "tick",
     "t_s",
     "velocity_fps",
@@ -153,6 +191,21 @@ pub const FIXED_COLUMNS: [&str; 38] = [
     "gust_p_dps",
     "gust_q_dps",
     "gust_r_dps",
+    // EARTH_COLUMNS, spelled out (a const array cannot be concatenated); a test holds them equal.
+    "psi_deg",
+    "latitude_deg",
+    "longitude_deg",
+    "ecef_x_ft",
+    "ecef_y_ft",
+    "ecef_z_ft",
+    "velocity_north_fps",
+    "velocity_east_fps",
+    "velocity_down_fps",
+    "gravity_fps2",
+    "air_density_slug_ft3",
+    "sound_speed_fps",
+    "air_pressure_psf",
+    "air_temperature_degr",
 ];
 
 /// The header line of a trajectory whose telemetry columns are `telemetry` (no newline).
@@ -169,7 +222,7 @@ pub fn csv_header<'a>(telemetry: impl IntoIterator<Item = &'a str>) -> String {
 pub fn telemetry_columns(header: &str) -> Result<Vec<String>, String> {
     let cols: Vec<&str> = header.split(',').collect();
     if cols.len() < FIXED_COLUMNS.len() || cols[..FIXED_COLUMNS.len()] != FIXED_COLUMNS {
-        return Err(format!("the header does not start with the trajectory's {} columns (tick,t_s,…,gust_r_dps)", FIXED_COLUMNS.len()));
+        return Err(format!("the header does not start with the trajectory's {} columns (tick,t_s,…,air_temperature_degr)", FIXED_COLUMNS.len()));
     }
     Ok(cols[FIXED_COLUMNS.len()..].iter().map(|c| c.to_string()).collect())
 }
@@ -221,7 +274,7 @@ pub fn write_csv_line(out: &mut String, p: &PlantSample, c: &ControlSample, tele
     out.push_str(ints.format(p.fault_active));
     out.push(',');
     out.push_str(ints.format(p.command_status));
-    for v in p.measured.iter().chain(&p.gust).chain(telemetry) {
+    for v in p.measured.iter().chain(&p.gust).chain(&p.earth).chain(telemetry) {
         out.push(',');
         out.push_str(floats.format(*v));
     }
@@ -263,7 +316,7 @@ pub fn read_csv_line(line: &str, telemetry_len: usize, layout: u32) -> Result<(P
     for (i, v) in [&mut p.left_deg, &mut p.right_deg, &mut p.rudder_deg].into_iter().enumerate() {
         *v = float(20 + i)?;
     }
-    for (i, v) in p.measured.iter_mut().chain(&mut p.gust).enumerate() {
+    for (i, v) in p.measured.iter_mut().chain(&mut p.gust).chain(&mut p.earth).enumerate() {
         *v = float(25 + i)?;
     }
     let telemetry = (FIXED_COLUMNS.len()..fields.len()).map(float).collect::<Result<Vec<f64>, String>>()?;
@@ -396,7 +449,7 @@ mod tests {
             k += 1;
             awkward[k % awkward.len()] * (k as f64).sqrt()
         };
-        for v in [&mut p.velocity_fps, &mut p.altitude_ft, &mut p.alpha_deg, &mut p.q_dps, &mut p.left_deg].into_iter().chain(&mut p.measured).chain(&mut p.gust) {
+        for v in [&mut p.velocity_fps, &mut p.altitude_ft, &mut p.alpha_deg, &mut p.q_dps, &mut p.left_deg].into_iter().chain(&mut p.measured).chain(&mut p.gust).chain(&mut p.earth) {
             *v = next();
         }
         let cmd = Command { surfaces: Surfaces::Channels { aileron_rad: next(), elevator_rad: next(), rudder_rad: next() }, throttle: next(), speed_brake: next() };
@@ -418,6 +471,9 @@ mod tests {
         assert_eq!(bits("saturated"), values[2].to_bits());
         assert_eq!(bits("altitude_measured_ft"), p.measured[6].to_bits());
         assert_eq!(bits("gust_r_dps"), p.gust[5].to_bits());
+        assert_eq!(bits("latitude_deg"), p.earth[earth::LATITUDE_DEG].to_bits());
+        assert_eq!(bits("air_temperature_degr"), p.earth[earth::TEMPERATURE_DEGR].to_bits());
+        assert_eq!(FIXED_COLUMNS[FIXED_COLUMNS.len() - EARTH_COLUMNS.len()..], EARTH_COLUMNS, "the Earth's columns end the fixed ones");
         for (field, name) in fields.iter().zip(&names) {
             assert!(field.parse::<f64>().is_ok(), "{name} = {field:?} is a number");
         }

@@ -75,7 +75,8 @@ fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
             fault_active,
             command_status,
             measured,
-            gust
+            gust,
+            earth
         ]
     );
     layout!(
@@ -87,7 +88,8 @@ fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
     layout!(m, "simbus::ControlCommand", ControlCommand, [header, flags, command, telemetry]);
     layout!(m, "simbus::ControllerInfo", ControllerInfo, [header, layout, len, tag, name, names, units]);
     layout!(m, "simbus::CheckpointHeader", CheckpointHeader, [header]);
-    let doc = serde_json::json!({ "protocol": simbus_shared::wire::PROTOCOL_VERSION, "types": m });
+    // The trajectory's fixed columns too: the Python SDK refuses a telemetry name that is one.
+    let doc = serde_json::json!({ "protocol": simbus_shared::wire::PROTOCOL_VERSION, "types": m, "trajectory_columns": simbus_shared::trajectory::FIXED_COLUMNS.to_vec() });
     let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/wire_layout.json");
     if std::env::var_os("SIMBUS_WRITE_FIXTURES").is_some() {

@@ -142,6 +142,16 @@ fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Command) -
     }
 }
 
+/// Where the vehicle is over its Earth and the air there, as a trajectory row shows it
+/// ([`simbus_shared::trajectory::EARTH_COLUMNS`]).
+fn earth_sample(model: &dyn Vehicle, s: &State, t_s: f64, f: &FlightData) -> [f64; 14] {
+    let g = flight::earth_frame::Ground::of(model.earth(), s, t_s, f.latitude_rad, f.longitude_rad);
+    let (p, v) = (g.position_ecef_ft, g.velocity_ned_fps);
+    let a = &f.air;
+    let d = f64::to_degrees;
+    [d(f.heading_rad), d(f.latitude_rad), d(f.longitude_rad), p.x, p.y, p.z, v.x, v.y, v.z, g.gravitation_fps2, a.density_slug_ft3, a.sound_speed_fps, a.pressure_psf, a.temperature_k * 1.8]
+}
+
 /// What the plant knows at a tick.
 pub struct Tick {
     pub tick: u64,
@@ -214,6 +224,7 @@ impl<'m> Plant<'m> {
         sample.command_status = self.command_status;
         sample.measured = shown(&measured);
         sample.gust = gust_sample(&wind);
+        sample.earth = earth_sample(self.model, s, t_s, &f);
         Tick { tick, t_s, measured, command, observation, sample, loss, wind }
     }
 
@@ -275,6 +286,9 @@ mod tests {
         fn span_ft(&self) -> f64 {
             1.0
         }
+        fn earth(&self) -> &flight::ellipsoid::EarthModel {
+            &flight::earth::MODEL
+        }
     }
 
     /// The loop's plant flies whatever vehicle it is given: a stone let go at rest over a
@@ -309,6 +323,14 @@ mod tests {
         let fallen = h0 - t.sample.altitude_ft;
         assert!((fallen - 0.5 * g).abs() < 1e-3, "fell {fallen} ft in 1 s, ½ g = {}", 0.5 * g);
         assert!((t.sample.velocity_fps - g).abs() < 1e-3, "{}", t.sample.velocity_fps);
+        // Its Earth columns: straight down over 0° N 0° E, at g₀ (r₀/r)² and the 1976 air there.
+        use simbus_shared::trajectory::earth;
+        let e = &t.sample.earth;
+        assert!((e[earth::VELOCITY_NED_FPS + 2] - g).abs() < 1e-3 && e[earth::VELOCITY_NED_FPS].abs() < 1e-9, "{e:?}");
+        assert!(e[earth::LATITUDE_DEG].abs() < 1e-9 && e[earth::LONGITUDE_DEG].abs() < 1e-9, "{e:?}");
+        let g_there = flight::earth::gravity_fps2(flight::earth::RADIUS_FT + t.sample.altitude_ft);
+        assert!((e[earth::GRAVITY_FPS2] - g_there).abs() < 1e-9 * g_there, "{} vs {g_there}", e[earth::GRAVITY_FPS2]);
+        assert!((e[earth::ECEF_FT] - (flight::earth::RADIUS_FT + t.sample.altitude_ft)).abs() < 1e-6, "{e:?}");
     }
 
     /// The scenario validates exceedance levels against its list of the chart's curves and the
