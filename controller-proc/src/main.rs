@@ -118,10 +118,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let (model, weight, limits, samples) = match &scenario {
                 Some(path) => {
                     let p = sim::Prepared::load(path)?;
+                    p.x15()?;
                     let s = &p.scenario;
                     let samples: Vec<(f64, f64, f64)> = sim::CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
                     let (w, l) = (s.aircraft.weight_lb, s.aircraft.limits);
-                    (p.model, w, l, Some(samples))
+                    (sim::plant::plant_model(s)?, w, l, Some(samples))
                 }
                 None => (sim::plant::model(DEFAULT_WEIGHT_LB, LimitSet::Paper)?, DEFAULT_WEIGHT_LB, LimitSet::Paper, None),
             };
@@ -167,9 +168,9 @@ fn paper(
             simbus_shared::files::check_sha256(path, &text, schedule_sha256).map_err(anyhow::Error::msg)?;
             DesignFile::parse(&text, path)?.schedule_for(path, &p.scenario)?
         }
-        None => control::schedule::Schedule::design(&p.model, control::schedule::Grid::default(), control::schedule::Weights::default()),
+        None => control::schedule::Schedule::design(p.x15()?, control::schedule::Grid::default(), control::schedule::Weights::default()),
     };
     let s = &p.scenario;
     check_coverage(&schedule, sim::CommandProfile::new(s).samples(s.duration_s, COVERAGE_STEP_S), &p.path)?;
-    Ok((control::scenario::controller_config(s, variant, &p.model.config.actuators.limits), schedule))
+    Ok((control::scenario::controller_config(s, variant, &p.x15()?.config.actuators.limits), schedule))
 }

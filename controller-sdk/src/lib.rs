@@ -17,6 +17,7 @@
 #[cfg(feature = "bus")]
 pub mod bus;
 pub mod checkpoint;
+pub mod nothing;
 
 pub use checkpoint::{CheckpointError, Reader, Writer, CHECKPOINT_BYTES};
 

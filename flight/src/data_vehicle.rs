@@ -155,6 +155,11 @@ impl DataVehicle {
 
     /// Sets a constant of the aerodynamic model (a case's own value: no drag on a dragless
     /// sphere) by id or name.
+    /// The aerodynamic model's name, as its file gives it.
+    pub fn name(&self) -> &str {
+        &self.aero.name
+    }
+
     pub fn set(&mut self, id: &str, value: f64) -> Result<(), DataVehicleError> {
         let slot = self.aero.find(id).ok_or_else(|| DataVehicleError::NoSuchVariable { model: self.aero.name.clone(), id: id.into() })?;
         self.base[slot] = value;

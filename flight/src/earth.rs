@@ -18,7 +18,8 @@ pub const RADIUS_FT: f64 = R0_M * FT_PER_M;
 
 /// This Earth in [`crate::ellipsoid`]'s terms (a sphere of radius r₀, not rotating, GM = g₀ r₀²,
 /// no J2): what a trajectory's Earth columns are computed over for a vehicle that flies it.
-pub const MODEL: crate::ellipsoid::EarthModel = crate::ellipsoid::EarthModel { equatorial_radius_ft: RADIUS_FT, flattening: 0.0, rotation_rad_s: 0.0, gm_ft3_s2: G0_FPS2 * RADIUS_FT * RADIUS_FT, j2: 0.0 };
+pub const MODEL: crate::ellipsoid::EarthModel =
+    crate::ellipsoid::EarthModel { equatorial_radius_ft: RADIUS_FT, flattening: 0.0, rotation_rad_s: 0.0, gm_ft3_s2: G0_FPS2 * RADIUS_FT * RADIUS_FT, j2: 0.0 };
 
 /// Gravitational acceleration magnitude at a distance from the centre, ft/s².
 pub fn gravity_fps2(radius_ft: f64) -> f64 {

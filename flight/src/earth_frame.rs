@@ -90,11 +90,13 @@ impl EarthStart {
     }
 }
 
-/// A body's motion over the ground at a known latitude and longitude: what a trajectory row
-/// shows of the Earth beside the air data (which give where the body is).
+/// A body's motion over the ground at a known geodetic latitude: what a trajectory row shows of
+/// the Earth beside the air data (which give the latitude, the one iterative part).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ground {
     pub position_ecef_ft: Vector3<f64>,
+    /// The longitude over the turning Earth (the ECEF position's), rad.
+    pub longitude_rad: f64,
     /// Relative to the ground: north, east, down, ft/s.
     pub velocity_ned_fps: Vector3<f64>,
     /// The gravitation's magnitude, ft/s².
@@ -102,15 +104,15 @@ pub struct Ground {
 }
 
 impl Ground {
-    /// The state `s` at time `t_s`, at geodetic latitude and longitude `latitude_rad`,
-    /// `longitude_rad` (the state's own, found once by the caller).
-    pub fn of(earth: &EarthModel, s: &State, t_s: f64, latitude_rad: f64, longitude_rad: f64) -> Ground {
+    /// The state `s` at time `t_s`, at geodetic latitude `latitude_rad` (the state's own).
+    pub fn of(earth: &EarthModel, s: &State, t_s: f64, latitude_rad: f64) -> Ground {
         let c_ei = ecef_from_inertial(earth, t_s);
         let position_ecef_ft = c_ei * s.position_ft;
+        let longitude_rad = position_ecef_ft.y.atan2(position_ecef_ft.x);
         let ned_from_ecef = EarthModel::ned_from_ecef(latitude_rad, longitude_rad);
         let velocity_inertial = s.unit_attitude() * s.velocity_body_fps;
         let velocity_ecef = c_ei * (velocity_inertial - earth.rotation().cross(&s.position_ft));
-        Ground { position_ecef_ft, velocity_ned_fps: ned_from_ecef * velocity_ecef, gravitation_fps2: earth.gravitation_ecef(&position_ecef_ft).norm() }
+        Ground { position_ecef_ft, longitude_rad, velocity_ned_fps: ned_from_ecef * velocity_ecef, gravitation_fps2: earth.gravitation_ecef(&position_ecef_ft).norm() }
     }
 }
 
@@ -120,7 +122,7 @@ impl EarthView {
         let c_ei = ecef_from_inertial(earth, t_s);
         let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
         let at = earth.geodetic_of(&(c_ei * s.position_ft))?;
-        let ground = Ground::of(earth, s, t_s, at.latitude_rad, at.longitude_rad);
+        let ground = Ground::of(earth, s, t_s, at.latitude_rad);
         let ned_from_ecef = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
         let body_from_ned = (ned_from_ecef * c_ei * inertial_from_body).transpose();
         let (roll_rad, pitch_rad, heading_rad) = euler_of(&body_from_ned);

@@ -19,7 +19,12 @@ pub struct CommandProfile {
 }
 
 impl CommandProfile {
+    /// The scenario's command; a vehicle flown under none (a DAVE-ML aircraft) is commanded NaN,
+    /// which the trajectory shows as no command.
     pub fn new(s: &Scenario) -> Self {
+        if s.command.waypoints.is_empty() {
+            return Self { velocity: Pchip::new(&[0.0], &[f64::NAN]), altitude: Pchip::new(&[0.0], &[f64::NAN]) };
+        }
         let t: Vec<f64> = s.command.waypoints.iter().map(|w| w.t_s).collect();
         let v: Vec<f64> = s.command.waypoints.iter().map(|w| w.velocity_fps).collect();
         let h: Vec<f64> = s.command.waypoints.iter().map(|w| w.altitude_ft).collect();

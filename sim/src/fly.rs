@@ -1,7 +1,8 @@
 //! The loop: tick after tick of a [`Plant`], the controller reached through a [`ControlLink`],
 //! each row handed to a [`Sink`], the run's account kept for `summary.json`.
 
-use crate::plant::{plant_model, Plant};
+use crate::airframe::Airframe;
+use crate::plant::Plant;
 use crate::sink::Sink;
 use anyhow::{Context, Result};
 use flight::actuators::Controls;
@@ -76,7 +77,7 @@ pub trait ControlLink {
 pub struct Prepared {
     pub path: PathBuf,
     pub scenario: Scenario,
-    pub model: X15,
+    pub airframe: Airframe,
     /// The SHA-256 of the file's text, when it was read from one (`summary.json` records it).
     pub sha256: Option<String>,
 }
@@ -88,17 +89,28 @@ impl Prepared {
     }
 
     /// A scenario file's text (read once, so that what is checked is what is flown and
-    /// copied), named by `path` in errors.
+    /// copied), named by `path` in errors; a DAVE-ML aircraft's files are found beside it.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let mut p = Self::of(Scenario::parse(text, path)?, path)?;
-        p.sha256 = Some(simbus_shared::files::sha256_hex(text.as_bytes()));
-        Ok(p)
+        Self::parse_in(text, path, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// [`Prepared::parse`], a DAVE-ML aircraft's files found relative to `base` (the folder of
+    /// the scenario as the user gave it, when `path` is a copy elsewhere).
+    pub fn parse_in(text: &str, path: &Path, base: &Path) -> Result<Self> {
+        let scenario = Scenario::parse(text, path)?;
+        let airframe = Airframe::of(&scenario, path, base)?;
+        Ok(Self { path: path.into(), scenario, airframe, sha256: Some(simbus_shared::files::sha256_hex(text.as_bytes())) })
     }
 
     /// A scenario already parsed, named by `path` in errors.
     pub fn of(scenario: Scenario, path: &Path) -> Result<Self> {
-        let model = plant_model(&scenario)?;
-        Ok(Self { path: path.into(), scenario, model, sha256: None })
+        let airframe = Airframe::of(&scenario, path, path.parent().unwrap_or(Path::new(".")))?;
+        Ok(Self { path: path.into(), scenario, airframe, sha256: None })
+    }
+
+    /// The X-15 the scenario flies, for what only the X-15 has (its controllers' design).
+    pub fn x15(&self) -> Result<&X15> {
+        self.airframe.x15()
     }
 }
 
@@ -144,7 +156,10 @@ impl Ending {
 /// caller writes it where it belongs).
 pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Result<Summary> {
     let scenario = &p.scenario;
-    let mut plant = Plant::start(&p.model, scenario, &p.path)?;
+    let mut plant = match &p.airframe {
+        Airframe::X15(model) => Plant::start(model, scenario, &p.path)?,
+        Airframe::Data(d) => Plant::at(&d.vehicle, d.state(), scenario).bounded_by(scenario.divergence.altitude_only()),
+    };
     let dt = scenario.dt_s;
     let last_tick = scenario.ticks() - 1;
     let rms_from = rms_from_s(scenario);

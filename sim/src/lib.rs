@@ -12,16 +12,18 @@
 //! 3. the fault injector gives the controller what its sensors report (bias, noise, delay, …);
 //! 4. the controller answers through the link;
 //! 5. the injector decides which command is applied (delayed, dropped) and the actuator faults;
-//! 6. the X-15 is integrated to k + 1.
+//! 6. the vehicle (the X-15, or a DAVE-ML model) is integrated to k + 1.
 //!
 //! | module | what |
 //! |---|---|
+//! | [`airframe`] | the vehicle a scenario flies: the X-15, or DAVE-ML files |
 //! | [`command`] | the command X_gc(t) through the waypoints |
 //! | [`faults`] | the plant's side of a scenario's faults |
 //! | [`plant`] | the aircraft of a scenario, its start, and the steps of a tick |
 //! | [`fly`] | the loop, the link to the controller, the summary |
 //! | [`sink`] | `trajectory.csv`, written on a thread of its own |
 
+pub mod airframe;
 pub mod command;
 pub mod faults;
 pub mod fly;

@@ -145,11 +145,11 @@ fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Command) -
 /// Where the vehicle is over its Earth and the air there, as a trajectory row shows it
 /// ([`simbus_shared::trajectory::EARTH_COLUMNS`]).
 fn earth_sample(model: &dyn Vehicle, s: &State, t_s: f64, f: &FlightData) -> [f64; 14] {
-    let g = flight::earth_frame::Ground::of(model.earth(), s, t_s, f.latitude_rad, f.longitude_rad);
+    let g = flight::earth_frame::Ground::of(model.earth(), s, t_s, f.latitude_rad);
     let (p, v) = (g.position_ecef_ft, g.velocity_ned_fps);
     let a = &f.air;
     let d = f64::to_degrees;
-    [d(f.heading_rad), d(f.latitude_rad), d(f.longitude_rad), p.x, p.y, p.z, v.x, v.y, v.z, g.gravitation_fps2, a.density_slug_ft3, a.sound_speed_fps, a.pressure_psf, a.temperature_k * 1.8]
+    [d(f.heading_rad), d(f.latitude_rad), d(g.longitude_rad), p.x, p.y, p.z, v.x, v.y, v.z, g.gravitation_fps2, a.density_slug_ft3, a.sound_speed_fps, a.pressure_psf, a.temperature_k * 1.8]
 }
 
 /// What the plant knows at a tick.
@@ -196,6 +196,11 @@ impl<'m> Plant<'m> {
     /// it.
     pub fn at(model: &'m dyn Vehicle, state: State, s: &Scenario) -> Self {
         Self { model, state, air: disturbance(s, model.span_ft()), injector: Injector::new(s), profile: CommandProfile::new(s), divergence: s.divergence, dt_s: s.dt_s, command_status: command::FRESH }
+    }
+
+    /// The same plant held to other bounds.
+    pub fn bounded_by(self, divergence: Divergence) -> Self {
+        Self { divergence, ..self }
     }
 
     /// Tick k: the air drawn at the aircraft's speed over the ground (the mean airspeed: there is

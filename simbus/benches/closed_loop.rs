@@ -25,7 +25,7 @@ fn main() {
     let mut schedule = None;
     for _ in 0..5 {
         let start = Instant::now();
-        let s = Schedule::design(&p.model, Grid::default(), Weights::default());
+        let s = Schedule::design(p.x15().unwrap(), Grid::default(), Weights::default());
         design.push(start.elapsed().as_secs_f64());
         schedule = Some(s);
     }

@@ -9,10 +9,10 @@ use sim::CommandProfile;
 use std::path::Path;
 
 /// Designs the schedule for the scenario's aircraft, with Assumption 3 along its command.
-pub fn design(p: &Prepared) -> DesignFile {
+pub fn design(p: &Prepared) -> Result<DesignFile> {
     let s = &p.scenario;
     let samples: Vec<(f64, f64, f64)> = CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
-    DesignFile::design(&p.model, s.aircraft.weight_lb, s.aircraft.limits, Some(&samples))
+    Ok(DesignFile::design(p.x15()?, s.aircraft.weight_lb, s.aircraft.limits, Some(&samples)))
 }
 
 /// Refuses a scenario whose command leaves the schedule's covered region (every

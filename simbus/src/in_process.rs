@@ -61,12 +61,18 @@ pub fn refuse_process_faults(p: &Prepared) -> Result<()> {
     Ok(())
 }
 
+/// Flies a prepared scenario under the controller that commands nothing (a DAVE-ML vehicle
+/// with no controls: the check cases), every row into `sink`.
+pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink) -> Result<Summary> {
+    sim::fly(p, &mut InProcess::new(&mut simbus_controller::nothing::Nothing)?, sink)
+}
+
 /// Flies a prepared scenario with the paper's controller (`variant` overriding the scenario's)
 /// on `schedule`, every row into `sink`.
 pub fn fly(p: &Prepared, schedule: &Schedule, variant: Option<Variant>, sink: &mut dyn Sink) -> Result<Summary> {
     refuse_process_faults(p)?;
     design::check_coverage(p, schedule)?;
-    let config = control::scenario::controller_config(&p.scenario, variant, &p.model.config.actuators.limits);
+    let config = control::scenario::controller_config(&p.scenario, variant, &p.x15()?.config.actuators.limits);
     let mut paper = Paper::new(control::controller::Controller::new(config, schedule));
     sim::fly(p, &mut InProcess::new(&mut paper)?, sink)
 }

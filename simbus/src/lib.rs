@@ -5,7 +5,8 @@
 //! ([`trio`]: started, supervised by their exit statuses and typed status files, restarted as the
 //! scenario's faults say, stopped on Ctrl-C, their bus resources removed), fly a [`campaign`],
 //! [`design`] the gain schedule a run's controllers load, and [`check`] a model against the check
-//! cases its file publishes; [`consensus`] measures a trace against NASA's check-case simulations.
+//! cases its file publishes; [`consensus`] measures a trace against NASA's check-case simulations,
+//! and [`nesc`] flies those check cases from their scenarios and tables the measure.
 
 pub mod brief;
 pub mod campaign;
@@ -14,5 +15,6 @@ pub mod consensus;
 pub mod design;
 pub mod guard;
 pub mod in_process;
+pub mod nesc;
 pub mod run;
 pub mod trio;

@@ -85,6 +85,22 @@ enum CheckCommand {
         #[arg(required = true, value_name = "FILE")]
         files: Vec<PathBuf>,
     },
+    /// NASA's 6-DOF check cases (NASA/TM-2015-218675, atmospheric cases 1 to 10): each flown
+    /// from its scenario (CASES/NN.toml) and measured against the published simulations' outputs
+    /// (CASES/reference/NN): a table of simbus's RMS distance from their median beside the
+    /// farthest simulation's. Exits 0 when every case flown meets the target (or is a named
+    /// exception), 1 when one does not, 2 when a case cannot be flown.
+    Nesc {
+        /// The cases to fly (01 to 10; all when none is named).
+        #[arg(value_name = "CASE")]
+        cases: Vec<String>,
+        /// Keep each case's trace as DIR/NN.csv, in the check cases' columns and units at 0.1 s.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// The folder of the cases' scenarios and reference data.
+        #[arg(long, value_name = "DIR", default_value = "checkcases")]
+        cases_dir: PathBuf,
+    },
 }
 
 #[derive(clap::Args)]
@@ -269,12 +285,13 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 return Err(anyhow!("--out {}: that is the scenario itself; write the schedule to another file", out.display()));
             }
             let p = sim::Prepared::load(&scenario)?;
-            let d = simbus::design::design(&p);
+            let d = simbus::design::design(&p)?;
             d.write(&out)?;
             simbus_shared::tell!("{} of {} points designed in {:.2} s; written to {}", d.points.len(), d.schedule.points.len(), d.design_time_s, out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Check(CheckCommand::Model { files }) => Ok(check_models(&files)),
+        Command::Check(CheckCommand::Nesc { cases, out, cases_dir }) => check_nesc(&cases, out.as_deref(), &cases_dir),
         Command::CleanBus { run_ids, prefix, force } => clean_bus(run_ids, prefix, force),
         Command::Guard { run_id, line } => match simbus::guard::run(&run_id, &line) {
             Ok(status) => simbus::guard::exit_as(status),
@@ -300,6 +317,35 @@ fn check_models(files: &[PathBuf]) -> ExitCode {
         }
     }
     ExitCode::from(if refused { 2 } else { u8::from(failed) })
+}
+
+/// Flies the named check cases (all when none) and prints the table.
+fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::Path) -> Result<ExitCode> {
+    use anyhow::Context as _;
+    let all: Vec<String> = simbus::nesc::CASES.iter().map(|c| c.to_string()).collect();
+    let named = if cases.is_empty() { all } else { cases.iter().map(|c| if c.len() == 1 { format!("0{c}") } else { c.clone() }).collect() };
+    if let Some(bad) = named.iter().find(|c| !simbus::nesc::CASES.contains(&c.as_str())) {
+        return Err(anyhow!("check case {bad:?}: not one this simbus flies (01 to 10)"));
+    }
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut checks = vec![];
+    for case in &named {
+        let c = simbus::nesc::check_case(dir, case).with_context(|| format!("check case {case}"))?;
+        if let Some(dir) = out {
+            simbus_shared::files::write_atomic(&dir.join(format!("{case}.csv")), simbus::nesc::csv(&c.trace).as_bytes()).with_context(|| format!("writing {}/{case}.csv", dir.display()))?;
+        }
+        checks.push(c);
+    }
+    simbus_shared::tell!(raw "{}", simbus::nesc::table(&checks));
+    let missed: Vec<String> = checks.iter().flat_map(|c| c.missed.iter().map(move |m| format!("{} {m}", c.case))).collect();
+    if missed.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        simbus_shared::say!("simbus: farther from the consensus than the farthest simulation: {}", missed.join("; "));
+        Ok(ExitCode::from(1))
+    }
 }
 
 /// Removes what runs left on the bus; a run still held by a process (or with live nodes), and

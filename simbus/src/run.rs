@@ -4,6 +4,7 @@
 use crate::{design, in_process, trio};
 use anyhow::Result;
 use control::design_file::DesignFile;
+use sim::airframe::Airframe;
 use sim::fly::{write_summary, Prepared};
 use sim::sink::{CsvFile, Discard, Sink};
 use simbus_shared::files;
@@ -168,11 +169,12 @@ struct Ready {
     schedule: Option<control::schedule::Schedule>,
     /// The file every controller of the run loads: the one given, or the one designed now,
     /// written into the run folder.
-    schedule_file: PathBuf,
+    /// None when the run flies no controller (a DAVE-ML aircraft).
+    schedule_file: Option<PathBuf>,
     /// The trio's binaries, checked (None in one process).
     bin: Option<PathBuf>,
     /// The SHA-256 of the schedule's file as checked and copied.
-    schedule_sha256: String,
+    schedule_sha256: Option<String>,
 }
 
 /// Runs a scenario as asked; errors are only the launcher's own (I/O it cannot do).
@@ -186,9 +188,12 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
     simbus_shared::trace::mark(&r.run_id, "launcher", "prepared");
     if o.in_process {
         let mut sink: Box<dyn Sink> = if o.no_trajectory { Box::new(Discard) } else { Box::new(CsvFile::create(&r.out.join("trajectory.csv"))?) };
-        let schedule = r.schedule.as_ref().expect("an in-process run parses its schedule");
-        let mut summary = in_process::fly(&r.prepared, schedule, o.controller, sink.as_mut())?;
-        summary.schedule_sha256 = Some(r.schedule_sha256.clone());
+        let mut summary = match (&r.prepared.airframe, r.schedule.as_ref()) {
+            (Airframe::Data(_), _) => in_process::fly_uncommanded(&r.prepared, sink.as_mut())?,
+            (Airframe::X15(_), Some(schedule)) => in_process::fly(&r.prepared, schedule, o.controller, sink.as_mut())?,
+            (Airframe::X15(_), None) => unreachable!("an in-process run of the X-15 parses its schedule"),
+        };
+        summary.schedule_sha256 = r.schedule_sha256.clone();
         write_summary(&r.out, &summary)?;
         return Ok(Ended { exit: RunExit::of(&summary), out: r.out, summary: Some(summary), message: None });
     }
@@ -206,6 +211,12 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     let mut prepared = Prepared::parse(&text, &o.scenario).map_err(|e| (given_out(), e))?;
     let out = o.out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", prepared.scenario.name, stamp())));
     let refuse = |e: anyhow::Error| (out.clone(), e);
+    if let (Airframe::Data(_), false) = (&prepared.airframe, o.in_process) {
+        return Err(refuse(anyhow::anyhow!("{}: a DAVE-ML aircraft flies in one process in this version (--in-process); through the bus it is to come", o.scenario.display())));
+    }
+    if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
+        return Err(refuse(anyhow::anyhow!("--controller {}: a DAVE-ML aircraft flies under no controller (the paper's are the X-15's)", c.name())));
+    }
     let bin = if o.in_process {
         in_process::refuse_process_faults(&prepared).map_err(refuse)?;
         None
@@ -236,8 +247,8 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
         Ok(file)
     };
     prepared.path = copy(run_folder::SCENARIO, &text)?;
-    let schedule_file = copy(run_folder::SCHEDULE, &schedule_text)?;
-    let schedule_sha256 = files::sha256_hex(schedule_text.as_bytes());
+    let schedule_file = schedule_text.as_deref().map(|t| copy(run_folder::SCHEDULE, t)).transpose()?;
+    let schedule_sha256 = schedule_text.map(|t| files::sha256_hex(t.as_bytes()));
     Ok(Ready { prepared, out, run_id, schedule, schedule_file, bin, schedule_sha256 })
 }
 
@@ -263,12 +274,12 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         max_restarts: o.max_restarts,
         cores: o.placement.cores(),
         bin: r.bin.expect("a trio run has its binaries"),
-        schedule: r.schedule_file,
+        schedule: r.schedule_file.expect("a trio run has its schedule"),
         log: o.log.clone(),
         no_trajectory: o.no_trajectory,
         replace_recording: o.replace_recording,
         scenario_sha256: r.prepared.sha256.clone().unwrap_or_default(),
-        schedule_sha256: r.schedule_sha256.clone(),
+        schedule_sha256: r.schedule_sha256.clone().unwrap_or_default(),
     };
     // The first line a person (and a test) sees: which run, where.
     match &o.log {
@@ -302,18 +313,24 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
 /// The run's schedule: the one given (read once, and checked against the aircraft and the
 /// command when `check`), or one designed now; with the text of its file, for the run folder's
 /// copy.
-fn schedule_for(p: &Prepared, given: Option<&Path>, check: bool) -> Result<(Option<control::schedule::Schedule>, String)> {
+fn schedule_for(p: &Prepared, given: Option<&Path>, check: bool) -> Result<(Option<control::schedule::Schedule>, Option<String>)> {
+    if let Airframe::Data(_) = p.airframe {
+        return match given {
+            Some(path) => Err(anyhow::anyhow!("--schedule {}: a DAVE-ML aircraft flies under no controller, so no gain schedule", path.display())),
+            None => Ok((None, None)),
+        };
+    }
     match given {
         Some(path) => {
             let text = DesignFile::read_text(path)?;
             let schedule = if check { Some(design::checked(p, DesignFile::parse(&text, path)?, path)?) } else { None };
-            Ok((schedule, text))
+            Ok((schedule, Some(text)))
         }
         None => {
-            let d = design::design(p);
+            let d = design::design(p)?;
             design::check_coverage(p, &d.schedule)?;
             let text = d.to_text()?;
-            Ok((Some(d.schedule), text))
+            Ok((Some(d.schedule), Some(text)))
         }
     }
 }

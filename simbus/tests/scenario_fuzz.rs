@@ -53,7 +53,7 @@ fn schedule() -> &'static control::schedule::Schedule {
     static S: std::sync::OnceLock<control::schedule::Schedule> = std::sync::OnceLock::new();
     S.get_or_init(|| {
         let p = sim::fly::Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-elevator-loss.toml")).unwrap();
-        simbus::design::design(&p).schedule
+        simbus::design::design(&p).unwrap().schedule
     })
 }
 

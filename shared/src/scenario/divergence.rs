@@ -29,6 +29,15 @@ impl Default for Divergence {
     }
 }
 
+impl Divergence {
+    /// Only the altitude bound: what a vehicle other than the X-15 is held to (the α, β and
+    /// tracking bounds are the X-15's flight envelope and the paper's command; a check case's
+    /// sphere falls at α = 90° under no command).
+    pub fn altitude_only(self) -> Self {
+        Self { max_abs_alpha_deg: f64::INFINITY, max_abs_beta_deg: f64::INFINITY, max_altitude_error_ft: f64::INFINITY, max_velocity_error_fps: f64::INFINITY, ..self }
+    }
+}
+
 /// Why a run was declared lost: which bound of [`Divergence`] it crossed, or the plant's refusal
 /// of a step. Written into `summary.json` as `divergence` (tagged by `kind`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -28,6 +28,8 @@ mod air;
 mod divergence;
 mod faults;
 mod validate;
+mod vehicle;
+pub use vehicle::{DaveMlFiles, EarthKind, EarthSection, StartSection, WindSection};
 
 pub use air::*;
 pub use divergence::*;
@@ -80,6 +82,10 @@ pub struct Aircraft {
     pub weight_lb: f64,
     #[serde(default)]
     pub limits: LimitSet,
+    /// A vehicle given as DAVE-ML files instead of the X-15 (then `weight_lb` and `limits` are
+    /// the files' and the X-15's, unused).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub daveml: Option<DaveMlFiles>,
 }
 
 impl LimitSet {
@@ -93,7 +99,7 @@ impl LimitSet {
 
 impl Default for Aircraft {
     fn default() -> Self {
-        Self { weight_lb: default_weight(), limits: LimitSet::Paper }
+        Self { weight_lb: default_weight(), limits: LimitSet::Paper, daveml: None }
     }
 }
 
@@ -108,7 +114,7 @@ pub struct Waypoint {
 
 /// The command profile: waypoints joined by a monotone C¹ cubic (PCHIP), so the command is
 /// continuously differentiable as the paper's Assumption 1 asks, and held after the last.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct CommandProfile {
     pub waypoints: Vec<Waypoint>,
@@ -240,6 +246,16 @@ pub struct Scenario {
     pub dt_s: f64,
     #[serde(default)]
     pub aircraft: Aircraft,
+    /// The Earth, start and mean wind of a DAVE-ML aircraft (the X-15 flies its sphere, trimmed
+    /// at the first waypoint, in still mean air).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub earth: Option<EarthSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartSection>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindSection>,
+    /// What the X-15 is commanded to fly (none for a DAVE-ML aircraft).
+    #[serde(default)]
     pub command: CommandProfile,
     #[serde(default)]
     pub controller: ControllerSection,

@@ -39,7 +39,10 @@ impl Scenario {
     pub(super) fn validate(&self, path: &Path) -> Checked {
         let c = Check { path };
         self.validate_run(&c)?;
-        self.validate_command(&c)?;
+        self.validate_vehicle(&c)?;
+        if self.aircraft.daveml.is_none() {
+            self.validate_command(&c)?;
+        }
         self.validate_controller(&c)?;
         self.validate_faults(&c)?;
         self.check_contradictions(path)?;

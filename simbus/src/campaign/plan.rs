@@ -58,7 +58,7 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignP
         }
         let name = schedule_name(&p.scenario);
         if !designed.contains_key(&name) {
-            let d = design::design(&p);
+            let d = design::design(&p)?;
             d.write(&schedules.join(&name))?;
             designed.insert(name.clone(), d.schedule);
         }

@@ -1,0 +1,146 @@
+//! A scenario's vehicle when it is not the X-15: DAVE-ML files (`[aircraft.daveml]`), the Earth
+//! it flies over (`[earth]`), where and how it starts (`[start]`) and the mean wind (`[wind]`) —
+//! what NASA's 6-DOF check cases (NASA/TM-2015-218675) set up for each case.
+
+use super::validate::Check;
+use super::{Scenario, ScenarioError};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+type Checked = Result<(), ScenarioError>;
+
+/// A vehicle given as DAVE-ML 2.0 files, paths relative to the scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DaveMlFiles {
+    /// The aerodynamic model: the coefficients CD, CY, CL, Cl, Cm, Cn and the reference area,
+    /// span and chord.
+    pub aero: PathBuf,
+    /// The mass and inertia model.
+    pub inertia: PathBuf,
+    /// Constants of the aerodynamic model set to other values (a check case's own changes, such
+    /// as case 1's sphere without drag: `CD = 0.0`), by variable id.
+    #[serde(default)]
+    pub set: BTreeMap<String, f64>,
+}
+
+/// Which Earth a data vehicle flies over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EarthKind {
+    /// WGS-84, rotating, with J2 gravitation (the check cases' default).
+    #[default]
+    Wgs84,
+    /// The check cases' round Earth, not rotating, inverse-square gravitation (case 4).
+    Round,
+    /// The round Earth turning at WGS-84's rate (case 5).
+    RoundRotating,
+}
+
+impl EarthKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EarthKind::Wgs84 => "wgs84",
+            EarthKind::Round => "round",
+            EarthKind::RoundRotating => "round-rotating",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct EarthSection {
+    #[serde(default)]
+    pub model: EarthKind,
+}
+
+/// Where and how a data vehicle starts, as a check case gives it: over the Earth, its velocity
+/// relative to the ground, its attitude relative to the local horizon (3-2-1), its body rates
+/// relative to the inertial frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartSection {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    /// Above the ellipsoid, ft.
+    pub altitude_ft: f64,
+    /// North, east, down, ft/s.
+    #[serde(default)]
+    pub velocity_ned_fps: [f64; 3],
+    #[serde(default)]
+    pub roll_deg: f64,
+    #[serde(default)]
+    pub pitch_deg: f64,
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// p, q, r relative to the inertial frame, deg/s.
+    #[serde(default)]
+    pub rates_dps: [f64; 3],
+}
+
+/// The mean wind: north, east, down, ft/s, at the ellipsoid and its change with altitude (a
+/// linear shear, case 8's).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct WindSection {
+    #[serde(default)]
+    pub at_zero_fps: [f64; 3],
+    /// Change per foot of altitude, (ft/s)/ft.
+    #[serde(default)]
+    pub per_ft: [f64; 3],
+}
+
+impl Scenario {
+    /// The checks of a data vehicle's sections, or the refusal of those sections for the X-15.
+    pub(super) fn validate_vehicle(&self, c: &Check) -> Checked {
+        let Some(files) = &self.aircraft.daveml else {
+            for (key, given) in [("earth", self.earth.is_some()), ("start", self.start.is_some()), ("wind", self.wind.is_some())] {
+                if given {
+                    return c.refuse(&format!("[{key}]"), "given".into(), "only with a DAVE-ML aircraft ([aircraft.daveml]); the X-15 flies its own sphere, trimmed at the first waypoint".into());
+                }
+            }
+            return Ok(());
+        };
+        for (key, path) in [("aircraft.daveml.aero", &files.aero), ("aircraft.daveml.inertia", &files.inertia)] {
+            if path.as_os_str().is_empty() {
+                return c.refuse(key, "\"\"".into(), "a DAVE-ML file's path, relative to the scenario".into());
+            }
+        }
+        for (id, v) in &files.set {
+            c.range(&format!("aircraft.daveml.set.{id}"), *v, -1e9, 1e9, "(a model constant)")?;
+        }
+        let Some(s) = &self.start else {
+            return c.refuse("[start]", "missing".into(), "where a DAVE-ML aircraft starts: latitude_deg, longitude_deg, altitude_ft (and velocity_ned_fps, roll/pitch/heading_deg, rates_dps)".into());
+        };
+        c.range("start.latitude_deg", s.latitude_deg, -90.0, 90.0, "deg")?;
+        c.range("start.longitude_deg", s.longitude_deg, -180.0, 180.0, "deg")?;
+        c.range("start.altitude_ft", s.altitude_ft, -1_000.0, 1_000_000.0, "ft")?;
+        for (i, v) in s.velocity_ned_fps.iter().enumerate() {
+            c.range(&format!("start.velocity_ned_fps[{i}]"), *v, -30_000.0, 30_000.0, "ft/s")?;
+        }
+        c.range("start.roll_deg", s.roll_deg, -180.0, 180.0, "deg")?;
+        c.range("start.pitch_deg", s.pitch_deg, -90.0, 90.0, "deg")?;
+        c.range("start.heading_deg", s.heading_deg, -360.0, 360.0, "deg")?;
+        for (i, v) in s.rates_dps.iter().enumerate() {
+            c.range(&format!("start.rates_dps[{i}]"), *v, -3_600.0, 3_600.0, "deg/s")?;
+        }
+        if let Some(w) = &self.wind {
+            for i in 0..3 {
+                c.range(&format!("wind.at_zero_fps[{i}]"), w.at_zero_fps[i], -1_000.0, 1_000.0, "ft/s")?;
+                c.range(&format!("wind.per_ft[{i}]"), w.per_ft[i], -1.0, 1.0, "(ft/s)/ft")?;
+            }
+        }
+        // What acts on the X-15's surfaces and air has no meaning for a vehicle with none, yet.
+        if !self.faults.is_empty() {
+            return c.refuse("fault", format!("{} faults", self.faults.len()), "none with a DAVE-ML aircraft (its faults act on the X-15's surfaces, sensors and controller)".into());
+        }
+        if self.turbulence.is_some() || !self.gusts.is_empty() {
+            return c.refuse("[turbulence] / [[gust]]", "given".into(), "none with a DAVE-ML aircraft (its mean wind is [wind])".into());
+        }
+        if !self.command.waypoints.is_empty() {
+            return c.refuse("command.waypoints", format!("{} waypoints", self.command.waypoints.len()), "none with a DAVE-ML aircraft: it flies from [start] under no command".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,87 @@
+//! The vehicle a scenario flies: the X-15 (native, trimmed at the first waypoint) or a vehicle
+//! given as DAVE-ML files ([`DataAirframe`]: NASA's check-case models), built once when the
+//! scenario is prepared, with the Earth, start and mean wind its sections give.
+
+use anyhow::{anyhow, Context, Result};
+use flight::data_vehicle::{DataVehicle, MeanWind};
+use flight::earth_frame::EarthStart;
+use flight::ellipsoid::{EarthModel, Geodetic, ROUND, WGS84};
+use flight::state::State;
+use flight::X15;
+use nalgebra::Vector3;
+use simbus_shared::scenario::{EarthKind, Scenario};
+use std::path::Path;
+
+/// The largest model file read (NASA's F-16 aerodynamics is 175 kB).
+pub const MAX_MODEL_BYTES: u64 = 64 << 20;
+
+/// A scenario's vehicle.
+pub enum Airframe {
+    X15(X15),
+    Data(DataAirframe),
+}
+
+/// A DAVE-ML vehicle, over its Earth, and where it starts.
+pub struct DataAirframe {
+    pub vehicle: DataVehicle,
+    pub start: EarthStart,
+}
+
+impl DataAirframe {
+    /// The inertial state it starts from.
+    pub fn state(&self) -> State {
+        self.start.state(&self.vehicle.earth, self.vehicle.mass.weight_lb)
+    }
+}
+
+/// The Earth of a check case.
+pub fn earth_model(kind: EarthKind) -> EarthModel {
+    match kind {
+        EarthKind::Wgs84 => WGS84,
+        EarthKind::Round => ROUND,
+        EarthKind::RoundRotating => EarthModel { rotation_rad_s: WGS84.rotation_rad_s, ..ROUND },
+    }
+}
+
+/// A DAVE-ML model file, read as an input (a regular file of at most [`MAX_MODEL_BYTES`]).
+pub fn read_model(path: &Path) -> Result<daveml::Model> {
+    let text = simbus_shared::files::read_input_text(path, "DAVE-ML model", MAX_MODEL_BYTES)?;
+    Ok(daveml::parse(&text, path)?)
+}
+
+impl Airframe {
+    /// The scenario's vehicle; a DAVE-ML aircraft's files are found relative to `base` (the
+    /// folder of the scenario file as the user gave it).
+    pub fn of(s: &Scenario, path: &Path, base: &Path) -> Result<Self> {
+        let Some(files) = &s.aircraft.daveml else { return Ok(Airframe::X15(crate::plant::plant_model(s)?)) };
+        let at = |p: &Path| base.join(p);
+        let aero = read_model(&at(&files.aero))?;
+        let inertia = read_model(&at(&files.inertia))?;
+        let earth = earth_model(s.earth.unwrap_or_default().model);
+        let w = s.wind.unwrap_or_default();
+        let wind = MeanWind { at_zero_fps: Vector3::from(w.at_zero_fps), per_ft: Vector3::from(w.per_ft) };
+        let mut vehicle = DataVehicle::new(aero, &inertia, earth, wind).with_context(|| format!("{}: [aircraft.daveml]", path.display()))?;
+        for (id, value) in &files.set {
+            vehicle.set(id, *value).map_err(|e| anyhow!("{}: aircraft.daveml.set.{id}: {e}", path.display()))?;
+        }
+        let st = s.start.ok_or_else(|| anyhow!("{}: a DAVE-ML aircraft needs [start]", path.display()))?;
+        let d = f64::to_radians;
+        let start = EarthStart {
+            at: Geodetic { latitude_rad: d(st.latitude_deg), longitude_rad: d(st.longitude_deg), altitude_ft: st.altitude_ft },
+            velocity_ned_fps: Vector3::from(st.velocity_ned_fps),
+            roll_rad: d(st.roll_deg),
+            pitch_rad: d(st.pitch_deg),
+            heading_rad: d(st.heading_deg),
+            rates_body_rad_s: Vector3::from(st.rates_dps.map(d)),
+        };
+        Ok(Airframe::Data(DataAirframe { vehicle, start }))
+    }
+
+    /// The X-15, for what only it has (the paper's controllers, the schedule's design).
+    pub fn x15(&self) -> Result<&X15> {
+        match self {
+            Airframe::X15(m) => Ok(m),
+            Airframe::Data(d) => Err(anyhow!("this scenario's aircraft is the DAVE-ML model {:?}: the paper's controllers and their gain schedule are the X-15's", d.vehicle.name())),
+        }
+    }
+}

@@ -1,0 +1,223 @@
+//! `simbus check nesc`: NASA's atmospheric 6-DOF check cases (NASA/TM-2015-218675) flown from
+//! their scenarios (`checkcases/NN.toml`, through the one loop every run flies) and measured
+//! against the published outputs of the simulations that flew them (`checkcases/reference/NN`):
+//! on every case and compared variable, simbus's RMS distance from the simulations' median trace
+//! beside the largest such distance among them ([`crate::consensus`]).
+//!
+//! The trajectory's columns become the check cases' own ([`nesc_columns`]), sampled at the
+//! published data's 0.1 s; `--out DIR` keeps each case's as `DIR/NN.csv`, so that anyone can
+//! plot simbus against the published outputs.
+
+use crate::consensus::{compare, rms_distance, Distance, Trace, SAMPLES_PER_S};
+use anyhow::{anyhow, bail, Context, Result};
+use sim::sink::Sink;
+use simbus_controller::Channel;
+use simbus_shared::trajectory::{earth, ControlSample, PlantSample};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The atmospheric cases this version flies.
+pub const CASES: [&str; 10] = ["01", "02", "03", "04", "05", "06", "07", "08", "09", "10"];
+
+/// ft/s in a knot (1,852 m an hour).
+const FPS_PER_KT: f64 = 1_852.0 / 0.3048 / 3_600.0;
+
+/// A trajectory row in the check cases' names and units (NASA/TM-2015-218675 vol. II's
+/// variable list).
+pub fn nesc_columns(p: &PlantSample) -> [(&'static str, f64); 23] {
+    let e = &p.earth;
+    [
+        ("altitudeMsl_ft", p.altitude_ft),
+        ("latitude_deg", e[earth::LATITUDE_DEG]),
+        ("longitude_deg", e[earth::LONGITUDE_DEG]),
+        ("gePosition_ft_X", e[earth::ECEF_FT]),
+        ("gePosition_ft_Y", e[earth::ECEF_FT + 1]),
+        ("gePosition_ft_Z", e[earth::ECEF_FT + 2]),
+        ("feVelocity_ft_s_X", e[earth::VELOCITY_NED_FPS]),
+        ("feVelocity_ft_s_Y", e[earth::VELOCITY_NED_FPS + 1]),
+        ("feVelocity_ft_s_Z", e[earth::VELOCITY_NED_FPS + 2]),
+        ("eulerAngle_deg_Yaw", e[earth::PSI_DEG]),
+        ("eulerAngle_deg_Pitch", p.theta_deg),
+        ("eulerAngle_deg_Roll", p.phi_deg),
+        ("bodyAngularRateWrtEi_deg_s_Roll", p.p_dps),
+        ("bodyAngularRateWrtEi_deg_s_Pitch", p.q_dps),
+        ("bodyAngularRateWrtEi_deg_s_Yaw", p.r_dps),
+        ("localGravity_ft_s2", e[earth::GRAVITY_FPS2]),
+        ("airDensity_slug_ft3", e[earth::DENSITY_SLUG_FT3]),
+        ("speedOfSound_ft_s", e[earth::SOUND_SPEED_FPS]),
+        ("ambientPressure_lbf_ft2", e[earth::PRESSURE_PSF]),
+        ("ambientTemperature_dgR", e[earth::TEMPERATURE_DEGR]),
+        ("mach", p.mach),
+        ("dynamicPressure_lbf_ft2", p.qbar_psf),
+        ("trueAirspeed_nmi_h", p.velocity_fps / FPS_PER_KT),
+    ]
+}
+
+/// The rows on the published grid (every 0.1 s), in the check cases' columns.
+struct OnTheGrid {
+    every: u64,
+    trace: Trace,
+}
+
+impl Sink for OnTheGrid {
+    fn declare(&mut self, _: &[Channel]) -> Result<()> {
+        Ok(())
+    }
+
+    fn row(&mut self, p: &PlantSample, _: &ControlSample) -> Result<()> {
+        if p.tick % self.every == 0 {
+            for (name, value) in nesc_columns(p) {
+                self.trace.columns.entry(name.to_string()).or_default().push(Some(value));
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Flies a check case's scenario in one process; its trace on the 0.1 s grid.
+pub fn fly(scenario: &Path) -> Result<Trace> {
+    let p = sim::Prepared::load(scenario)?;
+    let every = (1.0 / SAMPLES_PER_S / p.scenario.dt_s).round();
+    if (every * p.scenario.dt_s * SAMPLES_PER_S - 1.0).abs() > 1e-9 {
+        bail!("{}: dt_s = {} does not divide the published data's 0.1 s", scenario.display(), p.scenario.dt_s);
+    }
+    let mut sink = OnTheGrid { every: every as u64, trace: Trace { name: "simbus".into(), columns: BTreeMap::new() } };
+    let s = crate::in_process::fly_uncommanded(&p, &mut sink)?;
+    if !s.completed {
+        bail!("{}: {}", scenario.display(), s.outcome());
+    }
+    Ok(sink.trace)
+}
+
+/// The published outputs of a case: every `sim_NN.csv` of `dir`, on the grid of `samples`.
+pub fn reference(dir: &Path, samples: usize) -> Result<Vec<Trace>> {
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?.flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "csv")).collect();
+    files.sort();
+    if files.len() < 2 {
+        bail!("{}: {} published traces; a consensus needs at least two", dir.display(), files.len());
+    }
+    files
+        .iter()
+        .map(|f| {
+            let text = simbus_shared::files::read_input_text(f, "check-case reference", 64 << 20)?;
+            Trace::parse(&f.file_stem().unwrap_or_default().to_string_lossy(), &text, f, samples).map_err(|e| anyhow!("{e}"))
+        })
+        .collect()
+}
+
+/// Where simbus is farther from the consensus than the farthest simulation, why, and the one
+/// simulation it agrees with instead: case, variable, that simulation, the RMS distance from it
+/// and its bound.
+pub struct Exception {
+    pub case: &'static str,
+    pub variable: &'static str,
+    pub agrees_with: &'static str,
+    pub apart: f64,
+    pub within: f64,
+    pub why: &'static str,
+}
+
+pub const EXCEPTIONS: [Exception; 5] = [
+    Exception {
+        case: "04",
+        variable: "gePosition_ft_X",
+        agrees_with: "sim_05",
+        apart: 0.6685,
+        within: 0.01,
+        why: "the two simulations that published it start 0.6685 ft short of the round Earth's radius + 30,000 ft while their altitude is the case's; simbus's altitude meets against all four",
+    },
+    Exception { case: "05", variable: "gePosition_ft_X", agrees_with: "sim_05", apart: 0.6685, within: 0.01, why: "as case 04: the publishing simulations' Earth-fixed position is 0.6685 ft short" },
+    Exception {
+        case: "09",
+        variable: "gePosition_ft_X",
+        agrees_with: "sim_05",
+        apart: 0.0,
+        within: 0.02,
+        why: "four published it and split two and two (4 ft apart at 30 s); simbus is with sim_05 and sim_06, and its altitude (the same distance, at the equator) meets against all six",
+    },
+    Exception { case: "10", variable: "gePosition_ft_X", agrees_with: "sim_05", apart: 0.0, within: 0.02, why: "as case 09: the publishing simulations split two and two" },
+    Exception {
+        case: "10",
+        variable: "eulerAngle_deg_Pitch",
+        agrees_with: "sim_04",
+        apart: 0.0,
+        within: 1e-7,
+        why: "the simulations split three and two (0.0617° and 0.0621° at 30 s); simbus agrees with sim_04 and sim_05 to 1e-8°, the median is one of the other three",
+    },
+];
+
+/// One case flown and compared.
+pub struct CaseCheck {
+    pub case: String,
+    pub trace: Trace,
+    pub distances: Vec<Distance>,
+    /// The variables that miss the target and are no named exception.
+    pub missed: Vec<String>,
+}
+
+/// Flies case `case` of `dir` (`dir/NN.toml`, `dir/reference/NN/`) and measures it.
+pub fn check_case(dir: &Path, case: &str) -> Result<CaseCheck> {
+    let trace = fly(&dir.join(format!("{case}.toml")))?;
+    let samples = trace.columns.values().map(Vec::len).max().unwrap_or(0);
+    let reference = reference(&dir.join("reference").join(case), samples)?;
+    let variables: Vec<&str> = trace.columns.keys().map(String::as_str).collect();
+    let distances = compare(&reference, &trace, &variables);
+    let mut missed = vec![];
+    for d in distances.iter().filter(|d| !d.meets()) {
+        match EXCEPTIONS.iter().find(|e| (e.case, e.variable) == (case, d.variable.as_str())) {
+            Some(e) => {
+                let theirs = reference.iter().find(|t| t.name == e.agrees_with).and_then(|t| t.columns.get(&d.variable));
+                let apart = theirs.and_then(|t| rms_distance(&trace.columns[&d.variable], t, false));
+                if !apart.is_some_and(|a| (a - e.apart).abs() < e.within) {
+                    missed.push(format!("{} (an exception only while {} ± {} from {}; it is {apart:?})", d.variable, e.apart, e.within, e.agrees_with));
+                }
+            }
+            None => missed.push(d.variable.clone()),
+        }
+    }
+    Ok(CaseCheck { case: case.into(), trace, distances, missed })
+}
+
+/// A case's trace as `NN.csv`: `time` and the check cases' columns.
+pub fn csv(t: &Trace) -> String {
+    let names: Vec<&String> = t.columns.keys().collect();
+    let samples = t.columns.values().map(Vec::len).max().unwrap_or(0);
+    let mut text = format!("time,{}\n", names.iter().map(|n| n.as_str()).collect::<Vec<_>>().join(","));
+    for k in 0..samples {
+        let row: Vec<String> = names.iter().map(|n| t.columns[*n].get(k).copied().flatten().map_or_else(String::new, |v| format!("{v:?}"))).collect();
+        let _ = writeln!(text, "{:?},{}", k as f64 / SAMPLES_PER_S, row.join(","));
+    }
+    text
+}
+
+/// The table for people: a line a case and variable, and the exceptions with their reasons.
+pub fn table(checks: &[CaseCheck]) -> String {
+    let mut t = format!("{:4} {:34} {:>11} {:>11}  {}\n", "case", "variable", "simbus", "farthest", "(of the simulations: which, how many)");
+    for c in checks {
+        for d in &c.distances {
+            let mark = if d.meets() {
+                ""
+            } else if c.missed.iter().any(|m| m.starts_with(&d.variable)) {
+                "  ← FARTHER"
+            } else {
+                "  ← exception (below)"
+            };
+            let _ = writeln!(t, "{:4} {:34} {:11.4e} {:11.4e}  ({}, of {}){mark}", c.case, d.variable, d.ours, d.farthest, d.farthest_name, d.simulations);
+        }
+    }
+    let flown: Vec<&str> = checks.iter().map(|c| c.case.as_str()).collect();
+    for e in EXCEPTIONS.iter().filter(|e| flown.contains(&e.case)) {
+        let _ = writeln!(t, "exception {} {}: {} (simbus within {} of {})", e.case, e.variable, e.why, e.within, e.agrees_with);
+    }
+    let met: usize = checks.iter().map(|c| c.distances.iter().filter(|d| d.meets()).count()).sum();
+    let all: usize = checks.iter().map(|c| c.distances.len()).sum();
+    let missed: usize = checks.iter().map(|c| c.missed.len()).sum();
+    let _ = writeln!(t, "{met} of {all} case-variable pairs no farther from the consensus than the farthest simulation; {} named exceptions; {missed} missed", all - met - missed);
+    t
+}
