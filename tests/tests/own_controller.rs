@@ -64,7 +64,7 @@ fn the_python_and_rust_pitch_hold_examples_fly_the_paper_scenario_to_the_same_bi
     // Its telemetry: columns after the fixed ones, and control/<name> in the recording,
     // equal to the file's; nothing of the paper's controller is claimed for it.
     let header = String::from_utf8(trajectory(&out)).unwrap().lines().next().unwrap().to_owned();
-    assert!(header.ends_with(",gust_r_dps,gamma_cmd_deg,q_cmd_dps,pitch_trim_deg,lever"), "{header}");
+    assert!(header.ends_with(",air_temperature_degr,gamma_cmd_deg,q_cmd_dps,pitch_trim_deg,lever"), "{header}");
     assert_eq!((py.theta_norm_max, py.saturated_ticks, py.rms_error_after_fault.alpha_deg), (None, None, None));
     let c = rrd_check(&out);
     assert!(c.missing_entities.is_empty() && c.values_different == 0 && c.truncated.is_empty(), "{c:?}");
