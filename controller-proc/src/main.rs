@@ -102,12 +102,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let _ = ProcessStatus::Starting.write(status.as_deref());
             match paper(&scenario, controller, schedule.as_deref(), [scenario_sha256.as_deref(), schedule_sha256.as_deref()]) {
                 // Its bus work: the SDK's runner, which says how it ended in its exit code.
-                Ok((config, schedule)) => {
+                Ok(Some((config, schedule))) => {
                     simbus_shared::trace::mark_at(&run_id, "controller", "main", started);
                     simbus_shared::trace::mark(&run_id, "controller", "prepared");
                     let mut c = control::sdk::Paper::new(control::controller::Controller::new(config, &schedule));
                     Ok(simbus_controller::bus::main(&mut c, Ok(options)))
                 }
+                // A DAVE-ML aircraft: nothing to command.
+                Ok(None) => Ok(simbus_controller::bus::main(&mut simbus_controller::nothing::Nothing, Ok(options))),
                 Err(e) => {
                     let _ = ProcessStatus::Failed { reason: format!("controller-proc: {e:#}") }.write(status.as_deref());
                     Err(e)
@@ -152,15 +154,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
 }
 
 /// The paper's controller for a scenario, as its configuration and its schedule: the schedule
-/// loaded (or designed), the command checked to stay inside it.
+/// loaded (or designed), the command checked to stay inside it; None for a scenario whose
+/// aircraft is a DAVE-ML model (it flies under the controller that commands nothing).
 fn paper(
     scenario: &Path,
     variant: Option<Variant>,
     schedule: Option<&Path>,
     [scenario_sha256, schedule_sha256]: [Option<&str>; 2],
-) -> Result<(control::controller::ControllerConfig, control::schedule::Schedule)> {
+) -> Result<Option<(control::controller::ControllerConfig, control::schedule::Schedule)>> {
     let text = simbus_shared::scenario::Scenario::read(scenario)?;
     simbus_shared::files::check_sha256(scenario, &text, scenario_sha256).map_err(anyhow::Error::msg)?;
+    if simbus_shared::scenario::Scenario::parse(&text, scenario)?.aircraft.daveml.is_some() {
+        if let Some(v) = variant {
+            anyhow::bail!("--controller {}: the scenario's aircraft is a DAVE-ML model, flown under no controller", v.name());
+        }
+        return Ok(None);
+    }
     let p = sim::Prepared::parse(&text, scenario)?;
     let schedule = match schedule {
         Some(path) => {
@@ -172,5 +181,5 @@ fn paper(
     };
     let s = &p.scenario;
     check_coverage(&schedule, sim::CommandProfile::new(s).samples(s.duration_s, COVERAGE_STEP_S), &p.path)?;
-    Ok((control::scenario::controller_config(s, variant, &p.x15()?.config.actuators.limits), schedule))
+    Ok(Some((control::scenario::controller_config(s, variant, &p.x15()?.config.actuators.limits), schedule)))
 }

@@ -102,6 +102,10 @@ enum Command {
         /// The scenario's SHA-256 as the launcher checked it: a file that differs is refused.
         #[arg(long)]
         scenario_sha256: Option<String>,
+        /// A DAVE-ML aircraft's files are the copies in this run folder (aircraft_aero.dml,
+        /// aircraft_inertia.dml), not at the scenario's paths.
+        #[arg(long, value_name = "DIR")]
+        models: Option<std::path::PathBuf>,
     },
     /// Trim wings-level at (V, h, γ): α, pitch, elevator, throttle.
     Trim(Condition),
@@ -199,6 +203,7 @@ fn fly_on_bus(
     out: &std::path::Path,
     tag: Option<u64>,
     sha256: Option<&str>,
+    models: Option<&std::path::Path>,
 ) -> Result<RunExit, Failure> {
     let monitor = monitor.map(|m| match m {
         MonitorArg::Record => Some(MonitorMode::Record),
@@ -207,7 +212,11 @@ fn fly_on_bus(
     });
     let text = simbus_shared::scenario::Scenario::read(scenario).map_err(|e| refused(e.into()))?;
     simbus_shared::files::check_sha256(scenario, &text, sha256).map_err(|e| refused(anyhow::anyhow!(e)))?;
-    let prepared = sim::Prepared::parse(&text, scenario).map_err(refused)?;
+    let prepared = match models {
+        Some(dir) => sim::Prepared::parse_in(&text, scenario, sim::airframe::ModelFiles::Copied(dir)),
+        None => sim::Prepared::parse(&text, scenario),
+    }
+    .map_err(refused)?;
     simbus_shared::trace::mark(run_id, "plant", "loaded");
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display())).map_err(refused)?;
     simbus_shared::run_folder::check_owner(out, run_id).map_err(|e| refused(e.into()))?;
@@ -228,8 +237,8 @@ fn fly_on_bus(
 
 fn run(cli: Cli) -> Result<RunExit, Failure> {
     let done = match cli.command {
-        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256 } => {
-            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref())
+        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256, models } => {
+            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref(), models.as_deref())
         }
         Command::Trim(c) => trim(&c),
         Command::Linearize(c) => linearize(&c),

@@ -124,6 +124,9 @@ const ARTEFACTS: [&str; 4] = ["summary.json", "trajectory.csv", "recording.rrd",
 /// too), and of the schedule its controllers load.
 pub const SCENARIO: &str = "scenario.toml";
 pub const SCHEDULE: &str = "schedule.json";
+/// A DAVE-ML aircraft's files as the launcher checked them: what the run's plant flies.
+pub const AERO_MODEL: &str = "aircraft_aero.dml";
+pub const INERTIA_MODEL: &str = "aircraft_inertia.dml";
 /// The folder of the processes' status files.
 pub const STATUS: &str = "status";
 
@@ -134,7 +137,9 @@ pub fn is_artefact(name: &str) -> bool {
     let numbered = |stem: &str, ext: &str| {
         name.strip_prefix(stem).and_then(|r| r.strip_suffix(ext)).is_some_and(|n| n.is_empty() || (n.len() > 1 && n.starts_with('.') && n[1..].bytes().all(|b| b.is_ascii_digit())))
     };
-    [MARKER, "summary.json", "trajectory.csv", SCENARIO, SCHEDULE, "plant.log", "controller.log", "monitor.log"].contains(&name) || numbered("recording", ".rrd") || numbered("monitor", ".json")
+    [MARKER, "summary.json", "trajectory.csv", SCENARIO, SCHEDULE, AERO_MODEL, INERTIA_MODEL, "plant.log", "controller.log", "monitor.log"].contains(&name)
+        || numbered("recording", ".rrd")
+        || numbered("monitor", ".json")
 }
 
 /// The first entries of a folder — a run's artefacts first, then the rest sorted — at most `n`,

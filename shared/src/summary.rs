@@ -35,14 +35,20 @@ pub struct RateMaxima {
     pub r: f64,
 }
 
+/// A number JSON holds as null when it is NaN (serde_json writes a NaN so), read back as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// RMS tracking errors from the first fault on (from the start when there is none).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrackingErrors {
-    /// h_cmd − h, ft.
+    /// h_cmd − h, ft (NaN, written null, for a run under no command: a DAVE-ML aircraft's).
+    #[serde(deserialize_with = "nan_if_null")]
     pub h_ft: f64,
-    /// V_cmd − V, ft/s.
-    #[serde(rename = "V_fps")]
+    /// V_cmd − V, ft/s (NaN, null, as `h_ft`).
+    #[serde(rename = "V_fps", deserialize_with = "nan_if_null")]
     pub v_fps: f64,
     /// α − α_m, deg (the inner loop against its reference model): from the controller's
     /// telemetry `e_alpha_deg`, None when it reports none.

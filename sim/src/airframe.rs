@@ -9,6 +9,7 @@ use flight::ellipsoid::{EarthModel, Geodetic, ROUND, WGS84};
 use flight::state::State;
 use flight::X15;
 use nalgebra::Vector3;
+use simbus_shared::run_folder;
 use simbus_shared::scenario::{EarthKind, Scenario};
 use std::path::Path;
 
@@ -25,6 +26,18 @@ pub enum Airframe {
 pub struct DataAirframe {
     pub vehicle: DataVehicle,
     pub start: EarthStart,
+    /// The files' text as read and checked (aero, inertia): what a run folder keeps, so that
+    /// its plant flies what the launcher checked.
+    pub texts: [String; 2],
+}
+
+/// Where a DAVE-ML aircraft's files are.
+#[derive(Debug, Clone, Copy)]
+pub enum ModelFiles<'a> {
+    /// At the scenario's paths, relative to this folder (the scenario's own, as the user gave it).
+    Beside(&'a Path),
+    /// The copies in a run folder ([`run_folder::AERO_MODEL`], [`run_folder::INERTIA_MODEL`]).
+    Copied(&'a Path),
 }
 
 impl DataAirframe {
@@ -43,20 +56,23 @@ pub fn earth_model(kind: EarthKind) -> EarthModel {
     }
 }
 
-/// A DAVE-ML model file, read as an input (a regular file of at most [`MAX_MODEL_BYTES`]).
-pub fn read_model(path: &Path) -> Result<daveml::Model> {
+/// A DAVE-ML model file, read as an input (a regular file of at most [`MAX_MODEL_BYTES`]), with
+/// its text.
+pub fn read_model(path: &Path) -> Result<(daveml::Model, String)> {
     let text = simbus_shared::files::read_input_text(path, "DAVE-ML model", MAX_MODEL_BYTES)?;
-    Ok(daveml::parse(&text, path)?)
+    Ok((daveml::parse(&text, path)?, text))
 }
 
 impl Airframe {
-    /// The scenario's vehicle; a DAVE-ML aircraft's files are found relative to `base` (the
-    /// folder of the scenario file as the user gave it).
-    pub fn of(s: &Scenario, path: &Path, base: &Path) -> Result<Self> {
+    /// The scenario's vehicle; a DAVE-ML aircraft's files found where `models` says.
+    pub fn of(s: &Scenario, path: &Path, models: ModelFiles) -> Result<Self> {
         let Some(files) = &s.aircraft.daveml else { return Ok(Airframe::X15(crate::plant::plant_model(s)?)) };
-        let at = |p: &Path| base.join(p);
-        let aero = read_model(&at(&files.aero))?;
-        let inertia = read_model(&at(&files.inertia))?;
+        let (aero_path, inertia_path) = match models {
+            ModelFiles::Beside(base) => (base.join(&files.aero), base.join(&files.inertia)),
+            ModelFiles::Copied(run) => (run.join(run_folder::AERO_MODEL), run.join(run_folder::INERTIA_MODEL)),
+        };
+        let (aero, aero_text) = read_model(&aero_path)?;
+        let (inertia, inertia_text) = read_model(&inertia_path)?;
         let earth = earth_model(s.earth.unwrap_or_default().model);
         let w = s.wind.unwrap_or_default();
         let wind = MeanWind { at_zero_fps: Vector3::from(w.at_zero_fps), per_ft: Vector3::from(w.per_ft) };
@@ -74,7 +90,7 @@ impl Airframe {
             heading_rad: d(st.heading_deg),
             rates_body_rad_s: Vector3::from(st.rates_dps.map(d)),
         };
-        Ok(Airframe::Data(DataAirframe { vehicle, start }))
+        Ok(Airframe::Data(DataAirframe { vehicle, start, texts: [aero_text, inertia_text] }))
     }
 
     /// The X-15, for what only it has (the paper's controllers, the schedule's design).

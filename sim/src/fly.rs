@@ -1,7 +1,7 @@
 //! The loop: tick after tick of a [`Plant`], the controller reached through a [`ControlLink`],
 //! each row handed to a [`Sink`], the run's account kept for `summary.json`.
 
-use crate::airframe::Airframe;
+use crate::airframe::{Airframe, ModelFiles};
 use crate::plant::Plant;
 use crate::sink::Sink;
 use anyhow::{Context, Result};
@@ -91,20 +91,20 @@ impl Prepared {
     /// A scenario file's text (read once, so that what is checked is what is flown and
     /// copied), named by `path` in errors; a DAVE-ML aircraft's files are found beside it.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        Self::parse_in(text, path, path.parent().unwrap_or(Path::new(".")))
+        Self::parse_in(text, path, ModelFiles::Beside(path.parent().unwrap_or(Path::new("."))))
     }
 
-    /// [`Prepared::parse`], a DAVE-ML aircraft's files found relative to `base` (the folder of
-    /// the scenario as the user gave it, when `path` is a copy elsewhere).
-    pub fn parse_in(text: &str, path: &Path, base: &Path) -> Result<Self> {
+    /// [`Prepared::parse`], a DAVE-ML aircraft's files found where `models` says (a run
+    /// folder's copies, for a process of the run).
+    pub fn parse_in(text: &str, path: &Path, models: ModelFiles) -> Result<Self> {
         let scenario = Scenario::parse(text, path)?;
-        let airframe = Airframe::of(&scenario, path, base)?;
+        let airframe = Airframe::of(&scenario, path, models)?;
         Ok(Self { path: path.into(), scenario, airframe, sha256: Some(simbus_shared::files::sha256_hex(text.as_bytes())) })
     }
 
     /// A scenario already parsed, named by `path` in errors.
     pub fn of(scenario: Scenario, path: &Path) -> Result<Self> {
-        let airframe = Airframe::of(&scenario, path, path.parent().unwrap_or(Path::new(".")))?;
+        let airframe = Airframe::of(&scenario, path, ModelFiles::Beside(path.parent().unwrap_or(Path::new("."))))?;
         Ok(Self { path: path.into(), scenario, airframe, sha256: None })
     }
 

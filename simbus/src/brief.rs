@@ -35,7 +35,11 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
     if s.ticks > 0 {
         let e = &s.rms_error_after_fault;
         let alpha = e.alpha_deg.map_or(String::new(), |a| format!(", α − α_m {a:.3}°"));
-        line(&mut b, "tracking", &format!("RMS from {:.1} s: altitude {:.1} ft, speed {:.2} ft/s{alpha}", e.from_s, e.h_ft, e.v_fps));
+        if e.h_ft.is_nan() && e.v_fps.is_nan() {
+            line(&mut b, "tracking", "none: the run flew under no command");
+        } else {
+            line(&mut b, "tracking", &format!("RMS from {:.1} s: altitude {:.1} ft, speed {:.2} ft/s{alpha}", e.from_s, e.h_ft, e.v_fps));
+        }
         let (a, r) = (&s.max_abs_deg, &s.max_abs_dps);
         let theta = s.theta_norm_max.map_or(String::new(), |t| format!("; ‖θ‖ {t:.3}"));
         line(&mut b, "worst", &format!("|α| {:.2}°, |β| {:.2}°; |p| {:.2}, |q| {:.2}, |r| {:.2} °/s{theta}", a.alpha, a.beta, r.p, r.q, r.r));

@@ -211,9 +211,6 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     let mut prepared = Prepared::parse(&text, &o.scenario).map_err(|e| (given_out(), e))?;
     let out = o.out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", prepared.scenario.name, stamp())));
     let refuse = |e: anyhow::Error| (out.clone(), e);
-    if let (Airframe::Data(_), false) = (&prepared.airframe, o.in_process) {
-        return Err(refuse(anyhow::anyhow!("{}: a DAVE-ML aircraft flies in one process in this version (--in-process); through the bus it is to come", o.scenario.display())));
-    }
     if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
         return Err(refuse(anyhow::anyhow!("--controller {}: a DAVE-ML aircraft flies under no controller (the paper's are the X-15's)", c.name())));
     }
@@ -247,6 +244,11 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
         Ok(file)
     };
     prepared.path = copy(run_folder::SCENARIO, &text)?;
+    // A DAVE-ML aircraft's files as they were read and checked: the run's plant flies these.
+    if let Airframe::Data(d) = &prepared.airframe {
+        copy(run_folder::AERO_MODEL, &d.texts[0])?;
+        copy(run_folder::INERTIA_MODEL, &d.texts[1])?;
+    }
     let schedule_file = schedule_text.as_deref().map(|t| copy(run_folder::SCHEDULE, t)).transpose()?;
     let schedule_sha256 = schedule_text.map(|t| files::sha256_hex(t.as_bytes()));
     Ok(Ready { prepared, out, run_id, schedule, schedule_file, bin, schedule_sha256 })
@@ -274,7 +276,8 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         max_restarts: o.max_restarts,
         cores: o.placement.cores(),
         bin: r.bin.expect("a trio run has its binaries"),
-        schedule: r.schedule_file.expect("a trio run has its schedule"),
+        schedule: r.schedule_file,
+        models: matches!(r.prepared.airframe, Airframe::Data(_)),
         log: o.log.clone(),
         no_trajectory: o.no_trajectory,
         replace_recording: o.replace_recording,

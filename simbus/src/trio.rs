@@ -51,8 +51,11 @@ pub struct TrioOptions {
     pub cores: Option<(usize, usize)>,
     /// The folder of plant-proc, controller-proc and monitor-proc.
     pub bin: PathBuf,
-    /// The schedule file every controller of the run loads.
-    pub schedule: PathBuf,
+    /// The schedule file every controller of the run loads (None: the run flies no scheduled
+    /// controller, a DAVE-ML aircraft's).
+    pub schedule: Option<PathBuf>,
+    /// The run folder holds the DAVE-ML aircraft's files the plant flies.
+    pub models: bool,
     /// Where the launcher's own messages go (restarts, failures): this file, or stderr.
     pub log: Option<PathBuf>,
     /// The monitor writes no trajectory.csv (a lean campaign case).
@@ -188,11 +191,12 @@ fn spawn_user_controller(line: &str, o: &TrioOptions, tag: u64, extra: &[String]
     cmd.args(["guard", "--run-id", &o.run_id, "--", line]);
     // Absolute: the line may change its folder first (`cd dir && …`).
     let absolute = |f: &Path| std::path::absolute(f).unwrap_or_else(|_| f.to_path_buf());
-    cmd.env(env::RUN_ID, &o.run_id)
-        .env(env::STATUS, absolute(&p.status_file))
-        .env(env::SCHEDULE, absolute(&o.schedule))
-        .env(env::SCHEDULE_SHA256, &o.schedule_sha256)
-        .env(env::CONTROLLER_TAG, simbus_shared::args::tag_text(tag));
+    cmd.env(env::RUN_ID, &o.run_id).env(env::STATUS, absolute(&p.status_file)).env(env::CONTROLLER_TAG, simbus_shared::args::tag_text(tag));
+    // A run with no schedule (a DAVE-ML aircraft's) gives none: the SDK's schedule_text() says so.
+    match &o.schedule {
+        Some(schedule) => cmd.env(env::SCHEDULE, absolute(schedule)).env(env::SCHEDULE_SHA256, &o.schedule_sha256),
+        None => cmd.env_remove(env::SCHEDULE).env_remove(env::SCHEDULE_SHA256),
+    };
     for (flag, var) in [("--restarted", env::RESTARTED), ("--cold", env::COLD), ("--takeover", env::TAKEOVER)] {
         if extra.iter().any(|e| e == flag) {
             cmd.env(var, "1");
@@ -358,9 +362,11 @@ impl<'a> Trio<'a> {
             self.controller.child = Some(child);
             return Ok(());
         }
-        let mut args: Vec<String> =
-            vec!["run".into(), "--run-id".into(), o.run_id.clone(), "--scenario".into(), o.scenario.display().to_string(), "--schedule".into(), o.schedule.display().to_string()];
-        args.extend(["--scenario-sha256".into(), o.scenario_sha256.clone(), "--schedule-sha256".into(), o.schedule_sha256.clone()]);
+        let mut args: Vec<String> = vec!["run".into(), "--run-id".into(), o.run_id.clone(), "--scenario".into(), o.scenario.display().to_string()];
+        args.extend(["--scenario-sha256".into(), o.scenario_sha256.clone()]);
+        if let Some(schedule) = &o.schedule {
+            args.extend(["--schedule".into(), schedule.display().to_string(), "--schedule-sha256".into(), o.schedule_sha256.clone()]);
+        }
         if let Some(v) = o.controller {
             args.extend(["--controller".into(), v.name().into()]);
         }
@@ -379,6 +385,9 @@ impl<'a> Trio<'a> {
             args.extend(["--monitor".into(), m.name().into()]);
         }
         args.extend(["--scenario-sha256".into(), o.scenario_sha256.clone()]);
+        if o.models {
+            args.extend(["--models".into(), o.out.display().to_string()]);
+        }
         self.plant.child = Some(spawn(&self.bin("plant-proc"), &args, self.tag, &self.plant, self.cores[0])?);
         Ok(())
     }

@@ -604,3 +604,37 @@ fn the_paper_run_ends_with_a_block_a_person_reads_and_json_for_a_script() {
     let printed: Summary = serde_json::from_slice(&o.stdout).expect("--json prints summary.json");
     assert_eq!((printed.ticks, printed.completed), (16_001, true));
 }
+
+/// A DAVE-ML vehicle through the bus: NASA's check case 2 (a tumbling brick over the rotating
+/// WGS-84 Earth) and case 9 (a cannonball launched east) fly through plant, the controller that
+/// commands nothing and the monitor to the bit of one process, the run folder keeps the model
+/// files its plant flew, and the recording holds the Earth's columns (latitude, longitude, the
+/// ground velocity, gravity) equal to the trajectory's.
+#[test]
+fn a_check_case_flies_through_the_trio_to_the_bit_of_one_process_with_its_earth_columns_recorded() {
+    let dir = scratch("nesc");
+    for case in ["02", "09"] {
+        let scenario = root().join(format!("checkcases/{case}.toml"));
+        let (one, trio) = (dir.join(format!("one-{case}")), dir.join(format!("trio-{case}")));
+        let o = Command::new(bin("simbus")).args(["run", "--in-process", "--out"]).arg(&one).arg(&scenario).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = Command::new(bin("simbus")).args(["run", "--out"]).arg(&trio).arg(&scenario).env("SIMBUS_BIN", simbus_tests::bin_dir()).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(same_trajectory(&one, &trio), "case {case}: the trio's trajectory differs from one process's");
+        let s = summary_of(&trio);
+        assert_eq!((s.controller.as_deref(), s.ticks, s.completed), (Some("none"), 6001, true), "{s:?}");
+        assert!(s.rms_error_after_fault.h_ft.is_nan(), "no command, no tracking error: {:?}", s.rms_error_after_fault);
+        for (copy, file) in [("aircraft_aero.dml", "aero"), ("aircraft_inertia.dml", "inertia")] {
+            let vehicle = if case == "02" { "brick" } else { "cannonball" };
+            assert_eq!(std::fs::read(trio.join(copy)).unwrap(), std::fs::read(root().join(format!("models/nesc/{vehicle}_{file}.dml"))).unwrap(), "{copy}");
+        }
+        let c = rrd_check(&trio);
+        assert!(c.missing_entities.is_empty() && c.values_different == 0 && c.truncated.is_empty(), "{c:?}");
+        let events = rrd_events(&trio);
+        assert!(events.contains("controller none"), "{events}");
+    }
+    // What belongs to the X-15 only is refused for a data vehicle, naming why.
+    let o = Command::new(bin("simbus")).args(["run", "--in-process", "--controller", "adaptive", "--out"]).arg(dir.join("refused")).arg(root().join("checkcases/01.toml")).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("flies under no controller"), "{e}");
+}
