@@ -68,6 +68,8 @@ pub struct FlightData {
     pub flight_path_rad: f64,
     /// Rate of climb, ft/s.
     pub climb_rate_fps: f64,
+    /// The velocity relative to the ground, north-east-down, ft/s.
+    pub velocity_ned_fps: Vector3<f64>,
     pub air: Air,
 }
 
@@ -88,7 +90,23 @@ impl FlightData {
         let climb_rate_fps = -v_ned.z;
         let ground_speed_fps = v.norm();
         let flight_path_rad = if ground_speed_fps > 0.0 { (climb_rate_fps / ground_speed_fps).clamp(-1.0, 1.0).asin() } else { 0.0 };
-        FlightData { altitude_ft, latitude_rad, longitude_rad, velocity_fps, alpha_rad, beta_rad, mach, qbar_psf, roll_rad, pitch_rad, heading_rad, flight_path_rad, climb_rate_fps, air }
+        FlightData {
+            altitude_ft,
+            latitude_rad,
+            longitude_rad,
+            velocity_fps,
+            alpha_rad,
+            beta_rad,
+            mach,
+            qbar_psf,
+            roll_rad,
+            pitch_rad,
+            heading_rad,
+            flight_path_rad,
+            climb_rate_fps,
+            velocity_ned_fps: v_ned,
+            air,
+        }
     }
 }
 

@@ -278,6 +278,7 @@ impl Vehicle for DataVehicle {
             heading_rad,
             flight_path_rad,
             climb_rate_fps,
+            velocity_ned_fps: ground,
             air,
         }
     }

@@ -145,11 +145,33 @@ fn plant_sample(tick: u64, t_s: f64, f: &FlightData, s: &State, cmd: &Command) -
 /// Where the vehicle is over its Earth and the air there, as a trajectory row shows it
 /// ([`simbus_shared::trajectory::EARTH_COLUMNS`]).
 fn earth_sample(model: &dyn Vehicle, s: &State, t_s: f64, f: &FlightData) -> [f64; 14] {
-    let g = flight::earth_frame::Ground::of(model.earth(), s, t_s, f.latitude_rad);
-    let (p, v) = (g.position_ecef_ft, g.velocity_ned_fps);
+    let earth = model.earth();
+    // Over a non-rotating Earth the inertial frame is the Earth-fixed one: nothing to turn.
+    let (p, longitude_rad) = if earth.rotation_rad_s == 0.0 {
+        (s.position_ft, f.longitude_rad)
+    } else {
+        let p = flight::earth_frame::ecef_from_inertial(earth, t_s) * s.position_ft;
+        (p, p.y.atan2(p.x))
+    };
+    let v = &f.velocity_ned_fps;
     let a = &f.air;
     let d = f64::to_degrees;
-    [d(f.heading_rad), d(f.latitude_rad), d(g.longitude_rad), p.x, p.y, p.z, v.x, v.y, v.z, g.gravitation_fps2, a.density_slug_ft3, a.sound_speed_fps, a.pressure_psf, a.temperature_k * 1.8]
+    [
+        d(f.heading_rad),
+        d(f.latitude_rad),
+        d(longitude_rad),
+        p.x,
+        p.y,
+        p.z,
+        v.x,
+        v.y,
+        v.z,
+        earth.gravitation_ecef(&p).norm(),
+        a.density_slug_ft3,
+        a.sound_speed_fps,
+        a.pressure_psf,
+        a.temperature_k * 1.8,
+    ]
 }
 
 /// What the plant knows at a tick.

@@ -3,7 +3,8 @@
 //! [`sim::fly`] with the paper's adaptive controller called in-process — the loop every run
 //! flies — into no file, and into `trajectory.csv` (the rows formatted and written on the sink's
 //! own thread). Also the time to design the whole schedule. Prints a table and
-//! `closed_loop_steps_per_s`, `closed_loop_csv_steps_per_s`, `schedule_design_s` (medians of 5).
+//! `closed_loop_steps_per_s`, `closed_loop_csv_steps_per_s`, `schedule_design_s` and, for a
+//! vehicle given as DAVE-ML (check case 2's brick), `data_vehicle_steps_per_s` (medians of 5).
 
 use control::schedule::{Grid, Schedule, Weights};
 use sim::fly::Prepared;
@@ -47,6 +48,19 @@ fn main() {
         csv.push(c);
     }
     let _ = std::fs::remove_file(&out);
+    // A vehicle given as data, through the same loop: NASA's check case 2 (the tumbling brick,
+    // its DAVE-ML aerodynamics evaluated four times a step, over the rotating WGS-84 Earth).
+    let case = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../checkcases/02.toml")).expect("check case 2");
+    let data: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let s = in_process::fly_uncommanded(&case, &mut Discard).expect("check case 2 flies");
+            assert!(s.completed);
+            s.ticks as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect();
+    println!("check case 2 (DAVE-ML brick), ticks/s: {data:.0?}");
+    println!("data_vehicle_steps_per_s {:.0}", median(data));
     println!("schedule design ({} points): median {:.3} s", schedule.kept().count(), median(design.clone()));
     println!("closed_loop_steps_per_s {:.0}", median(bare));
     println!("closed_loop_csv_steps_per_s {:.0}", median(csv));
