@@ -125,10 +125,34 @@ struct OtherProtocol {
 
 /// The `--viewer` values as sinks. A recording file given (`save=FILE`) is never written over
 /// unless asked; a monitor that rejoins writes the next free `FILE.N.ext` beside it.
-fn sinks(cli: &Cli) -> Result<Vec<Sink>> {
+/// The recording files this monitor claimed (made empty, atomically) before it opened its
+/// sinks: removed again should the monitor refuse the run after all, so that a refused run
+/// leaves no file behind and the next run may take the name.
+struct Claimed(Vec<PathBuf>);
+
+impl Claimed {
+    /// The monitor has started: the files are the run's.
+    fn keep(mut self) {
+        self.0.clear();
+    }
+}
+
+impl Drop for Claimed {
+    fn drop(&mut self) {
+        for p in &self.0 {
+            // Only the empty file this monitor made: a file written into since is not removed.
+            if std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file() && m.len() == 0) {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+    }
+}
+
+fn sinks(cli: &Cli) -> Result<(Vec<Sink>, Claimed)> {
     use simbus_shared::viewer::SinkSpec;
     let out = &cli.out;
     let mut v = Vec::new();
+    let mut claimed = Claimed(Vec::new());
     for spec in simbus_shared::viewer::parse_sinks(&cli.viewer).map_err(anyhow::Error::msg)? {
         v.push(match spec {
             SinkSpec::Save(None) => Sink::Save(recorder::recording_path(out)),
@@ -139,11 +163,11 @@ fn sinks(cli: &Cli) -> Result<Vec<Sink>> {
                 if !cli.replace_recording {
                     // The claim itself: made atomically, so that two runs given the same file
                     // cannot both write it.
-                    std::fs::OpenOptions::new()
-                        .write(true)
-                        .create_new(true)
-                        .open(&p)
-                        .map_err(|e| anyhow!("--viewer save={}: {e}; pass --replace-recording to write over it, or choose another file", p.display()))?;
+                    std::fs::OpenOptions::new().write(true).create_new(true).open(&p).map_err(|e| match e.kind() {
+                        std::io::ErrorKind::AlreadyExists => anyhow!("--viewer save={}: the file exists; pass --replace-recording to write over it, or choose another file", p.display()),
+                        _ => anyhow!("--viewer save={}: {e}", p.display()),
+                    })?;
+                    claimed.0.push(p.clone());
                 }
                 Sink::Save(p)
             }
@@ -153,7 +177,7 @@ fn sinks(cli: &Cli) -> Result<Vec<Sink>> {
             SinkSpec::Web(port) => Sink::Web(port),
         });
     }
-    Ok(v)
+    Ok((v, claimed))
 }
 
 /// Opens `trajectory.csv` for writing. A file a previous monitor of this run left is continued:
@@ -453,7 +477,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
     };
     std::fs::create_dir_all(&cli.out).with_context(|| format!("creating {}", cli.out.display())).map_err(refused)?;
     check_folder(&cli).map_err(refused)?;
-    let sinks = sinks(&cli).map_err(refused)?;
+    let (sinks, claimed) = sinks(&cli).map_err(refused)?;
     recorder::preflight(&sinks).map_err(refused)?;
     let _hold = bus::RunHold::take(&cli.run_id).map_err(|e| refused(anyhow!(e)))?;
     let ports = Ports::open(&cli.run_id).map_err(refused)?;
@@ -465,6 +489,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
     };
     // Rerun after the bus and the file: a sink error then leaves nothing half-made behind.
     let rec = if sinks.is_empty() { None } else { Some(Recorder::start(&cli.run_id, cli.recording_name.as_deref(), &sinks).map_err(refused)?) };
+    claimed.keep();
     // Each recording file as opened: the one at its path at the end must be it.
     let mut recordings = Vec::new();
     for s in &sinks {

@@ -11,7 +11,6 @@ import hashlib
 import json
 import os
 import re
-import shutil
 import signal
 import sys
 import time
@@ -139,6 +138,116 @@ def write_status(path: Optional[str], status: dict) -> None:
     os.replace(tmp, path)
 
 
+# The endings of the files iceoryx2 0.10 makes (`simbus_shared::bus::domain`'s, read there from
+# iceoryx2's configuration; tests/test_bus_names.py holds this list and the rule below to the
+# fixture the Rust side writes).
+IOX2_SUFFIXES = (
+    ".data", ".service", ".dynamic", ".connection", ".event", ".blackboard_mgmt", ".blackboard_data",
+    ".type_definition", ".node_monitor", ".details", ".service_tag", ".port_tag", ".global_mgmt",
+    ".event_mgmt", ".node_monitor_owner_lock", ".node_monitor_context",
+)
+_HEX40 = re.compile(r"[0-9a-f]{40}\Z")
+_DECIMAL = re.compile(r"[0-9]+\Z")
+
+
+def made_by_iceoryx2(name: str, prefix: str) -> bool:
+    """Whether `name` is a file iceoryx2 makes for the run of `prefix`
+    (`simbus_shared::bus::domain::made_by_iceoryx2`): the prefix, a service's hash (40 hex
+    digits) or a node's or port's id (decimal), what iceoryx2 adds, then one of its suffixes. A
+    user's `sb<run>_notes.txt` is none of them."""
+    if not name.startswith(prefix):
+        return False
+    rest = name[len(prefix):]
+    if rest == "node.details":
+        return True
+    suffixes = [x for x in IOX2_SUFFIXES if len(rest) > len(x) and rest.endswith(x)]
+    if not suffixes:
+        return False
+    stem = rest[: len(rest) - len(max(suffixes, key=len))]
+    first, *tail = stem.split("_")
+    if _HEX40.match(first):
+        # `<hash>`, `<hash>_<port>…`, or the global management segment `<hash>_node.<version>`.
+        if all(_DECIMAL.match(t) for t in tail):
+            return True
+        if tail and tail[0].startswith("node."):
+            parts = [tail[0][len("node."):]] + tail[1:]
+            return all(_DECIMAL.match(x) for part in parts for x in part.split("."))
+        return False
+    return bool(_DECIMAL.match(first)) and not tail
+
+
+def _run_files(run_id: str):
+    """What iceoryx2 made for the run (files, then the folders they leave, deepest first) and
+    what else is there (never removed: a user's), as `simbus_shared::bus::domain::run_files`
+    finds them; links are never followed."""
+    import stat as st
+
+    prefix = f"sb{run_id}_"
+    made, foreign, folders = [], [], []
+    for name in sorted(os.listdir(SHM)):
+        path = f"{SHM}/{name}"
+        if st.S_ISREG(os.lstat(path).st_mode) and made_by_iceoryx2(name, prefix):
+            made.append(path)
+
+    def walk(folder: str, depth: int) -> None:
+        folders.append(folder)
+        for name in sorted(os.listdir(folder)):
+            path = f"{folder}/{name}"
+            mode = os.lstat(path).st_mode
+            ours_dir = (depth == 0 and name in ("nodes", "services")) or (
+                depth == 1 and _DECIMAL.match(name) is not None and os.path.basename(folder) == "nodes"
+            )
+            if st.S_ISDIR(mode) and ours_dir:
+                walk(path, depth + 1)
+            elif (st.S_ISREG(mode) or (st.S_ISSOCK(mode) and name.endswith(".event"))) and made_by_iceoryx2(name, prefix):
+                made.append(path)
+            else:
+                foreign.append(path)
+
+    domain = f"{ROOT}/{run_id}"
+    try:
+        if st.S_ISDIR(os.lstat(domain).st_mode):
+            walk(domain, 0)
+        else:
+            foreign.append(domain)
+    except FileNotFoundError:
+        pass
+    return made + folders[::-1], foreign
+
+
+def _remove_run_resources(run_id: str) -> None:
+    """Removes what iceoryx2 made for the run, and the folders that leaves empty; a user's files
+    (and the folders that hold them) stay."""
+    made, _foreign = _run_files(run_id)
+    for path in made:
+        try:
+            if os.path.isdir(path) and not os.path.islink(path):
+                os.rmdir(path)
+            else:
+                os.remove(path)
+        except (FileNotFoundError, OSError):
+            pass
+
+
+def _bus_root() -> str:
+    """This user's bus root, made owner-only (0700) whatever the umask; one that is a link, of
+    another owner or writable by others is refused: another user could replace a run's files."""
+    import stat as st
+
+    try:
+        os.mkdir(ROOT, 0o700)
+    except FileExistsError:
+        pass
+    info = os.lstat(ROOT)
+    if not st.S_ISDIR(info.st_mode):
+        raise RuntimeError(f"{ROOT}: not a folder (a link?): the bus root must be this user's own folder; remove it")
+    if info.st_uid != os.getuid():
+        raise RuntimeError(f"{ROOT}: owned by uid {info.st_uid}, not this user ({os.getuid()}): remove it")
+    if info.st_mode & 0o077:
+        os.chmod(ROOT, 0o700)
+    return ROOT
+
+
 class _RunHold:
     """The process's hold on its run (`simbus_shared::bus::RunHold`): a shared flock(2) on the
     run's lock file for as long as it serves; whoever gives up the last hold removes the run's
@@ -146,8 +255,7 @@ class _RunHold:
 
     def __init__(self, run_id: str):
         self.run_id = run_id
-        os.makedirs(ROOT, exist_ok=True)
-        path = f"{ROOT}/{run_id}.lock"
+        path = f"{_bus_root()}/{run_id}.lock"
         started = time.monotonic()
         while True:
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
@@ -179,14 +287,7 @@ class _RunHold:
             except BlockingIOError:
                 return
             if live_nodes() == 0:
-                prefix = f"sb{self.run_id}_"
-                shutil.rmtree(f"{ROOT}/{self.run_id}", ignore_errors=True)
-                for name in os.listdir(SHM):
-                    if name.startswith(prefix):
-                        try:
-                            os.remove(f"{SHM}/{name}")
-                        except FileNotFoundError:
-                            pass
+                _remove_run_resources(self.run_id)
                 try:
                     os.remove(f"{ROOT}/{self.run_id}.lock")
                 except FileNotFoundError:

@@ -56,7 +56,9 @@ pub fn read(dir: &Path) -> Result<Table> {
         bail!("{}: no `parameters` or `controllers`", dir.join("campaign.json").display());
     }
     let csv_path = dir.join("campaign.csv");
-    let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("reading {}", csv_path.display()))?;
+    // Read as any input is (a regular file, bounded): a FIFO in its place is refused, not waited on.
+    let bytes = simbus_shared::files::read_input(&csv_path, "campaign table", 1 << 30)?;
+    let mut reader = csv::Reader::from_reader(bytes.as_slice());
     let header = reader.headers()?.clone();
     let col = |name: &str| header.iter().position(|h| h == name).with_context(|| format!("{}: no column `{name}`", csv_path.display()));
     let (c_controller, c_completed, c_div_at, c_kind) = (col(columns::CONTROLLER)?, col(columns::COMPLETED)?, col(columns::DIVERGED_AT_S)?, col(columns::DIVERGENCE_KIND)?);

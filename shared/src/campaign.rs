@@ -105,10 +105,14 @@ pub struct PlannedCase {
     pub values: Vec<String>,
     /// Its aircraft's schedule, a file under `schedules/`.
     pub schedule: String,
+    /// The SHA-256 of its scenario (`plan/<id>.toml`) and of its schedule as planned: a case
+    /// whose files were edited since is refused, not flown and tabled under its planned values.
+    pub scenario_sha256: String,
+    pub schedule_sha256: String,
 }
 
 /// The version of `plan.json` this build writes and reads.
-pub const PLAN_FORMAT: u32 = 1;
+pub const PLAN_FORMAT: u32 = 2;
 
 /// `plan.json`: a campaign planned into a folder, every case validated and numbered, its
 /// scenario written to `plan/<id>.toml` and its schedule designed. Any engine flies case *i*

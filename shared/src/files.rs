@@ -238,13 +238,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
     let named = |e: std::io::Error, p: &Path| std::io::Error::new(e.kind(), format!("{}: {e}", p.display()));
+    // What is there is replaced only when it is a file (or a link, which is replaced, never
+    // followed): a device, a FIFO, a socket or a folder at an output's path is the user's
+    // mistake, and replacing it would destroy it (`--out /dev/full`).
+    if let Ok(m) = path.symlink_metadata() {
+        if let Some(kind) = kind_of(&m.file_type()).filter(|_| !m.file_type().is_symlink()) {
+            return Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, format!("{}: is {kind}, not a regular file: not replacing it", path.display())));
+        }
+    }
     if tmp.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink()) {
         std::fs::remove_file(&tmp).map_err(|e| named(e, &tmp))?;
     }
     let mut file = open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), &tmp)?;
-    file.write_all(bytes).map_err(|e| named(e, &tmp))?;
+    let written = file.write_all(bytes).map_err(|e| named(e, &tmp));
     drop(file);
-    std::fs::rename(&tmp, path).map_err(|e| named(e, path))
+    // Nothing half-made is left behind: a temporary that cannot become the file is removed.
+    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, path).map_err(|e| named(e, path))) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    Ok(())
 }
 
 /// Opens `path` with `options`, never through a symbolic link at `path` itself: a file simbus
@@ -265,6 +278,27 @@ pub fn open_no_follow(options: &mut std::fs::OpenOptions, path: &Path) -> std::i
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Was: `simbus design --out /dev/full` (and a status at `/dev/zero`) replaced the device
+    /// node by a regular file; an output at a folder left a `.tmp` beside it.
+    #[test]
+    fn an_atomic_write_never_replaces_a_device_a_fifo_or_a_folder_and_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("simbus-write-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("folder")).unwrap();
+        let fifo = dir.join("fifo");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: mkfifo(3) on a path of the test's own folder.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        for (target, kind) in [(Path::new("/dev/null"), "a character device"), (fifo.as_path(), "a FIFO"), (dir.join("folder").as_path(), "a folder")] {
+            let e = write_atomic(target, b"x").unwrap_err().to_string();
+            assert!(e.contains(kind) && e.contains("not replacing it"), "{e}");
+        }
+        assert!(std::os::unix::fs::FileTypeExt::is_fifo(&std::fs::symlink_metadata(&fifo).unwrap().file_type()), "the FIFO is still one");
+        assert!(std::fs::read_dir(&dir).unwrap().flatten().all(|e| !e.file_name().to_string_lossy().ends_with(".tmp")));
+        write_atomic(&dir.join("plain.json"), b"{}").unwrap();
+        assert_eq!(std::fs::read(dir.join("plain.json")).unwrap(), b"{}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn a_written_file_reads_back_and_leaves_no_temporary_beside_it() {

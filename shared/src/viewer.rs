@@ -54,7 +54,15 @@ pub fn parse_sinks(values: &[String]) -> Result<Vec<SinkSpec>, String> {
     if none && !v.is_empty() {
         return Err("--viewer none cannot be combined with other sinks".into());
     }
-    Ok(v)
+    // One sink named twice is one sink (`save=y.rrd` twice would otherwise claim the file twice
+    // and refuse its own claim).
+    let mut unique: Vec<SinkSpec> = Vec::with_capacity(v.len());
+    for spec in v {
+        if !unique.contains(&spec) {
+            unique.push(spec);
+        }
+    }
+    Ok(unique)
 }
 
 /// The address of a Rerun gRPC proxy (a viewer's, or the web sink's stream) on this machine.

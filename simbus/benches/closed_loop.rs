@@ -34,7 +34,7 @@ fn main() {
     let out = std::env::temp_dir().join(format!("simbus-bench-closed-loop-{}.csv", std::process::id()));
     let fly = |sink: &mut dyn Sink| {
         let start = Instant::now();
-        let s = in_process::fly(&p, &schedule, Some(Variant::Adaptive), sink).expect("the paper run flies");
+        let s = in_process::fly(&p, &schedule, Some(Variant::Adaptive), sink, &std::sync::atomic::AtomicBool::new(false)).expect("the paper run flies");
         assert!(s.completed);
         s.ticks as f64 / start.elapsed().as_secs_f64()
     };
@@ -54,7 +54,7 @@ fn main() {
     let data: Vec<f64> = (0..5)
         .map(|_| {
             let start = Instant::now();
-            let s = in_process::fly_uncommanded(&case, &mut Discard).expect("check case 2 flies");
+            let s = in_process::fly_uncommanded(&case, &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("check case 2 flies");
             assert!(s.completed);
             s.ticks as f64 / start.elapsed().as_secs_f64()
         })

@@ -5,17 +5,21 @@ use crate::design;
 use anyhow::{anyhow, bail, Result};
 use control::schedule::Schedule;
 use control::sdk::Paper;
-use sim::fly::{ControlLink, LinkAccount, Prepared, TickInput, TickOutput};
+use sim::fly::{ControlLink, Ending, LinkAccount, Prepared, TickInput, TickOutput};
 use sim::sink::Sink;
 use simbus_controller::{Channel, Controller};
 use simbus_shared::scenario::Variant;
+use simbus_shared::status::RunExit;
 use simbus_shared::summary::{RunMode, Summary};
 use simbus_shared::trajectory::Telemetry;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A controller of the open interface as a [`ControlLink`]: called, not reached through the
 /// bus, with the same conversions of its answer the plant process makes.
 pub struct InProcess<'c> {
     controller: &'c mut dyn Controller,
+    /// Raised by Ctrl-C or SIGTERM: the run stops at the next tick, its summary written.
+    stop: Option<&'c AtomicBool>,
     name: String,
     telemetry: Vec<Channel>,
     layout: u32,
@@ -29,12 +33,20 @@ impl<'c> InProcess<'c> {
         simbus_controller::check_telemetry(&telemetry).map_err(|e| anyhow!("{name}: {e}"))?;
         let layout = simbus_controller::layout_of(&telemetry);
         let values = vec![f64::NAN; telemetry.len()];
-        Ok(Self { controller, name, telemetry, layout, values })
+        Ok(Self { controller, stop: None, name, telemetry, layout, values })
+    }
+
+    /// The run stops at the first tick after `stop` is raised (exit 130, as a trio's).
+    pub fn stopped_by(self, stop: &'c AtomicBool) -> Self {
+        Self { stop: Some(stop), ..self }
     }
 }
 
 impl ControlLink for InProcess<'_> {
     fn exchange(&mut self, i: &TickInput) -> Result<TickOutput> {
+        if self.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return Err(Ending::new(RunExit::Interrupted, "launcher", format!("interrupted (Ctrl-C or SIGTERM) at tick {}", i.tick)).into());
+        }
         self.values.fill(f64::NAN);
         let command = self.controller.step(&i.observation, &mut self.values);
         Ok(TickOutput::of(&command, Telemetry::new(self.layout, &self.values)))
@@ -63,16 +75,16 @@ pub fn refuse_process_faults(p: &Prepared) -> Result<()> {
 
 /// Flies a prepared scenario under the controller that commands nothing (a DAVE-ML vehicle
 /// with no controls: the check cases), every row into `sink`.
-pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink) -> Result<Summary> {
-    sim::fly(p, &mut InProcess::new(&mut simbus_controller::nothing::Nothing)?, sink)
+pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink, stop: &AtomicBool) -> Result<Summary> {
+    sim::fly(p, &mut InProcess::new(&mut simbus_controller::nothing::Nothing)?.stopped_by(stop), sink)
 }
 
 /// Flies a prepared scenario with the paper's controller (`variant` overriding the scenario's)
 /// on `schedule`, every row into `sink`.
-pub fn fly(p: &Prepared, schedule: &Schedule, variant: Option<Variant>, sink: &mut dyn Sink) -> Result<Summary> {
+pub fn fly(p: &Prepared, schedule: &Schedule, variant: Option<Variant>, sink: &mut dyn Sink, stop: &AtomicBool) -> Result<Summary> {
     refuse_process_faults(p)?;
     design::check_coverage(p, schedule)?;
     let config = control::scenario::controller_config(&p.scenario, variant, &p.x15()?.config.actuators.limits);
     let mut paper = Paper::new(control::controller::Controller::new(config, schedule));
-    sim::fly(p, &mut InProcess::new(&mut paper)?, sink)
+    sim::fly(p, &mut InProcess::new(&mut paper)?.stopped_by(stop), sink)
 }

@@ -87,7 +87,7 @@ pub fn fly(scenario: &Path) -> Result<Trace> {
         bail!("{}: dt_s = {} does not divide the published data's 0.1 s", scenario.display(), p.scenario.dt_s);
     }
     let mut sink = OnTheGrid { every: every as u64, trace: Trace { name: "simbus".into(), columns: BTreeMap::new() } };
-    let s = crate::in_process::fly_uncommanded(&p, &mut sink)?;
+    let s = crate::in_process::fly_uncommanded(&p, &mut sink, &std::sync::atomic::AtomicBool::new(false))?;
     if !s.completed {
         bail!("{}: {}", scenario.display(), s.outcome());
     }

@@ -189,8 +189,8 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
     if o.in_process {
         let mut sink: Box<dyn Sink> = if o.no_trajectory { Box::new(Discard) } else { Box::new(CsvFile::create(&r.out.join("trajectory.csv"))?) };
         let mut summary = match (&r.prepared.airframe, r.schedule.as_ref()) {
-            (Airframe::Data(_), _) => in_process::fly_uncommanded(&r.prepared, sink.as_mut())?,
-            (Airframe::X15(_), Some(schedule)) => in_process::fly(&r.prepared, schedule, o.controller, sink.as_mut())?,
+            (Airframe::Data(_), _) => in_process::fly_uncommanded(&r.prepared, sink.as_mut(), stop)?,
+            (Airframe::X15(_), Some(schedule)) => in_process::fly(&r.prepared, schedule, o.controller, sink.as_mut(), stop)?,
             (Airframe::X15(_), None) => unreachable!("an in-process run of the X-15 parses its schedule"),
         };
         summary.schedule_sha256 = r.schedule_sha256.clone();
@@ -236,6 +236,10 @@ fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
         }
     }
     run_folder::claim(&out, o.force, &inputs, simbus_shared::bus::RunHold::held).map_err(|e| refuse(e.into()))?;
+    // The folder by its real path from here on: an --out that is a link, repointed while the run
+    // flies, must not lead the run's files (or its summary) into another folder.
+    let out = std::fs::canonicalize(&out).map_err(|e| refuse(anyhow::anyhow!("{}: {e}", out.display())))?;
+    let refuse = |e: anyhow::Error| (out.clone(), e);
     let mode = if o.in_process { RunMode::InProcess } else { RunMode::Bus };
     RunMarker::new(&run_id, &o.scenario, mode).write(&out).map_err(|e| refuse(anyhow::anyhow!(e)))?;
     let copy = |name: &str, text: &str| -> Result<PathBuf, (PathBuf, anyhow::Error)> {

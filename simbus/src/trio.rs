@@ -123,6 +123,10 @@ impl Proc {
     /// Kills what is left of the child's process group, if it led one, and waits (a second at
     /// most) until it is gone: the run's clean-up must not find its nodes still alive.
     fn sweep(&mut self) {
+        // The room a process kept for its last words (a full disk) is of no use once it is gone.
+        let mut reserve = self.status_file.clone().into_os_string();
+        reserve.push(".reserve");
+        let _ = std::fs::remove_file(reserve);
         if let Some(g) = self.group.take() {
             // SAFETY: kill(2) on the group our own child led; its members are ours to stop.
             unsafe { libc::kill(-g, libc::SIGKILL) };
@@ -140,8 +144,13 @@ impl Proc {
 
     fn stop(&mut self) {
         if let Some(c) = self.child.as_mut() {
-            // SAFETY: kill(2) on our own child's pid.
-            unsafe { libc::kill(c.id() as i32, libc::SIGTERM) };
+            // SAFETY: kill(2) on our own child's pid. SIGCONT after SIGTERM: a process stopped
+            // (SIGSTOP, a debugger let go) handles the SIGTERM only once it runs again, and
+            // would otherwise be killed outright, its summary unwritten.
+            unsafe {
+                libc::kill(c.id() as i32, libc::SIGTERM);
+                libc::kill(c.id() as i32, libc::SIGCONT);
+            }
         }
     }
 
@@ -162,8 +171,11 @@ impl Proc {
             }
         };
         if !exited(&mut c, grace) {
-            // SAFETY: kill(2) on our own child.
-            unsafe { libc::kill(c.id() as i32, libc::SIGTERM) };
+            // SAFETY: kill(2) on our own child (continued, as in `stop`).
+            unsafe {
+                libc::kill(c.id() as i32, libc::SIGTERM);
+                libc::kill(c.id() as i32, libc::SIGCONT);
+            }
             if !exited(&mut c, Duration::from_secs(5)) {
                 let _ = c.kill();
                 let _ = c.wait();
@@ -639,10 +651,18 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
             t.stop_all();
             let mut summary = Summary::read(&t.o.out).ok();
             if let Some(s) = summary.as_mut() {
+                s.controller_restarts = s.controller_restarts.max(t.controller.restarts.into());
                 account_recording(s, t.o);
                 rewrite_summary(t.o, s);
             }
-            return Ok(TrioEnd { exit: RunExit::Interrupted, summary, message: Some("interrupted; stopping the trio".into()), ended: None });
+            // A plant that wrote none (killed at last, its summary unwritten): the launcher's
+            // caller makes one from the recording, saying who stopped the run.
+            let ended = summary.is_none().then(|| RunEnd {
+                exit: RunExit::Interrupted,
+                process: "launcher".into(),
+                reason: "interrupted (Ctrl-C or SIGTERM) while the plant could not write its summary".into(),
+            });
+            return Ok(TrioEnd { exit: RunExit::Interrupted, summary, message: Some("interrupted; stopping the trio".into()), ended });
         }
         Supervised::PeerEnded(end) => return ended_by_peer(t, end),
     };
@@ -657,6 +677,8 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
     let code = status.code().and_then(RunExit::of_code);
     Ok(match (Summary::read(&t.o.out).ok(), code) {
         (Some(mut s), Some(_)) => {
+            // The plant counts the restarts it saw join; one that crashed before joining it did not.
+            s.controller_restarts = s.controller_restarts.max(t.controller.restarts.into());
             let message = account_recording(&mut s, t.o).or_else(|| s.end.as_ref().map(|_| s.outcome()));
             rewrite_summary(t.o, &mut s);
             TrioEnd { exit: RunExit::of(&s), summary: Some(s), message, ended: None }

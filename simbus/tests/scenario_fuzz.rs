@@ -45,7 +45,7 @@ fn flies(mut s: Scenario) {
     s.duration_s = s.duration_s.min(1.0);
     let Ok(p) = sim::fly::Prepared::of(s, Path::new("fuzz.toml")) else { return };
     let schedule = schedule();
-    let _ = simbus::in_process::fly(&p, schedule, None, &mut sim::sink::Discard);
+    let _ = simbus::in_process::fly(&p, schedule, None, &mut sim::sink::Discard, &std::sync::atomic::AtomicBool::new(false));
 }
 
 /// The paper aircraft's schedule, designed once for every case.

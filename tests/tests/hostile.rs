@@ -1094,3 +1094,105 @@ fn a_live_viewer_that_stops_answering_mid_run_is_said_at_the_end_and_in_the_summ
     let check = Command::new(bin_dir().join("simbus-rrd")).arg("check").arg(&out).output().unwrap();
     assert!(check.status.success(), "{}{}", String::from_utf8_lossy(&check.stdout), String::from_utf8_lossy(&check.stderr));
 }
+
+/// Findings of the fifth hostile session, each failing on the main before its fix.
+#[test]
+fn stops_restarts_claims_links_and_edited_plans_each_end_as_what_they_are() {
+    let dir = scratch("fifth-ends");
+    let s = scenario(&dir, "s", 40.0, "");
+
+    // An in-process run stopped by SIGINT: exit 130 at once, its summary written.
+    let long = scenario(&dir, "long", 160.0, "").to_string_lossy().into_owned();
+    let text = std::fs::read_to_string(&long).unwrap().replace("dt_s = 0.01", "dt_s = 0.001");
+    std::fs::write(&long, text).unwrap();
+    let out = dir.join("in-process-int");
+    let child = run_command(Path::new(&long), &out, &["--in-process"]).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    // SAFETY: kill(2) on our own child.
+    unsafe { kill(child.id() as i32, 2) };
+    let t0 = Instant::now();
+    let o = wait_within(child, Duration::from_secs(30), "an in-process run given SIGINT");
+    assert_eq!(o.status.code(), code(RunExit::Interrupted), "{}", stderr(&o));
+    assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
+    let summary = summary_of(&out);
+    assert!(summary.ticks > 0 && summary.ticks < 160_001 && !summary.completed, "{summary:?}");
+
+    // A stopped plant (SIGSTOP), then SIGTERM to the launcher: a summary all the same, no reserve.
+    let out = dir.join("stopped-plant");
+    let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&out, 50);
+    let plant = pid_of("plant-proc", &run_id);
+    // SAFETY: kill(2) on the run's plant, then on our own child.
+    unsafe {
+        kill(plant, 19);
+        kill(child.id() as i32, 15);
+    }
+    let o = wait_within(child, Duration::from_secs(30), "a run whose plant was stopped");
+    assert_eq!(o.status.code(), code(RunExit::Interrupted), "{}", stderr(&o));
+    let summary = summary_of(&out);
+    assert!(summary.ticks >= 50 && !summary.completed, "{summary:?}");
+    assert!(!out.join("status").join("plant.json.reserve").exists(), "the plant's reserve is gone with it");
+
+    // A controller command that crashes once before it joins, then flies: one restart counted.
+    let once = dir.join("once");
+    let line = format!("if [ ! -f {0} ]; then touch {0}; exit 3; fi; exec python3 {1}", once.display(), root().join("examples/python/pitch_hold.py").display());
+    let out = dir.join("restart-once");
+    let o = run(&s, &out, &["--viewer", "none", "--controller-cmd", &line]);
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
+    assert_eq!(summary_of(&out).controller_restarts, 1);
+
+    // A refused run leaves no claimed recording behind: the next may take the name.
+    let rrd = dir.join("z.rrd");
+    let o = run(&s, &dir.join("refused-sinks"), &["--viewer", &format!("save={}", rrd.display()), "--viewer", "connect=rerun+http://127.0.0.1:1/proxy"]);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+    assert!(!rrd.exists(), "a refused run left {}", rrd.display());
+    // One file named twice is one sink.
+    let o = run(&s, &dir.join("twice"), &["--viewer", &format!("save={}", rrd.display()), "--viewer", &format!("save={}", rrd.display()), "--pace", "100"]);
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
+
+    // --out a link, repointed mid-run: the run's files stay in the folder it claimed.
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    let link = dir.join("lnk");
+    std::os::unix::fs::symlink(&a, &link).unwrap();
+    let (child, _) = launch(&s, &link, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&a, 50);
+    std::fs::remove_file(&link).unwrap();
+    std::os::unix::fs::symlink(&b, &link).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose --out link was repointed");
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
+    assert!(a.join("summary.json").exists() && std::fs::read_dir(&b).unwrap().count() == 0, "b holds {:?}", std::fs::read_dir(&b).unwrap().flatten().map(|e| e.file_name()).collect::<Vec<_>>());
+}
+
+/// Was: a planned case's scenario edited after planning flew and was tabled under its planned
+/// values; a FIFO as `campaign.csv` held `simbus report campaign` in open().
+#[test]
+fn an_edited_planned_case_is_refused_and_a_fifo_table_is_not_waited_on() {
+    let dir = scratch("fifth-plan");
+    let c = simbus_tests::short_campaign(&dir, 1);
+    let out = dir.join("planned");
+    let o = simbus(["plan"], &root()).arg(&c).arg("--out").arg(&out).args(["--mode", "in-process"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    let id = plan["cases"][0]["id"].as_str().unwrap().to_owned();
+    let file = out.join("plan").join(format!("{id}.toml"));
+    std::fs::write(&file, std::fs::read_to_string(&file).unwrap().replace("sigma = 0.05", "sigma = 0.5")).unwrap();
+    let o = simbus(["run-case"], &root()).arg(&out).arg("0").output().unwrap();
+    let e = stderr(&o);
+    assert!(!o.status.success() && e.contains("changed since") && e.contains("plan the campaign again"), "{e}");
+    assert!(!out.join("cases").join(&id).join("case.json").exists());
+
+    let table = dir.join("table");
+    std::fs::create_dir_all(&table).unwrap();
+    std::fs::copy(out.join("plan.json"), table.join("plan.json")).unwrap();
+    let o = simbus(["gather"], &root()).arg(&table).output().unwrap();
+    assert!(table.join("campaign.json").exists(), "{}", stderr(&o));
+    let _ = std::fs::remove_file(table.join("campaign.csv"));
+    let c = std::ffi::CString::new(table.join("campaign.csv").to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo(3) on a path of the test's own folder.
+    assert_eq!(unsafe { mkfifo(c.as_ptr(), 0o600) }, 0);
+    let child = simbus(["report", "campaign"], &root()).arg(&table).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let o = wait_within(child, Duration::from_secs(20), "a report of a FIFO table");
+    assert!(!o.status.success() && stderr(&o).contains("FIFO"), "{}", stderr(&o));
+}

@@ -146,6 +146,11 @@ pub fn run_files(run_id: &str) -> RunFiles {
     files
 }
 
+fn event_socket(kind: &std::fs::FileType) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    kind.is_socket()
+}
+
 /// The domain folder's layout: `nodes/` (one folder per node id, of decimal digits) and
 /// `services/` at depth 1, iceoryx2's files at any depth.
 fn walk_domain(dir: &std::path::Path, depth: usize, prefix: &str, suffixes: &[String], files: &mut RunFiles, folders: &mut Vec<std::path::PathBuf>) {
@@ -163,7 +168,9 @@ fn walk_domain(dir: &std::path::Path, depth: usize, prefix: &str, suffixes: &[St
         };
         if kind.is_dir() && ours_dir {
             walk_domain(&e.path(), depth + 1, prefix, suffixes, files, folders);
-        } else if kind.is_file() && made_by_iceoryx2(&name, prefix, suffixes) {
+        } else if (kind.is_file() || (event_socket(&kind) && name.ends_with(".event"))) && made_by_iceoryx2(&name, prefix, suffixes) {
+            // An event's `<id>.event` is a Unix socket iceoryx2 binds (its listener's), left
+            // behind when the listener was killed.
             files.made.push(e.path());
         } else {
             files.foreign.push(e.path());
@@ -299,6 +306,32 @@ fn flock(file: &std::fs::File, op: i32) -> bool {
     unsafe { libc::flock(file.as_raw_fd(), op) == 0 }
 }
 
+/// This user's bus root, made owner-only (0700) whatever the umask; one that is a link, of
+/// another owner, or not a folder is refused (another user able to write it could replace a
+/// run's lock and domain); one of this user's with looser permissions is tightened.
+pub fn ensure_root() -> Result<std::path::PathBuf, String> {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+    let root = root();
+    match std::fs::DirBuilder::new().mode(0o700).create(&root) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(format!("creating {}: {e}", root.display())),
+    }
+    let m = std::fs::symlink_metadata(&root).map_err(|e| format!("{}: {e}", root.display()))?;
+    // SAFETY: getuid(2) cannot fail.
+    let uid = unsafe { libc::getuid() };
+    if !m.is_dir() {
+        return Err(format!("{}: not a folder (a link?): the bus root must be this user's own folder; remove it", root.display()));
+    }
+    if m.uid() != uid {
+        return Err(format!("{}: owned by uid {}, not this user ({uid}): the bus root must be this user's own folder; remove it", root.display(), m.uid()));
+    }
+    if m.mode() & 0o077 != 0 {
+        std::fs::set_permissions(&root, std::fs::Permissions::from_mode(0o700)).map_err(|e| format!("{}: {e}", root.display()))?;
+    }
+    Ok(root)
+}
+
 impl RunHold {
     /// Holds the run `run_id` (and makes SIGTERM and SIGINT a flag its loops look at, so that
     /// it leaves the bus cleanly when stopped).
@@ -306,7 +339,7 @@ impl RunHold {
         use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
         check_run_id(run_id)?;
         let _ = termination_flag();
-        std::fs::create_dir_all(root()).map_err(|e| format!("creating {}: {e}", root().display()))?;
+        ensure_root()?;
         let path = lock_path(run_id);
         let started = std::time::Instant::now();
         loop {
@@ -472,10 +505,30 @@ mod tests {
         assert!(!root().join("domain-test-held.lock").exists(), "the last hold out removes the run's lock");
     }
 
+    /// Was: a listener killed outright left its `<id>.event` socket, which `clean-bus` called a
+    /// user's (it took only regular files for iceoryx2's).
+    #[test]
+    fn an_event_socket_a_killed_listener_left_is_iceoryx2s_and_is_removed() {
+        let id = format!("domain-test-sock-{}", std::process::id());
+        let folder = root().join(&id);
+        std::fs::create_dir_all(&folder).unwrap();
+        let socket = folder.join(format!("{}316913088628797824819624159401.event", resource_prefix(&id)));
+        drop(std::os::unix::net::UnixListener::bind(&socket).unwrap());
+        assert!(socket.exists(), "the socket outlives its listener");
+        let mine = folder.join("mine.sock");
+        drop(std::os::unix::net::UnixListener::bind(&mine).unwrap());
+        let files = run_files(&id);
+        assert!(files.made.contains(&socket) && files.foreign == vec![mine.clone()], "{files:?}");
+        std::fs::remove_file(&mine).unwrap();
+        remove_run_resources(&id).unwrap();
+        assert!(!socket.exists() && !folder.exists());
+    }
+
     #[test]
     fn iceoryx2_names_are_told_from_a_users() {
         let cfg = run_config("r1").unwrap();
         let s = iceoryx2_suffixes(&cfg);
+        let (mut made, mut users_seen) = (Vec::new(), Vec::new());
         for ours in [
             "sbr1_0354a209029e7d094a819e2d4030ea331e6caaf0_158456763618682140202511640745.data",
             "sbr1_9204dd183d1c4d8e1ff592a30766ffa6765aa8b5_node.0_10_0.global_mgmt",
@@ -483,6 +536,7 @@ mod tests {
             "sbr1_79228601104394575541795039401.node_monitor_owner_lock",
         ] {
             assert!(made_by_iceoryx2(ours, "sbr1_", &s), "{ours}");
+            made.push(ours);
         }
         for ours in [
             "sbr1_316913088628797824819624159401.event",
@@ -490,6 +544,7 @@ mod tests {
             "sbr1_b9fc73e5c1f646968758453273c6c65cb372831b_158456763618682140202511640745_237684926114531339158316656809.connection",
         ] {
             assert!(made_by_iceoryx2(ours, "sbr1_", &s), "{ours}");
+            made.push(ours);
         }
         for users in [
             "sbr1_notes.txt",
@@ -504,6 +559,16 @@ mod tests {
             "sbr1_0354a209029e7d094a819e2d4030ea331e6caaf0_x.data",
         ] {
             assert!(!made_by_iceoryx2(users, "sbr1_", &s), "{users}");
+            users_seen.push(users);
         }
+        // The Python SDK removes what its runs leave by the same rule: the suffixes and these
+        // names, as its test reads them (`SIMBUS_WRITE_FIXTURES=1` rewrites the file).
+        let doc = serde_json::json!({ "prefix": "sbr1_", "suffixes": s, "made": made, "users": users_seen });
+        let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/iceoryx2_names.json");
+        if std::env::var_os("SIMBUS_WRITE_FIXTURES").is_some() {
+            std::fs::write(&path, &text).unwrap();
+        }
+        assert_eq!(std::fs::read_to_string(&path).unwrap_or_default(), text, "{} is not the rule's; rewrite it with SIMBUS_WRITE_FIXTURES=1 and bring python/simbus/bus.py into line", path.display());
     }
 }

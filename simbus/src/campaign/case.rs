@@ -210,6 +210,11 @@ fn flight(dir: &Path, plan: &CampaignPlan, case: &PlannedCase, host: &Host, sche
     let planned = CampaignPlan::scenario_path(dir, case);
     // Read as any input is (a regular file, bounded): a FIFO in the plan is refused, not waited on.
     let text = simbus_shared::scenario::Scenario::read(&planned)?;
+    // The case flies what was planned, or not at all: its table row names the planned values.
+    files::check_sha256(&planned, &text, Some(&case.scenario_sha256)).map_err(|e| anyhow::anyhow!("{e} (plan the campaign again)"))?;
+    let schedule_file = dir.join("schedules").join(&case.schedule);
+    let schedule_text = control::design_file::DesignFile::read_text(&schedule_file)?;
+    files::check_sha256(&schedule_file, &schedule_text, Some(&case.schedule_sha256)).map_err(|e| anyhow::anyhow!("{e} (plan the campaign again)"))?;
     files::write_atomic(&scenario, text.as_bytes()).with_context(|| format!("copying the planned scenario {}", planned.display()))?;
     let run_dir = folder.join("run");
     let lean = plan.flight.lean;
@@ -219,7 +224,11 @@ fn flight(dir: &Path, plan: &CampaignPlan, case: &PlannedCase, host: &Host, sche
             let schedule = schedules.get(dir, case, &p)?;
             std::fs::create_dir_all(&run_dir)?;
             let mut sink: Box<dyn Sink> = if lean { Box::new(Discard) } else { Box::new(CsvFile::create(&run_dir.join("trajectory.csv"))?) };
-            let summary = in_process::fly(&p, &schedule, Some(case.controller), sink.as_mut())?;
+            let summary = in_process::fly(&p, &schedule, Some(case.controller), sink.as_mut(), stop)?;
+            // Stopped mid-flight: not finished, nothing recorded (the case flies again).
+            if stop.load(Ordering::SeqCst) {
+                return Ok(None);
+            }
             write_summary(&run_dir, &summary)?;
             Ok(Some((RunExit::of(&summary), summary)))
         }

@@ -49,7 +49,7 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignP
     for d in [&schedules, &scenarios] {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
     }
-    let mut designed: BTreeMap<String, control::schedule::Schedule> = BTreeMap::new();
+    let mut designed: BTreeMap<String, (control::schedule::Schedule, String)> = BTreeMap::new();
     let mut cases = Vec::with_capacity(campaign.cases.len());
     for (index, case) in campaign.cases.iter().enumerate() {
         let p = case.prepared()?;
@@ -59,11 +59,13 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignP
         let name = schedule_name(&p.scenario);
         if !designed.contains_key(&name) {
             let d = design::design(&p)?;
-            d.write(&schedules.join(&name))?;
-            designed.insert(name.clone(), d.schedule);
+            let text = d.to_text()?;
+            files::write_atomic(&schedules.join(&name), text.as_bytes()).with_context(|| format!("writing {}", schedules.join(&name).display()))?;
+            designed.insert(name.clone(), (d.schedule, files::sha256_hex(text.as_bytes())));
         }
-        design::check_coverage(&p, &designed[&name]).with_context(|| format!("case {}", case.id))?;
-        cases.push(planned(index, case, name));
+        design::check_coverage(&p, &designed[&name].0).with_context(|| format!("case {}", case.id))?;
+        let schedule_sha256 = designed[&name].1.clone();
+        cases.push(planned(index, case, name, schedule_sha256));
     }
     for (case, planned) in campaign.cases.iter().zip(&cases) {
         write_if_changed(&CampaignPlan::scenario_path(dir, planned), &case.scenario_text)?;
@@ -73,8 +75,16 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignP
     Ok(plan)
 }
 
-fn planned(index: usize, case: &Case, schedule: String) -> PlannedCase {
-    PlannedCase { index, id: case.id.clone(), controller: case.controller, values: case.values.iter().map(|v| v.cell()).collect(), schedule }
+fn planned(index: usize, case: &Case, schedule: String, schedule_sha256: String) -> PlannedCase {
+    PlannedCase {
+        index,
+        id: case.id.clone(),
+        controller: case.controller,
+        values: case.values.iter().map(|v| v.cell()).collect(),
+        schedule,
+        scenario_sha256: files::sha256_hex(case.scenario_text.as_bytes()),
+        schedule_sha256,
+    }
 }
 
 /// A scenario file is rewritten only when it changed: a Slurm task may be reading it.
