@@ -210,6 +210,8 @@ fn fly_on_bus(
         MonitorArg::Live => Some(MonitorMode::Live),
         MonitorArg::None => None,
     });
+    // A run id the bus cannot take is a bad argument, refused before anything (exit 2).
+    bus_check_run_id(run_id).map_err(|e| refused(anyhow::anyhow!("--run-id: {e}")))?;
     let text = simbus_shared::scenario::Scenario::read(scenario).map_err(|e| refused(e.into()))?;
     simbus_shared::files::check_sha256(scenario, &text, sha256).map_err(|e| refused(anyhow::anyhow!(e)))?;
     let prepared = match models {
@@ -233,6 +235,10 @@ fn fly_on_bus(
     }
     simbus_shared::tell!("{}", serde_json::to_string_pretty(&summary).map_err(|e| failed(e.into()))?);
     Ok(RunExit::of(&summary))
+}
+
+fn bus_check_run_id(run_id: &str) -> Result<(), String> {
+    simbus_shared::bus::check_run_id(run_id)
 }
 
 fn run(cli: Cli) -> Result<RunExit, Failure> {

@@ -141,6 +141,22 @@ pub struct Ended {
 }
 
 /// A UTC time stamp, YYYYMMDD-HHMMSS (days to civil date: H. Hinnant's algorithm).
+/// `runs/<name>-<time>`, made now (so that two runs of one scenario started in the same second
+/// each get a folder of their own: the second is `…-2`).
+fn default_out(name: &str) -> Result<PathBuf> {
+    let base = format!("runs/{name}-{}", stamp());
+    std::fs::create_dir_all("runs").map_err(|e| anyhow::anyhow!("creating runs/: {e}"))?;
+    for n in 1..1000 {
+        let path = PathBuf::from(if n == 1 { base.clone() } else { format!("{base}-{n}") });
+        match std::fs::create_dir(&path) {
+            Ok(()) => return Ok(path),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(anyhow::anyhow!("creating {}: {e}", path.display())),
+        }
+    }
+    Err(anyhow::anyhow!("{base}: a thousand runs of this name in this second; give --out"))
+}
+
 fn stamp() -> String {
     let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
     let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
@@ -206,10 +222,24 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
 /// schedule are read once, and what was checked is copied into the folder: every process of
 /// the run, a restarted one too, reads that copy, so editing the originals changes nothing.
 fn prepare(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
+    let ready = prepare_folder(o);
+    // A default folder made for a run refused before it held anything goes again.
+    if let (Err((out, _)), None) = (&ready, &o.out) {
+        if !out.as_os_str().is_empty() {
+            let _ = std::fs::remove_dir(out);
+        }
+    }
+    ready
+}
+
+fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     let given_out = || o.out.clone().unwrap_or_default();
     let text = Scenario::read(&o.scenario).map_err(|e| (given_out(), e.into()))?;
     let mut prepared = Prepared::parse(&text, &o.scenario).map_err(|e| (given_out(), e))?;
-    let out = o.out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", prepared.scenario.name, stamp())));
+    let out = match &o.out {
+        Some(out) => out.clone(),
+        None => default_out(&prepared.scenario.name).map_err(|e| (given_out(), e))?,
+    };
     let refuse = |e: anyhow::Error| (out.clone(), e);
     if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
         return Err(refuse(anyhow::anyhow!("--controller {}: a DAVE-ML aircraft flies under no controller (the paper's are the X-15's)", c.name())));
