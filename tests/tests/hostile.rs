@@ -1102,12 +1102,13 @@ fn stops_restarts_claims_links_and_edited_plans_each_end_as_what_they_are() {
     let s = scenario(&dir, "s", 40.0, "");
 
     // An in-process run stopped by SIGINT: exit 130 at once, its summary written.
-    let long = scenario(&dir, "long", 160.0, "").to_string_lossy().into_owned();
+    // 2,000 s at 1 ms: some seconds of flight, whatever the machine.
+    let long = scenario(&dir, "long", 2000.0, "").to_string_lossy().into_owned();
     let text = std::fs::read_to_string(&long).unwrap().replace("dt_s = 0.01", "dt_s = 0.001");
     std::fs::write(&long, text).unwrap();
     let out = dir.join("in-process-int");
     let child = run_command(Path::new(&long), &out, &["--in-process"]).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
-    std::thread::sleep(Duration::from_millis(700));
+    wait_for_rows(&out, 1000);
     // SAFETY: kill(2) on our own child.
     unsafe { kill(child.id() as i32, 2) };
     let t0 = Instant::now();
@@ -1115,7 +1116,7 @@ fn stops_restarts_claims_links_and_edited_plans_each_end_as_what_they_are() {
     assert_eq!(o.status.code(), code(RunExit::Interrupted), "{}", stderr(&o));
     assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
     let summary = summary_of(&out);
-    assert!(summary.ticks > 0 && summary.ticks < 160_001 && !summary.completed, "{summary:?}");
+    assert!(summary.ticks > 0 && summary.ticks < 2_000_001 && !summary.completed, "{summary:?}");
 
     // A stopped plant (SIGSTOP), then SIGTERM to the launcher: a summary all the same, no reserve.
     let out = dir.join("stopped-plant");
