@@ -191,6 +191,24 @@ struct Ready {
     bin: Option<PathBuf>,
     /// The SHA-256 of the schedule's file as checked and copied.
     schedule_sha256: Option<String>,
+    /// The run folder's copies of its inputs (file name, text), as checked: what the run flies,
+    /// and what the folder holds again when it ends (see [`restore_inputs`]).
+    inputs: Vec<(&'static str, String)>,
+}
+
+/// Puts back the run folder's copies of its inputs that were edited while the run flew: the
+/// folder then says what flew, not what someone wrote into it (a restarted process would have
+/// refused the edit; one that was not restarted flew the checked text). Returns the files put back.
+fn restore_inputs(out: &Path, inputs: &[(&'static str, String)]) -> Vec<&'static str> {
+    let mut restored = Vec::new();
+    for (name, text) in inputs {
+        let path = out.join(name);
+        let same = files::read_input(&path, "run input", text.len() as u64 + 1).is_ok_and(|b| b == text.as_bytes());
+        if !same && files::write_atomic(&path, text.as_bytes()).is_ok() {
+            restored.push(*name);
+        }
+    }
+    restored
 }
 
 /// Runs a scenario as asked; errors are only the launcher's own (I/O it cannot do).
@@ -211,6 +229,10 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
         };
         summary.schedule_sha256 = r.schedule_sha256.clone();
         write_summary(&r.out, &summary)?;
+        let restored = restore_inputs(&r.out, &r.inputs);
+        if !restored.is_empty() {
+            simbus_shared::say!("simbus: warning: {} edited in the run folder while the run flew: put back as the run flew it", restored.join(", "));
+        }
         return Ok(Ended { exit: RunExit::of(&summary), out: r.out, summary: Some(summary), message: None });
     }
     fly_trio(o, r, stop)
@@ -284,8 +306,13 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
         copy(run_folder::INERTIA_MODEL, &d.texts[1])?;
     }
     let schedule_file = schedule_text.as_deref().map(|t| copy(run_folder::SCHEDULE, t)).transpose()?;
-    let schedule_sha256 = schedule_text.map(|t| files::sha256_hex(t.as_bytes()));
-    Ok(Ready { prepared, out, run_id, schedule, schedule_file, bin, schedule_sha256 })
+    let schedule_sha256 = schedule_text.as_deref().map(|t| files::sha256_hex(t.as_bytes()));
+    let mut inputs = vec![(run_folder::SCENARIO, text)];
+    if let Airframe::Data(d) = &prepared.airframe {
+        inputs.extend([(run_folder::AERO_MODEL, d.texts[0].clone()), (run_folder::INERTIA_MODEL, d.texts[1].clone())]);
+    }
+    inputs.extend(schedule_text.map(|t| (run_folder::SCHEDULE, t)));
+    Ok(Ready { prepared, out, run_id, schedule, schedule_file, bin, schedule_sha256, inputs })
 }
 
 /// Flies a ready run through the trio.
@@ -343,6 +370,10 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         };
         trio::rewrite_summary(&t, &mut s);
         end.summary = Some(s);
+    }
+    let restored = restore_inputs(&r.out, &r.inputs);
+    if !restored.is_empty() {
+        t.note(&format!("warning: {} edited in the run folder while the run flew: put back as the run flew it", restored.join(", ")));
     }
     Ok(Ended { exit: end.exit, out: r.out, summary: end.summary, message: end.message })
 }

@@ -1164,6 +1164,18 @@ fn stops_restarts_claims_links_and_edited_plans_each_end_as_what_they_are() {
     let o = wait_within(child, Duration::from_secs(60), "a run whose --out link was repointed");
     assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
     assert!(a.join("summary.json").exists() && std::fs::read_dir(&b).unwrap().count() == 0, "b holds {:?}", std::fs::read_dir(&b).unwrap().flatten().map(|e| e.file_name()).collect::<Vec<_>>());
+
+    // The run folder's scenario edited mid-run, no process restarted: the run flew the checked
+    // one, and the folder holds it again at the end, said so.
+    let out = dir.join("edited-copy");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "10"]);
+    wait_for_rows(&out, 50);
+    let copy = out.join("scenario.toml");
+    std::fs::write(&copy, std::fs::read_to_string(&copy).unwrap().replace("variant = \"adaptive\"", "variant = \"nominal\"")).unwrap();
+    let o = wait_within(child, Duration::from_secs(60), "a run whose folder's scenario was edited");
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
+    assert!(stderr(&o).contains("scenario.toml edited in the run folder"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&copy).unwrap(), std::fs::read_to_string(&s).unwrap());
 }
 
 /// Was: a planned case's scenario edited after planning flew and was tabled under its planned
