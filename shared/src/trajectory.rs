@@ -150,9 +150,8 @@ impl ControlSample {
 /// trajectory will have before it flies.
 pub const ROW_BYTES_ESTIMATE: u64 = 1_200;
 
-/// The columns every `trajectory.csv` has, in order; the controller's telemetry follows them,
-/// one column a declared value, in the declaration's order.
-pub const FIXED_COLUMNS: [&str; 52] = [
+/// The plant's and the command's columns, before the Earth's.
+const BASE_COLUMNS: [&str; 38] = [
     "tick",
     "t_s",
     "velocity_fps",
@@ -191,22 +190,28 @@ pub const FIXED_COLUMNS: [&str; 52] = [
     "gust_p_dps",
     "gust_q_dps",
     "gust_r_dps",
-    // EARTH_COLUMNS, spelled out (a const array cannot be concatenated); a test holds them equal.
-    "psi_deg",
-    "latitude_deg",
-    "longitude_deg",
-    "ecef_x_ft",
-    "ecef_y_ft",
-    "ecef_z_ft",
-    "velocity_north_fps",
-    "velocity_east_fps",
-    "velocity_down_fps",
-    "gravity_fps2",
-    "air_density_slug_ft3",
-    "sound_speed_fps",
-    "air_pressure_psf",
-    "air_temperature_degr",
 ];
+
+/// The columns every `trajectory.csv` has, in order: the plant's and the command's, then the
+/// Earth's; the controller's telemetry follows them, one column a declared value, in the
+/// declaration's order.
+pub const FIXED_COLUMNS: [&str; 52] = concat(BASE_COLUMNS, EARTH_COLUMNS);
+
+/// Two lists of names as one (a const array cannot be concatenated otherwise).
+const fn concat<const A: usize, const B: usize, const C: usize>(a: [&'static str; A], b: [&'static str; B]) -> [&'static str; C] {
+    assert!(A + B == C, "the lengths add up");
+    let mut out = [""; C];
+    let mut i = 0;
+    while i < A {
+        out[i] = a[i];
+        i += 1;
+    }
+    while i < C {
+        out[i] = b[i - A];
+        i += 1;
+    }
+    out
+}
 
 /// The header line of a trajectory whose telemetry columns are `telemetry` (no newline).
 pub fn csv_header<'a>(telemetry: impl IntoIterator<Item = &'a str>) -> String {
