@@ -70,6 +70,8 @@ pub enum DataVehicleError {
     OutOfRange { model: String, what: &'static str, value: f64, allowed: &'static str },
     #[error("{model}: no variable {id} to set")]
     NoSuchVariable { model: String, id: String },
+    #[error("{model}: {id} is {what}, not a constant: only a constant of the model can be set")]
+    NotAConstant { model: String, id: String, what: &'static str },
 }
 
 /// An input the vehicle gives the aerodynamic model.
@@ -160,8 +162,33 @@ impl DataVehicle {
         &self.aero.name
     }
 
+    /// Where the aerodynamic model keeps a variable (by id or name), if it has it.
+    pub fn slot_of(&self, id: &str) -> Option<usize> {
+        self.aero.find(id)
+    }
+
+    /// Sets a constant of the aerodynamic model (by id or name) to another value: a check
+    /// case's own change (no drag, no damping), or the reference geometry. An input or a
+    /// computed variable is refused (setting it would change nothing: the model writes it).
     pub fn set(&mut self, id: &str, value: f64) -> Result<(), DataVehicleError> {
         let slot = self.aero.find(id).ok_or_else(|| DataVehicleError::NoSuchVariable { model: self.aero.name.clone(), id: id.into() })?;
+        let v = &self.aero.variables()[slot];
+        if v.role != daveml::Role::Constant {
+            let what = if v.role == daveml::Role::Input { "an input (the vehicle gives it every step)" } else { "computed by the model" };
+            return Err(DataVehicleError::NotAConstant { model: self.aero.name.clone(), id: id.into(), what });
+        }
+        let geometry = match v.id.as_str() {
+            "SWING" => Some(&mut self.area_ft2),
+            "BSPAN" => Some(&mut self.span_ft),
+            "CBAR" => Some(&mut self.chord_ft),
+            _ => None,
+        };
+        if let Some(g) = geometry {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(DataVehicleError::OutOfRange { model: self.aero.name.clone(), what: "a reference length or area", value, allowed: "above 0" });
+            }
+            *g = value;
+        }
         self.base[slot] = value;
         Ok(())
     }
@@ -350,6 +377,15 @@ mod tests {
     /// Lift, drag and side force are wind-axis forces turned into body axes at (α, β): at
     /// α = 30°, β = 0 and at α = 0, β = 30°, drag is against the air-relative velocity, lift
     /// across it in the plane of symmetry, and the three add up to their magnitude.
+    #[test]
+    fn only_a_constant_can_be_set_and_the_reference_area_set_is_the_one_flown() {
+        let v = &mut DataVehicle::new(model(&(constant("SWING", "ft2", 2.0) + &constant("CD", "nd", 0.5))), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap();
+        v.set("SWING", 4.0).unwrap();
+        assert_eq!(v.area_ft2, 4.0, "was: SWING set and ignored");
+        assert!(matches!(v.set("SWING", 0.0), Err(DataVehicleError::OutOfRange { .. })));
+        assert!(matches!(v.set("XMACH", 2.0), Err(DataVehicleError::NoSuchVariable { .. })));
+    }
+
     #[test]
     fn wind_axis_coefficients_act_along_and_across_the_air_relative_velocity() {
         let aero = model(&(constant("SWING", "ft2", 2.0) + &constant("CD", "nd", 0.5) + &constant("CL", "nd", 1.0) + &constant("CY", "nd", 0.25)));

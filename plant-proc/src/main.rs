@@ -106,6 +106,10 @@ enum Command {
         /// aircraft_inertia.dml), not at the scenario's paths.
         #[arg(long, value_name = "DIR")]
         models: Option<std::path::PathBuf>,
+        /// The model copies' SHA-256 as the launcher wrote them (aero, inertia, comma-separated):
+        /// a copy that differs is refused.
+        #[arg(long, requires = "models")]
+        models_sha256: Option<String>,
     },
     /// Trim wings-level at (V, h, γ): α, pitch, elevator, throttle.
     Trim(Condition),
@@ -203,7 +207,7 @@ fn fly_on_bus(
     out: &std::path::Path,
     tag: Option<u64>,
     sha256: Option<&str>,
-    models: Option<&std::path::Path>,
+    models: Option<(&std::path::Path, Option<&str>)>,
 ) -> Result<RunExit, Failure> {
     let monitor = monitor.map(|m| match m {
         MonitorArg::Record => Some(MonitorMode::Record),
@@ -215,10 +219,20 @@ fn fly_on_bus(
     let text = simbus_shared::scenario::Scenario::read(scenario).map_err(|e| refused(e.into()))?;
     simbus_shared::files::check_sha256(scenario, &text, sha256).map_err(|e| refused(anyhow::anyhow!(e)))?;
     let prepared = match models {
-        Some(dir) => sim::Prepared::parse_in(&text, scenario, sim::airframe::ModelFiles::Copied(dir)),
+        Some((dir, _)) => sim::Prepared::parse_in(&text, scenario, sim::airframe::ModelFiles::Copied(dir)),
         None => sim::Prepared::parse(&text, scenario),
     }
     .map_err(refused)?;
+    // The model files the launcher checked and copied, or none: an edit since is refused.
+    if let (Some((dir, Some(expected))), sim::airframe::Airframe::Data(d)) = (models, &prepared.airframe) {
+        if sim::airframe::models_sha256(&d.texts) != expected {
+            return Err(refused(anyhow::anyhow!(
+                "{}: the run's model copies changed since the run began (SHA-256 {} is not the launcher's {expected}): the run flies the files the launcher checked",
+                dir.display(),
+                sim::airframe::models_sha256(&d.texts)
+            )));
+        }
+    }
     simbus_shared::trace::mark(run_id, "plant", "loaded");
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display())).map_err(refused)?;
     simbus_shared::run_folder::check_owner(out, run_id).map_err(|e| refused(e.into()))?;
@@ -243,8 +257,8 @@ fn bus_check_run_id(run_id: &str) -> Result<(), String> {
 
 fn run(cli: Cli) -> Result<RunExit, Failure> {
     let done = match cli.command {
-        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256, models } => {
-            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref(), models.as_deref())
+        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256, models, models_sha256 } => {
+            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref(), models.as_deref().map(|m| (m, models_sha256.as_deref())))
         }
         Command::Trim(c) => trim(&c),
         Command::Linearize(c) => linearize(&c),

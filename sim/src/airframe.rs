@@ -47,6 +47,12 @@ impl DataAirframe {
     }
 }
 
+/// The SHA-256 of a DAVE-ML aircraft's two files (aero, inertia), as the launcher gives it to
+/// the plant: `<aero>,<inertia>`.
+pub fn models_sha256(texts: &[String; 2]) -> String {
+    format!("{},{}", simbus_shared::files::sha256_hex(texts[0].as_bytes()), simbus_shared::files::sha256_hex(texts[1].as_bytes()))
+}
+
 /// The Earth of a check case.
 pub fn earth_model(kind: EarthKind) -> EarthModel {
     match kind {
@@ -77,7 +83,14 @@ impl Airframe {
         let w = s.wind.unwrap_or_default();
         let wind = MeanWind { at_zero_fps: Vector3::from(w.at_zero_fps), per_ft: Vector3::from(w.per_ft) };
         let mut vehicle = DataVehicle::new(aero, &inertia, earth, wind).with_context(|| format!("{}: [aircraft.daveml]", path.display()))?;
+        let mut set_by: std::collections::BTreeMap<usize, &str> = std::collections::BTreeMap::new();
         for (id, value) in &files.set {
+            // One variable named twice (its id and its standard name) with two values: which?
+            if let Some(slot) = vehicle.slot_of(id) {
+                if let Some(first) = set_by.insert(slot, id) {
+                    return Err(anyhow!("{}: aircraft.daveml.set: {first} and {id} are one variable; set it once", path.display()));
+                }
+            }
             vehicle.set(id, *value).map_err(|e| anyhow!("{}: aircraft.daveml.set.{id}: {e}", path.display()))?;
         }
         let st = s.start.ok_or_else(|| anyhow!("{}: a DAVE-ML aircraft needs [start]", path.display()))?;

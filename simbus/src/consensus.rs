@@ -42,6 +42,13 @@ impl Trace {
         let header: Vec<&str> = lines.next().ok_or_else(|| err(1, "empty".into()))?.split(',').map(str::trim).collect();
         let time = header.iter().position(|h| *h == "time").ok_or_else(|| err(1, "no `time` column".into()))?;
         let mut columns: BTreeMap<String, Vec<Option<f64>>> = header.iter().map(|h| (h.to_string(), vec![None; samples])).collect();
+        if columns.len() != header.len() {
+            return Err(err(1, "a column is named twice".into()));
+        }
+        // A reference is a trace: times finite and increasing, every value finite, and it covers
+        // the grid it is measured on (a file that does not is not the published data).
+        let mut last_t = f64::NEG_INFINITY;
+        let mut on_grid = vec![false; samples];
         for (i, line) in lines.enumerate() {
             let row = i + 2;
             if line.trim().is_empty() {
@@ -51,8 +58,16 @@ impl Trace {
             if cells.len() != header.len() {
                 return Err(err(row, format!("{} values, the header names {}", cells.len(), header.len())));
             }
-            let value = |c: &str| c.trim().parse::<f64>().map_err(|_| err(row, format!("{c:?} is not a number")));
+            let value = |c: &str| match c.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                Ok(v) => Err(err(row, format!("{v} is not a finite number"))),
+                Err(_) => Err(err(row, format!("{c:?} is not a number"))),
+            };
             let t = value(cells[time])?;
+            if t <= last_t {
+                return Err(err(row, format!("time {t} s does not follow the previous row's {last_t} s")));
+            }
+            last_t = t;
             let k = (t * SAMPLES_PER_S).round();
             // Single-precision times (29.899999618530273) still land on their tenth.
             if (t * SAMPLES_PER_S - k).abs() > 1e-4 || k < 0.0 || k as usize >= samples {
@@ -61,6 +76,18 @@ impl Trace {
             for (h, c) in header.iter().zip(&cells) {
                 columns.get_mut(*h).expect("every header has a column")[k as usize] = Some(value(c)?);
             }
+            on_grid[k as usize] = true;
+        }
+        if let Some(missing) = on_grid.iter().position(|&b| !b) {
+            return Err(err(
+                1,
+                format!(
+                    "no row at {:.1} s: a reference covers the whole grid, 0 to {:.1} s every {} s",
+                    missing as f64 / SAMPLES_PER_S,
+                    (samples.max(1) - 1) as f64 / SAMPLES_PER_S,
+                    1.0 / SAMPLES_PER_S
+                ),
+            ));
         }
         Ok(Trace { name: name.to_string(), columns })
     }
@@ -214,5 +241,18 @@ mod tests {
         assert_eq!(t.columns["x"], vec![Some(1.0), Some(2.0), Some(3.0)]);
         let e = Trace::parse("s", "time,x\n0.0,1\n0.1,oops\n", Path::new("r.csv"), 3).unwrap_err();
         assert_eq!((e.line, e.why.as_str()), (3, "\"oops\" is not a number"));
+        // Was: NaN or reversed times, infinite values, a twice-named column and a header alone
+        // were taken as a simulation's trace (a wrong vehicle then "met" the target).
+        for (bad, line, words) in [
+            ("time,x\nNaN,1\nNaN,2\nNaN,3\n", 2, "not a finite number"),
+            ("time,x\n0.2,1\n0.1,2\n0.0,3\n", 3, "does not follow"),
+            ("time,x\n0.0,1\n0.1,1e309\n0.2,3\n", 3, "not a finite number"),
+            ("time,x,x\n0.0,1,1\n", 1, "named twice"),
+            ("time,x\n", 1, "no row at 0.0 s"),
+            ("time,x\n0.0,1\n0.2,3\n", 1, "no row at 0.1 s"),
+        ] {
+            let e = Trace::parse("s", bad, Path::new("r.csv"), 3).unwrap_err();
+            assert!(e.line == line && e.why.contains(words), "{bad:?}: {e:?}");
+        }
     }
 }

@@ -338,7 +338,10 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         cores: o.placement.cores(),
         bin: r.bin.expect("a trio run has its binaries"),
         schedule: r.schedule_file,
-        models: matches!(r.prepared.airframe, Airframe::Data(_)),
+        models: match &r.prepared.airframe {
+            Airframe::Data(d) => Some(sim::airframe::models_sha256(&d.texts)),
+            Airframe::X15(_) => None,
+        },
         log: o.log.clone(),
         no_trajectory: o.no_trajectory,
         replace_recording: o.replace_recording,

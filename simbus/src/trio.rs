@@ -54,8 +54,9 @@ pub struct TrioOptions {
     /// The schedule file every controller of the run loads (None: the run flies no scheduled
     /// controller, a DAVE-ML aircraft's).
     pub schedule: Option<PathBuf>,
-    /// The run folder holds the DAVE-ML aircraft's files the plant flies.
-    pub models: bool,
+    /// The run folder holds the DAVE-ML aircraft's files the plant flies: their SHA-256
+    /// (`sim::airframe::models_sha256`), which the plant checks.
+    pub models: Option<String>,
     /// Where the launcher's own messages go (restarts, failures): this file, or stderr.
     pub log: Option<PathBuf>,
     /// The monitor writes no trajectory.csv (a lean campaign case).
@@ -397,8 +398,8 @@ impl<'a> Trio<'a> {
             args.extend(["--monitor".into(), m.name().into()]);
         }
         args.extend(["--scenario-sha256".into(), o.scenario_sha256.clone()]);
-        if o.models {
-            args.extend(["--models".into(), o.out.display().to_string()]);
+        if let Some(sha256) = &o.models {
+            args.extend(["--models".into(), o.out.display().to_string(), "--models-sha256".into(), sha256.clone()]);
         }
         self.plant.child = Some(spawn(&self.bin("plant-proc"), &args, self.tag, &self.plant, self.cores[0])?);
         Ok(())
@@ -761,8 +762,18 @@ fn monitor_reports(out: &Path) -> Vec<MonitorReport> {
 
 /// Rows of a trajectory.csv (its lines but the header; none when there is no file).
 fn csv_rows(path: &Path) -> u64 {
+    use std::io::Read;
     // A regular file only: a FIFO planted in its place would block the launcher past SIGTERM.
-    simbus_shared::files::read_input(path, "trajectory", u64::MAX).map_or(0, |b| (b.iter().filter(|&&c| c == b'\n').count() as u64).saturating_sub(1))
+    // Counted in pieces: a trajectory may be gigabytes (or a sparse file planted as one).
+    let Ok(mut file) = simbus_shared::files::open_regular(path, "trajectory") else { return 0 };
+    let (mut lines, mut buf) = (0u64, vec![0u8; 1 << 16]);
+    while let Ok(n) = file.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        lines += buf[..n].iter().filter(|&&c| c == b'\n').count() as u64;
+    }
+    lines.saturating_sub(1)
 }
 
 /// Rows the run's monitors reported writing (`monitor.json`, `monitor.N.json`), for a run that

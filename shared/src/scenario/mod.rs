@@ -175,6 +175,7 @@ pub struct ControllerSection {
     pub gamma_d: Option<f64>,
     pub theta_max: Option<f64>,
     /// Per-channel adaptation rates [aileron, elevator, rudder]; [1, 1, 1] is the paper's law.
+    #[serde(default, deserialize_with = "three_or_none")]
     pub channel_rates: Option<[f64; 3]>,
     /// "none" is the paper's reference model; "outer-loop" (default) also answers δe1.
     pub reference_input: Option<ReferenceInput>,
@@ -297,6 +298,16 @@ impl Scenario {
         s.validate(path)?;
         Ok(s)
     }
+}
+
+/// Three numbers, no more and no fewer (serde takes an array's first three and drops the rest).
+pub(crate) fn three<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| serde::de::Error::invalid_length(v.len(), &"three numbers"))
+}
+
+fn three_or_none<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+    three(d).map(Some)
 }
 
 #[cfg(test)]

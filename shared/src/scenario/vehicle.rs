@@ -66,7 +66,7 @@ pub struct StartSection {
     /// Above the ellipsoid, ft.
     pub altitude_ft: f64,
     /// North, east, down, ft/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::three")]
     pub velocity_ned_fps: [f64; 3],
     #[serde(default)]
     pub roll_deg: f64,
@@ -75,7 +75,7 @@ pub struct StartSection {
     #[serde(default)]
     pub heading_deg: f64,
     /// p, q, r relative to the inertial frame, deg/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::three")]
     pub rates_dps: [f64; 3],
 }
 
@@ -84,10 +84,10 @@ pub struct StartSection {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct WindSection {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::three")]
     pub at_zero_fps: [f64; 3],
     /// Change per foot of altitude, (ft/s)/ft.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::three")]
     pub per_ft: [f64; 3],
 }
 
@@ -142,5 +142,31 @@ impl Scenario {
             return c.refuse("command.waypoints", format!("{} waypoints", self.command.waypoints.len()), "none with a DAVE-ML aircraft: it flies from [start] under no command".into());
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Scenario;
+    use std::path::Path;
+
+    const CASE: &str =
+        "name = \"c\"\nduration_s = 1.0\ndt_s = 0.005\n[aircraft.daveml]\naero = \"a.dml\"\ninertia = \"i.dml\"\n[start]\nlatitude_deg = 0.0\nlongitude_deg = 0.0\naltitude_ft = 30000.0\n";
+
+    /// Was: `rates_dps = [0, 0, 0, 99999]` flew, the fourth number dropped (serde takes an
+    /// array's first three); a fourth that was not a number too.
+    #[test]
+    fn a_vector_of_the_start_and_the_wind_is_three_numbers_exactly() {
+        let path = Path::new("c.toml");
+        assert!(Scenario::parse(&format!("{CASE}rates_dps = [10.0, 20.0, 30.0]\n"), path).is_ok());
+        for bad in ["rates_dps = [0.0, 0.0, 0.0, 99999.0]", "velocity_ned_fps = [0.0, 0.0, 0.0, \"junk\"]", "rates_dps = [0.0, 0.0]", "velocity_ned_fps = [0.0, 0.0, 0.0, 1.0]"] {
+            let e = Scenario::parse(&format!("{CASE}{bad}\n"), path).unwrap_err().to_string();
+            assert!(e.contains("c.toml") && (e.contains("three numbers") || e.contains("invalid type")), "{bad}: {e}");
+        }
+        let e = Scenario::parse(&format!("{CASE}[wind]\nat_zero_fps = [0.0, 20.0, 0.0, 5.0]\n"), path).unwrap_err().to_string();
+        assert!(e.contains("three numbers"), "{e}");
+        // The X-15's per-channel rates alike.
+        let x15 = "name = \"x\"\nduration_s = 10.0\ndt_s = 0.01\n[command]\nwaypoints = [ { t_s = 0.0, velocity_fps = 3000.0, altitude_ft = 60000.0 }, { t_s = 10.0, velocity_fps = 3100.0, altitude_ft = 60500.0 } ]\n[controller]\nchannel_rates = [1.0, 1.0, 1.0, 1.0]\n";
+        assert!(Scenario::parse(x15, path).unwrap_err().to_string().contains("three numbers"));
     }
 }
