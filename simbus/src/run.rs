@@ -266,6 +266,10 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
         return Err(refuse(anyhow::anyhow!("--controller {}: a DAVE-ML aircraft flies under no controller (the paper's are the X-15's)", c.name())));
     }
+    // Its controls move nothing: a controller's commands would be recorded and never flown.
+    if let (Airframe::Data(_), Some(_)) = (&prepared.airframe, &o.controller_cmd) {
+        return Err(refuse(anyhow::anyhow!("--controller-cmd: a DAVE-ML aircraft flies under no controller (its model has no controls; what one commanded would be recorded and never flown)")));
+    }
     let bin = if o.in_process {
         in_process::refuse_process_faults(&prepared).map_err(refuse)?;
         None
