@@ -124,7 +124,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     let s = &p.scenario;
                     let samples: Vec<(f64, f64, f64)> = sim::CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
                     let (w, l) = (s.aircraft.weight_lb, s.aircraft.limits);
-                    (sim::plant::plant_model(s)?, w, l, Some(samples))
+                    let sim::airframe::Airframe::X15(model) = p.airframe else { unreachable!("checked: the X-15") };
+                    (model, w, l, Some(samples))
                 }
                 None => (sim::plant::model(DEFAULT_WEIGHT_LB, LimitSet::Paper)?, DEFAULT_WEIGHT_LB, LimitSet::Paper, None),
             };
@@ -164,13 +165,14 @@ fn paper(
 ) -> Result<Option<(control::controller::ControllerConfig, control::schedule::Schedule)>> {
     let text = simbus_shared::scenario::Scenario::read(scenario)?;
     simbus_shared::files::check_sha256(scenario, &text, scenario_sha256).map_err(anyhow::Error::msg)?;
-    if simbus_shared::scenario::Scenario::parse(&text, scenario)?.aircraft.daveml.is_some() {
+    let parsed = simbus_shared::scenario::Scenario::parse(&text, scenario)?;
+    if parsed.aircraft.daveml.is_some() {
         if let Some(v) = variant {
             anyhow::bail!("--controller {}: the scenario's aircraft is a DAVE-ML model, flown under no controller", v.name());
         }
         return Ok(None);
     }
-    let p = sim::Prepared::parse(&text, scenario)?;
+    let p = sim::Prepared::of(parsed, scenario)?;
     let schedule = match schedule {
         Some(path) => {
             let text = DesignFile::read_text(path)?;

@@ -90,51 +90,27 @@ impl EarthStart {
     }
 }
 
-/// A body's motion over the ground at a known geodetic latitude: what a trajectory row shows of
-/// the Earth beside the air data (which give the latitude, the one iterative part).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Ground {
-    pub position_ecef_ft: Vector3<f64>,
-    /// The longitude over the turning Earth (the ECEF position's), rad.
-    pub longitude_rad: f64,
-    /// Relative to the ground: north, east, down, ft/s.
-    pub velocity_ned_fps: Vector3<f64>,
-    /// The gravitation's magnitude, ft/s².
-    pub gravitation_fps2: f64,
-}
-
-impl Ground {
-    /// The state `s` at time `t_s`, at geodetic latitude `latitude_rad` (the state's own).
-    pub fn of(earth: &EarthModel, s: &State, t_s: f64, latitude_rad: f64) -> Ground {
-        let c_ei = ecef_from_inertial(earth, t_s);
-        let position_ecef_ft = c_ei * s.position_ft;
-        let longitude_rad = position_ecef_ft.y.atan2(position_ecef_ft.x);
-        let ned_from_ecef = EarthModel::ned_from_ecef(latitude_rad, longitude_rad);
-        let velocity_inertial = s.unit_attitude() * s.velocity_body_fps;
-        let velocity_ecef = c_ei * (velocity_inertial - earth.rotation().cross(&s.position_ft));
-        Ground { position_ecef_ft, longitude_rad, velocity_ned_fps: ned_from_ecef * velocity_ecef, gravitation_fps2: earth.gravitation_ecef(&position_ecef_ft).norm() }
-    }
-}
-
 impl EarthView {
     /// The state `s` at time `t_s` seen from the Earth.
     pub fn of(earth: &EarthModel, s: &State, t_s: f64) -> Result<EarthView, GeodeticError> {
         let c_ei = ecef_from_inertial(earth, t_s);
         let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
-        let at = earth.geodetic_of(&(c_ei * s.position_ft))?;
-        let ground = Ground::of(earth, s, t_s, at.latitude_rad);
+        let position_ecef_ft = c_ei * s.position_ft;
+        let at = earth.geodetic_of(&position_ecef_ft)?;
         let ned_from_ecef = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
+        let velocity_inertial = inertial_from_body * s.velocity_body_fps;
+        let velocity_ecef = c_ei * (velocity_inertial - earth.rotation().cross(&s.position_ft));
         let body_from_ned = (ned_from_ecef * c_ei * inertial_from_body).transpose();
         let (roll_rad, pitch_rad, heading_rad) = euler_of(&body_from_ned);
         Ok(EarthView {
             at,
-            position_ecef_ft: ground.position_ecef_ft,
-            velocity_ned_fps: ground.velocity_ned_fps,
+            position_ecef_ft,
+            velocity_ned_fps: ned_from_ecef * velocity_ecef,
             roll_rad,
             pitch_rad,
             heading_rad,
             body_from_ned,
-            gravitation_fps2: ground.gravitation_fps2,
+            gravitation_fps2: earth.gravitation_ecef(&position_ecef_ft).norm(),
         })
     }
 }

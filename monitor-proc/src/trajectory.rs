@@ -63,11 +63,7 @@ impl TrajectoryFile {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => files::open_no_follow(std::fs::OpenOptions::new().write(true).create_new(true), path)?,
             Err(e) => return Err(e.into()),
         };
-        let identity = {
-            use std::os::unix::fs::MetadataExt;
-            let m = file.metadata()?;
-            (m.dev(), m.ino())
-        };
+        let identity = files::identity_of(&file.metadata()?);
         let t = Self {
             path: path.into(),
             out: std::io::BufWriter::new(file),

@@ -215,7 +215,7 @@ fn fly_on_bus(
         MonitorArg::None => None,
     });
     // A run id the bus cannot take is a bad argument, refused before anything (exit 2).
-    bus_check_run_id(run_id).map_err(|e| refused(anyhow::anyhow!("--run-id: {e}")))?;
+    simbus_shared::bus::check_run_id(run_id).map_err(|e| refused(anyhow::anyhow!("--run-id: {e}")))?;
     let text = simbus_shared::scenario::Scenario::read(scenario).map_err(|e| refused(e.into()))?;
     simbus_shared::files::check_sha256(scenario, &text, sha256).map_err(|e| refused(anyhow::anyhow!(e)))?;
     let prepared = match models {
@@ -225,11 +225,11 @@ fn fly_on_bus(
     .map_err(refused)?;
     // The model files the launcher checked and copied, or none: an edit since is refused.
     if let (Some((dir, Some(expected))), sim::airframe::Airframe::Data(d)) = (models, &prepared.airframe) {
-        if sim::airframe::models_sha256(&d.texts) != expected {
+        let got = sim::airframe::models_sha256(&d.texts);
+        if got != expected {
             return Err(refused(anyhow::anyhow!(
-                "{}: the run's model copies changed since the run began (SHA-256 {} is not the launcher's {expected}): the run flies the files the launcher checked",
-                dir.display(),
-                sim::airframe::models_sha256(&d.texts)
+                "{}: the run's model copies changed since the run began (SHA-256 {got} is not the launcher's {expected}): the run flies the files the launcher checked",
+                dir.display()
             )));
         }
     }
@@ -249,10 +249,6 @@ fn fly_on_bus(
     }
     simbus_shared::tell!("{}", serde_json::to_string_pretty(&summary).map_err(|e| failed(e.into()))?);
     Ok(RunExit::of(&summary))
-}
-
-fn bus_check_run_id(run_id: &str) -> Result<(), String> {
-    simbus_shared::bus::check_run_id(run_id)
 }
 
 fn run(cli: Cli) -> Result<RunExit, Failure> {

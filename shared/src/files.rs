@@ -194,9 +194,13 @@ pub fn sha256_of_file(path: &Path, what: &str) -> Result<(u64, String), InputErr
 /// The device and inode a path names now (not following a link): what a writer compares with
 /// its open file's to notice the path was given to another file while it wrote.
 pub fn identity(path: &Path) -> std::io::Result<(u64, u64)> {
+    Ok(identity_of(&std::fs::symlink_metadata(path)?))
+}
+
+/// The device and inode of a file's metadata (an open file's: `file.metadata()`).
+pub fn identity_of(m: &std::fs::Metadata) -> (u64, u64) {
     use std::os::unix::fs::MetadataExt;
-    let m = std::fs::symlink_metadata(path)?;
-    Ok((m.dev(), m.ino()))
+    (m.dev(), m.ino())
 }
 
 /// Refuses an input whose SHA-256 is not the one its run was begun with: a process of a run (a

@@ -40,6 +40,13 @@ pub enum ModelFiles<'a> {
     Copied(&'a Path),
 }
 
+impl<'a> ModelFiles<'a> {
+    /// At the scenario's paths, relative to the folder of the scenario file `path`.
+    pub fn beside(path: &'a Path) -> Self {
+        ModelFiles::Beside(path.parent().unwrap_or(Path::new(".")))
+    }
+}
+
 impl DataAirframe {
     /// The inertial state it starts from.
     pub fn state(&self) -> State {

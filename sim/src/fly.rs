@@ -91,7 +91,7 @@ impl Prepared {
     /// A scenario file's text (read once, so that what is checked is what is flown and
     /// copied), named by `path` in errors; a DAVE-ML aircraft's files are found beside it.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        Self::parse_in(text, path, ModelFiles::Beside(path.parent().unwrap_or(Path::new("."))))
+        Self::parse_in(text, path, ModelFiles::beside(path))
     }
 
     /// [`Prepared::parse`], a DAVE-ML aircraft's files found where `models` says (a run
@@ -104,7 +104,7 @@ impl Prepared {
 
     /// A scenario already parsed, named by `path` in errors.
     pub fn of(scenario: Scenario, path: &Path) -> Result<Self> {
-        let airframe = Airframe::of(&scenario, path, ModelFiles::Beside(path.parent().unwrap_or(Path::new("."))))?;
+        let airframe = Airframe::of(&scenario, path, ModelFiles::beside(path))?;
         Ok(Self { path: path.into(), scenario, airframe, sha256: None })
     }
 

@@ -3,8 +3,8 @@
 use simbus_shared::files::{read_input_text, InputError};
 use std::path::Path;
 
-/// The largest model file read (NASA's F-16 aerodynamics is 175 kB).
-pub const MAX_MODEL_BYTES: u64 = 64 << 20;
+/// The largest model file read, as a scenario's model is read.
+pub use sim::airframe::MAX_MODEL_BYTES;
 
 /// Why a model could not be checked.
 #[derive(Debug, thiserror::Error)]

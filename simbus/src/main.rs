@@ -339,7 +339,7 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
         checks.push(c);
     }
     simbus_shared::tell!(raw "{}", simbus::nesc::table(&checks));
-    let missed: Vec<String> = checks.iter().flat_map(|c| c.missed.iter().map(move |m| format!("{} {m}", c.case))).collect();
+    let missed: Vec<String> = checks.iter().flat_map(|c| c.missed.iter().map(move |m| format!("{} {} ({})", c.case, m.variable, m.why))).collect();
     if missed.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {

@@ -20,9 +20,6 @@ use std::path::{Path, PathBuf};
 /// The atmospheric cases this version flies.
 pub const CASES: [&str; 10] = ["01", "02", "03", "04", "05", "06", "07", "08", "09", "10"];
 
-/// ft/s in a knot (1,852 m an hour).
-const FPS_PER_KT: f64 = 1_852.0 / 0.3048 / 3_600.0;
-
 /// A trajectory row in the check cases' names and units (NASA/TM-2015-218675 vol. II's
 /// variable list).
 pub fn nesc_columns(p: &PlantSample) -> [(&'static str, f64); 23] {
@@ -50,7 +47,7 @@ pub fn nesc_columns(p: &PlantSample) -> [(&'static str, f64); 23] {
         ("ambientTemperature_dgR", e[earth::TEMPERATURE_DEGR]),
         ("mach", p.mach),
         ("dynamicPressure_lbf_ft2", p.qbar_psf),
-        ("trueAirspeed_nmi_h", p.velocity_fps / FPS_PER_KT),
+        ("trueAirspeed_nmi_h", p.velocity_fps / flight::units::FPS_PER_KT),
     ]
 }
 
@@ -157,8 +154,15 @@ pub struct CaseCheck {
     pub case: String,
     pub trace: Trace,
     pub distances: Vec<Distance>,
-    /// The variables that miss the target and are no named exception.
-    pub missed: Vec<String>,
+    /// The variables that miss the target and are no named exception (or are one no longer:
+    /// simbus is not where the exception says), each with why.
+    pub missed: Vec<Missed>,
+}
+
+/// A variable of a case that misses the target.
+pub struct Missed {
+    pub variable: String,
+    pub why: String,
 }
 
 /// Flies case `case` of `dir` (`dir/NN.toml`, `dir/reference/NN/`) and measures it.
@@ -175,10 +179,10 @@ pub fn check_case(dir: &Path, case: &str) -> Result<CaseCheck> {
                 let theirs = reference.iter().find(|t| t.name == e.agrees_with).and_then(|t| t.columns.get(&d.variable));
                 let apart = theirs.and_then(|t| rms_distance(&trace.columns[&d.variable], t, false));
                 if !apart.is_some_and(|a| (a - e.apart).abs() < e.within) {
-                    missed.push(format!("{} (an exception only while {} ± {} from {}; it is {apart:?})", d.variable, e.apart, e.within, e.agrees_with));
+                    missed.push(Missed { variable: d.variable.clone(), why: format!("an exception only while {} ± {} from {}; it is {apart:?}", e.apart, e.within, e.agrees_with) });
                 }
             }
-            None => missed.push(d.variable.clone()),
+            None => missed.push(Missed { variable: d.variable.clone(), why: "farther than the farthest simulation".into() }),
         }
     }
     Ok(CaseCheck { case: case.into(), trace, distances, missed })
@@ -203,7 +207,7 @@ pub fn table(checks: &[CaseCheck]) -> String {
         for d in &c.distances {
             let mark = if d.meets() {
                 ""
-            } else if c.missed.iter().any(|m| m.starts_with(&d.variable)) {
+            } else if c.missed.iter().any(|m| m.variable == d.variable) {
                 "  ← FARTHER"
             } else {
                 "  ← exception (below)"

@@ -298,24 +298,20 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     let refuse = |e: anyhow::Error| (out.clone(), e);
     let mode = if o.in_process { RunMode::InProcess } else { RunMode::Bus };
     RunMarker::new(&run_id, &o.scenario, mode).write(&out).map_err(|e| refuse(anyhow::anyhow!(e)))?;
-    let copy = |name: &str, text: &str| -> Result<PathBuf, (PathBuf, anyhow::Error)> {
-        let file = out.join(name);
-        files::write_atomic(&file, text.as_bytes()).map_err(|e| refuse(e.into()))?;
-        Ok(file)
-    };
-    prepared.path = copy(run_folder::SCENARIO, &text)?;
-    // A DAVE-ML aircraft's files as they were read and checked: the run's plant flies these.
-    if let Airframe::Data(d) = &prepared.airframe {
-        copy(run_folder::AERO_MODEL, &d.texts[0])?;
-        copy(run_folder::INERTIA_MODEL, &d.texts[1])?;
-    }
-    let schedule_file = schedule_text.as_deref().map(|t| copy(run_folder::SCHEDULE, t)).transpose()?;
+    // The inputs as they were read and checked — the scenario, a DAVE-ML aircraft's files (the
+    // run's plant flies these), the schedule — copied into the folder.
     let schedule_sha256 = schedule_text.as_deref().map(|t| files::sha256_hex(t.as_bytes()));
     let mut inputs = vec![(run_folder::SCENARIO, text)];
     if let Airframe::Data(d) = &prepared.airframe {
         inputs.extend([(run_folder::AERO_MODEL, d.texts[0].clone()), (run_folder::INERTIA_MODEL, d.texts[1].clone())]);
     }
+    let has_schedule = schedule_text.is_some();
     inputs.extend(schedule_text.map(|t| (run_folder::SCHEDULE, t)));
+    for (name, text) in &inputs {
+        files::write_atomic(&out.join(name), text.as_bytes()).map_err(|e| refuse(e.into()))?;
+    }
+    prepared.path = out.join(run_folder::SCENARIO);
+    let schedule_file = has_schedule.then(|| out.join(run_folder::SCHEDULE));
     Ok(Ready { prepared, out, run_id, schedule, schedule_file, bin, schedule_sha256, inputs })
 }
 

@@ -145,13 +145,7 @@ impl Proc {
 
     fn stop(&mut self) {
         if let Some(c) = self.child.as_mut() {
-            // SAFETY: kill(2) on our own child's pid. SIGCONT after SIGTERM: a process stopped
-            // (SIGSTOP, a debugger let go) handles the SIGTERM only once it runs again, and
-            // would otherwise be killed outright, its summary unwritten.
-            unsafe {
-                libc::kill(c.id() as i32, libc::SIGTERM);
-                libc::kill(c.id() as i32, libc::SIGCONT);
-            }
+            terminate(c);
         }
     }
 
@@ -172,17 +166,24 @@ impl Proc {
             }
         };
         if !exited(&mut c, grace) {
-            // SAFETY: kill(2) on our own child (continued, as in `stop`).
-            unsafe {
-                libc::kill(c.id() as i32, libc::SIGTERM);
-                libc::kill(c.id() as i32, libc::SIGCONT);
-            }
+            terminate(&c);
             if !exited(&mut c, Duration::from_secs(5)) {
                 let _ = c.kill();
                 let _ = c.wait();
             }
         }
         self.sweep();
+    }
+}
+
+/// Asks a child to stop (SIGTERM: it keeps what it has), and continues it: a process stopped
+/// (SIGSTOP, a debugger let go) handles the SIGTERM only once it runs again, and would otherwise
+/// be killed outright, its summary unwritten.
+fn terminate(c: &Child) {
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(c.id() as i32, libc::SIGTERM);
+        libc::kill(c.id() as i32, libc::SIGCONT);
     }
 }
 
@@ -776,12 +777,6 @@ fn csv_rows(path: &Path) -> u64 {
     lines.saturating_sub(1)
 }
 
-/// Rows the run's monitors reported writing (`monitor.json`, `monitor.N.json`), for a run that
-/// keeps no trajectory; a monitor that died wrote no report, and its rows count as lacking.
-fn reported_rows(out: &Path) -> u64 {
-    monitor_reports(out).iter().map(|r| r.rows_written).sum()
-}
-
 /// Counts what the recording holds against the ticks flown into the summary, and writes it
 /// back: a run flown to the end whose recording lacks ticks it was to record is not completed
 /// (exit 5), and the message says how many.
@@ -797,11 +792,14 @@ fn account_recording(s: &mut Summary, o: &TrioOptions) -> Option<String> {
         }
         _ => None,
     };
-    let rows = if o.no_trajectory { reported_rows(&o.out) } else { csv_rows(&o.out.join("trajectory.csv")) };
+    let reports = monitor_reports(&o.out);
+    // A run that keeps no trajectory counts the rows its monitors reported writing; a monitor
+    // that died wrote no report, and its rows count as lacking.
+    let rows = if o.no_trajectory { reports.iter().map(|r| r.rows_written).sum() } else { csv_rows(&o.out.join("trajectory.csv")) };
     let lacking = s.ticks.saturating_sub(rows);
     let asked = mode == MonitorMode::Record;
-    let defect = recording_defect(&o.out, rows, s.ticks, o.no_trajectory);
-    let live_viewer_cut = monitor_reports(&o.out).iter().any(|r| r.rerun_live_flush_failed == Some(true));
+    let defect = recording_defect(&o.out, &reports, rows, s.ticks, o.no_trajectory);
+    let live_viewer_cut = reports.iter().any(|r| r.rerun_live_flush_failed == Some(true));
     if live_viewer_cut {
         o.note("warning: the live viewer did not take the end of the stream (it closed or stopped answering mid-run): what it shows is cut short; the run's files are whole (summary.json: recording.live_viewer_cut)");
     }
@@ -824,11 +822,10 @@ fn account_recording(s: &mut Summary, o: &TrioOptions) -> Option<String> {
 
 /// What makes a run's recording not the run's: more rows than ticks flown (another run's rows),
 /// or a file its monitors wrote that is gone or of another size now (removed, cut, replaced).
-fn recording_defect(out: &Path, rows: u64, ticks: u64, no_trajectory: bool) -> Option<String> {
+fn recording_defect(out: &Path, reports: &[MonitorReport], rows: u64, ticks: u64, no_trajectory: bool) -> Option<String> {
     if rows > ticks && !no_trajectory {
         return Some(format!("trajectory.csv holds {rows} rows for the {ticks} ticks flown"));
     }
-    let reports = monitor_reports(out);
     // A monitor that failed at the end writes no report: a recording whole by its count is then
     // vouched for by nobody. (One that died mid-run is short of rows: counted as lacking.)
     if reports.is_empty() && rows >= ticks {

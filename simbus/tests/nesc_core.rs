@@ -31,7 +31,7 @@ fn check_cases_1_to_10_fly_from_their_scenarios_no_farther_from_the_simulations_
     }
     let table = simbus::nesc::table(&checks);
     eprintln!("{table}");
-    let missed: Vec<String> = checks.iter().flat_map(|c| c.missed.iter().map(move |m| format!("{} {m}", c.case))).collect();
+    let missed: Vec<String> = checks.iter().flat_map(|c| c.missed.iter().map(move |m| format!("{} {} ({})", c.case, m.variable, m.why))).collect();
     assert!(missed.is_empty(), "farther than the farthest simulation: {missed:?}\n{table}");
     let pairs: usize = checks.iter().map(|c| c.distances.len()).sum();
     let met: usize = checks.iter().map(|c| c.distances.iter().filter(|d| d.meets()).count()).sum();

@@ -146,11 +146,6 @@ pub fn run_files(run_id: &str) -> RunFiles {
     files
 }
 
-fn event_socket(kind: &std::fs::FileType) -> bool {
-    use std::os::unix::fs::FileTypeExt;
-    kind.is_socket()
-}
-
 /// The domain folder's layout: `nodes/` (one folder per node id, of decimal digits) and
 /// `services/` at depth 1, iceoryx2's files at any depth.
 fn walk_domain(dir: &std::path::Path, depth: usize, prefix: &str, suffixes: &[String], files: &mut RunFiles, folders: &mut Vec<std::path::PathBuf>) {
@@ -168,7 +163,7 @@ fn walk_domain(dir: &std::path::Path, depth: usize, prefix: &str, suffixes: &[St
         };
         if kind.is_dir() && ours_dir {
             walk_domain(&e.path(), depth + 1, prefix, suffixes, files, folders);
-        } else if (kind.is_file() || (event_socket(&kind) && name.ends_with(".event"))) && made_by_iceoryx2(&name, prefix, suffixes) {
+        } else if (kind.is_file() || (std::os::unix::fs::FileTypeExt::is_socket(&kind) && name.ends_with(".event"))) && made_by_iceoryx2(&name, prefix, suffixes) {
             // An event's `<id>.event` is a Unix socket iceoryx2 binds (its listener's), left
             // behind when the listener was killed.
             files.made.push(e.path());

@@ -38,16 +38,6 @@ pub enum EarthKind {
     RoundRotating,
 }
 
-impl EarthKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            EarthKind::Wgs84 => "wgs84",
-            EarthKind::Round => "round",
-            EarthKind::RoundRotating => "round-rotating",
-        }
-    }
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct EarthSection {
