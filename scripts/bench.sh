@@ -7,7 +7,8 @@
 # CPU has them: what the plant flies) and through the portable copy; the closed-loop row is the
 # paper scenario in one process through the simulation loop (sim::fly), plant + adaptive
 # controller, 16,001 ticks at 0.01 s, no file (simbus/benches/closed_loop.rs); the DAVE-ML row
-# is NESC check case 2 (a tumbling brick given as DAVE-ML) through the same loop, 6,001 ticks.
+# is NESC check case 2 (a tumbling brick given as DAVE-ML) through the same loop, 6,001 ticks;
+# the WGS-84 row is the closed-loop row over the rotating ellipsoid (paper-elevator-loss-wgs84).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
@@ -20,6 +21,7 @@ loop_out=$(cargo bench -q -p simbus --bench closed_loop 2>/dev/null)
 loop=$(echo "$loop_out" | awk '/^closed_loop_steps_per_s/ {print $2}')
 design=$(echo "$loop_out" | awk '/^schedule_design_s/ {print $2}')
 data=$(echo "$loop_out" | awk '/^data_vehicle_steps_per_s/ {print $2}')
+wgs84=$(echo "$loop_out" | awk '/^closed_loop_wgs84_steps_per_s/ {print $2}')
 if python3 -c 'import jsbsim' 2>/dev/null; then
     jsb=$(python3 scripts/bench/jsbsim_loop.py | awk '/^jsbsim_steps_per_s/ {print $2}')
 else
@@ -38,6 +40,7 @@ else
     printf '%-58s %12.0f %10s\n' "simbus plant: flight::X15, RK4, portable (target 10x)" "$plant" "$(ratio "$plant")"
 fi
 printf '%-58s %12.0f %10s\n' "simbus closed loop: plant + adaptive controller (target 5x)" "$loop" "$(ratio "$loop")"
+printf '%-58s %12.0f %10s\n' "simbus closed loop over the rotating WGS-84 Earth" "$wgs84" "$(ratio "$wgs84")"
 printf '%-58s %12.0f %10s\n' "simbus loop, DAVE-ML brick (NESC case 2), no controller" "$data" "$(ratio "$data")"
 printf '%-58s %12s\n' "schedule design, 53 operating points (s)" "$design"
 printf 'load average: %s\n' "$(cut -d' ' -f1-3 /proc/loadavg)"

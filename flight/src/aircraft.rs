@@ -15,6 +15,7 @@ use crate::mass::{MassModel, MassProperties, DEFAULT_WEIGHT_LB};
 use crate::propulsion::Xlr99;
 use crate::state::State;
 use crate::turbulence::Wind;
+use crate::x15_earth::FlownEarth;
 use nalgebra::Vector3;
 
 /// Which physics are on. All on for flight; the invariance tests turn some off.
@@ -38,11 +39,15 @@ pub struct X15Config {
     pub actuators: ActuatorConfig,
     pub engine: Xlr99,
     pub physics: Physics,
+    /// The Earth the X-15 is flown over ([`crate::Vehicle`]) when not its design sphere (None):
+    /// [`crate::x15_earth`]. Its trim, its linearisation and the gain schedule designed from
+    /// them are the design sphere's whatever this says.
+    pub earth: Option<FlownEarth>,
 }
 
 impl Default for X15Config {
     fn default() -> Self {
-        Self { mass: MassModel::constant_x15(DEFAULT_WEIGHT_LB), actuators: ActuatorConfig::default(), engine: Xlr99::default(), physics: Physics::default() }
+        Self { mass: MassModel::constant_x15(DEFAULT_WEIGHT_LB), actuators: ActuatorConfig::default(), engine: Xlr99::default(), physics: Physics::default(), earth: None }
     }
 }
 
@@ -90,7 +95,19 @@ impl X15 {
     /// (α, β, airspeed from v − w_g; the rotary derivatives from the rates less p_g, q_g, r_g).
     #[inline(always)]
     pub fn evaluate_in(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind) -> Evaluation {
+        let u = s.velocity_body_fps - wind.velocity_body_fps;
+        let w = s.rates_body_rad_s - wind.rates_body_rad_s;
         let flight = AirData::in_wind(s, wind);
+        let gravity = earth::gravity_at(&s.position_ft, flight.altitude_ft + earth::RADIUS_FT);
+        self.evaluate_relative(s, controls, faults, (&u, &w), flight, &gravity)
+    }
+
+    /// The evaluation given the motion relative to the air — velocity `u` and rates `w` in body
+    /// axes, the air data `flight` of them — and the gravity at the state: what the
+    /// X-15 over its design sphere ([`X15::evaluate_in`]) and over another Earth
+    /// ([`X15::evaluate_over`]) share.
+    #[inline(always)]
+    pub(crate) fn evaluate_relative(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, (u, w): (&Vector3<f64>, &Vector3<f64>), flight: AirData, gravity: &Vector3<f64>) -> Evaluation {
         let mass = self.mass_at(s);
         let effective = effective_deflections(&s.surfaces_rad, faults);
         let physics = self.config.physics;
@@ -99,9 +116,7 @@ impl X15 {
         let mut loads = BodyLoads::default();
         let v = flight.velocity_fps;
         if physics.aerodynamics && v > 0.0 {
-            let w = &(s.rates_body_rad_s - wind.rates_body_rad_s);
             let half_inv_v = 0.5 / v;
-            let u = &(s.velocity_body_fps - wind.velocity_body_fps);
             let uw = (u.x * u.x + u.z * u.z).sqrt();
             let input = AeroInput {
                 mach: flight.mach,
@@ -126,8 +141,7 @@ impl X15 {
         let thrust_lbf = if burning { self.config.engine.thrust_lbf(controls.throttle, flight.air.pressure_psf) } else { 0.0 };
         loads.force_lbf.x += thrust_lbf;
 
-        let radius_ft = flight.altitude_ft + earth::RADIUS_FT;
-        let gravity = if physics.gravity { earth::gravity_at(&s.position_ft, radius_ft) } else { Vector3::zeros() };
+        let gravity = if physics.gravity { *gravity } else { Vector3::zeros() };
         let mut derivative = rigid_body_derivative(s, &mass, &loads, &gravity);
 
         let commands = self.config.actuators.surface_commands(controls);
@@ -148,29 +162,7 @@ impl X15 {
     /// field): rejects a non-finite control, wind or step, and reports a step that produced a
     /// non-finite state rather than returning it.
     pub fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind, dt: f64) -> Result<State, FlightError> {
-        check_range("dt_s", dt, 1e-6, 1.0, "s")?;
-        for (field, v) in [
-            ("elevator_rad", controls.elevator_rad),
-            ("aileron_rad", controls.aileron_rad),
-            ("rudder_rad", controls.rudder_rad),
-            ("throttle", controls.throttle),
-            ("speed_brake", controls.speed_brake),
-        ] {
-            if !v.is_finite() {
-                return Err(FlightError::InvalidInput { field, value: v, allowed: "a finite number".into() });
-            }
-        }
-        for (field, v) in [("wind.velocity_body_fps", wind.velocity_body_fps.norm()), ("wind.rates_body_rad_s", wind.rates_body_rad_s.norm())] {
-            if !v.is_finite() {
-                return Err(FlightError::InvalidInput { field, value: v, allowed: "finite components".into() });
-            }
-        }
-        let next = self.step_in(s, controls, faults, wind, dt);
-        if next.is_finite() {
-            Ok(next)
-        } else {
-            Err(FlightError::NonFinite { what: "state", context: format!("after a step of {dt} s") })
-        }
+        checked_step(controls, wind, dt, || self.step_in(s, controls, faults, wind, dt))
     }
 
     /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
@@ -216,10 +208,34 @@ impl X15 {
 
     /// RK4 over the derivative `f`, then the surfaces clamped to their limits.
     #[inline(always)]
-    fn step_with(&self, s: &State, faults: &SurfaceFaults, dt: f64, f: impl Fn(&State) -> State) -> State {
+    pub(crate) fn step_with(&self, s: &State, faults: &SurfaceFaults, dt: f64, f: impl Fn(&State) -> State) -> State {
         let mut next = rk4_step(s, dt, f);
         self.config.actuators.clamp_positions(&mut next.surfaces_rad, faults);
         next
+    }
+}
+
+/// `step` for inputs that come from outside: a non-finite control, wind or step refused, a
+/// non-finite result reported rather than returned.
+pub(crate) fn checked_step(controls: &Controls, wind: &Wind, dt: f64, step: impl FnOnce() -> State) -> Result<State, FlightError> {
+    check_range("dt_s", dt, 1e-6, 1.0, "s")?;
+    for (field, v) in
+        [("elevator_rad", controls.elevator_rad), ("aileron_rad", controls.aileron_rad), ("rudder_rad", controls.rudder_rad), ("throttle", controls.throttle), ("speed_brake", controls.speed_brake)]
+    {
+        if !v.is_finite() {
+            return Err(FlightError::InvalidInput { field, value: v, allowed: "a finite number".into() });
+        }
+    }
+    for (field, v) in [("wind.velocity_body_fps", wind.velocity_body_fps.norm()), ("wind.rates_body_rad_s", wind.rates_body_rad_s.norm())] {
+        if !v.is_finite() {
+            return Err(FlightError::InvalidInput { field, value: v, allowed: "finite components".into() });
+        }
+    }
+    let next = step();
+    if next.is_finite() {
+        Ok(next)
+    } else {
+        Err(FlightError::NonFinite { what: "state", context: format!("after a step of {dt} s") })
     }
 }
 

@@ -40,7 +40,12 @@ impl AirData {
     /// From the body-axis velocity relative to the air, `v`.
     #[inline(always)]
     fn relative(s: &State, v: &Vector3<f64>) -> Self {
-        let altitude_ft = earth::altitude_ft(&s.position_ft);
+        Self::at(earth::altitude_ft(&s.position_ft), v)
+    }
+
+    /// At a height over whichever Earth, from the body-axis velocity relative to the air `v`.
+    #[inline(always)]
+    pub fn at(altitude_ft: f64, v: &Vector3<f64>) -> Self {
         let air = atmosphere::at_altitude_ft(altitude_ft);
         let velocity_fps = v.norm();
         let alpha_rad = trig::atan2(v.z, v.x);

@@ -31,29 +31,16 @@
 use crate::actuators::{Controls, SurfaceFaults};
 use crate::airdata::FlightData;
 use crate::atmosphere;
+use crate::earth_frame::{air_relative, MeanWind};
 use crate::ellipsoid::EarthModel;
 use crate::eom::{rigid_body_derivative, rk4_step, BodyLoads};
 use crate::error::{check_range, FlightError};
 use crate::mass::MassProperties;
-use crate::state::{euler_of, State};
+use crate::state::State;
 use crate::turbulence::Wind;
 use crate::units::G0_FPS2;
 use crate::vehicle::Vehicle;
 use nalgebra::{Matrix3, Vector3};
-
-/// The mean wind: towards north, east and down, ft/s, linear in the geodetic height
-/// (`at_zero_fps + per_ft × h`): steady when `per_ft` is zero, the check cases' shear otherwise.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct MeanWind {
-    pub at_zero_fps: Vector3<f64>,
-    pub per_ft: Vector3<f64>,
-}
-
-impl MeanWind {
-    pub fn at(&self, altitude_ft: f64) -> Vector3<f64> {
-        self.at_zero_fps + self.per_ft * altitude_ft
-    }
-}
 
 /// What is wrong with a model as a vehicle's.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -193,24 +180,10 @@ impl DataVehicle {
         Ok(())
     }
 
-    /// The air-relative velocity (body axes), the rates relative to the air, where the state is
-    /// over the Earth (None near its centre) and the rotation from north-east-down to body axes.
-    fn relative_to_air(&self, s: &State, gust: &Wind) -> (Vector3<f64>, Vector3<f64>, Option<crate::ellipsoid::Geodetic>, Matrix3<f64>) {
-        let over = self.earth.geodetic_of(&s.position_ft).ok();
-        let at = over.unwrap_or(crate::ellipsoid::Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: f64::NAN });
-        let ned_from_inertial = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
-        let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
-        let air_inertial = inertial_from_body * s.velocity_body_fps - self.earth.rotation().cross(&s.position_ft) - ned_from_inertial.transpose() * self.wind.at(at.altitude_ft);
-        let body_from_inertial = inertial_from_body.transpose();
-        let v = body_from_inertial * air_inertial - gust.velocity_body_fps;
-        let w = s.rates_body_rad_s - body_from_inertial * self.earth.rotation() - gust.rates_body_rad_s;
-        (v, w, over, body_from_inertial * ned_from_inertial.transpose())
-    }
-
     /// The aerodynamic loads at a state.
     fn loads(&self, s: &State, gust: &Wind) -> BodyLoads {
-        let (v, w, over, _) = self.relative_to_air(s, gust);
-        let h = over.map_or(f64::NAN, |a| a.altitude_ft);
+        let rel = air_relative(&self.earth, &self.wind, s, gust);
+        let (v, w, h) = (rel.velocity_body_fps, rel.rates_body_rad_s, rel.altitude_ft());
         let speed = v.norm();
         let air = atmosphere::exact_at_altitude_ft(h);
         let qbar = 0.5 * air.density_slug_ft3 * speed * speed;
@@ -279,35 +252,8 @@ fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
 
 impl Vehicle for DataVehicle {
     fn flight_data(&self, s: &State, wind: &Wind) -> FlightData {
-        let (v, _, at, body_from_ned) = self.relative_to_air(s, wind);
-        let altitude_ft = at.map_or(f64::NAN, |a| a.altitude_ft);
-        let air = atmosphere::exact_at_altitude_ft(altitude_ft);
-        let velocity_fps = v.norm();
-        let (alpha_rad, beta_rad) = crate::airdata::alpha_beta(v.x, v.y, v.z);
-        let (roll_rad, pitch_rad, heading_rad) = euler_of(&body_from_ned);
-        // The flight path over the ground: the velocity relative to the turning Earth.
-        let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
-        let ground = body_from_ned.transpose() * inertial_from_body.transpose() * (inertial_from_body * s.velocity_body_fps - self.earth.rotation().cross(&s.position_ft));
-        let climb_rate_fps = -ground.z;
-        let ground_speed = ground.norm();
-        let flight_path_rad = if ground_speed > 0.0 { (climb_rate_fps / ground_speed).clamp(-1.0, 1.0).asin() } else { 0.0 };
-        FlightData {
-            altitude_ft,
-            latitude_rad: at.map_or(f64::NAN, |a| a.latitude_rad),
-            longitude_rad: at.map_or(f64::NAN, |a| a.longitude_rad),
-            velocity_fps,
-            alpha_rad,
-            beta_rad,
-            mach: velocity_fps / air.sound_speed_fps,
-            qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
-            roll_rad,
-            pitch_rad,
-            heading_rad,
-            flight_path_rad,
-            climb_rate_fps,
-            velocity_ned_fps: ground,
-            air,
-        }
+        let rel = air_relative(&self.earth, &self.wind, s, wind);
+        crate::earth_frame::flight_data(&self.earth, s, &rel, atmosphere::exact_at_altitude_ft(rel.altitude_ft()))
     }
 
     fn altitude_ft(&self, s: &State) -> f64 {

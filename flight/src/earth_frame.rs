@@ -22,9 +22,107 @@
 //! formulation of NASA's 6-DOF check cases (NASA/TM-2015-218675, vol. I, §B: equations of
 //! motion in the inertial frame, outputs relative to the rotating Earth).
 
+use crate::airdata::FlightData;
+use crate::atmosphere::Air;
 use crate::ellipsoid::{EarthModel, Geodetic, GeodeticError};
 use crate::state::{body_from_ned_euler, euler_of, State};
+use crate::turbulence::Wind;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+/// The mean wind: towards north, east and down, ft/s, linear in the geodetic height
+/// (`at_zero_fps + per_ft × h`): steady when `per_ft` is zero, the check cases' shear otherwise.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeanWind {
+    pub at_zero_fps: Vector3<f64>,
+    pub per_ft: Vector3<f64>,
+}
+
+impl MeanWind {
+    /// No mean wind.
+    pub const CALM: MeanWind = MeanWind { at_zero_fps: Vector3::new(0.0, 0.0, 0.0), per_ft: Vector3::new(0.0, 0.0, 0.0) };
+
+    pub fn at(&self, altitude_ft: f64) -> Vector3<f64> {
+        self.at_zero_fps + self.per_ft * altitude_ft
+    }
+}
+
+/// A body's motion relative to the air that turns with the Earth, blows with a mean wind and
+/// gusts ([`air_relative`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirRelative {
+    /// Velocity relative to the air, body axes, ft/s.
+    pub velocity_body_fps: Vector3<f64>,
+    /// Body rates relative to the air (what rotary damping sees), rad/s.
+    pub rates_body_rad_s: Vector3<f64>,
+    /// Where the body is over the Earth (None near its centre, where nothing is).
+    pub over: Option<Geodetic>,
+    /// Rotation from the local north-east-down axes to body axes.
+    pub body_from_ned: Matrix3<f64>,
+}
+
+impl AirRelative {
+    /// The height above the Earth, ft (NaN where there is none).
+    pub fn altitude_ft(&self) -> f64 {
+        self.over.map_or(f64::NAN, |a| a.altitude_ft)
+    }
+}
+
+/// The motion of `s` relative to the air over `earth` in the mean wind and the gusts:
+///
+/// ```text
+/// v_air = C_bi (v_i − ω × r − C_in w(h)) − v_gust,   ω_air = ω_b − C_bi ω − ω_gust
+/// ```
+///
+/// Because both of [`crate::ellipsoid`]'s Earths are symmetric about the pole, the local axes
+/// and ω × r at an inertial position are what they are at the Earth-fixed one turned by ω t: no
+/// clock is needed (only the longitude a trajectory shows is turned back by ω t).
+#[inline]
+pub fn air_relative(earth: &EarthModel, wind: &MeanWind, s: &State, gust: &Wind) -> AirRelative {
+    let over = earth.geodetic_of(&s.position_ft).ok();
+    let at = over.unwrap_or(Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: f64::NAN });
+    let ned_from_inertial = EarthModel::ned_from_ecef(at.latitude_rad, at.longitude_rad);
+    let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
+    let air_inertial = inertial_from_body * s.velocity_body_fps - earth.rotation().cross(&s.position_ft) - ned_from_inertial.transpose() * wind.at(at.altitude_ft);
+    let body_from_inertial = inertial_from_body.transpose();
+    AirRelative {
+        velocity_body_fps: body_from_inertial * air_inertial - gust.velocity_body_fps,
+        rates_body_rad_s: s.rates_body_rad_s - body_from_inertial * earth.rotation() - gust.rates_body_rad_s,
+        over,
+        body_from_ned: body_from_inertial * ned_from_inertial.transpose(),
+    }
+}
+
+/// What an engineer reads of `s` over `earth`, its motion relative to the air `rel` and the air
+/// `air` at its height: air data relative to the air, attitude relative to the local horizon,
+/// flight path and velocity relative to the ground.
+pub fn flight_data(earth: &EarthModel, s: &State, rel: &AirRelative, air: Air) -> FlightData {
+    let v = &rel.velocity_body_fps;
+    let velocity_fps = v.norm();
+    let (alpha_rad, beta_rad) = crate::airdata::alpha_beta(v.x, v.y, v.z);
+    let (roll_rad, pitch_rad, heading_rad) = euler_of(&rel.body_from_ned);
+    let inertial_from_body = s.unit_attitude().to_rotation_matrix().into_inner();
+    let ground = rel.body_from_ned.transpose() * inertial_from_body.transpose() * (inertial_from_body * s.velocity_body_fps - earth.rotation().cross(&s.position_ft));
+    let climb_rate_fps = -ground.z;
+    let ground_speed = ground.norm();
+    let flight_path_rad = if ground_speed > 0.0 { (climb_rate_fps / ground_speed).clamp(-1.0, 1.0).asin() } else { 0.0 };
+    FlightData {
+        altitude_ft: rel.altitude_ft(),
+        latitude_rad: rel.over.map_or(f64::NAN, |a| a.latitude_rad),
+        longitude_rad: rel.over.map_or(f64::NAN, |a| a.longitude_rad),
+        velocity_fps,
+        alpha_rad,
+        beta_rad,
+        mach: velocity_fps / air.sound_speed_fps,
+        qbar_psf: 0.5 * air.density_slug_ft3 * velocity_fps * velocity_fps,
+        roll_rad,
+        pitch_rad,
+        heading_rad,
+        flight_path_rad,
+        climb_rate_fps,
+        velocity_ned_fps: ground,
+        air,
+    }
+}
 
 /// Rotation from inertial to ECEF axes `t_s` after the two coincided.
 pub fn ecef_from_inertial(earth: &EarthModel, t_s: f64) -> Matrix3<f64> {

@@ -17,6 +17,7 @@
 //! | [`eom`] | rigid-body equations and the RK4 integrator |
 //! | [`trig`] | the arctangent for α, in line rather than a libm call |
 //! | [`aircraft`] | the X-15 assembled from the above |
+//! | [`x15_earth`] | the X-15 flown over a rotating ellipsoid or round Earth instead of its design sphere |
 //! | [`vehicle`] | what the loop needs of any vehicle (the X-15 is one) |
 //! | [`data_vehicle`] | a vehicle given as DAVE-ML models, over a check case's Earth, in a mean wind |
 //! | [`trim`], [`linearize`] | operating points and the fast subsystem's (A, B) and modes |
@@ -45,6 +46,7 @@ pub mod trim;
 pub mod turbulence;
 pub mod units;
 pub mod vehicle;
+pub mod x15_earth;
 
 pub use actuators::{Controls, SurfaceFaults};
 pub use aircraft::{X15Config, X15};

@@ -35,20 +35,31 @@ pub trait Vehicle {
     fn earth(&self) -> &EarthModel;
 }
 
+/// The X-15 as flown: over its design sphere, the native fast path; over another Earth
+/// ([`crate::X15Config::earth`]), [`crate::x15_earth`]'s.
 impl Vehicle for crate::X15 {
     #[inline]
     fn flight_data(&self, s: &State, wind: &Wind) -> FlightData {
-        FlightData::in_wind(s, wind)
+        match &self.config.earth {
+            None => FlightData::in_wind(s, wind),
+            Some(e) => self.flight_data_over(&e.model, s, wind),
+        }
     }
 
     #[inline]
     fn altitude_ft(&self, s: &State) -> f64 {
-        crate::earth::altitude_ft(&s.position_ft)
+        match &self.config.earth {
+            None => crate::earth::altitude_ft(&s.position_ft),
+            Some(e) => e.model.geodetic_of(&s.position_ft).map_or(f64::NAN, |a| a.altitude_ft),
+        }
     }
 
     #[inline]
     fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
-        crate::X15::try_step(self, s, controls, faults, wind, dt_s)
+        match &self.config.earth {
+            None => crate::X15::try_step(self, s, controls, faults, wind, dt_s),
+            Some(e) => self.try_step_over(&e.model, s, controls, faults, wind, dt_s),
+        }
     }
 
     fn span_ft(&self) -> f64 {
@@ -56,6 +67,9 @@ impl Vehicle for crate::X15 {
     }
 
     fn earth(&self) -> &EarthModel {
-        &crate::earth::MODEL
+        match &self.config.earth {
+            None => &crate::earth::MODEL,
+            Some(e) => &e.model,
+        }
     }
 }

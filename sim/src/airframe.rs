@@ -3,8 +3,8 @@
 //! scenario is prepared, with the Earth, start and mean wind its sections give.
 
 use anyhow::{anyhow, Context, Result};
-use flight::data_vehicle::{DataVehicle, MeanWind};
-use flight::earth_frame::EarthStart;
+use flight::data_vehicle::DataVehicle;
+use flight::earth_frame::{EarthStart, MeanWind};
 use flight::ellipsoid::{EarthModel, Geodetic, ROUND, WGS84};
 use flight::state::State;
 use flight::X15;
@@ -103,7 +103,7 @@ impl Airframe {
         let st = s.start.ok_or_else(|| anyhow!("{}: a DAVE-ML aircraft needs [start]", path.display()))?;
         let d = f64::to_radians;
         let start = EarthStart {
-            at: Geodetic { latitude_rad: d(st.latitude_deg), longitude_rad: d(st.longitude_deg), altitude_ft: st.altitude_ft },
+            at: Geodetic { latitude_rad: d(st.latitude_deg), longitude_rad: d(st.longitude_deg), altitude_ft: st.altitude_ft.unwrap_or_default() },
             velocity_ned_fps: Vector3::from(st.velocity_ned_fps),
             roll_rad: d(st.roll_deg),
             pitch_rad: d(st.pitch_deg),

@@ -10,6 +10,7 @@ use flight::mass::{MassModel, MassProperties};
 use flight::state::State;
 use flight::trim::{trim, EngineTrim, TrimRequest};
 use flight::turbulence::{self, DiscreteGust, Disturbance, Dryden, DrydenConfig, Exceedance, Intensity};
+use flight::x15_earth::FlownEarth;
 use flight::{Vehicle, Wind, X15Config, X15};
 use simbus_controller::Observation;
 use simbus_shared::scenario::{Divergence, Excursion, GustAxis, LimitSet, Loss, Scenario};
@@ -31,9 +32,17 @@ pub fn model(weight_lb: f64, limit_set: LimitSet) -> Result<X15> {
     Ok(X15::new(X15Config { mass: MassModel::Constant(mass), actuators: ActuatorConfig { limits: limits(limit_set), ..ActuatorConfig::default() }, ..X15Config::default() }))
 }
 
-/// The plant as the scenario configures it.
+/// The plant as the scenario configures it: over its design sphere, or over the Earth its
+/// `[earth]` names from where its `[start]` says (latitude 0, longitude 0, heading north when
+/// it says nothing).
 pub fn plant_model(s: &Scenario) -> Result<X15> {
-    model(s.aircraft.weight_lb, s.aircraft.limits)
+    let mut m = model(s.aircraft.weight_lb, s.aircraft.limits)?;
+    m.config.earth = s.earth.map(|e| {
+        let d = f64::to_radians;
+        let (latitude_deg, longitude_deg, heading_deg) = s.start.map_or((0.0, 0.0, 0.0), |st| (st.latitude_deg, st.longitude_deg, st.heading_deg));
+        FlownEarth { model: crate::airframe::earth_model(e.model), latitude_rad: d(latitude_deg), longitude_rad: d(longitude_deg), heading_rad: d(heading_deg) }
+    });
+    Ok(m)
 }
 
 /// The air's motion the scenario asks for: its Dryden turbulence (started from the field's
@@ -206,12 +215,13 @@ pub struct Plant<'m> {
 }
 
 impl<'m> Plant<'m> {
-    /// Trimmed wings-level at the first waypoint, engine lit.
+    /// Trimmed wings-level at the first waypoint, engine lit (over another Earth than the design
+    /// sphere, the sphere's trim placed over it: [`X15::flown_start`]).
     pub fn start(model: &'m X15, s: &Scenario, path: &Path) -> Result<Self> {
         let first = CommandProfile::new(s).at(0.0);
         let req = TrimRequest { velocity_fps: first.velocity_fps, altitude_ft: first.altitude_ft, flight_path_rad: 0.0, engine: EngineTrim::Lit };
         let t0 = trim(model, &req).with_context(|| format!("{}: trimming at the first waypoint", path.display()))?;
-        Ok(Self::at(model, t0.state, s))
+        Ok(Self::at(model, model.flown_start(&t0.state), s))
     }
 
     /// Any vehicle from a given state, the scenario's air, faults, command and bounds acting on

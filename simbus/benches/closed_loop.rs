@@ -4,7 +4,9 @@
 //! flies — into no file, and into `trajectory.csv` (the rows formatted and written on the sink's
 //! own thread). Also the time to design the whole schedule. Prints a table and
 //! `closed_loop_steps_per_s`, `closed_loop_csv_steps_per_s`, `schedule_design_s` and, for a
-//! vehicle given as DAVE-ML (check case 2's brick), `data_vehicle_steps_per_s` (medians of 5).
+//! vehicle given as DAVE-ML (check case 2's brick), `data_vehicle_steps_per_s`, and for the
+//! paper run over the rotating WGS-84 Earth (`paper-elevator-loss-wgs84.toml`),
+//! `closed_loop_wgs84_steps_per_s` (medians of 5).
 
 use control::schedule::{Grid, Schedule, Weights};
 use sim::fly::Prepared;
@@ -48,6 +50,18 @@ fn main() {
         csv.push(c);
     }
     let _ = std::fs::remove_file(&out);
+    // The same run over the rotating ellipsoid (its schedule is the sphere's: the same design).
+    let over = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-elevator-loss-wgs84.toml")).expect("the paper scenario over WGS-84");
+    let wgs84: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let s = in_process::fly(&over, &schedule, Some(Variant::Adaptive), &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("the paper run over WGS-84 flies");
+            assert!(s.completed);
+            s.ticks as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect();
+    println!("paper run over WGS-84, ticks/s: {wgs84:.0?}");
+    println!("closed_loop_wgs84_steps_per_s {:.0}", median(wgs84));
     // A vehicle given as data, through the same loop: NASA's check case 2 (the tumbling brick,
     // its DAVE-ML aerodynamics evaluated four times a step, over the rotating WGS-84 Earth).
     let case = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../checkcases/02.toml")).expect("check case 2");

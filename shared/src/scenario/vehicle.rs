@@ -25,7 +25,8 @@ pub struct DaveMlFiles {
     pub set: BTreeMap<String, f64>,
 }
 
-/// Which Earth a data vehicle flies over.
+/// Which Earth a vehicle flies over: one of these for a data vehicle (WGS-84 when `[earth]` is
+/// not given); the X-15 flies its design sphere unless `[earth]` names one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum EarthKind {
@@ -47,14 +48,16 @@ pub struct EarthSection {
 
 /// Where and how a data vehicle starts, as a check case gives it: over the Earth, its velocity
 /// relative to the ground, its attitude relative to the local horizon (3-2-1), its body rates
-/// relative to the inertial frame.
+/// relative to the inertial frame. The X-15 (with `[earth]`) takes only where and the heading:
+/// its height, speed and attitude are its trim's at the first waypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartSection {
     pub latitude_deg: f64,
     pub longitude_deg: f64,
-    /// Above the ellipsoid, ft.
-    pub altitude_ft: f64,
+    /// Above the ellipsoid, ft (a data vehicle's; the X-15's is its first waypoint's).
+    #[serde(default)]
+    pub altitude_ft: Option<f64>,
     /// North, east, down, ft/s.
     #[serde(default, deserialize_with = "super::three")]
     pub velocity_ned_fps: [f64; 3],
@@ -84,14 +87,7 @@ pub struct WindSection {
 impl Scenario {
     /// The checks of a data vehicle's sections, or the refusal of those sections for the X-15.
     pub(super) fn validate_vehicle(&self, c: &Check) -> Checked {
-        let Some(files) = &self.aircraft.daveml else {
-            for (key, given) in [("earth", self.earth.is_some()), ("start", self.start.is_some()), ("wind", self.wind.is_some())] {
-                if given {
-                    return c.refuse(&format!("[{key}]"), "given".into(), "only with a DAVE-ML aircraft ([aircraft.daveml]); the X-15 flies its own sphere, trimmed at the first waypoint".into());
-                }
-            }
-            return Ok(());
-        };
+        let Some(files) = &self.aircraft.daveml else { return self.validate_x15_earth(c) };
         for (key, path) in [("aircraft.daveml.aero", &files.aero), ("aircraft.daveml.inertia", &files.inertia)] {
             if path.as_os_str().is_empty() {
                 return c.refuse(key, "\"\"".into(), "a DAVE-ML file's path, relative to the scenario".into());
@@ -105,7 +101,10 @@ impl Scenario {
         };
         c.range("start.latitude_deg", s.latitude_deg, -90.0, 90.0, "deg")?;
         c.range("start.longitude_deg", s.longitude_deg, -180.0, 180.0, "deg")?;
-        c.range("start.altitude_ft", s.altitude_ft, -1_000.0, 1_000_000.0, "ft")?;
+        let Some(altitude_ft) = s.altitude_ft else {
+            return c.refuse("start.altitude_ft", "missing".into(), "the height a DAVE-ML aircraft starts at above the ellipsoid, ft".into());
+        };
+        c.range("start.altitude_ft", altitude_ft, -1_000.0, 1_000_000.0, "ft")?;
         for (i, v) in s.velocity_ned_fps.iter().enumerate() {
             c.range(&format!("start.velocity_ned_fps[{i}]"), *v, -30_000.0, 30_000.0, "ft/s")?;
         }
@@ -135,6 +134,39 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// The X-15 takes `[earth]` and, with it, where over that Earth and on which heading it
+    /// starts; its height, speed, attitude and rates are its trim's at the first waypoint, and
+    /// its air is `[turbulence]` and `[[gust]]`.
+    fn validate_x15_earth(&self, c: &Check) -> Checked {
+        if self.wind.is_some() {
+            return c.refuse("[wind]", "given".into(), "only with a DAVE-ML aircraft; the X-15's air is [turbulence] and [[gust]]".into());
+        }
+        let Some(s) = &self.start else { return Ok(()) };
+        if self.earth.is_none() {
+            return c.refuse("[start]", "given without [earth]".into(), "with the X-15, only beside [earth] (over its design sphere it starts at latitude 0, longitude 0, heading north)".into());
+        }
+        c.range("start.latitude_deg", s.latitude_deg, -89.0, 89.0, "deg (the X-15's start; its trim assumes a heading, which the poles have not)")?;
+        c.range("start.longitude_deg", s.longitude_deg, -180.0, 180.0, "deg")?;
+        c.range("start.heading_deg", s.heading_deg, -360.0, 360.0, "deg")?;
+        let trimmed = [
+            ("start.altitude_ft", s.altitude_ft.unwrap_or(0.0)),
+            ("start.velocity_ned_fps", s.velocity_ned_fps.iter().map(|v| v.abs()).sum()),
+            ("start.roll_deg", s.roll_deg),
+            ("start.pitch_deg", s.pitch_deg),
+            ("start.rates_dps", s.rates_dps.iter().map(|v| v.abs()).sum()),
+        ];
+        if let Some((key, _)) = trimmed.iter().find(|(key, v)| *v != 0.0 || (*key == "start.altitude_ft" && s.altitude_ft.is_some())) {
+            return c.refuse(
+                key,
+                "given".into(),
+                "not for the X-15: its height, speed, attitude and rates are its trim's at the first waypoint ([start] gives latitude_deg, longitude_deg, heading_deg)".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::Scenario;
@@ -158,5 +190,29 @@ mod tests {
         // The X-15's per-channel rates alike.
         let x15 = "name = \"x\"\nduration_s = 10.0\ndt_s = 0.01\n[command]\nwaypoints = [ { t_s = 0.0, velocity_fps = 3000.0, altitude_ft = 60000.0 }, { t_s = 10.0, velocity_fps = 3100.0, altitude_ft = 60500.0 } ]\n[controller]\nchannel_rates = [1.0, 1.0, 1.0, 1.0]\n";
         assert!(Scenario::parse(x15, path).unwrap_err().to_string().contains("three numbers"));
+    }
+
+    /// The X-15 flies the rotating ellipsoid when a scenario asks, from where its `[start]`
+    /// says; what its trim decides (height, speed, attitude, rates) and a data vehicle's mean
+    /// wind are refused, naming the key.
+    #[test]
+    fn the_x15_takes_an_earth_and_where_over_it_but_not_what_its_trim_decides() {
+        let path = Path::new("x.toml");
+        let x15 = "name = \"x\"\nduration_s = 10.0\ndt_s = 0.01\n[command]\nwaypoints = [ { t_s = 0.0, velocity_fps = 3000.0, altitude_ft = 60000.0 }, { t_s = 10.0, velocity_fps = 3000.0, altitude_ft = 60000.0 } ]\n";
+        let edwards = "[start]\nlatitude_deg = 34.9\nlongitude_deg = -117.9\nheading_deg = 90.0\n";
+        let s = Scenario::parse(&format!("{x15}[earth]\nmodel = \"wgs84\"\n{edwards}"), path).unwrap();
+        assert_eq!(s.earth.unwrap().model, super::EarthKind::Wgs84);
+        assert_eq!(s.start.unwrap().heading_deg, 90.0);
+        for (extra, key) in [
+            (edwards.to_string(), "[start]"),
+            (format!("[earth]\nmodel = \"wgs84\"\n{edwards}altitude_ft = 60000.0\n"), "start.altitude_ft"),
+            (format!("[earth]\nmodel = \"wgs84\"\n{edwards}pitch_deg = 3.0\n"), "start.pitch_deg"),
+            (format!("[earth]\nmodel = \"wgs84\"\n{edwards}velocity_ned_fps = [3000.0, 0.0, 0.0]\n"), "start.velocity_ned_fps"),
+            ("[earth]\nmodel = \"wgs84\"\n[start]\nlatitude_deg = 90.0\nlongitude_deg = 0.0\n".to_string(), "start.latitude_deg"),
+            ("[wind]\nat_zero_fps = [0.0, 20.0, 0.0]\n".to_string(), "[wind]"),
+        ] {
+            let e = Scenario::parse(&format!("{x15}{extra}"), path).unwrap_err().to_string();
+            assert!(e.contains("x.toml") && e.contains(key), "{key}: {e}");
+        }
     }
 }
