@@ -197,8 +197,10 @@ impl<'a, 'input> Loader<'a, 'input> {
             let flag = |tag: &str| Self::child(node, tag).is_some();
             let calculation = Self::child(node, "calculation");
             if let Some(c) = calculation {
-                if Self::child(c, "math").is_none() {
-                    return Err(self.err(c, ErrorKind::MissingElement("math")));
+                match Self::children(c).filter(|n| n.tag_name().name() == "math").nth(1) {
+                    Some(second) => return Err(self.err(second, ErrorKind::Invalid("a second <math> in one <calculation>: a calculation is one expression".into()))),
+                    None if Self::child(c, "math").is_none() => return Err(self.err(c, ErrorKind::MissingElement("math"))),
+                    None => {}
                 }
             }
             by_id.insert(id.to_string(), variables.len());
@@ -406,7 +408,13 @@ impl<'a, 'input> Loader<'a, 'input> {
             "both" => Extrapolate::Both,
             other => return Err(self.err(n, ErrorKind::Unsupported(format!("extrapolate=\"{other}\""), "neither min max both"))),
         };
-        Ok(Lookup { interpolation, extrapolate, min: self.optional_number(n, "min")?, max: self.optional_number(n, "max")? })
+        let (min, max) = (self.optional_number(n, "min")?, self.optional_number(n, "max")?);
+        if let (Some(min), Some(max)) = (min, max) {
+            if min > max {
+                return Err(self.err(n, ErrorKind::Invalid(format!("min {min} is above max {max}: the lookup's range is empty"))));
+            }
+        }
+        Ok(Lookup { interpolation, extrapolate, min, max })
     }
 
     /// The one expression under `<math>`.

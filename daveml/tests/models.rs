@@ -129,6 +129,21 @@ fn an_initial_value_outside_its_declared_limits_is_refused() {
     assert_eq!(*e.kind, ErrorKind::OutOfLimits { field: "initialValue".into(), variable: "k".into(), value: 3.0, min: -1.0, max: 1.0 });
 }
 
+/// Was (the sixth hostile session): a lookup's `min` above its `max` was taken (every value
+/// clamped to an empty range), and a second `<math>` in a calculation was silently ignored.
+#[test]
+fn an_empty_lookup_range_and_a_second_math_are_refused_at_their_lines() {
+    let e = refused(&format!(
+        "{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"/>\n<breakpointDef bpID=\"XB\" units=\"deg\"><bpVals>0, 1</bpVals></breakpointDef>\n\
+         <function name=\"f\">\n<independentVarRef varID=\"x\" min=\"5\" max=\"1\"/><dependentVarRef varID=\"y\"/><functionDefn><griddedTableDef><breakpointRefs><bpRef bpID=\"XB\"/></breakpointRefs><dataTable>1, 2</dataTable></griddedTableDef></functionDefn></function>"
+    ));
+    assert!(matches!(e.kind.as_ref(), ErrorKind::Invalid(m) if m.contains("min 5 is above max 1")), "{e}");
+    assert_eq!((e.place.line, e.place.element.as_str()), (7, "independentVarRef varID=\"x\""));
+    let e = refused(&format!("{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math><ci>x</ci></math>\n<math><cn>2</cn></math></calculation></variableDef>"));
+    assert!(matches!(e.kind.as_ref(), ErrorKind::Invalid(m) if m.contains("second <math>")), "{e}");
+    assert_eq!((e.place.line, e.place.element.as_str()), (5, "math"));
+}
+
 #[test]
 fn an_unsupported_operator_and_a_duplicate_id_are_named() {
     let e = refused(&format!("{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math><apply><factorial/><ci>x</ci></apply></math></calculation></variableDef>"));

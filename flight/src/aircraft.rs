@@ -158,14 +158,20 @@ impl X15 {
         self.evaluate(s, controls, faults).derivative
     }
 
-    /// [`X15::step_in`] for inputs that come from outside (a controller, a user, a turbulence
-    /// field): rejects a non-finite control, wind or step, and reports a step that produced a
-    /// non-finite state rather than returning it.
+    /// One step as flown, for inputs that come from outside (a controller, a user, a turbulence
+    /// field): over the Earth [`X15Config::earth`] names ([`X15::try_step_over`]) or the design
+    /// sphere ([`X15::step_in`]); rejects a non-finite control, wind or step, and reports a step
+    /// that produced a non-finite state rather than returning it.
     pub fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind, dt: f64) -> Result<State, FlightError> {
-        checked_step(controls, wind, dt, || self.step_in(s, controls, faults, wind, dt))
+        match &self.config.earth {
+            None => checked_step(controls, wind, dt, || self.step_in(s, controls, faults, wind, dt)),
+            Some(e) => self.try_step_over(&e.model, s, controls, faults, wind, dt),
+        }
     }
 
-    /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits.
+    /// One RK4 step of `dt` seconds with the inputs held, surfaces kept inside their limits, over
+    /// the design sphere whatever [`X15Config::earth`] says (the trim's and the linearisation's
+    /// Earth; what is flown is [`X15::try_step`]).
     ///
     /// On an x86-64 processor with AVX2 and FMA (checked at run time; std caches the answer)
     /// the step runs code compiled for them, about 12 % faster (`cargo bench -p flight --bench

@@ -59,7 +59,10 @@ impl AirData {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlightData {
     pub altitude_ft: f64,
+    /// Geodetic.
     pub latitude_rad: f64,
+    /// Of the inertial position: over a turning Earth the Earth-fixed longitude is this less
+    /// ω t (what a trajectory row shows).
     pub longitude_rad: f64,
     pub velocity_fps: f64,
     pub alpha_rad: f64,

@@ -53,7 +53,7 @@ pub enum DataVehicleError {
     Units { model: String, what: String, units: String, allowed: &'static str },
     #[error("{model}: has no {what}")]
     Missing { model: String, what: &'static str },
-    #[error("{model}: {what} = {value} is out of range: {allowed}")]
+    #[error("{model}: {what} = {value:?} is out of range: {allowed}")]
     OutOfRange { model: String, what: &'static str, value: f64, allowed: &'static str },
     #[error("{model}: no variable {id} to set")]
     NoSuchVariable { model: String, id: String },
@@ -224,6 +224,10 @@ impl DataVehicle {
     }
 }
 
+/// The largest mass and moment of inertia a model may give.
+const MAX_MASS_SLUG: f64 = 1e9;
+const MAX_INERTIA_SLUG_FT2: f64 = 1e13;
+
 fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
     let mut v = m.values();
     m.evaluate(&mut v);
@@ -235,8 +239,16 @@ fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
         }
     }
     let mass = get("XMASS")?;
-    if !(mass.is_finite() && mass > 0.0) {
-        return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: "XMASS", value: mass, allowed: "a mass above 0 slug" });
+    // Bounds far beyond any flying vehicle (a Saturn V is 2·10⁵ slug), so that a typo of 10³⁰⁰
+    // is refused rather than flown as a body no load can move.
+    if !(mass.is_finite() && mass > 0.0 && mass <= MAX_MASS_SLUG) {
+        return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: "XMASS", value: mass, allowed: "a mass above 0 slug, at most 1e9 slug" });
+    }
+    for id in ["XIXX", "XIYY", "XIZZ", "XIZX"] {
+        let i = get(id).unwrap_or(0.0);
+        if !i.is_finite() || i.abs() > MAX_INERTIA_SLUG_FT2 {
+            return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: id, value: i, allowed: "a finite moment or product of inertia of at most 1e13 slug·ft² in size" });
+        }
     }
     let p = MassProperties { weight_lb: mass * G0_FPS2, ix_slug_ft2: get("XIXX")?, iy_slug_ft2: get("XIYY")?, iz_slug_ft2: get("XIZZ")?, ixz_slug_ft2: get("XIZX").unwrap_or(0.0) };
     if !p.is_physical() {
@@ -258,6 +270,10 @@ impl Vehicle for DataVehicle {
 
     fn altitude_ft(&self, s: &State) -> f64 {
         self.earth.geodetic_of(&s.position_ft).map_or(f64::NAN, |a| a.altitude_ft)
+    }
+
+    fn mean_airspeed_fps(&self, s: &State) -> f64 {
+        air_relative(&self.earth, &self.wind, s, &Wind::CALM).velocity_body_fps.norm()
     }
 
     /// The controls move nothing: the check cases' vehicles have no surfaces.
@@ -315,6 +331,12 @@ mod tests {
         assert!(e.to_string().contains("XMASS = -1") && e.to_string().contains("above 0 slug"), "{e}");
         let e = DataVehicle::new(model(&swing), &inertia(1.0, 0.3), WGS84, MeanWind::default()).unwrap_err();
         assert!(e.to_string().contains("XIXY = 0.3"), "{e}");
+        // Was (the sixth hostile session): a mass of 10³⁰⁰ slug flew.
+        let e = DataVehicle::new(model(&swing), &inertia(1e300, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("XMASS = 1e300") && e.to_string().contains("at most 1e9"), "{e}");
+        let huge = model(&(constant("XMASS", "slug", 1.0) + &constant("XIXX", "slugft2", 1e300) + &constant("XIYY", "slugft2", 1e300) + &constant("XIZZ", "slugft2", 1e300)));
+        let e = DataVehicle::new(model(&swing), &huge, WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("XIXX = 1e300"), "{e}");
         let alpha_in_grads = "<variableDef name=\"angleOfAttack\" varID=\"A\" units=\"grad\"><isInput/></variableDef>\n";
         let e = DataVehicle::new(model(&(swing + alpha_in_grads)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
         assert!(e.to_string().contains("rad or deg"), "{e}");

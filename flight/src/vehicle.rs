@@ -23,6 +23,12 @@ pub trait Vehicle {
     /// Height above this vehicle's Earth, ft (what the turbulence field is drawn at).
     fn altitude_ft(&self, s: &State) -> f64;
 
+    /// The speed relative to the air's mean motion — the air turning with the Earth and
+    /// blowing with its mean wind, not the gusts — ft/s: what the turbulence field is carried
+    /// past the vehicle at (over a turning Earth the inertial speed is ω (N + h) cos φ more or
+    /// less).
+    fn mean_airspeed_fps(&self, s: &State) -> f64;
+
     /// The state `dt_s` later with `controls` applied through `faults` and the wind held over
     /// the step; an error, never a state, for inputs out of range or a step the model cannot
     /// take (a non-finite result).
@@ -55,11 +61,16 @@ impl Vehicle for crate::X15 {
     }
 
     #[inline]
-    fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
+    fn mean_airspeed_fps(&self, s: &State) -> f64 {
         match &self.config.earth {
-            None => crate::X15::try_step(self, s, controls, faults, wind, dt_s),
-            Some(e) => self.try_step_over(&e.model, s, controls, faults, wind, dt_s),
+            None => s.velocity_body_fps.norm(),
+            Some(e) => (s.unit_attitude().transform_vector(&s.velocity_body_fps) - e.model.rotation().cross(&s.position_ft)).norm(),
         }
+    }
+
+    #[inline]
+    fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
+        crate::X15::try_step(self, s, controls, faults, wind, dt_s)
     }
 
     fn span_ft(&self) -> f64 {

@@ -59,8 +59,8 @@ impl X15 {
         self.step_with(s, faults, dt, |x| self.evaluate_over(earth, x, controls, faults, gust).derivative)
     }
 
-    /// [`X15::step_over`] for inputs from outside: refuses what [`X15::try_step`] refuses, and
-    /// a state with no point over the Earth.
+    /// [`X15::step_over`] for inputs from outside: refuses a non-finite control, wind or step,
+    /// a state with no point over the Earth, and a step whose result is not finite.
     pub fn try_step_over(&self, earth: &EarthModel, s: &State, controls: &Controls, faults: &SurfaceFaults, gust: &Wind, dt: f64) -> Result<State, FlightError> {
         if earth.geodetic_of(&s.position_ft).is_err() {
             return Err(FlightError::NonFinite { what: "geodetic position", context: format!("({:.1}, {:.1}, {:.1}) ft", s.position_ft.x, s.position_ft.y, s.position_ft.z) });
@@ -94,7 +94,8 @@ impl X15 {
             rates_body_rad_s: trimmed.rates_body_rad_s,
         };
         let mut s = start.state(earth, trimmed.weight_lb);
-        // The trim's rates are relative to the local horizon, which turns with the Earth.
+        // The trim's rates are relative to the Earth (on the still sphere, the same as to the
+        // inertial frame); over the turning Earth the inertial rates carry its ω.
         s.rates_body_rad_s += s.unit_attitude().inverse_transform_vector(&earth.rotation());
         s.surfaces_rad = trimmed.surfaces_rad;
         s
@@ -114,8 +115,9 @@ mod tests {
 
     /// Over the design sphere written as an Earth model (f = 0, ω = 0, GM = g₀ r₀², no J2), the
     /// general path flies what the sphere's own fast path flies: 10 s of trimmed flight end
-    /// within a foot and a thousandth of a degree (the two differ only in rounding: the
-    /// geodetic conversion against |r| − r₀, the Earth model's GM/r² against g₀ (r₀/r)²).
+    /// within a millionth of a foot and 10⁻¹² degree of α (the two differ only in rounding: the
+    /// geodetic conversion against |r| − r₀, the Earth model's GM/r² against g₀ (r₀/r)²; measured
+    /// 1.5·10⁻¹¹ ft).
     #[test]
     fn over_its_own_sphere_as_an_earth_model_the_x15_flies_as_on_the_sphere() {
         let model = X15::default();
@@ -127,10 +129,10 @@ mod tests {
             a = model.step(&a, &c, &none, 0.01);
             b = model.step_over(&crate::earth::MODEL, &b, &c, &none, &Wind::CALM, 0.01);
         }
-        assert!((a.position_ft - b.position_ft).norm() < 1.0, "{}", (a.position_ft - b.position_ft).norm());
+        assert!((a.position_ft - b.position_ft).norm() < 1e-6, "{}", (a.position_ft - b.position_ft).norm());
         let (fa, fb) = (FlightData::of(&a), model.flight_data_over(&crate::earth::MODEL, &b, &Wind::CALM));
-        assert!((fa.alpha_rad - fb.alpha_rad).abs().to_degrees() < 1e-3, "{} {}", fa.alpha_rad, fb.alpha_rad);
-        assert!((fa.altitude_ft - fb.altitude_ft).abs() < 1.0 && (fa.velocity_fps - fb.velocity_fps).abs() < 0.01);
+        assert!((fa.alpha_rad - fb.alpha_rad).abs().to_degrees() < 1e-12, "{} {}", fa.alpha_rad, fb.alpha_rad);
+        assert!((fa.altitude_ft - fb.altitude_ft).abs() < 1e-6 && (fa.velocity_fps - fb.velocity_fps).abs() < 1e-9);
     }
 
     /// The placed start, read back over the turning ellipsoid, is the trim's flight where it was
@@ -150,6 +152,8 @@ mod tests {
         assert!((f.pitch_rad - ft.pitch_rad).abs() < 1e-12 && (f.heading_rad - flown.heading_rad).abs() < 1e-12 && f.roll_rad.abs() < 1e-12);
         let rel = air_relative(&WGS84, &MeanWind::CALM, &s, &Wind::CALM);
         assert!((rel.rates_body_rad_s - t.rates_body_rad_s).norm() < 1e-15, "{}", rel.rates_body_rad_s);
+        // The turbulence is carried past at the airspeed, not at the inertial speed.
+        assert!((crate::Vehicle::mean_airspeed_fps(&model, &s) - 4_000.0).abs() < 1e-6);
         // Heading east at 4,000 ft/s relative to the ground, the inertial speed is that plus the
         // ground's own, ω (N + h) cos φ, eastward.
         let n = WGS84.prime_vertical_radius_ft(flown.latitude_rad);

@@ -15,8 +15,29 @@ fn file() -> &'static Option<std::sync::Mutex<std::fs::File>> {
     FILE.get_or_init(|| {
         let dir = std::env::var_os(ENV)?;
         let path = std::path::Path::new(&dir).join(format!("{}.trace", std::process::id()));
-        std::fs::OpenOptions::new().create(true).append(true).open(path).ok().map(std::sync::Mutex::new)
+        match open_trace(&path) {
+            Ok(f) => Some(std::sync::Mutex::new(f)),
+            Err(e) => {
+                eprintln!("simbus: {ENV}: not tracing: {e}");
+                None
+            }
+        }
     })
+}
+
+/// The trace file at `path`, appended to: never through a symbolic link (it could lead
+/// anywhere), never a FIFO or device (opened without blocking, then refused), only a regular
+/// file of this process's own.
+fn open_trace(path: &std::path::Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let f = std::fs::OpenOptions::new().create(true).append(true).mode(0o600).custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK | libc::O_NOCTTY).open(path).map_err(|e| {
+        let why = if e.raw_os_error() == Some(libc::ELOOP) { "is a symbolic link".to_string() } else { e.to_string() };
+        std::io::Error::new(e.kind(), format!("{}: {why}", path.display()))
+    })?;
+    if !f.metadata()?.is_file() {
+        return Err(std::io::Error::other(format!("{}: not a regular file", path.display())));
+    }
+    Ok(f)
 }
 
 /// The machine's monotonic clock, ns.
@@ -46,5 +67,31 @@ pub fn mark_at(run: &str, process: &str, phase: &str, ns: u64) {
         if let Ok(mut f) = f.lock() {
             let _ = f.write_all(line.as_bytes());
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Was: a link planted at `DIR/<pid>.trace` had the trace appended to whatever it led to.
+    #[test]
+    fn a_trace_file_is_never_opened_through_a_link_or_a_fifo() {
+        let dir = std::env::temp_dir().join(format!("simbus-trace-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let victim = dir.join("victim");
+        std::fs::write(&victim, "keep").unwrap();
+        let link = dir.join("1.trace");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&victim, &link).unwrap();
+        assert!(open_trace(&link).unwrap_err().to_string().contains("symbolic link"));
+        let fifo = dir.join("2.trace");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: mkfifo(3) on a path of the test's own folder.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        assert!(open_trace(&fifo).is_err(), "a FIFO with no reader is refused, not waited on");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
+        assert!(open_trace(&dir.join("3.trace")).is_ok());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

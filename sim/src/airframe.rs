@@ -101,9 +101,10 @@ impl Airframe {
             vehicle.set(id, *value).map_err(|e| anyhow!("{}: aircraft.daveml.set.{id}: {e}", path.display()))?;
         }
         let st = s.start.ok_or_else(|| anyhow!("{}: a DAVE-ML aircraft needs [start]", path.display()))?;
+        let altitude_ft = st.altitude_ft.ok_or_else(|| anyhow!("{}: a DAVE-ML aircraft needs start.altitude_ft", path.display()))?;
         let d = f64::to_radians;
         let start = EarthStart {
-            at: Geodetic { latitude_rad: d(st.latitude_deg), longitude_rad: d(st.longitude_deg), altitude_ft: st.altitude_ft.unwrap_or_default() },
+            at: Geodetic { latitude_rad: d(st.latitude_deg), longitude_rad: d(st.longitude_deg), altitude_ft },
             velocity_ned_fps: Vector3::from(st.velocity_ned_fps),
             roll_rad: d(st.roll_deg),
             pitch_rad: d(st.pitch_deg),

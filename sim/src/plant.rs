@@ -235,12 +235,12 @@ impl<'m> Plant<'m> {
         Self { divergence, ..self }
     }
 
-    /// Tick k: the air drawn at the aircraft's speed over the ground (the mean airspeed: there is
-    /// no mean wind), the measurements, the divergence check, what the sensors report.
+    /// Tick k: the air drawn at the aircraft's speed relative to the air's mean motion, the
+    /// measurements, the divergence check, what the sensors report.
     pub fn observe(&mut self, tick: u64) -> Tick {
         let t_s = tick as f64 * self.dt_s;
         let s = &self.state;
-        let wind = self.air.step(t_s, s.velocity_body_fps.norm(), self.model.altitude_ft(s), self.dt_s);
+        let wind = self.air.step(t_s, self.model.mean_airspeed_fps(s), self.model.altitude_ft(s), self.dt_s);
         let f = self.model.flight_data(s, &wind);
         let command = self.profile.at(t_s);
         let d = f64::to_degrees;
@@ -314,6 +314,9 @@ mod tests {
         }
         fn altitude_ft(&self, s: &State) -> f64 {
             flight::earth::altitude_ft(&s.position_ft)
+        }
+        fn mean_airspeed_fps(&self, s: &State) -> f64 {
+            s.velocity_body_fps.norm()
         }
         fn try_step(&self, s: &State, _: &Controls, _: &flight::SurfaceFaults, _: &Wind, dt_s: f64) -> Result<State, flight::FlightError> {
             let m = MassProperties { weight_lb: 1.0, ix_slug_ft2: 1.0, iy_slug_ft2: 1.0, iz_slug_ft2: 1.0, ixz_slug_ft2: 0.0 };

@@ -256,7 +256,8 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             simbus_shared::say!("simbus: error: {e:#}");
-            ExitCode::from(RunExit::Refused.code())
+            // A command stopped before it flew (a campaign's planning) says so by its exit.
+            ExitCode::from(e.downcast_ref::<sim::fly::Ending>().map_or(RunExit::Refused, |x| x.exit).code())
         }
     }
 }
@@ -446,7 +447,8 @@ fn plan_command(a: PlanArgs) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     };
-    let dir = campaign::plan_folder(&c, &out, a.flight.flight())?;
+    let stop = stop_flag()?;
+    let dir = campaign::plan_folder(&c, &out, a.flight.flight(), &stop)?;
     simbus_shared::tell!("{}: {} cases planned into {} (fly case i with: simbus run-case {} i)", c.file.name, c.cases.len(), dir.display(), dir.display());
     Ok(ExitCode::SUCCESS)
 }

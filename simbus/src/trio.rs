@@ -653,6 +653,8 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
             t.stop_all();
             let mut summary = Summary::read(&t.o.out).ok();
             if let Some(s) = summary.as_mut() {
+                // Who ended the run, as one process says it of a run it was stopped in.
+                s.end.get_or_insert_with(|| RunEnd { exit: RunExit::Interrupted, process: "launcher".into(), reason: format!("interrupted (Ctrl-C or SIGTERM) at tick {}", s.ticks) });
                 s.controller_restarts = s.controller_restarts.max(t.controller.restarts.into());
                 account_recording(s, t.o);
                 rewrite_summary(t.o, s);

@@ -65,6 +65,31 @@ fn a_campaign_flown_in_one_process_gives_the_table_the_trios_give() {
     let o = campaign_sh(&crash, &dir.join("crash"), 1).args(["--mode", "in-process"]).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("--mode trio"), "{e}");
+    // Was: the refused plan left `plan/` and `schedules/`, and the next attempt was refused as a
+    // folder of strangers' files. It leaves nothing: the second attempt is refused as the first.
+    assert!(!dir.join("crash/plan").exists() && !dir.join("crash/schedules").exists());
+    let o = campaign_sh(&crash, &dir.join("crash"), 1).args(["--mode", "in-process"]).output().unwrap();
+    let again = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && again.contains("--mode trio") && !again.contains("holds files"), "{again}");
+}
+
+/// Was: Ctrl-C while a campaign designed its schedules was not seen until they were all done.
+/// A stop is seen between two cases: exit 130's error (an `Ending`), nothing of the attempt
+/// left in a folder never planned, and the next plan goes through.
+#[test]
+fn a_campaign_stopped_while_it_plans_stops_before_the_next_case_and_leaves_the_folder_as_it_was() {
+    use simbus::campaign::{spec::Campaign, Flight, Mode};
+    use std::sync::atomic::AtomicBool;
+    let dir = scratch("stopped-planning");
+    let c = Campaign::load(&campaign(&dir, 1)).unwrap();
+    let flight = Flight { mode: Mode::InProcess, record: false, lean: false };
+    let e = simbus::campaign::plan_folder(&c, &dir.join("out"), flight, &AtomicBool::new(true)).unwrap_err();
+    let ending = e.downcast_ref::<sim::fly::Ending>().expect("a stop says how the command ends");
+    assert_eq!(ending.exit, simbus_shared::status::RunExit::Interrupted, "{e:#}");
+    assert!(ending.reason.contains("0 of 2 cases planned"), "{e:#}");
+    let left: Vec<_> = std::fs::read_dir(dir.join("out")).unwrap().flatten().map(|e| e.file_name()).filter(|n| n != "campaign.lock").collect();
+    assert!(left.is_empty(), "{left:?}");
+    simbus::campaign::plan_folder(&c, &dir.join("out"), flight, &AtomicBool::new(false)).unwrap();
 }
 
 #[test]
@@ -187,7 +212,7 @@ fn a_case_another_process_finished_while_the_engine_worked_counts_as_finished_no
     use std::sync::atomic::AtomicBool;
     let dir = scratch("elsewhere");
     let c = Campaign::load(&campaign(&dir, 1)).unwrap();
-    let out = simbus::campaign::plan_folder(&c, &dir.join("out"), Flight { mode: Mode::InProcess, record: false, lean: false }).unwrap();
+    let out = simbus::campaign::plan_folder(&c, &dir.join("out"), Flight { mode: Mode::InProcess, record: false, lean: false }, &std::sync::atomic::AtomicBool::new(false)).unwrap();
     let plan = simbus_shared::campaign::CampaignPlan::read(&out).unwrap();
     assert_eq!(plan.cases.len(), 2);
     let (stop, host) = (AtomicBool::new(false), Host::binaries(Some(bin_dir())));

@@ -883,6 +883,9 @@ fn every_end_leaves_a_summary_whose_ticks_are_the_rows_recorded_and_whose_restar
         match name {
             "launcher-term" => {
                 assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+                // As one process says of a run it was stopped in (was: `aborted` with no `end`).
+                let end = sm.end.as_ref().unwrap();
+                assert_eq!((end.exit, end.process.as_str()), (RunExit::Interrupted, "launcher"), "{end:?}");
                 assert_eq!(sm.recording.as_ref().map(|r| (r.rows, r.lacking)), Some((rows, 0)), "{sm:?}");
             }
             "plant-kill" => {
@@ -1117,6 +1120,7 @@ fn stops_restarts_claims_links_and_edited_plans_each_end_as_what_they_are() {
     assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
     let summary = summary_of(&out);
     assert!(summary.ticks > 0 && summary.ticks < 2_000_001 && !summary.completed, "{summary:?}");
+    assert_eq!(summary.end.as_ref().map(|e| (e.exit, e.process.as_str())), Some((RunExit::Interrupted, "launcher")), "{summary:?}");
 
     // A stopped plant (SIGSTOP), then SIGTERM to the launcher: a summary all the same, no reserve.
     let out = dir.join("stopped-plant");

@@ -111,11 +111,11 @@ pub struct Done {
 }
 
 /// Plans `c` into `out` (`simbus plan --out`); returns the folder's absolute path.
-pub fn plan_folder(c: &Campaign, out: &Path, flight: Flight) -> Result<PathBuf> {
+pub fn plan_folder(c: &Campaign, out: &Path, flight: Flight, stop: &AtomicBool) -> Result<PathBuf> {
     let dir = absolute_folder(out)?;
     let _lock = Lock::hold(&dir)?;
     slurm::refuse_live_jobs(&dir)?;
-    plan::plan(c, &dir, flight)?;
+    plan::plan(c, &dir, flight, stop)?;
     Ok(dir)
 }
 
@@ -160,7 +160,7 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
     let dir = absolute_folder(&opt.out)?;
     let _lock = Lock::hold(&dir)?;
     slurm::refuse_live_jobs(&dir)?;
-    let plan = plan::plan(c, &dir, opt.flight)?;
+    let plan = plan::plan(c, &dir, opt.flight, stop)?;
     let todo: Vec<usize> = plan.cases.iter().filter(|k| case::finished(&dir, k).is_none()).map(|k| k.index).collect();
     let finished_before = plan.cases.len() - todo.len();
     if todo.is_empty() {

@@ -17,6 +17,7 @@ use simbus_shared::files;
 use simbus_shared::scenario::Scenario;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The schedule file (under `schedules/`) of a scenario's aircraft.
 fn schedule_name(s: &Scenario) -> String {
@@ -42,8 +43,23 @@ fn absolute(p: &Path) -> String {
 
 /// Plans `campaign` into `dir`: designs each aircraft's schedule, checks every case against it
 /// (and, in-process, that no case needs a process), writes the scenarios, then `plan.json`.
-/// A folder planned before is planned again: cases whose scenario changed are new cases.
-pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignPlan> {
+/// A folder planned before is planned again: cases whose scenario changed are new cases. A
+/// stop (Ctrl-C, SIGTERM) is seen between two cases' designs. A folder never planned that this
+/// refuses or that is stopped keeps nothing of the attempt: what it wrote is removed, so that
+/// the folder is as it was (a new or empty one) for the next.
+pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) -> Result<CampaignPlan> {
+    let fresh = !dir.join(CampaignPlan::FILE).exists();
+    let planned = plan_into(campaign, dir, flight, stop);
+    if planned.is_err() && fresh {
+        // `absolute_folder` checked that neither is a link: these are the folder's own.
+        for d in ["schedules", "plan"] {
+            let _ = std::fs::remove_dir_all(dir.join(d));
+        }
+    }
+    planned
+}
+
+fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) -> Result<CampaignPlan> {
     let schedules = dir.join("schedules");
     let scenarios = dir.join("plan");
     for d in [&schedules, &scenarios] {
@@ -52,6 +68,10 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight) -> Result<CampaignP
     let mut designed: BTreeMap<String, (control::schedule::Schedule, String)> = BTreeMap::new();
     let mut cases = Vec::with_capacity(campaign.cases.len());
     for (index, case) in campaign.cases.iter().enumerate() {
+        if stop.load(Ordering::SeqCst) {
+            let why = format!("interrupted (Ctrl-C or SIGTERM) while planning: {index} of {} cases planned, nothing flown", campaign.cases.len());
+            return Err(sim::fly::Ending::new(simbus_shared::status::RunExit::Interrupted, "launcher", why).into());
+        }
         let p = case.prepared()?;
         if flight.mode == Mode::InProcess {
             in_process::refuse_process_faults(&p).with_context(|| format!("case {}: fly the campaign with --mode trio", case.id))?;
