@@ -421,6 +421,11 @@ impl Disturbance {
         Self { dryden, gusts, flown_ft }
     }
 
+    /// No turbulence and no gust: every step is [`Wind::CALM`], whatever the speed and height.
+    pub fn is_still(&self) -> bool {
+        self.dryden.is_none() && self.gusts.is_empty()
+    }
+
     /// The wind at this tick; then the field advanced over `dt_s` (see [`Dryden::step`]).
     pub fn step(&mut self, t_s: f64, velocity_fps: f64, altitude_ft: f64, dt_s: f64) -> Wind {
         let mut wind = match self.dryden.as_mut() {

@@ -240,7 +240,9 @@ impl<'m> Plant<'m> {
     pub fn observe(&mut self, tick: u64) -> Tick {
         let t_s = tick as f64 * self.dt_s;
         let s = &self.state;
-        let wind = self.air.step(t_s, self.model.mean_airspeed_fps(s), self.model.altitude_ft(s), self.dt_s);
+        // Still air is calm at any speed and height: spared, they cost two geodetic conversions
+        // a tick over an ellipsoid.
+        let wind = if self.air.is_still() { Wind::CALM } else { self.air.step(t_s, self.model.mean_airspeed_fps(s), self.model.altitude_ft(s), self.dt_s) };
         let f = self.model.flight_data(s, &wind);
         let command = self.profile.at(t_s);
         let d = f64::to_degrees;
