@@ -196,6 +196,9 @@ impl<'a, 'input> Loader<'a, 'input> {
             }
             let flag = |tag: &str| Self::child(node, tag).is_some();
             let calculation = Self::child(node, "calculation");
+            if let Some(second) = Self::children(node).filter(|n| n.tag_name().name() == "calculation").nth(1) {
+                return Err(self.err(second, ErrorKind::Invalid("a second <calculation> in one variableDef: a variable is computed once".into())));
+            }
             if let Some(c) = calculation {
                 match Self::children(c).filter(|n| n.tag_name().name() == "math").nth(1) {
                     Some(second) => return Err(self.err(second, ErrorKind::Invalid("a second <math> in one <calculation>: a calculation is one expression".into()))),
@@ -494,7 +497,14 @@ impl<'a, 'input> Loader<'a, 'input> {
         match n.attribute("type").unwrap_or("real") {
             "real" | "integer" | "double" | "constant" => Ok(Expr::Const(self.number(n, "cn", &parts.concat())?)),
             "e-notation" => match parts.as_slice() {
-                [mantissa, exponent] => Ok(Expr::Const(self.number(n, "cn", mantissa)? * 10f64.powf(self.number(n, "cn", exponent)?))),
+                [mantissa, exponent] => {
+                    let value = self.number(n, "cn", mantissa)? * 10f64.powf(self.number(n, "cn", exponent)?);
+                    // As `<cn>1e400</cn>` is: a constant is finite.
+                    if !value.is_finite() {
+                        return Err(self.err(n, ErrorKind::NotFinite { field: "cn".into(), value }));
+                    }
+                    Ok(Expr::Const(value))
+                }
                 _ => Err(self.err(n, ErrorKind::Invalid("an e-notation <cn> is a mantissa, <sep/> and an exponent".into()))),
             },
             other => Err(self.err(n, ErrorKind::Unsupported(format!("cn type=\"{other}\""), "real integer double e-notation"))),

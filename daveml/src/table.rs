@@ -79,7 +79,11 @@ impl Gridded {
                 return Err(ErrorKind::Breakpoints(format!("set {} has {} then {}", d + 1, w[0], w[1])));
             }
         }
-        let expected: usize = breakpoints.iter().map(Vec::len).product();
+        // 8 sets of 256 points make 2⁶⁴: a size past any file's is refused, not multiplied out.
+        let Some(expected) = breakpoints.iter().try_fold(1usize, |n, s| n.checked_mul(s.len())) else {
+            let shape = breakpoints.iter().map(|s| s.len().to_string()).collect::<Vec<_>>().join(" × ");
+            return Err(ErrorKind::Invalid(format!("the breakpoints ({shape}) make more values than any table can hold; it holds {}", values.len())));
+        };
         if values.len() != expected {
             let shape = breakpoints.iter().map(|s| s.len().to_string()).collect::<Vec<_>>().join(" × ");
             return Err(ErrorKind::TableSize { found: values.len(), expected, shape });

@@ -142,6 +142,34 @@ fn an_empty_lookup_range_and_a_second_math_are_refused_at_their_lines() {
     let e = refused(&format!("{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math><ci>x</ci></math>\n<math><cn>2</cn></math></calculation></variableDef>"));
     assert!(matches!(e.kind.as_ref(), ErrorKind::Invalid(m) if m.contains("second <math>")), "{e}");
     assert_eq!((e.place.line, e.place.element.as_str()), (5, "math"));
+    // The seventh: a second <calculation> (the first won), and an e-notation of 10⁴⁰⁰.
+    let e =
+        refused(&format!("{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math><ci>x</ci></math></calculation>\n<calculation><math><cn>2</cn></math></calculation></variableDef>"));
+    assert!(matches!(e.kind.as_ref(), ErrorKind::Invalid(m) if m.contains("second <calculation>")), "{e}");
+    assert_eq!(e.place.line, 5);
+    let e = refused(&format!("{X}<variableDef name=\"y\" varID=\"y\" units=\"nd\"><calculation><math><cn type=\"e-notation\">1<sep/>400</cn></math></calculation></variableDef>"));
+    assert!(matches!(e.kind.as_ref(), ErrorKind::NotFinite { .. }), "{e}");
+}
+
+/// Was (the seventh hostile session): 8 breakpoint sets of 256 points in a 9 kB file overflowed
+/// the table's size (2⁶⁴) and panicked.
+#[test]
+fn a_table_whose_breakpoints_multiply_past_any_size_is_refused_not_a_panic() {
+    let points: Vec<String> = (0..256).map(|i| i.to_string()).collect();
+    let mut body = String::new();
+    let mut refs = String::new();
+    let mut args = String::new();
+    for d in 0..8 {
+        body += &format!(
+            "<variableDef name=\"x{d}\" varID=\"x{d}\" units=\"nd\"><isInput/></variableDef>\n<breakpointDef bpID=\"B{d}\" units=\"nd\"><bpVals>{}</bpVals></breakpointDef>\n",
+            points.join(",")
+        );
+        refs += &format!("<bpRef bpID=\"B{d}\"/>");
+        args += &format!("<independentVarRef varID=\"x{d}\"/>");
+    }
+    body += &format!("<variableDef name=\"y\" varID=\"y\" units=\"nd\"/>\n<function name=\"f\">{args}<dependentVarRef varID=\"y\"/><functionDefn><griddedTableDef><breakpointRefs>{refs}</breakpointRefs><dataTable>1, 2</dataTable></griddedTableDef></functionDefn></function>");
+    let e = refused(&body);
+    assert!(matches!(e.kind.as_ref(), ErrorKind::Invalid(m) if m.contains("256 × 256") && m.contains("more values than any table")), "{e}");
 }
 
 #[test]

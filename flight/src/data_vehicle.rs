@@ -55,6 +55,8 @@ pub enum DataVehicleError {
     Missing { model: String, what: &'static str },
     #[error("{model}: {what} = {value:?} is out of range: {allowed}")]
     OutOfRange { model: String, what: &'static str, value: f64, allowed: &'static str },
+    #[error("{model}: {id} (line {line}) is in {units:?}; the vehicle reads it in {allowed} (a model in other units is refused, not converted)")]
+    UnitsRead { model: String, id: String, line: u32, units: String, allowed: &'static str },
     #[error("{model}: no variable {id} to set")]
     NoSuchVariable { model: String, id: String },
     #[error("{model}: {id} is {what}, not a constant: only a constant of the model can be set")]
@@ -117,6 +119,15 @@ impl DataVehicle {
         let mut inputs = vec![];
         for (slot, v) in aero.variables().iter().enumerate().filter(|(_, v)| v.role == daveml::Role::Input) {
             let g = given(v).ok_or_else(|| DataVehicleError::UnknownInput { model: model.clone(), input: v.id.clone(), line: v.line })?;
+            let unit = match g {
+                Given::Airspeed => Some(Unit::FeetPerSecond),
+                Given::Rate(_) => Some(Unit::RadiansPerSecond),
+                Given::Mach => Some(Unit::None),
+                Given::Alpha { .. } | Given::Beta { .. } => None,
+            };
+            if let Some(u) = unit {
+                u.check(&model, v)?;
+            }
             let rad_or_deg = matches!(g, Given::Alpha { .. } | Given::Beta { .. }) && !(v.units.starts_with("deg") || v.units.starts_with("rad"));
             if rad_or_deg {
                 return Err(DataVehicleError::Units { model: model.clone(), what: v.id.clone(), units: v.units.clone(), allowed: "rad or deg" });
@@ -125,6 +136,11 @@ impl DataVehicle {
         }
         let base = aero.values();
         let coefficients = COEFFICIENTS.map(|id| aero.find(id));
+        for (ids, unit) in [(&COEFFICIENTS[..], Unit::None), (&["SWING"][..], Unit::SquareFeet), (&["BSPAN", "CBAR"][..], Unit::Feet)] {
+            for slot in ids.iter().filter_map(|id| aero.find(id)) {
+                unit.check(&model, &aero.variables()[slot])?;
+            }
+        }
         let geometry = |id: &'static str| -> Result<f64, DataVehicleError> {
             let slot = aero.find(id).ok_or(DataVehicleError::Missing { model: model.clone(), what: id })?;
             let mut v = base.clone();
@@ -224,11 +240,61 @@ impl DataVehicle {
     }
 }
 
-/// The largest mass and moment of inertia a model may give.
-const MAX_MASS_SLUG: f64 = 1e9;
-const MAX_INERTIA_SLUG_FT2: f64 = 1e13;
+/// The masses and moments of inertia a model may give: bounds far beyond any flying vehicle
+/// either way (a Saturn V is 2·10⁵ slug, the check cases' sphere 0.155), so that a typo of
+/// 10³⁰⁰ or 10⁻³⁰⁰ is refused rather than flown into a non-finite state.
+const MASS_SLUG: (f64, f64) = (1e-6, 1e9);
+const INERTIA_SLUG_FT2: (f64, f64) = (1e-12, 1e13);
+
+/// A unit the vehicle reads a model's variable in, with the spellings DAVE-ML files use for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Unit {
+    None,
+    Feet,
+    SquareFeet,
+    FeetPerSecond,
+    RadiansPerSecond,
+    Slug,
+    SlugSquareFeet,
+}
+
+impl Unit {
+    fn spellings(self) -> &'static [&'static str] {
+        match self {
+            Unit::None => &["nd", "ND", ""],
+            Unit::Feet => &["ft"],
+            Unit::SquareFeet => &["ft2", "ft^2"],
+            Unit::FeetPerSecond => &["ft_s", "f_s", "ft/s", "fps"],
+            Unit::RadiansPerSecond => &["rad_s", "rad/s"],
+            Unit::Slug => &["slug"],
+            Unit::SlugSquareFeet => &["slugft2", "slug_ft2", "slug*ft2", "slug-ft2"],
+        }
+    }
+
+    fn check(self, model: &str, v: &daveml::Variable) -> Result<(), DataVehicleError> {
+        let allowed = match self {
+            Unit::None => "nd (no dimension)",
+            Unit::Feet => "ft",
+            Unit::SquareFeet => "ft2",
+            Unit::FeetPerSecond => "ft_s",
+            Unit::RadiansPerSecond => "rad_s",
+            Unit::Slug => "slug",
+            Unit::SlugSquareFeet => "slugft2",
+        };
+        if self.spellings().contains(&v.units.as_str()) {
+            Ok(())
+        } else {
+            Err(DataVehicleError::UnitsRead { model: model.into(), id: v.id.clone(), line: v.line, units: v.units.clone(), allowed })
+        }
+    }
+}
 
 fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
+    for (ids, unit) in [(&["XMASS"][..], Unit::Slug), (&["XIXX", "XIYY", "XIZZ", "XIZX", "XIXY", "XIYZ"][..], Unit::SlugSquareFeet), (&["DXCG", "DYCG", "DZCG"][..], Unit::Feet)] {
+        for slot in ids.iter().filter_map(|id| m.find(id)) {
+            unit.check(&m.name, &m.variables()[slot])?;
+        }
+    }
     let mut v = m.values();
     m.evaluate(&mut v);
     let get = |id: &'static str| m.find(id).map(|i| v[i]).ok_or(DataVehicleError::Missing { model: m.name.clone(), what: id });
@@ -238,17 +304,27 @@ fn inertia_of(m: &daveml::Model) -> Result<MassProperties, DataVehicleError> {
             return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: id, value: p, allowed: "0 (a vehicle with a plane of symmetry)" });
         }
     }
-    let mass = get("XMASS")?;
-    // Bounds far beyond any flying vehicle (a Saturn V is 2·10⁵ slug), so that a typo of 10³⁰⁰
-    // is refused rather than flown as a body no load can move.
-    if !(mass.is_finite() && mass > 0.0 && mass <= MAX_MASS_SLUG) {
-        return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: "XMASS", value: mass, allowed: "a mass above 0 slug, at most 1e9 slug" });
-    }
-    for id in ["XIXX", "XIYY", "XIZZ", "XIZX"] {
-        let i = get(id).unwrap_or(0.0);
-        if !i.is_finite() || i.abs() > MAX_INERTIA_SLUG_FT2 {
-            return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: id, value: i, allowed: "a finite moment or product of inertia of at most 1e13 slug·ft² in size" });
+    // The loads are taken about the centre of mass: a model whose reference point is elsewhere
+    // would need its moments moved, which the vehicle does not do.
+    for id in ["DXCG", "DYCG", "DZCG"] {
+        let d = get(id).unwrap_or(0.0);
+        if d != 0.0 {
+            return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: id, value: d, allowed: "0 (the vehicle's loads are about its centre of mass)" });
         }
+    }
+    let mass = get("XMASS")?;
+    if !(MASS_SLUG.0..=MASS_SLUG.1).contains(&mass) {
+        return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: "XMASS", value: mass, allowed: "a mass of 1e-6 to 1e9 slug" });
+    }
+    for id in ["XIXX", "XIYY", "XIZZ"] {
+        let i = get(id).unwrap_or(0.0);
+        if !(INERTIA_SLUG_FT2.0..=INERTIA_SLUG_FT2.1).contains(&i) {
+            return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: id, value: i, allowed: "a moment of inertia of 1e-12 to 1e13 slug·ft²" });
+        }
+    }
+    let ixz = get("XIZX").unwrap_or(0.0);
+    if !ixz.is_finite() || ixz.abs() > INERTIA_SLUG_FT2.1 {
+        return Err(DataVehicleError::OutOfRange { model: m.name.clone(), what: "XIZX", value: ixz, allowed: "a product of inertia of at most 1e13 slug·ft² in size" });
     }
     let p = MassProperties { weight_lb: mass * G0_FPS2, ix_slug_ft2: get("XIXX")?, iy_slug_ft2: get("XIYY")?, iz_slug_ft2: get("XIZZ")?, ixz_slug_ft2: get("XIZX").unwrap_or(0.0) };
     if !p.is_physical() {
@@ -328,12 +404,27 @@ mod tests {
         let e = DataVehicle::new(model(&constant("CD", "nd", 0.1)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
         assert_eq!(e, DataVehicleError::Missing { model: "t".into(), what: "SWING" });
         let e = DataVehicle::new(model(&swing), &inertia(-1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
-        assert!(e.to_string().contains("XMASS = -1") && e.to_string().contains("above 0 slug"), "{e}");
+        assert!(e.to_string().contains("XMASS = -1") && e.to_string().contains("1e-6 to 1e9 slug"), "{e}");
         let e = DataVehicle::new(model(&swing), &inertia(1.0, 0.3), WGS84, MeanWind::default()).unwrap_err();
         assert!(e.to_string().contains("XIXY = 0.3"), "{e}");
+        // Was (the seventh hostile session): a mass in kg, an area in m², an airspeed in knots or
+        // a CG offset flew as if in slug, ft², ft/s, or none.
+        let kg = model(&(constant("XMASS", "kg", 1.0) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 2.0) + &constant("XIZZ", "slugft2", 2.5)));
+        let e = DataVehicle::new(model(&swing), &kg, WGS84, MeanWind::default()).unwrap_err();
+        assert!(matches!(&e, DataVehicleError::UnitsRead { id, units, .. } if id == "XMASS" && units == "kg"), "{e}");
+        let e = DataVehicle::new(model(&constant("SWING", "m2", 2.0)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("SWING (line 4) is in \"m2\"") && e.to_string().contains("ft2"), "{e}");
+        let knots = "<variableDef name=\"trueAirspeed\" varID=\"VRW\" units=\"kts\"><isInput/></variableDef>\n";
+        let e = DataVehicle::new(model(&(swing.clone() + knots)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(matches!(&e, DataVehicleError::UnitsRead { id, .. } if id == "VRW"), "{e}");
+        let cg = model(&(constant("XMASS", "slug", 1.0) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 2.0) + &constant("XIZZ", "slugft2", 2.5) + &constant("DXCG", "ft", 0.5)));
+        let e = DataVehicle::new(model(&swing), &cg, WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("DXCG = 0.5"), "{e}");
         // Was (the sixth hostile session): a mass of 10³⁰⁰ slug flew.
         let e = DataVehicle::new(model(&swing), &inertia(1e300, 0.0), WGS84, MeanWind::default()).unwrap_err();
-        assert!(e.to_string().contains("XMASS = 1e300") && e.to_string().contains("at most 1e9"), "{e}");
+        assert!(e.to_string().contains("XMASS = 1e300") && e.to_string().contains("1e-6 to 1e9"), "{e}");
+        let e = DataVehicle::new(model(&swing), &inertia(1e-300, 0.0), WGS84, MeanWind::default()).unwrap_err();
+        assert!(e.to_string().contains("XMASS = 1e-300"), "{e}");
         let huge = model(&(constant("XMASS", "slug", 1.0) + &constant("XIXX", "slugft2", 1e300) + &constant("XIYY", "slugft2", 1e300) + &constant("XIZZ", "slugft2", 1e300)));
         let e = DataVehicle::new(model(&swing), &huge, WGS84, MeanWind::default()).unwrap_err();
         assert!(e.to_string().contains("XIXX = 1e300"), "{e}");

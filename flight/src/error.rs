@@ -21,7 +21,7 @@ pub enum FlightError {
     NoConvergence { residual: f64, iterations: usize },
 
     /// A computed quantity came out non-finite (never returned as a number).
-    #[error("non-finite {what} at {context}")]
+    #[error("non-finite {what}: {context}")]
     NonFinite { what: &'static str, context: String },
 }
 

@@ -269,14 +269,31 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// whatever a link planted in its place leads to. The error names the file, and says so of a
 /// link.
 pub fn open_no_follow(options: &mut std::fs::OpenOptions, path: &Path) -> std::io::Result<std::fs::File> {
-    use std::os::unix::fs::OpenOptionsExt;
-    options.custom_flags(libc::O_NOFOLLOW).open(path).map_err(|e| {
+    use std::os::unix::fs::{MetadataExt, OpenOptionsExt};
+    // A hard link is another name of a file that may be anywhere on the file system: looked at
+    // before opening (a truncating open would cut it first) and after (it may be planted
+    // between).
+    let shared = |m: &std::fs::Metadata| m.is_file() && m.nlink() > 1;
+    let hard_link = || std::io::Error::other(format!("{}: is a hard link (the file has other names); simbus writes nothing another name shares: remove it", path.display()));
+    if std::fs::symlink_metadata(path).is_ok_and(|m| shared(&m)) {
+        return Err(hard_link());
+    }
+    // Without blocking: a FIFO planted at the path is refused below, not waited on.
+    let file = options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK | libc::O_NOCTTY).open(path).map_err(|e| {
         if e.raw_os_error() == Some(libc::ELOOP) {
             std::io::Error::new(e.kind(), format!("{}: is a symbolic link; simbus writes nothing through a link in a folder it writes (it could lead anywhere): remove it", path.display()))
         } else {
             std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
         }
-    })
+    })?;
+    let m = file.metadata()?;
+    if !m.is_file() {
+        return Err(std::io::Error::other(format!("{}: not a regular file; simbus writes only regular files of its own", path.display())));
+    }
+    if shared(&m) {
+        return Err(hard_link());
+    }
+    Ok(file)
 }
 
 #[cfg(test)]
@@ -369,6 +386,14 @@ mod tests {
         std::os::unix::fs::symlink(&victim, dir.join("plant.log")).unwrap();
         let e = open_no_follow(std::fs::OpenOptions::new().append(true), &dir.join("plant.log")).unwrap_err();
         assert!(e.to_string().contains("symbolic link") && e.to_string().contains("plant.log"), "{e}");
+        // Was (the seventh session): a hard link planted as a log or a trace had the run's lines
+        // appended to the file it shares; a truncating open would cut it.
+        std::fs::hard_link(&victim, dir.join("controller.log")).unwrap();
+        for options in [std::fs::OpenOptions::new().append(true), std::fs::OpenOptions::new().write(true).create(true).truncate(true)] {
+            let e = open_no_follow(options, &dir.join("controller.log")).unwrap_err();
+            assert!(e.to_string().contains("hard link"), "{e}");
+        }
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "mine");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

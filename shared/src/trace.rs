@@ -14,6 +14,11 @@ fn file() -> &'static Option<std::sync::Mutex<std::fs::File>> {
     static FILE: OnceLock<Option<std::sync::Mutex<std::fs::File>>> = OnceLock::new();
     FILE.get_or_init(|| {
         let dir = std::env::var_os(ENV)?;
+        // An empty value would put the traces in the working folder.
+        if dir.is_empty() {
+            eprintln!("simbus: {ENV} is empty: not tracing (it names the folder the traces go to)");
+            return None;
+        }
         let path = std::path::Path::new(&dir).join(format!("{}.trace", std::process::id()));
         match open_trace(&path) {
             Ok(f) => Some(std::sync::Mutex::new(f)),
@@ -25,19 +30,12 @@ fn file() -> &'static Option<std::sync::Mutex<std::fs::File>> {
     })
 }
 
-/// The trace file at `path`, appended to: never through a symbolic link (it could lead
+/// The trace file at `path`, appended to: never through a symbolic or hard link (it could lead
 /// anywhere), never a FIFO or device (opened without blocking, then refused), only a regular
 /// file of this process's own.
 fn open_trace(path: &std::path::Path) -> std::io::Result<std::fs::File> {
     use std::os::unix::fs::OpenOptionsExt;
-    let f = std::fs::OpenOptions::new().create(true).append(true).mode(0o600).custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK | libc::O_NOCTTY).open(path).map_err(|e| {
-        let why = if e.raw_os_error() == Some(libc::ELOOP) { "is a symbolic link".to_string() } else { e.to_string() };
-        std::io::Error::new(e.kind(), format!("{}: {why}", path.display()))
-    })?;
-    if !f.metadata()?.is_file() {
-        return Err(std::io::Error::other(format!("{}: not a regular file", path.display())));
-    }
-    Ok(f)
+    crate::files::open_no_follow(std::fs::OpenOptions::new().create(true).append(true).mode(0o600), path)
 }
 
 /// The machine's monotonic clock, ns.
@@ -85,11 +83,15 @@ mod tests {
         let _ = std::fs::remove_file(&link);
         std::os::unix::fs::symlink(&victim, &link).unwrap();
         assert!(open_trace(&link).unwrap_err().to_string().contains("symbolic link"));
+        std::fs::remove_file(&link).unwrap();
         let fifo = dir.join("2.trace");
         let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         // SAFETY: mkfifo(3) on a path of the test's own folder.
         assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
         assert!(open_trace(&fifo).is_err(), "a FIFO with no reader is refused, not waited on");
+        let hard = dir.join("4.trace");
+        std::fs::hard_link(&victim, &hard).unwrap();
+        assert!(open_trace(&hard).unwrap_err().to_string().contains("hard link"));
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
         assert!(open_trace(&dir.join("3.trace")).is_ok());
         std::fs::remove_dir_all(&dir).unwrap();

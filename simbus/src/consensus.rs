@@ -23,6 +23,8 @@ pub const WRAPPED: [&str; 2] = ["eulerAngle_deg_Yaw", "eulerAngle_deg_Roll"];
 pub struct Trace {
     pub name: String,
     pub columns: BTreeMap<String, Vec<Option<f64>>>,
+    /// The time of its last row, s (a reference's may run past the grid it is read on).
+    pub span_s: f64,
 }
 
 /// A reference file that cannot be read.
@@ -89,7 +91,7 @@ impl Trace {
                 ),
             ));
         }
-        Ok(Trace { name: name.to_string(), columns })
+        Ok(Trace { name: name.to_string(), columns, span_s: last_t })
     }
 }
 
@@ -206,7 +208,7 @@ mod tests {
     use super::*;
 
     fn trace(name: &str, column: &str, values: &[f64]) -> Trace {
-        Trace { name: name.into(), columns: [(column.to_string(), values.iter().map(|v| Some(*v)).collect())].into() }
+        Trace { name: name.into(), columns: [(column.to_string(), values.iter().map(|v| Some(*v)).collect())].into(), span_s: (values.len().max(1) - 1) as f64 / SAMPLES_PER_S }
     }
 
     /// Three simulations 0, 1 and 3 off a line: the median is the middle one, its distances

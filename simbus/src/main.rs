@@ -328,9 +328,16 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
     if let Some(bad) = named.iter().find(|c| !simbus::nesc::CASES.contains(&c.as_str())) {
         return Err(anyhow!("check case {bad:?}: not one this simbus flies (01 to 10)"));
     }
-    if let Some(dir) = out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if let Some(out) = out {
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        // What is compared is not written over: the cases and their published data are inputs.
+        let (o, d) = (std::fs::canonicalize(out).with_context(|| format!("{}", out.display()))?, std::fs::canonicalize(dir).with_context(|| format!("{}", dir.display()))?);
+        if o.starts_with(&d) {
+            return Err(anyhow!("--out {}: inside --cases-dir {} (the cases and their reference data are this check's inputs); choose another folder", out.display(), dir.display()));
+        }
     }
+    let mut seen = std::collections::BTreeSet::new();
+    let named: Vec<String> = named.into_iter().filter(|c| seen.insert(c.clone())).collect();
     let mut checks = vec![];
     for case in &named {
         let c = simbus::nesc::check_case(dir, case).with_context(|| format!("check case {case}"))?;

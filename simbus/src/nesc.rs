@@ -83,18 +83,22 @@ pub fn fly(scenario: &Path) -> Result<Trace> {
     if (every * p.scenario.dt_s * SAMPLES_PER_S - 1.0).abs() > 1e-9 {
         bail!("{}: dt_s = {} does not divide the published data's 0.1 s", scenario.display(), p.scenario.dt_s);
     }
-    let mut sink = OnTheGrid { every: every as u64, trace: Trace { name: "simbus".into(), columns: BTreeMap::new() } };
+    let mut sink = OnTheGrid { every: every as u64, trace: Trace { name: "simbus".into(), columns: BTreeMap::new(), span_s: 0.0 } };
     let s = crate::in_process::fly_uncommanded(&p, &mut sink, &std::sync::atomic::AtomicBool::new(false))?;
     if !s.completed {
         bail!("{}: {}", scenario.display(), s.outcome());
     }
-    Ok(sink.trace)
+    let mut trace = sink.trace;
+    trace.span_s = (trace.columns.values().map(Vec::len).max().unwrap_or(1).max(1) - 1) as f64 / SAMPLES_PER_S;
+    Ok(trace)
 }
 
-/// The published outputs of a case: every `sim_NN.csv` of `dir`, on the grid of `samples`.
+/// The published outputs of a case: every `sim_*.csv` of `dir`, on the grid of `samples`.
 pub fn reference(dir: &Path, samples: usize) -> Result<Vec<Trace>> {
-    let mut files: Vec<PathBuf> =
-        std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?.flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "csv")).collect();
+    // The published simulations' files only: another CSV in the folder (a trace of simbus's own
+    // kept there by `--out`) is no simulation.
+    let published = |p: &Path| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("sim_") && n.ends_with(".csv"));
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?.flatten().map(|e| e.path()).filter(|p| published(p)).collect();
     files.sort();
     if files.len() < 2 {
         bail!("{}: {} published traces; a consensus needs at least two", dir.display(), files.len());
@@ -170,6 +174,12 @@ pub fn check_case(dir: &Path, case: &str) -> Result<CaseCheck> {
     let trace = fly(&dir.join(format!("{case}.toml")))?;
     let samples = trace.columns.values().map(Vec::len).max().unwrap_or(0);
     let reference = reference(&dir.join("reference").join(case), samples)?;
+    // A case flown shorter than the published data is not the case: it would be compared over
+    // the part it flew only.
+    let published_s = reference.iter().map(|r| r.span_s).fold(f64::INFINITY, f64::min);
+    if trace.span_s + 0.5 / SAMPLES_PER_S < published_s {
+        bail!("{case}.toml flies {:.1} s; the published simulations run {published_s:.1} s: a check case flies their whole span (its duration_s)", trace.span_s);
+    }
     let variables: Vec<&str> = trace.columns.keys().map(String::as_str).collect();
     let distances = compare(&reference, &trace, &variables);
     let mut missed = vec![];

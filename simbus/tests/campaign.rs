@@ -89,7 +89,30 @@ fn a_campaign_stopped_while_it_plans_stops_before_the_next_case_and_leaves_the_f
     assert!(ending.reason.contains("0 of 2 cases planned"), "{e:#}");
     let left: Vec<_> = std::fs::read_dir(dir.join("out")).unwrap().flatten().map(|e| e.file_name()).filter(|n| n != "campaign.lock").collect();
     assert!(left.is_empty(), "{left:?}");
-    simbus::campaign::plan_folder(&c, &dir.join("out"), flight, &AtomicBool::new(false)).unwrap();
+    let out = simbus::campaign::plan_folder(&c, &dir.join("out"), flight, &AtomicBool::new(false)).unwrap();
+    // Was (the seventh session): a re-plan refused after its design (a case the new schedule
+    // does not cover) rewrote the planned folder's schedule — its `design_time_s` — while
+    // `plan.json` kept the old hash, and every `run-case` then failed as "changed". Nothing is
+    // written until every case is planned.
+    let files = |d: &Path| -> Vec<(PathBuf, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(d.join("schedules")).unwrap().flatten().map(|e| (e.path(), std::fs::read(e.path()).unwrap())).collect();
+        v.push((d.join("plan.json"), std::fs::read(d.join("plan.json")).unwrap()));
+        v.sort();
+        v
+    };
+    let before = files(&out);
+    let base = std::fs::read_to_string(dir.join("base.toml")).unwrap().replace("altitude_ft = 54614.3", "altitude_ft = 130000.0");
+    std::fs::write(dir.join("high.toml"), base).unwrap();
+    let high = dir.join("high-campaign.toml");
+    std::fs::write(&high, std::fs::read_to_string(dir.join("campaign.toml")).unwrap().replace("base = \"base.toml\"", "base = \"high.toml\"")).unwrap();
+    let e = simbus::campaign::plan_folder(&Campaign::load(&high).unwrap(), &out, flight, &AtomicBool::new(false)).unwrap_err();
+    assert!(format!("{e:#}").contains("covered region"), "{e:#}");
+    assert!(files(&out) == before, "the refused re-plan changed the planned folder");
+    // A case no longer planned leaves with its scenario (was: 4,000 files for 2,000 cases).
+    std::fs::write(out.join("plan/gone-case.toml"), "name = \"gone\"\n").unwrap();
+    simbus::campaign::plan_folder(&c, &out, flight, &AtomicBool::new(false)).unwrap();
+    assert!(!out.join("plan/gone-case.toml").exists());
+    assert_eq!(std::fs::read_dir(out.join("plan")).unwrap().count(), 2);
 }
 
 #[test]

@@ -88,3 +88,35 @@ fn simbus_check_nesc_prints_the_table_keeps_each_cases_trace_in_the_check_cases_
     assert!(o.status.code() == Some(2) && e.contains("\"11\"") && e.contains("01 to 10"), "{e}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Was (the seventh hostile session): case 1 given drag and then `--out` its own reference folder
+/// passed on the second check (simbus's trace read as a seventh simulation), and so did the drag
+/// case flown 0.1 s (compared over what it flew). The check's inputs are not its outputs, only
+/// the published `sim_*.csv` are simulations, and a case flies the published span.
+#[test]
+fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published_span() {
+    let cases = std::env::temp_dir().join(format!("simbus-nesc-cases-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cases);
+    std::fs::create_dir_all(cases.join("reference/01")).unwrap();
+    for f in std::fs::read_dir(root().join("checkcases/reference/01")).unwrap().flatten() {
+        std::fs::copy(f.path(), cases.join("reference/01").join(f.file_name())).unwrap();
+    }
+    let case = std::fs::read_to_string(root().join("checkcases/01.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
+    let with_drag = case.replace("CD = 0.0", "");
+    assert_ne!(with_drag, case, "case 1 sets CD = 0.0");
+    std::fs::write(cases.join("01.toml"), &with_drag).unwrap();
+    let simbus = simbus_tests::bin("simbus");
+    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/01")).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("inside --cases-dir"), "{e}");
+    assert!(!cases.join("reference/01/01.csv").exists());
+    // Planted by hand: not a simulation either.
+    let drag = simbus::nesc::fly(&cases.join("01.toml")).unwrap();
+    std::fs::write(cases.join("reference/01/01.csv"), simbus::nesc::csv(&drag)).unwrap();
+    let c = simbus::nesc::check_case(&cases, "01").unwrap();
+    assert!(!c.missed.is_empty(), "the drag case meets the target against itself");
+    std::fs::write(cases.join("01.toml"), with_drag.replace("duration_s = 30.0", "duration_s = 0.1")).unwrap();
+    let e = simbus::nesc::check_case(&cases, "01").err().expect("a case flown 0.1 s of 30 is refused").to_string();
+    assert!(e.contains("flies 0.1 s") && e.contains("30.0 s"), "{e}");
+    let _ = std::fs::remove_dir_all(&cases);
+}

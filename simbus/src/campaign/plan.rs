@@ -65,6 +65,7 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
     for d in [&schedules, &scenarios] {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
     }
+    // Each aircraft's schedule and its file's text.
     let mut designed: BTreeMap<String, (control::schedule::Schedule, String)> = BTreeMap::new();
     let mut cases = Vec::with_capacity(campaign.cases.len());
     for (index, case) in campaign.cases.iter().enumerate() {
@@ -80,18 +81,33 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
         if !designed.contains_key(&name) {
             let d = design::design(&p)?;
             let text = d.to_text()?;
-            files::write_atomic(&schedules.join(&name), text.as_bytes()).with_context(|| format!("writing {}", schedules.join(&name).display()))?;
-            designed.insert(name.clone(), (d.schedule, files::sha256_hex(text.as_bytes())));
+            designed.insert(name.clone(), (d.schedule, text));
         }
         design::check_coverage(&p, &designed[&name].0).with_context(|| format!("case {}", case.id))?;
-        let schedule_sha256 = designed[&name].1.clone();
+        let schedule_sha256 = files::sha256_hex(designed[&name].1.as_bytes());
         cases.push(planned(index, case, name, schedule_sha256));
+    }
+    // Nothing is written until every case is planned: a refused or stopped re-plan leaves the
+    // folder's plan, its schedules and their hashes as they were.
+    for (name, (_, text)) in &designed {
+        files::write_atomic(&schedules.join(name), text.as_bytes()).with_context(|| format!("writing {}", schedules.join(name).display()))?;
     }
     for (case, planned) in campaign.cases.iter().zip(&cases) {
         write_if_changed(&CampaignPlan::scenario_path(dir, planned), &case.scenario_text)?;
     }
     let plan = CampaignPlan { format: PLAN_FORMAT, campaign: about(campaign), flight, cases };
     files::write_json(&dir.join(CampaignPlan::FILE), &plan).with_context(|| format!("writing the plan into {}", dir.display()))?;
+    // A case planned before and no longer in the plan: its scenario goes (its results, if it
+    // flew, stay under cases/).
+    let kept: std::collections::BTreeSet<std::path::PathBuf> = plan.cases.iter().map(|c| CampaignPlan::scenario_path(dir, c)).collect();
+    if let Ok(entries) = std::fs::read_dir(&scenarios) {
+        for e in entries.flatten() {
+            let path = e.path();
+            if path.extension().is_some_and(|x| x == "toml") && !kept.contains(&path) && e.file_type().is_ok_and(|t| t.is_file()) {
+                let _ = std::fs::remove_file(&path);
+            }
+        }
+    }
     Ok(plan)
 }
 
