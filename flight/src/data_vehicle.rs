@@ -361,10 +361,18 @@ impl Vehicle for DataVehicle {
         let f = |x: &State| rigid_body_derivative(x, &self.mass, &self.loads(x, wind), &self.earth.gravitation_ecef(&x.position_ft));
         let next = rk4_step(s, dt_s, f);
         if next.is_finite() {
-            Ok(next)
-        } else {
-            Err(FlightError::NonFinite { what: "state", context: format!("after a step of {dt_s} s") })
+            return Ok(next);
         }
+        // Whose failure: loads that are not finite at a finite state are the model's (an empty
+        // <piecewise/>, a coefficient of 10³⁰⁰), not the flight's.
+        let loads = self.loads(s, wind);
+        if !(loads.force_lbf.iter().chain(loads.moment_ft_lbf.iter()).all(|v| v.is_finite())) {
+            return Err(FlightError::ModelFailed {
+                model: self.aero.name.clone(),
+                why: format!("its loads at this state are not finite (force {:?} lbf, moment {:?} ft·lbf)", loads.force_lbf.as_slice(), loads.moment_ft_lbf.as_slice()),
+            });
+        }
+        Err(FlightError::NonFinite { what: "state", context: format!("after a step of {dt_s} s") })
     }
 
     fn span_ft(&self) -> f64 {
@@ -443,6 +451,21 @@ mod tests {
         assert_eq!(v.area_ft2, 4.0, "was: SWING set and ignored");
         assert!(matches!(v.set("SWING", 0.0), Err(DataVehicleError::OutOfRange { .. })));
         assert!(matches!(v.set("XMACH", 2.0), Err(DataVehicleError::NoSuchVariable { .. })));
+    }
+
+    /// Was (the seventh hostile session): a drag coefficient the model computes as NaN (an
+    /// empty `<piecewise/>`, 0/0) ended the run as the vehicle lost; it is the model's failure,
+    /// said as such.
+    #[test]
+    fn a_model_whose_loads_are_not_finite_fails_as_the_model_not_as_the_flight() {
+        let nan = "<variableDef name=\"CD\" varID=\"CD\" units=\"nd\"><calculation><math><apply><divide/><cn>0</cn><cn>0</cn></apply></math></calculation></variableDef>\n";
+        let aero = model(&(constant("SWING", "ft2", 2.0) + nan));
+        let v = DataVehicle::new(aero, &inertia(1.0, 0.0), crate::ellipsoid::ROUND, MeanWind::default()).unwrap();
+        let at = crate::ellipsoid::Geodetic { latitude_rad: 0.0, longitude_rad: 0.0, altitude_ft: 10_000.0 };
+        let start = crate::earth_frame::EarthStart { at, velocity_ned_fps: Vector3::new(500.0, 0.0, 0.0), roll_rad: 0.0, pitch_rad: 0.0, heading_rad: 0.0, rates_body_rad_s: Vector3::zeros() };
+        let s = start.state(&v.earth, v.mass.weight_lb);
+        let e = v.try_step(&s, &Controls::default(), &SurfaceFaults::default(), &Wind::CALM, 0.01).unwrap_err();
+        assert!(matches!(&e, FlightError::ModelFailed { model, .. } if model == "t"), "{e}");
     }
 
     #[test]

@@ -23,6 +23,10 @@ pub enum FlightError {
     /// A computed quantity came out non-finite (never returned as a number).
     #[error("non-finite {what}: {context}")]
     NonFinite { what: &'static str, context: String },
+
+    /// A vehicle given as data computed what no state makes: its failure, not the flight's.
+    #[error("the model {model:?} failed: {why}")]
+    ModelFailed { model: String, why: String },
 }
 
 /// Checks that a value is finite and inside `[min, max]`.

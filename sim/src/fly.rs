@@ -216,9 +216,16 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Res
         if last {
             break;
         }
-        if let Err(loss) = plant.advance(&tick, output.controls) {
-            end.loss = Some((tick.t_s + dt, loss));
-            break;
+        match plant.advance(&tick, output.controls) {
+            Ok(()) => {}
+            Err(crate::plant::Halt::Lost(loss)) => {
+                end.loss = Some((tick.t_s + dt, loss));
+                break;
+            }
+            Err(crate::plant::Halt::ModelFailed(why)) => {
+                end.stop(&Ending::new(RunExit::ProcessFailed, "plant", format!("at {:.3} s: {why}", tick.t_s)).into());
+                break;
+            }
         }
     }
     let outcome = match (&end.aborted, &end.loss) {

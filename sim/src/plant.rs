@@ -183,6 +183,14 @@ fn earth_sample(model: &dyn Vehicle, s: &State, t_s: f64, f: &FlightData) -> [f6
     ]
 }
 
+/// Why a step ended the run: the aircraft was lost (a flight's result), or the vehicle's model
+/// failed (a vehicle given as data computing what no state makes: the run's failure).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Halt {
+    Lost(Loss),
+    ModelFailed(String),
+}
+
 /// What the plant knows at a tick.
 pub struct Tick {
     pub tick: u64,
@@ -269,7 +277,7 @@ impl<'m> Plant<'m> {
 
     /// Applies the controller's answer to tick `at` (through the command faults) and integrates
     /// to the next tick; a step the model refuses ends the run as a loss.
-    pub fn advance(&mut self, at: &Tick, answer: Controls) -> Result<(), Loss> {
+    pub fn advance(&mut self, at: &Tick, answer: Controls) -> Result<(), Halt> {
         let (applied, status) = self.injector.command(at.t_s, answer);
         self.command_status = status;
         match self.model.try_step(&self.state, &applied, &self.injector.surfaces(at.t_s), &at.wind, self.dt_s) {
@@ -277,7 +285,8 @@ impl<'m> Plant<'m> {
                 self.state = next;
                 Ok(())
             }
-            Err(e) => Err(Loss::Plant { message: e.to_string() }),
+            Err(e @ flight::FlightError::ModelFailed { .. }) => Err(Halt::ModelFailed(e.to_string())),
+            Err(e) => Err(Halt::Lost(Loss::Plant { message: e.to_string() })),
         }
     }
 }

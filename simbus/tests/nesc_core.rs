@@ -120,3 +120,29 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     assert!(e.contains("flies 0.1 s") && e.contains("30.0 s"), "{e}");
     let _ = std::fs::remove_dir_all(&cases);
 }
+
+/// A model that computes NaN in flight fails the run as the plant's model (exit 4, `failed`),
+/// not as the aircraft lost (was: "lost at 0.01 s: plant: non-finite state").
+#[test]
+fn a_dave_ml_model_computing_nan_fails_the_run_as_the_model_not_as_a_lost_flight() {
+    let dir = std::env::temp_dir().join(format!("simbus-nan-model-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let doc = |body: &str| format!("<?xml version=\"1.0\"?>\n<DAVEfunc xmlns=\"http://daveml.org/2010/DAVEML\">\n<fileHeader name=\"nan\"/>\n{body}\n</DAVEfunc>\n");
+    let constant = |id: &str, units: &str, v: f64| format!("<variableDef name=\"{id}\" varID=\"{id}\" units=\"{units}\" initialValue=\"{v}\"/>\n");
+    let nan = "<variableDef name=\"CD\" varID=\"CD\" units=\"nd\"><calculation><math><apply><divide/><cn>0</cn><cn>0</cn></apply></math></calculation></variableDef>\n";
+    std::fs::write(dir.join("aero.dml"), doc(&(constant("SWING", "ft2", 2.0) + nan))).unwrap();
+    std::fs::write(dir.join("inertia.dml"), doc(&(constant("XMASS", "slug", 1.0) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 1.0) + &constant("XIZZ", "slugft2", 1.0))))
+        .unwrap();
+    let scenario = dir.join("nan.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"nan\"\nduration_s = 1.0\ndt_s = 0.01\n[aircraft.daveml]\naero = \"aero.dml\"\ninertia = \"inertia.dml\"\n[start]\nlatitude_deg = 0.0\nlongitude_deg = 0.0\naltitude_ft = 30000.0\nvelocity_ned_fps = [500.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
+    let p = sim::Prepared::load(&scenario).unwrap();
+    let s = simbus::in_process::fly_uncommanded(&p, &mut sim::sink::Discard, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+    let end = s.end.as_ref().expect("the run says who ended it");
+    assert_eq!((end.exit, end.process.as_str()), (simbus_shared::status::RunExit::ProcessFailed, "plant"), "{end:?}");
+    assert!(end.reason.contains("the model \"nan\" failed") && !s.diverged, "{s:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
