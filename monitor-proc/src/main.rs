@@ -168,6 +168,10 @@ fn sinks(cli: &Cli) -> Result<(Vec<Sink>, Claimed)> {
                         _ => anyhow!("--viewer save={}: {e}", p.display()),
                     })?;
                     claimed.0.push(p.clone());
+                } else {
+                    // Replaced by a new file, not written into: whatever else holds the old one
+                    // (a name planted after the check) keeps it.
+                    let _ = std::fs::remove_file(&p);
                 }
                 Sink::Save(p)
             }

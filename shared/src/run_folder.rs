@@ -250,6 +250,11 @@ pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool, i
             };
             return Err(format!("--viewer save={}: is {kind}; a recording is written to a regular file or a new one", file.display()));
         }
+        // A hard link is the same file under another name — another run's trajectory, this
+        // run's scenario — wherever that name is: replacing it would write there.
+        if std::os::unix::fs::MetadataExt::nlink(&m) > 1 {
+            return Err(format!("--viewer save={}: is a hard link (the file has other names, which a recording would write over); remove it or choose another file", file.display()));
+        }
     }
     let resolved = |p: &Path| std::path::absolute(p).ok().map(|a| a.components().collect::<PathBuf>());
     if let (Some(f), Some(o)) = (resolved(file), resolved(own)) {
@@ -390,6 +395,10 @@ mod tests {
         assert!(check_save_target(&fifo, &own, "r1", true, &[]).unwrap_err().contains("not a regular file"));
         std::os::unix::fs::symlink(d.join("x.rrd"), d.join("l.rrd")).unwrap();
         assert!(check_save_target(&d.join("l.rrd"), &own, "r1", true, &[]).unwrap_err().contains("symbolic link"));
+        // Was (the eighth hostile session): a hard link to another run's trajectory, or to the
+        // run's own scenario, written over with --replace-recording.
+        std::fs::hard_link(d.join("x.rrd"), d.join("h.rrd")).unwrap();
+        assert!(check_save_target(&d.join("h.rrd"), &own, "r1", true, &[]).unwrap_err().contains("hard link"));
         // Never into the run's own folder, asked or not.
         for f in ["trajectory.csv", "summary.json", "mine.rrd"] {
             let e = check_save_target(&own.join(f), &own, "r1", true, &[]).unwrap_err();
