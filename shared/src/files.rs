@@ -250,7 +250,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
             return Err(std::io::Error::new(std::io::ErrorKind::AlreadyExists, format!("{}: is {kind}, not a regular file: not replacing it", path.display())));
         }
     }
-    if tmp.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink()) {
+    // The temporary name is this write's own: a link of either kind planted there (a hard link
+    // shares another file) is removed, so that the write goes to a new file of its own.
+    if tmp.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink() || (m.is_file() && std::os::unix::fs::MetadataExt::nlink(&m) > 1)) {
         std::fs::remove_file(&tmp).map_err(|e| named(e, &tmp))?;
     }
     let mut file = open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), &tmp)?;
@@ -383,6 +385,15 @@ mod tests {
         write_atomic(&dir.join("status.json"), b"{}").unwrap();
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "mine");
         assert_eq!(std::fs::read_to_string(dir.join("status.json")).unwrap(), "{}");
+        // Was (the eighth session): hard links planted at both names made the plant refuse its
+        // summary and left the planted file as the folder's. The write goes through, to a new
+        // file; the file the links share is untouched.
+        std::fs::hard_link(&victim, dir.join("summary.json")).unwrap();
+        std::fs::hard_link(&victim, dir.join("summary.json.tmp")).unwrap();
+        write_atomic(&dir.join("summary.json"), b"{\"ticks\": 1}").unwrap();
+        assert_eq!(std::fs::read_to_string(dir.join("summary.json")).unwrap(), "{\"ticks\": 1}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "mine");
+        assert!(!dir.join("summary.json.tmp").exists());
         std::os::unix::fs::symlink(&victim, dir.join("plant.log")).unwrap();
         let e = open_no_follow(std::fs::OpenOptions::new().append(true), &dir.join("plant.log")).unwrap_err();
         assert!(e.to_string().contains("symbolic link") && e.to_string().contains("plant.log"), "{e}");
