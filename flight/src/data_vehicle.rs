@@ -259,29 +259,22 @@ enum Unit {
 }
 
 impl Unit {
-    fn spellings(self) -> &'static [&'static str] {
+    /// The name an error gives, and the spellings DAVE-ML files use for it.
+    fn spellings(self) -> (&'static str, &'static [&'static str]) {
         match self {
-            Unit::None => &["nd", "ND", ""],
-            Unit::Feet => &["ft"],
-            Unit::SquareFeet => &["ft2", "ft^2"],
-            Unit::FeetPerSecond => &["ft_s", "f_s", "ft/s", "fps"],
-            Unit::RadiansPerSecond => &["rad_s", "rad/s"],
-            Unit::Slug => &["slug"],
-            Unit::SlugSquareFeet => &["slugft2", "slug_ft2", "slug*ft2", "slug-ft2"],
+            Unit::None => ("nd (no dimension)", &["nd", "ND", ""]),
+            Unit::Feet => ("ft", &["ft"]),
+            Unit::SquareFeet => ("ft2", &["ft2", "ft^2"]),
+            Unit::FeetPerSecond => ("ft_s", &["ft_s", "f_s", "ft/s", "fps"]),
+            Unit::RadiansPerSecond => ("rad_s", &["rad_s", "rad/s"]),
+            Unit::Slug => ("slug", &["slug"]),
+            Unit::SlugSquareFeet => ("slugft2", &["slugft2", "slug_ft2", "slug*ft2", "slug-ft2"]),
         }
     }
 
     fn check(self, model: &str, v: &daveml::Variable) -> Result<(), DataVehicleError> {
-        let allowed = match self {
-            Unit::None => "nd (no dimension)",
-            Unit::Feet => "ft",
-            Unit::SquareFeet => "ft2",
-            Unit::FeetPerSecond => "ft_s",
-            Unit::RadiansPerSecond => "rad_s",
-            Unit::Slug => "slug",
-            Unit::SlugSquareFeet => "slugft2",
-        };
-        if self.spellings().contains(&v.units.as_str()) {
+        let (allowed, spellings) = self.spellings();
+        if spellings.contains(&v.units.as_str()) {
             Ok(())
         } else {
             Err(DataVehicleError::UnitsRead { model: model.into(), id: v.id.clone(), line: v.line, units: v.units.clone(), allowed })
@@ -345,7 +338,7 @@ impl Vehicle for DataVehicle {
     }
 
     fn altitude_ft(&self, s: &State) -> f64 {
-        self.earth.geodetic_of(&s.position_ft).map_or(f64::NAN, |a| a.altitude_ft)
+        crate::earth_frame::height_ft(&self.earth, s)
     }
 
     fn mean_airspeed_fps(&self, s: &State) -> f64 {
@@ -355,9 +348,7 @@ impl Vehicle for DataVehicle {
     /// The controls move nothing: the check cases' vehicles have no surfaces.
     fn try_step(&self, s: &State, _: &Controls, _: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
         check_range("dt_s", dt_s, 1e-6, 1.0, "s")?;
-        if self.earth.geodetic_of(&s.position_ft).is_err() {
-            return Err(FlightError::NonFinite { what: "geodetic position", context: format!("({:.1}, {:.1}, {:.1}) ft", s.position_ft.x, s.position_ft.y, s.position_ft.z) });
-        }
+        crate::earth_frame::check_over(&self.earth, s)?;
         let f = |x: &State| rigid_body_derivative(x, &self.mass, &self.loads(x, wind), &self.earth.gravitation_ecef(&x.position_ft));
         let next = rk4_step(s, dt_s, f);
         if next.is_finite() {

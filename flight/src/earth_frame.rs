@@ -25,6 +25,7 @@
 use crate::airdata::FlightData;
 use crate::atmosphere::Air;
 use crate::ellipsoid::{EarthModel, Geodetic, GeodeticError};
+use crate::error::FlightError;
 use crate::state::{body_from_ned_euler, euler_of, State};
 use crate::turbulence::Wind;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
@@ -121,6 +122,20 @@ pub fn flight_data(earth: &EarthModel, s: &State, rel: &AirRelative, air: Air) -
         climb_rate_fps,
         velocity_ned_fps: ground,
         air,
+    }
+}
+
+/// The height of `s` above `earth`, ft (NaN near the Earth's centre, where there is none).
+pub fn height_ft(earth: &EarthModel, s: &State) -> f64 {
+    earth.geodetic_of(&s.position_ft).map_or(f64::NAN, |a| a.altitude_ft)
+}
+
+/// What a step over `earth` needs first: a point over it (a state near the Earth's centre has
+/// none, and no step is taken from it).
+pub fn check_over(earth: &EarthModel, s: &State) -> Result<(), FlightError> {
+    match earth.geodetic_of(&s.position_ft) {
+        Ok(_) => Ok(()),
+        Err(_) => Err(FlightError::NonFinite { what: "geodetic position", context: format!("({:.1}, {:.1}, {:.1}) ft", s.position_ft.x, s.position_ft.y, s.position_ft.z) }),
     }
 }
 

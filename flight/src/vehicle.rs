@@ -56,7 +56,7 @@ impl Vehicle for crate::X15 {
     fn altitude_ft(&self, s: &State) -> f64 {
         match &self.config.earth {
             None => crate::earth::altitude_ft(&s.position_ft),
-            Some(e) => e.model.geodetic_of(&s.position_ft).map_or(f64::NAN, |a| a.altitude_ft),
+            Some(e) => crate::earth_frame::height_ft(&e.model, s),
         }
     }
 

@@ -62,9 +62,7 @@ impl X15 {
     /// [`X15::step_over`] for inputs from outside: refuses a non-finite control, wind or step,
     /// a state with no point over the Earth, and a step whose result is not finite.
     pub fn try_step_over(&self, earth: &EarthModel, s: &State, controls: &Controls, faults: &SurfaceFaults, gust: &Wind, dt: f64) -> Result<State, FlightError> {
-        if earth.geodetic_of(&s.position_ft).is_err() {
-            return Err(FlightError::NonFinite { what: "geodetic position", context: format!("({:.1}, {:.1}, {:.1}) ft", s.position_ft.x, s.position_ft.y, s.position_ft.z) });
-        }
+        crate::earth_frame::check_over(earth, s)?;
         checked_step(controls, gust, dt, || self.step_over(earth, s, controls, faults, gust, dt))
     }
 

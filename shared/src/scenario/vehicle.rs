@@ -149,14 +149,15 @@ impl Scenario {
         c.range("start.latitude_deg", s.latitude_deg, -89.0, 89.0, "deg (the X-15's start; its trim assumes a heading, which the poles have not)")?;
         c.range("start.longitude_deg", s.longitude_deg, -180.0, 180.0, "deg")?;
         c.range("start.heading_deg", s.heading_deg, -360.0, 360.0, "deg")?;
+        // Serde's defaults are zeros: a zero given is one not given.
         let trimmed = [
-            ("start.altitude_ft", s.altitude_ft.unwrap_or(0.0)),
-            ("start.velocity_ned_fps", s.velocity_ned_fps.iter().map(|v| v.abs()).sum()),
-            ("start.roll_deg", s.roll_deg),
-            ("start.pitch_deg", s.pitch_deg),
-            ("start.rates_dps", s.rates_dps.iter().map(|v| v.abs()).sum()),
+            ("start.altitude_ft", s.altitude_ft.is_some()),
+            ("start.velocity_ned_fps", s.velocity_ned_fps != [0.0; 3]),
+            ("start.roll_deg", s.roll_deg != 0.0),
+            ("start.pitch_deg", s.pitch_deg != 0.0),
+            ("start.rates_dps", s.rates_dps != [0.0; 3]),
         ];
-        if let Some((key, _)) = trimmed.iter().find(|(key, v)| *v != 0.0 || (*key == "start.altitude_ft" && s.altitude_ft.is_some())) {
+        if let Some((key, _)) = trimmed.iter().find(|(_, given)| *given) {
             return c.refuse(
                 key,
                 "given".into(),
