@@ -6,7 +6,7 @@
 //! recording that ends where its trajectory does (give or take that interval).
 
 use crate::detached::Detached;
-use crate::file_sink::{FileFailure, WatchedFile};
+use crate::file_sink::RecordingFile;
 use crate::signals::{events, timeline, Group, TelemetrySignal, SIGNALS};
 use anyhow::{anyhow, bail, Context, Result};
 use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender, TrySendError};
@@ -17,7 +17,7 @@ use rerun::external::re_sdk_types::blueprint::archetypes::{TimeAxis, ViewBluepri
 use rerun::external::re_sdk_types::blueprint::components::TimeRange;
 use rerun::external::re_sdk_types::datatypes::TimeRangeBoundary;
 use rerun::log::{Chunk, LogMsg, RowId};
-use rerun::sink::{FileSink, GrpcSink, LogSink};
+use rerun::sink::{GrpcSink, LogSink};
 use rerun::{Clear, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
 use simbus_shared::interface::Channel;
 use simbus_shared::trajectory::{ControlSample, PlantSample};
@@ -34,6 +34,9 @@ pub const FLUSH_EVERY: Duration = Duration::from_millis(100);
 pub const CHANNEL_ROWS: usize = 32_768;
 /// Longest the monitor waits at the end for its sinks to take the rest of the stream.
 pub const FINAL_FLUSH: Duration = Duration::from_secs(10);
+/// Longest the monitor waits at the end for its recording files to be written (the stream's
+/// backlog of a long record-mode run on a slow disk), from the start of the final flush.
+pub const FILE_WRITE_WAIT: Duration = Duration::from_secs(60);
 /// The Rerun viewer's own default gRPC port.
 pub const DEFAULT_PORT: u16 = 9876;
 
@@ -166,7 +169,7 @@ impl Recorder {
 /// recording id (the run id), so that the viewer merges a rejoined monitor's file with the
 /// first one's; the name is what the viewer lists it by.
 #[cfg_attr(not(feature = "web"), allow(unused_variables))]
-fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<dyn std::any::Any + Send>>, files: &mut Vec<FileFailure>) -> Result<RecordingStream> {
+fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<dyn std::any::Any + Send>>, files: &mut Vec<RecordingFile>) -> Result<RecordingStream> {
     if sinks.is_empty() {
         bail!("no Rerun sink (use --viewer none to log nothing)");
     }
@@ -177,10 +180,9 @@ fn open(run_id: &str, name: Option<&str>, sinks: &[Sink], servers: &mut Vec<Box<
     for s in ordered {
         match s {
             Sink::Save(path) => {
-                let sink = FileSink::new(path).with_context(|| format!("opening the recording {}", path.display()))?;
-                let (watched, failure) = WatchedFile::new(sink, path);
-                files.push(failure);
-                boxed.push(Box::new(watched));
+                let (file, sink) = RecordingFile::create(path).with_context(|| format!("opening the recording {}", path.display()))?;
+                files.push(file);
+                boxed.push(Box::new(sink));
             }
             Sink::Spawn => {
                 spawn_viewer(DEFAULT_PORT)?;
@@ -454,7 +456,7 @@ impl Batch {
     }
 }
 
-fn log_loop(rec: RecordingStream, rx: Receiver<Message>, files: &[FileFailure]) -> Result<Report> {
+fn log_loop(rec: RecordingStream, rx: Receiver<Message>, files: &[RecordingFile]) -> Result<Report> {
     let mut report = Report::default();
     let mut batch = Batch::new();
     let mut declared = Declared::default();
@@ -499,9 +501,16 @@ fn log_loop(rec: RecordingStream, rx: Receiver<Message>, files: &[FileFailure]) 
     }
     // Bounded: a live viewer closed mid-run must not hold the monitor (and the run) forever.
     // The file sinks are flushed either way.
+    let before: Vec<u64> = files.iter().map(RecordingFile::flushes).collect();
     let flushed = rec.flush_with_timeout(FINAL_FLUSH);
+    // A flush that timed out may be a live viewer's (the files are flushed first) or the
+    // stream's own backlog (the files not yet written): the files are waited for either way.
+    for (file, before) in files.iter().zip(before) {
+        file.await_flush_after(before, FILE_WRITE_WAIT);
+    }
     // A file that could not be written is the recording's failure, whatever a live viewer did.
-    if let Some(why) = files.iter().find_map(FileFailure::get) {
+    // Every file is finished (its footer written) before the monitor reports it whole.
+    if let Some(why) = files.iter().map(RecordingFile::finish).collect::<Vec<_>>().into_iter().flatten().next() {
         bail!("{why}: the recording is cut");
     }
     if let Err(e) = flushed {

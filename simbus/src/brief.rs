@@ -56,7 +56,10 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
     }
     if recording.is_file() {
         let mb = std::fs::metadata(&recording).map_or(0.0, |m| m.len() as f64 / 1e6);
-        line(&mut b, "", &format!("recording.rrd ({mb:.0} MB), to open with"));
+        // Whole only as its monitor reported it; a failed monitor's file is what it got to write.
+        let whole = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
+        let state = if whole { "" } else { ", not whole: see the outcome" };
+        line(&mut b, "", &format!("recording.rrd ({mb:.0} MB{state}), to open with"));
         line(&mut b, "open", &format!("rerun {}", recording.display()));
         line(&mut b, "", &format!("rerun --web-viewer {}   (in a browser)", recording.display()));
     }

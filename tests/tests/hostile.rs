@@ -586,6 +586,24 @@ fn a_recording_on_a_full_disk_fails_the_monitor_naming_the_file_and_the_disk() {
     assert!(!sm.completed && !sm.recording.as_ref().is_some_and(|r| r.live_viewer_cut), "{sm:?}");
 }
 
+/// Was: a run whose folder filled while the monitor wrote `recording.rrd` ended 5 ("no monitor
+/// wrote its report"), the monitor hung at its end on Rerun's file writer (stopped at the failed
+/// write, its flush never answered) and its log called the files whole.
+#[test]
+fn a_run_folder_that_fills_with_its_recording_fails_the_monitor_naming_the_file() {
+    let dir = scratch("full-folder-recording");
+    let s = scenario(&dir, "s", 160.0, "");
+    std::fs::write(&s, std::fs::read_to_string(&s).unwrap().replace("dt_s = 0.01", "dt_s = 0.025")).unwrap();
+    // 160 s at 40 Hz: ~7 MB of recording and ~4.4 MB of trajectory.
+    let disk = SmallDisk::mount(&dir, "12m");
+    let out = disk.join("run");
+    let (child, _) = launch(&s, &out, &["--controller-cmd", bin("pitch-hold").to_str().unwrap()]);
+    let o = wait_within(child, Duration::from_secs(60), "the run whose folder fills");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{e}");
+    assert!(e.contains("failed") && e.contains("No space left on device") && !e.contains("no monitor wrote its report"), "{e}");
+}
+
 /// Was: an in-process run that filled its disk exited 2 ("refused before anything flew") with
 /// no summary, its trajectory cut mid-row and the write's failure never said.
 #[test]
