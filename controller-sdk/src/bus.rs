@@ -177,15 +177,15 @@ impl Ports {
         if !o.takeover && o.tag.is_none() && m.others_named(bus::node::CONTROLLER) > 0 {
             bail!("run {} already has a live controller: not joining beside it (to replace it, take over: controller-proc run --takeover, or SIMBUS_TAKEOVER=1)", o.run_id);
         }
-        let info_pub = m.controller_info.publisher_builder().create().map_err(|e| anyhow!("controller info publisher: {e:?}"))?;
+        let info_pub = m.controller_info.publisher_builder().create().map_err(|e| anyhow!(bus::port_error("controller info publisher", e)))?;
         info_pub.send_copy(info).map_err(|e| anyhow!("controller info send: {e:?}"))?;
         // The echo's subscriber before the state's: the plant hands a newcomer both histories at
         // once, and the state (which wakes this process) must not come before the checkpoint.
-        let echo = m.plant_checkpoint.subscriber_builder().buffer_size(2).history_request(1).create().map_err(|e| anyhow!("checkpoint echo subscriber: {e:?}"))?;
-        let states = m.state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!("state subscriber: {e:?}"))?;
-        let state_listen = m.state_event.listener_builder().create().map_err(|e| anyhow!("state listener: {e:?}"))?;
-        let command_pub = m.command.publisher_builder().create().map_err(|e| anyhow!("command publisher: {e:?}"))?;
-        let command_notify = m.command_event.notifier_builder().create().map_err(|e| anyhow!("command notifier: {e:?}"))?;
+        let echo = m.plant_checkpoint.subscriber_builder().buffer_size(2).history_request(1).create().map_err(|e| anyhow!(bus::port_error("checkpoint echo subscriber", e)))?;
+        let states = m.state.subscriber_builder().buffer_size(4).create().map_err(|e| anyhow!(bus::port_error("state subscriber", e)))?;
+        let state_listen = m.state_event.listener_builder().create().map_err(|e| anyhow!(bus::port_error("state listener", e)))?;
+        let command_pub = m.command.publisher_builder().create().map_err(|e| anyhow!(bus::port_error("command publisher", e)))?;
+        let command_notify = m.command_event.notifier_builder().create().map_err(|e| anyhow!(bus::port_error("command notifier", e)))?;
         let checkpoint_pub = bus::checkpoint_publisher(&m.controller_checkpoint).map_err(|e| anyhow!(e))?;
         Ok(Self { m, echo, states, state_listen, command_pub, command_notify, checkpoint_pub, info_pub })
     }

@@ -428,7 +428,12 @@ impl<'w> BusLink<'w> {
 
     /// Nothing came for a poll period: is the controller there at all?
     fn check_alive(&mut self, i: &TickInput, w: &mut Silence) {
-        let alive = self.ports.bus.present(bus::node::CONTROLLER);
+        // The running controller's own node: an intruder beside it (a second controller of the
+        // launcher's own line, one started by hand) does not keep a dead controller alive.
+        let alive = match self.controller.succession.bound() {
+            Some(node) => self.ports.bus.node_alive(&node),
+            None => self.ports.bus.present(bus::node::CONTROLLER),
+        };
         if !alive && w.controller_alive {
             self.controller.seen_dead += 1;
             self.controller.events.push(ControllerEvent::ControllerDead { tick: i.tick, t_s: i.t_s });
@@ -468,6 +473,9 @@ impl<'w> BusLink<'w> {
             }
         }
         if waited > self.policy.max_wait_s {
+            if !w.controller_alive {
+                bail!("the controller is gone and no controller answered in its place for tick {} within {:.1} s", i.tick, self.policy.max_wait_s);
+            }
             bail!("no command for tick {} within {:.1} s", i.tick, self.policy.max_wait_s);
         }
         Ok(())

@@ -343,14 +343,23 @@ class _Ports:
         def service(name):
             return self.node.service_builder(iox2.ServiceName.new(name))
 
-        self.state = service("simbus/plant/state").publish_subscribe(wire.PlantState).history_size(1).subscriber_max_buffer_size(wire.STREAM_BUFFER).max_subscribers(wire.STREAM_SUBSCRIBERS).max_publishers(1).open_or_create()
-        self.command = service("simbus/controller/command").publish_subscribe(wire.ControlCommand).subscriber_max_buffer_size(wire.STREAM_BUFFER).max_subscribers(wire.STREAM_SUBSCRIBERS).max_publishers(2).open_or_create()
+        def sized(name, builder):
+            history, buffer, subscribers, publishers = wire.SIZINGS[name]
+            return builder.history_size(history).subscriber_max_buffer_size(buffer).max_subscribers(subscribers).max_publishers(publishers).open_or_create()
+
+        def pubsub(name, payload):
+            return sized(name, service(name).publish_subscribe(payload))
+
+        checkpoint = iox2.Slice[ctypes.c_uint8]
+        self.state = pubsub("simbus/plant/state", wire.PlantState)
+        self.command = pubsub("simbus/controller/command", wire.ControlCommand)
         self.state_event = service("simbus/plant/state").event().open_or_create()
         self.command_event = service("simbus/controller/command").event().open_or_create()
-        checkpoint = iox2.Slice[ctypes.c_uint8]
-        self.controller_checkpoint = service("simbus/controller/checkpoint").publish_subscribe(checkpoint).user_header(wire.CheckpointHeader).subscriber_max_buffer_size(8).max_subscribers(2).max_publishers(2).open_or_create()
-        self.plant_checkpoint = service("simbus/plant/checkpoint").publish_subscribe(checkpoint).user_header(wire.CheckpointHeader).history_size(1).subscriber_max_buffer_size(2).max_subscribers(3).max_publishers(1).open_or_create()
-        self.info = service("simbus/controller/info").publish_subscribe(wire.ControllerInfo).history_size(1).subscriber_max_buffer_size(4).max_subscribers(4).max_publishers(2).open_or_create()
+        name = "simbus/controller/checkpoint"
+        self.controller_checkpoint = sized(name, service(name).publish_subscribe(checkpoint).user_header(wire.CheckpointHeader))
+        name = "simbus/plant/checkpoint"
+        self.plant_checkpoint = sized(name, service(name).publish_subscribe(checkpoint).user_header(wire.CheckpointHeader))
+        self.info = pubsub("simbus/controller/info", wire.ControllerInfo)
 
     def _nodes(self):
         """(alive, id, name) of each node in the domain; name None when it cannot be read."""
@@ -397,6 +406,20 @@ def _wire_command(c: Command) -> "wire.WireCommand":
     return w
 
 
+def _port(what, create):
+    """Creates a port; one past a service's sizing is a run that has its most controllers at
+    once, said in words (as shared::bus::port_error says it)."""
+    try:
+        return create()
+    except Exception as e:  # noqa: BLE001 - iceoryx2's port errors have no common base
+        text = repr(e)
+        if "ExceedsMaxSupported" in text:
+            raise RuntimeError(
+                f"{what}: the run's bus already has the most processes of this kind it takes at once ({wire.CONTROLLERS_AT_ONCE} controllers and a monitor): this one is refused ({text})"
+            ) from e
+        raise
+
+
 class _Runner:
     def __init__(self, controller: Controller, o: Options):
         self.c, self.o = controller, o
@@ -407,16 +430,16 @@ class _Runner:
         self.run = wire.run_number(o.run_id)
         self.p = _Ports(o.run_id, o.takeover, o.tag is not None)
         p = self.p
-        self.info_pub = p.info.publisher_builder().create()
+        self.info_pub = _port("controller info publisher", lambda: p.info.publisher_builder().create())
         self.info_pub.send_copy(_info(self.run, self.tag, self.telemetry, o.tag or 0))
         # The echo's subscriber before the state's: the plant hands a newcomer both histories at
         # once, and the state (which wakes this process) must not come before the checkpoint.
-        self.echo = p.plant_checkpoint.subscriber_builder().buffer_size(2).history_request(1).create()
-        self.states = p.state.subscriber_builder().buffer_size(4).create()
-        self.listener = p.state_event.listener_builder().create()
-        self.command_pub = p.command.publisher_builder().create()
-        self.notifier = p.command_event.notifier_builder().create()
-        self.checkpoint_pub = p.controller_checkpoint.publisher_builder().initial_max_slice_len(wire.CHECKPOINT_BYTES).create()
+        self.echo = _port("checkpoint echo subscriber", lambda: p.plant_checkpoint.subscriber_builder().buffer_size(2).history_request(1).create())
+        self.states = _port("state subscriber", lambda: p.state.subscriber_builder().buffer_size(4).create())
+        self.listener = _port("state listener", lambda: p.state_event.listener_builder().create())
+        self.command_pub = _port("command publisher", lambda: p.command.publisher_builder().create())
+        self.notifier = _port("command notifier", lambda: p.command_event.notifier_builder().create())
+        self.checkpoint_pub = _port("checkpoint publisher", lambda: p.controller_checkpoint.publisher_builder().initial_max_slice_len(wire.CHECKPOINT_BYTES).create())
         self.waitset = iox2.WaitSetBuilder.new().signal_handling_mode(iox2.SignalHandlingMode.Disabled).create(iox2.ServiceType.Ipc)
         self.guard = self.waitset.attach_deadline(self.listener, POLL)
         self.last_echo = None  # (header, bytes)

@@ -11,10 +11,20 @@ MAX_TELEMETRY = 64
 MAX_NAME_BYTES = 31
 MAX_UNIT_BYTES = 15
 CHECKPOINT_BYTES = 16 * 1024
-# How the state and command streams are sized (shared::bus::STREAM_BUFFER, STREAM_SUBSCRIBERS):
-# iceoryx2 refuses an opener that asks for more than the service's maker gave it.
+# How every service of a run is sized (shared::bus::SIZINGS): iceoryx2 refuses an opener that
+# asks for more than the service's maker gave it. (service, history, buffer, subscribers,
+# publishers); checked against the fixture the Rust tests write.
 STREAM_BUFFER = 4096
 STREAM_SUBSCRIBERS = 4
+CONTROLLERS_AT_ONCE = STREAM_SUBSCRIBERS - 1
+SIZINGS = {
+    "simbus/plant/state": (1, STREAM_BUFFER, STREAM_SUBSCRIBERS, 1),
+    "simbus/controller/command": (0, STREAM_BUFFER, STREAM_SUBSCRIBERS, CONTROLLERS_AT_ONCE),
+    "simbus/monitor/progress": (1, 4, 8, 2),
+    "simbus/controller/checkpoint": (0, 8, 2, CONTROLLERS_AT_ONCE),
+    "simbus/plant/checkpoint": (1, 2, 1 + CONTROLLERS_AT_ONCE, 1),
+    "simbus/controller/info": (1, 4, 4, CONTROLLERS_AT_ONCE),
+}
 
 f64 = ctypes.c_double
 u32 = ctypes.c_uint32

@@ -29,10 +29,12 @@ class WireLayout(unittest.TestCase):
             for field, offset in rust["fields"].items():
                 self.assertEqual(getattr(t, field).offset, offset, f"{name}.{field}")
 
-    def test_the_streams_are_sized_as_the_rust_side_makes_them(self):
+    def test_every_service_is_sized_as_the_rust_side_makes_it(self):
         with open(LAYOUT) as f:
             doc = json.load(f)
-        self.assertEqual(doc["streams"], {"subscriber_max_buffer_size": wire.STREAM_BUFFER, "max_subscribers": wire.STREAM_SUBSCRIBERS})
+        self.assertEqual(doc["controllers_at_once"], wire.CONTROLLERS_AT_ONCE)
+        rust = {s["service"]: (s["history"], s["buffer"], s["subscribers"], s["publishers"]) for s in doc["services"]}
+        self.assertEqual(rust, wire.SIZINGS)
 
     def test_the_trajectorys_fixed_columns_are_the_rust_sides(self):
         with open(LAYOUT) as f:

@@ -370,6 +370,61 @@ pub mod service {
     pub const CONTROLLER_INFO: &str = "simbus/controller/info";
 }
 
+/// The most controller processes a run's bus takes at once: the running one, one taking over
+/// or restarted while its predecessor's node is still there, and an intruder (a controller
+/// started by hand, a second one of the launcher's own line), which the plant counts and
+/// ignores. With the monitor they are the state's [`STREAM_SUBSCRIBERS`]. One more is refused
+/// at its join, and says why ([`port_error`]).
+pub const CONTROLLERS_AT_ONCE: usize = STREAM_SUBSCRIBERS - 1;
+
+/// A port's creation error, in words: one past a service's sizing is a run that has its most
+/// controllers (or monitors) at once.
+pub fn port_error(port: &str, e: impl std::fmt::Debug) -> String {
+    let text = format!("{e:?}");
+    if text.contains("ExceedsMaxSupported") {
+        format!("{port}: the run's bus already has the most processes of this kind it takes at once ({CONTROLLERS_AT_ONCE} controllers and a monitor): this one is refused ({text})")
+    } else {
+        format!("{port}: {text}")
+    }
+}
+
+/// How a publish-subscribe service of a run is sized. iceoryx2 refuses a process that opens a
+/// service asking for more than its maker gave it, so every process of every language opens
+/// each service with the one sizing of [`SIZINGS`] (the Python SDK's copy is checked against
+/// the wire fixture, which the Rust tests write from this table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Sizing {
+    pub service: &'static str,
+    /// Samples kept for a subscriber that joins later.
+    pub history: usize,
+    /// Samples each subscriber's buffer holds.
+    pub buffer: usize,
+    pub subscribers: usize,
+    pub publishers: usize,
+}
+
+impl Sizing {
+    /// The sizing of `service` in [`SIZINGS`].
+    pub fn of(service: &str) -> &'static Sizing {
+        SIZINGS.iter().find(|s| s.service == service).unwrap_or_else(|| panic!("{service} is not a sized service of the run"))
+    }
+}
+
+/// Every publish-subscribe service of a run, with its sizing.
+pub const SIZINGS: [Sizing; 6] = [
+    // The plant's state: one publisher; the controllers and the monitor subscribe.
+    Sizing { service: service::STATE, history: 1, buffer: STREAM_BUFFER, subscribers: STREAM_SUBSCRIBERS, publishers: 1 },
+    Sizing { service: service::COMMAND, history: 0, buffer: STREAM_BUFFER, subscribers: STREAM_SUBSCRIBERS, publishers: CONTROLLERS_AT_ONCE },
+    // A monitor's progress; a rejoining monitor may be there before its predecessor is cleaned.
+    Sizing { service: service::PROGRESS, history: 1, buffer: 4, subscribers: 8, publishers: 2 },
+    // The controller's checkpoints to the plant alone, a few in flight.
+    Sizing { service: service::CONTROLLER_CHECKPOINT, history: 0, buffer: 8, subscribers: 2, publishers: CONTROLLERS_AT_ONCE },
+    // The plant's echo, with a history of one for whichever controller joins next.
+    Sizing { service: service::PLANT_CHECKPOINT, history: 1, buffer: 2, subscribers: 1 + CONTROLLERS_AT_ONCE, publishers: 1 },
+    // Each controller's declaration, kept by its own publisher (history 1) for later subscribers.
+    Sizing { service: service::CONTROLLER_INFO, history: 1, buffer: 4, subscribers: 4, publishers: CONTROLLERS_AT_ONCE },
+];
+
 /// Node names.
 pub mod node {
     pub const PLANT: &str = "simbus-plant";
@@ -400,7 +455,7 @@ pub type CheckpointSubscriber = iceoryx2::port::subscriber::Subscriber<Svc, [u8]
 
 /// A publisher of checkpoints of up to [`CHECKPOINT_BYTES`].
 pub fn checkpoint_publisher(service: &CheckpointService) -> Result<CheckpointPublisher, String> {
-    service.publisher_builder().initial_max_slice_len(CHECKPOINT_BYTES).create().map_err(|e| format!("checkpoint publisher: {e:?}"))
+    service.publisher_builder().initial_max_slice_len(CHECKPOINT_BYTES).create().map_err(|e| port_error("checkpoint publisher", e))
 }
 
 /// Sends a checkpoint: `bytes` (at most [`CHECKPOINT_BYTES`]) under `header`.
@@ -471,69 +526,24 @@ impl Membership {
             .map_err(|e| format!("creating node {node_name}: {e:?}"))?;
         restrict_permissions(run_id);
         let name = |s: &str| -> Result<ServiceName, String> { s.try_into().map_err(|e| format!("service name {s}: {e:?}")) };
-        let state = node
-            .service_builder(&name(service::STATE)?)
-            .publish_subscribe::<PlantState>()
-            .history_size(1)
-            .subscriber_max_buffer_size(STREAM_BUFFER)
-            .max_subscribers(STREAM_SUBSCRIBERS)
-            .max_publishers(1)
-            .open_or_create()
-            .map_err(|e| open_error("state", e))?;
-        let command = node
-            .service_builder(&name(service::COMMAND)?)
-            .publish_subscribe::<ControlCommand>()
-            .subscriber_max_buffer_size(STREAM_BUFFER)
-            .max_subscribers(STREAM_SUBSCRIBERS)
-            // The running controller and one taking over from it: a third is refused by
-            // iceoryx2 itself (a second beside a live one is refused at its join, and ignored
-            // by the plant should it answer anyway).
-            .max_publishers(2)
-            .open_or_create()
-            .map_err(|e| open_error("command", e))?;
+        // Every service opened with its one sizing (see [`SIZINGS`]).
+        macro_rules! sized {
+            ($builder:expr, $service:expr) => {{
+                let z = Sizing::of($service);
+                $builder.history_size(z.history).subscriber_max_buffer_size(z.buffer).max_subscribers(z.subscribers).max_publishers(z.publishers).open_or_create()
+            }};
+        }
+        let pubsub = |s: &str| -> Result<_, String> { Ok(node.service_builder(&name(s)?)) };
+        let state = sized!(pubsub(service::STATE)?.publish_subscribe::<PlantState>(), service::STATE).map_err(|e| open_error("state", e))?;
+        let command = sized!(pubsub(service::COMMAND)?.publish_subscribe::<ControlCommand>(), service::COMMAND).map_err(|e| open_error("command", e))?;
         let state_event = node.service_builder(&name(service::STATE)?).event().open_or_create().map_err(|e| open_error("state event", e))?;
         let command_event = node.service_builder(&name(service::COMMAND)?).event().open_or_create().map_err(|e| open_error("command event", e))?;
-        let progress = node
-            .service_builder(&name(service::PROGRESS)?)
-            .publish_subscribe::<MonitorProgress>()
-            .history_size(1)
-            .subscriber_max_buffer_size(4)
-            .max_publishers(2)
-            .open_or_create()
-            .map_err(|e| open_error("progress", e))?;
-        // Checkpoints: the controller's to the plant alone (a few in flight), and the plant's echo
-        // with a history of one for whichever controller joins next (the running one and one
-        // taking over).
-        let controller_checkpoint = node
-            .service_builder(&name(service::CONTROLLER_CHECKPOINT)?)
-            .publish_subscribe::<[u8]>()
-            .user_header::<CheckpointHeader>()
-            .subscriber_max_buffer_size(8)
-            .max_subscribers(2)
-            .max_publishers(2)
-            .open_or_create()
+        let progress = sized!(pubsub(service::PROGRESS)?.publish_subscribe::<MonitorProgress>(), service::PROGRESS).map_err(|e| open_error("progress", e))?;
+        let controller_checkpoint = sized!(pubsub(service::CONTROLLER_CHECKPOINT)?.publish_subscribe::<[u8]>().user_header::<CheckpointHeader>(), service::CONTROLLER_CHECKPOINT)
             .map_err(|e| open_error("controller checkpoint", e))?;
-        let plant_checkpoint = node
-            .service_builder(&name(service::PLANT_CHECKPOINT)?)
-            .publish_subscribe::<[u8]>()
-            .user_header::<CheckpointHeader>()
-            .history_size(1)
-            .subscriber_max_buffer_size(2)
-            .max_subscribers(3)
-            .max_publishers(1)
-            .open_or_create()
-            .map_err(|e| open_error("plant checkpoint", e))?;
-        // Declarations: each controller's publisher keeps its own (history 1) for whoever
-        // subscribes later; the running controller and one taking over may both be there.
-        let controller_info = node
-            .service_builder(&name(service::CONTROLLER_INFO)?)
-            .publish_subscribe::<ControllerInfo>()
-            .history_size(1)
-            .subscriber_max_buffer_size(4)
-            .max_subscribers(4)
-            .max_publishers(2)
-            .open_or_create()
-            .map_err(|e| open_error("controller info", e))?;
+        let plant_checkpoint =
+            sized!(pubsub(service::PLANT_CHECKPOINT)?.publish_subscribe::<[u8]>().user_header::<CheckpointHeader>(), service::PLANT_CHECKPOINT).map_err(|e| open_error("plant checkpoint", e))?;
+        let controller_info = sized!(pubsub(service::CONTROLLER_INFO)?.publish_subscribe::<ControllerInfo>(), service::CONTROLLER_INFO).map_err(|e| open_error("controller info", e))?;
         Ok(Self { cfg, node, state, command, state_event, command_event, progress, controller_checkpoint, plant_checkpoint, controller_info })
     }
 

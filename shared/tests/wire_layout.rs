@@ -89,10 +89,15 @@ fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
     layout!(m, "simbus::ControllerInfo", ControllerInfo, [header, layout, len, tag, name, names, units]);
     layout!(m, "simbus::CheckpointHeader", CheckpointHeader, [header]);
     // The trajectory's fixed columns too: the Python SDK refuses a telemetry name that is one.
-    // And how the two streams are sized: a peer that opens a service asking for more than its
-    // maker gave it is refused by iceoryx2.
-    let streams = serde_json::json!({ "subscriber_max_buffer_size": simbus_shared::bus::STREAM_BUFFER, "max_subscribers": simbus_shared::bus::STREAM_SUBSCRIBERS });
-    let doc = serde_json::json!({ "protocol": simbus_shared::wire::PROTOCOL_VERSION, "types": m, "trajectory_columns": simbus_shared::trajectory::FIXED_COLUMNS.to_vec(), "streams": streams });
+    // And every service's sizing: a peer that opens a service asking for more than its maker
+    // gave it is refused by iceoryx2.
+    let doc = serde_json::json!({
+        "protocol": simbus_shared::wire::PROTOCOL_VERSION,
+        "types": m,
+        "trajectory_columns": simbus_shared::trajectory::FIXED_COLUMNS.to_vec(),
+        "controllers_at_once": simbus_shared::bus::CONTROLLERS_AT_ONCE,
+        "services": simbus_shared::bus::SIZINGS,
+    });
     let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/wire_layout.json");
     if std::env::var_os("SIMBUS_WRITE_FIXTURES").is_some() {

@@ -294,7 +294,7 @@ fn a_controller_crash_restarts_warm_cold_or_not_as_the_fault_says() {
     let (_, summary, o) = launch("crash-none", &crash("none"), "[bus]\nmax_wait_s = 1.0\n");
     assert_eq!(o.status.code(), Some(3), "aborted");
     assert!(!summary.completed);
-    assert!(summary.aborted.as_deref().is_some_and(|a| a.contains("no command for tick 1500")), "{summary:?}");
+    assert!(summary.aborted.as_deref().is_some_and(|a| a.contains("the controller is gone") && a.contains("for tick 1500")), "{summary:?}");
     assert_eq!(summary.ticks, 1500);
 }
 

@@ -361,14 +361,60 @@ fn extreme_durations_and_inputs_that_are_not_regular_files_are_refused_at_once_b
     }
 }
 
+/// Was: with a second controller of the launcher's own line alive beside it (an intruder), the
+/// running controller killed was taken for alive and silent: the run waited and ended "no
+/// command", its death never counted.
+#[test]
+fn a_killed_controller_is_dead_to_the_plant_though_an_intruder_from_its_line_lives() {
+    let dir = scratch("killed-beside-intruder");
+    let s = scenario(&dir, "s", 60.0, "[bus]\nmax_wait_s = 1.0\n");
+    let pid_file = dir.join("first.pid");
+    let ph = bin("pitch-hold").display().to_string();
+    let line = format!("{ph} & echo $! > {}; sleep 0.5; {ph}; wait", pid_file.display());
+    let out = dir.join("run");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+    wait_for_rows(&out, 500);
+    let first: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+    assert!(Command::new("kill").args(["-KILL", &first.to_string()]).status().unwrap().success());
+    let o = wait_within(child, Duration::from_secs(30), "the run whose controller was killed");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::Aborted), "{e}");
+    let sm = summary_of(&out);
+    let bus = sm.bus.as_ref().expect("the bus account");
+    assert_eq!(bus.controller_deaths_seen, 1, "{bus:?}");
+    assert!(bus.intruder_commands > 0, "{bus:?}");
+    assert!(sm.aborted.as_deref().is_some_and(|a| a.contains("the controller is gone")), "{sm:?}");
+}
+
+/// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
+/// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
+/// running one, a restart or takeover, an intruder) and one past them is refused in words.
+#[test]
+fn three_controllers_of_one_line_fly_as_one_with_intruders_counted_and_a_fourth_is_refused_in_words() {
+    let dir = scratch("four-in-one-line");
+    let s = scenario(&dir, "s", 40.0, "");
+    let ph = bin("pitch-hold").display().to_string();
+    let out = dir.join("run");
+    // Paced, so that every controller has joined long before the end.
+    let o = run(&s, &out, &["--viewer", "none", "--pace", "20", "--controller-cmd", &format!("{ph} & {ph} & {ph} & {ph}; wait")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sm = summary_of(&out);
+    assert!(sm.completed && sm.controller.as_deref() == Some("pitch-hold"), "{sm:?}");
+    let bus = sm.bus.as_ref().expect("the bus account");
+    let seconds = bus.controller_events.iter().filter(|e| matches!(e, simbus_shared::summary::ControllerEvent::SecondController { .. })).count();
+    assert_eq!(seconds, 2, "{:?}", bus.controller_events);
+    let log = std::fs::read_to_string(out.join("controller.log")).unwrap();
+    assert_eq!(log.matches("the most processes of this kind it takes at once (3 controllers and a monitor)").count(), 1, "{log}");
+}
+
 // ---- 5. Clean-up for every controller; 6. --controller-cmd as a shell line --------------------
 
-/// The processes whose command line holds `marker`.
 /// The pid of the run's process of that program (found by its command line).
 fn pid_of(program: &str, run_id: &str) -> i32 {
     simbus_tests::processes().into_iter().find(|(_, c)| c.contains(program) && c.contains(run_id)).unwrap_or_else(|| panic!("no {program} of run {run_id}")).0
 }
 
+/// The processes whose command line holds `marker`.
 fn with_marker(marker: &str) -> Vec<i32> {
     simbus_tests::processes().into_iter().filter(|(_, cmd)| cmd.contains(marker)).map(|(pid, _)| pid).collect()
 }
