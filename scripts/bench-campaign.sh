@@ -13,12 +13,14 @@
 #   scripts/bench-campaign.sh --sweep      # the paired sweep and the case breakdown only
 #   scripts/bench-campaign.sh --loop       # the last table only
 #   scripts/bench-campaign.sh --slurm      # the Slurm table only
+#   scripts/bench-campaign.sh --plan       # planning a 96,000-case grid only (listed, then into a folder)
 # Each campaign row is a fresh campaign folder (nothing resumed), no Rerun recordings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/simbus-target}"
-loop_only=0; slurm_only=0; sweep_only=0
+loop_only=0; slurm_only=0; sweep_only=0; plan_only=0
 case "${1:-}" in
+    --plan) plan_only=1; shift ;;
     --loop) loop_only=1; shift ;;
     --sweep) sweep_only=1; shift ;;
     --slurm) slurm_only=1; shift ;;
@@ -90,6 +92,35 @@ slurm_table() {
     echo "(Slurm $(sinfo -V | awk '{print $2}') on this machine, one node of $(nproc) CPUs: SchedulerParameters=batch_sched_delay=0, Epilog=/bin/true)"
 }
 sweep=campaigns/paper-elevator-sweep.toml
+# Planning a grid near the largest a campaign takes: 3 controllers × 200 × 160 values.
+plan_table() {
+    python3 - "$work/big.toml" "$PWD/scenarios/paper-elevator-channel-loss.toml" <<'PY'
+import sys
+values = lambda n, a, b: "[" + ", ".join(repr(round(a + (b - a) * i / (n - 1), 6)) for i in range(n)) + "]"
+open(sys.argv[1], "w").write(f'''name = "big"
+base = "{sys.argv[2]}"
+controllers = ["nominal", "adaptive", "adaptive-only"]
+[[parameter]]
+name = "lambda_e"
+set = "fault[0].lambda[1]"
+values = {values(200, 0.1, 1.0)}
+[[parameter]]
+name = "fault_time_s"
+set = "fault[0].start_s"
+values = {values(160, 10.0, 60.0)}
+''')
+PY
+    local t0 t1 t2
+    t0=$(date +%s.%N)
+    "$bin/simbus" plan "$work/big.toml" > "$work/big.list"
+    t1=$(date +%s.%N)
+    "$bin/simbus" plan "$work/big.toml" --out "$work/big" > /dev/null
+    t2=$(date +%s.%N)
+    printf '%-46s %8s %10s\n' "simbus plan, a 96,000-case grid" "cases" "wall s"
+    printf '%-46s %8s %10.1f\n' "listed" "$(($(wc -l < "$work/big.list") - 1))" "$(awk -v a="$t0" -v b="$t1" 'BEGIN {print b - a}')"
+    printf '%-46s %8s %10.1f\n' "planned into a folder (scenarios, plan.json)" "$(ls "$work/big/plan" | wc -l)" "$(awk -v a="$t1" -v b="$t2" 'BEGIN {print b - a}')"
+}
+if [ "$plan_only" = 1 ]; then plan_table; exit 0; fi
 if [ "$loop_only" = 1 ]; then loop_table; exit 0; fi
 if [ "$slurm_only" = 1 ]; then slurm_table; exit 0; fi
 

@@ -65,8 +65,10 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
     for d in [&schedules, &scenarios] {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
     }
-    // Each aircraft's schedule and its file's text.
-    let mut designed: BTreeMap<String, (control::schedule::Schedule, String)> = BTreeMap::new();
+    // Each aircraft's schedule, its file's text and that text's hash (hashed once: a schedule
+    // is ~660 kB, and hashing it for each case was most of a large plan's time).
+    let mut designed: BTreeMap<String, (control::schedule::Schedule, String, String)> = BTreeMap::new();
+    let mut covered = std::collections::HashSet::new();
     let mut cases = Vec::with_capacity(campaign.cases.len());
     for (index, case) in campaign.cases.iter().enumerate() {
         if stop.load(Ordering::SeqCst) {
@@ -81,15 +83,21 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
         if !designed.contains_key(&name) {
             let d = design::design(&p)?;
             let text = d.to_text()?;
-            designed.insert(name.clone(), (d.schedule, text));
+            let sha256 = files::sha256_hex(text.as_bytes());
+            designed.insert(name.clone(), (d.schedule, text, sha256));
         }
-        design::check_coverage(&p, &designed[&name].0).with_context(|| format!("case {}", case.id))?;
-        let schedule_sha256 = files::sha256_hex(designed[&name].1.as_bytes());
+        let (schedule, _, sha256) = &designed[&name];
+        // Coverage is the command's and the schedule's alone: checked once for each pair (a
+        // sweep's cases share both; Debug's floats are exact).
+        if covered.insert(format!("{name}\n{:?}\n{:?}", p.scenario.command, p.scenario.duration_s)) {
+            design::check_coverage(&p, schedule).with_context(|| format!("case {}", case.id))?;
+        }
+        let schedule_sha256 = sha256.clone();
         cases.push(planned(index, case, name, schedule_sha256));
     }
     // Nothing is written until every case is planned: a refused or stopped re-plan leaves the
     // folder's plan, its schedules and their hashes as they were.
-    for (name, (_, text)) in &designed {
+    for (name, (_, text, _)) in &designed {
         files::write_atomic(&schedules.join(name), text.as_bytes()).with_context(|| format!("writing {}", schedules.join(name).display()))?;
     }
     for (case, planned) in campaign.cases.iter().zip(&cases) {

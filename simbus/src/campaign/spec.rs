@@ -56,10 +56,11 @@ impl Value {
     }
 
     /// As a CSV cell and in case names: numbers in their shortest exact form, with an exponent
-    /// when that is shorter (1e308 is not 309 digits, which no case name could hold).
+    /// when that is shorter (1e308 is not 309 digits, which no case name could hold); −0 is 0
+    /// (the scenario it sets is 0's, so it names 0's case).
     pub fn cell(&self) -> String {
         match self {
-            Value::Number(v) => simbus_shared::args::shortest(*v),
+            Value::Number(v) => simbus_shared::args::shortest(*v + 0.0),
             Value::Text(t) => t.clone(),
         }
     }
@@ -225,7 +226,10 @@ impl Campaign {
         if combos.len() * file.controllers.len() > MAX_CASES {
             return Err(invalid(format!("{} cases: at most {MAX_CASES}", combos.len() * file.controllers.len())));
         }
-        let mut cases = Vec::with_capacity(combos.len() * file.controllers.len());
+        let mut cases: Vec<Case> = Vec::with_capacity(combos.len() * file.controllers.len());
+        // Each id's case, for the check that no two parameter sets name one case (a search of
+        // the list made a 100,000-case plan take minutes).
+        let mut named: std::collections::HashMap<String, usize> = std::collections::HashMap::with_capacity(cases.capacity());
         for (n, values) in combos.iter().enumerate() {
             let mut table = base.clone();
             for (p, v) in file.parameters.iter().zip(values) {
@@ -247,10 +251,11 @@ impl Campaign {
             for &controller in &file.controllers {
                 let id = sanitize(&format!("{}__{id_values}", controller.name()));
                 files::check_name("a case's id", &id).map_err(|e| invalid(format!("{e}: name the parameters more briefly")))?;
-                if let Some(other) = cases.iter().find(|c: &&Case| c.id == id) {
+                if let Some(&other) = named.get(&id) {
                     let show = |v: &[Value]| v.iter().map(Value::cell).collect::<Vec<_>>().join(", ");
-                    return Err(invalid(format!("the parameter sets ({}) and ({}) name the same case {id}: give each value once", show(&other.values), show(values))));
+                    return Err(invalid(format!("the parameter sets ({}) and ({}) name the same case {id}: give each value once", show(&cases[other].values), show(values))));
                 }
+                named.insert(id.clone(), cases.len());
                 cases.push(Case { id, controller, values: values.clone(), scenario_text: scenario_text.clone() });
             }
         }
@@ -428,6 +433,9 @@ mod tests {
     fn values_that_name_the_same_case_and_empty_integer_ranges_are_refused() {
         let e = Campaign::load(&write(&dir("dup"), &GRID.replace("[1.0, 0.5, 0.25]", "[0.5, 0.50]"))).unwrap_err().to_string();
         assert!(e.contains("name the same case"), "{e}");
+        // −0 sets the scenario 0 does.
+        let e = Campaign::load(&write(&dir("dup-zero"), &GRID.replace("[10.0, 20.0]", "[0.0, -0.0]"))).unwrap_err().to_string();
+        assert!(e.contains("name the same case") && e.contains(", 0) and (1, 0)"), "{e}");
         let text = "name = \"s\"\nbase = \"base.toml\"\ncontrollers = [\"nominal\"]\n[sample]\ncases = 2\nseed = 3\n\
             [[parameter]]\nname = \"t\"\nset = \"fault[0].start_s\"\nmin = 2.5\nmax = 2.9\ninteger = true\n";
         let e = Campaign::load(&write(&dir("int"), text)).unwrap_err().to_string();
