@@ -673,6 +673,31 @@ fn a_full_disk_under_an_in_process_run_ends_it_as_a_failure_with_its_summary() {
     assert!(!sm.completed);
 }
 
+/// Was: an in-process campaign whose disk filled tried every later case (a failure line each),
+/// then exited 2 ("refused before anything flew") and left `campaign.csv.tmp` behind.
+#[test]
+fn a_campaign_whose_disk_fills_stops_at_the_first_case_it_cannot_record_and_keeps_the_finished() {
+    let dir = scratch("full-campaign");
+    let disk = SmallDisk::mount(&dir, "12m");
+    let base = scenario(&disk.0, "base", 40.0, "");
+    let campaign = disk.join("c.toml");
+    std::fs::write(
+        &campaign,
+        format!("name = \"c\"\nbase = \"{}\"\ncontrollers = [\"adaptive\"]\n[[parameter]]\nname = \"t\"\nset = \"fault[0].start_s\"\nvalues = [10.0, 12.0, 14.0, 16.0, 18.0, 20.0]\n", base.display()),
+    )
+    .unwrap();
+    // Each case's trajectory is ~5.6 MB: the first fits, the second fills the disk.
+    let out = disk.join("out");
+    let o = simbus(["campaign"], &root()).arg(&campaign).args(["--mode", "in-process", "--jobs", "1", "--out"]).arg(&out).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{e}");
+    assert!(e.contains("the campaign stopped") && e.contains("No space left on device"), "{e}");
+    assert_eq!(e.matches(" failed: ").count(), 1, "one case failed, and the campaign stopped at it: {e}");
+    assert!(!out.join("campaign.csv.tmp").exists());
+    let finished = std::fs::read_dir(out.join("cases")).unwrap().flatten().filter(|c| c.path().join("case.json").is_file()).count();
+    assert!(finished >= 1, "{e}");
+}
+
 extern "C" {
     #[link_name = "geteuid"]
     fn libc_geteuid() -> u32;

@@ -219,7 +219,7 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, index: usize, host: &Host, schedules
         Err(e) => {
             let log = folder.join("launcher.log");
             let failure = CaseFailure { case: case.id.clone(), index, error: format!("{e:#}"), log: log.exists().then(|| log.display().to_string()) };
-            files::write_json(&folder.join(CaseFailure::FILE), &failure).with_context(|| format!("case {} failed ({}), and its {} could not be written", case.id, failure.error, CaseFailure::FILE))?;
+            files::write_json(&folder.join(CaseFailure::FILE), &failure).with_context(|| format!("{}; and its {} could not be written", failure.error, CaseFailure::FILE))?;
             Ok(CaseEnd::Failed(failure))
         }
     }

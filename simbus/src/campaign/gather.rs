@@ -45,6 +45,17 @@ pub const SUMMARY_COLUMNS: &[(&str, Cell)] = &[
 /// Writes `campaign.csv` and `campaign.json` of the plan in `dir`. `last_run` is the engine run
 /// that just ended; without one (a gathering on its own) the previous `campaign.json`'s is kept.
 pub fn gather(dir: &Path, plan: &CampaignPlan, last_run: Option<EngineRun>) -> Result<CampaignMeta> {
+    let written = write(dir, plan, last_run);
+    // A table that could not be written (a full disk) leaves no half of itself; every case's own
+    // record stays, so the gathering is done again once there is room.
+    let _ = std::fs::remove_file(dir.join("campaign.csv.tmp"));
+    written.map_err(|e| {
+        let why = format!("{e:#}: the cases' records are kept under cases/; gather them once there is room: simbus gather {}", dir.display());
+        sim::fly::Ending::new(simbus_shared::status::RunExit::ProcessFailed, "launcher", why).into()
+    })
+}
+
+fn write(dir: &Path, plan: &CampaignPlan, last_run: Option<EngineRun>) -> Result<CampaignMeta> {
     let path = dir.join("campaign.csv");
     let tmp = simbus_shared::files::inside(dir, &["campaign.csv.tmp"]).map_err(anyhow::Error::msg)?;
     let _ = std::fs::remove_file(&tmp);

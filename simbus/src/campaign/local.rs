@@ -14,15 +14,18 @@ use std::sync::Mutex;
 pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, host: Host, stop: &AtomicBool) -> Result<Flown> {
     let bar = progress::bar(plan, plan.cases.len() - todo.len());
     let queue = Mutex::new(todo.iter().copied());
+    // A case whose end could not be recorded (the campaign's folder unwritable: a full disk)
+    // halts the campaign: every later case would fail the same way, and say so a line each.
+    let halted: Mutex<Option<String>> = Mutex::new(None);
     let flown = Flown::default();
     let schedules = Schedules::default();
     std::thread::scope(|scope| {
         // No more workers than cases: each is a thread that would only find the queue empty.
         for job in 0..jobs.clamp(1, todo.len().max(1)) {
-            let (queue, flown, bar, schedules, host) = (&queue, &flown, &bar, &schedules, host.on_core(job));
+            let (queue, flown, bar, schedules, host, halted) = (&queue, &flown, &bar, &schedules, host.on_core(job), &halted);
             scope.spawn(move || {
                 loop {
-                    if stop.load(Ordering::SeqCst) {
+                    if stop.load(Ordering::SeqCst) || halted.lock().unwrap().is_some() {
                         break;
                     }
                     let Some(index) = queue.lock().unwrap().next() else { break };
@@ -48,6 +51,7 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, host: H
                         Err(e) => {
                             bar.case_failed(id, &format!("{e:#}"));
                             flown.failed();
+                            halted.lock().unwrap().get_or_insert(format!("case {id}: {e:#}"));
                         }
                     }
                 }
@@ -55,5 +59,6 @@ pub fn fly(dir: &Path, plan: &CampaignPlan, todo: &[usize], jobs: usize, host: H
         }
     });
     bar.end(stop.load(Ordering::SeqCst));
+    flown.halted(halted.into_inner().unwrap());
     Ok(flown)
 }

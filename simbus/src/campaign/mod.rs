@@ -74,9 +74,22 @@ pub struct Flown {
     done: AtomicUsize,
     failed: AtomicUsize,
     elsewhere: AtomicUsize,
+    /// Why the engine stopped flying before its cases were done, the campaign's own folder
+    /// unwritable (a case's end could not be recorded).
+    halt: std::sync::Mutex<Option<String>>,
 }
 
 impl Flown {
+    pub fn halted(&self, why: Option<String>) {
+        if let Some(why) = why {
+            self.halt.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert(why);
+        }
+    }
+
+    pub fn halt(&self) -> Option<String> {
+        self.halt.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
     pub fn done(&self, n: usize) {
         self.done.fetch_add(n, Ordering::SeqCst);
     }
@@ -197,7 +210,13 @@ pub fn run(c: &Campaign, opt: &Options, stop: &AtomicBool) -> Result<Done> {
         slurm_jobs,
     };
     // A run that flew nothing leaves the last engine run's record as it was.
-    let meta = gather::gather(&dir, &plan, (!todo.is_empty()).then_some(run))?;
+    let gathered = gather::gather(&dir, &plan, (!todo.is_empty()).then_some(run));
+    if let Some(why) = flown.halt() {
+        let kept = gathered.as_ref().map_or_else(|_| "the finished cases' records are kept under cases/".to_owned(), |m| format!("{} of {} cases finished, kept", m.finished, m.cases));
+        let why = format!("the campaign stopped: {why}; {kept}; run it again once the folder is writable to fly the rest");
+        return Err(sim::fly::Ending::new(simbus_shared::status::RunExit::ProcessFailed, "launcher", why).into());
+    }
+    let meta = gathered?;
     Ok(Done { meta, flew: !todo.is_empty() })
 }
 
