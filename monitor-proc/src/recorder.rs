@@ -21,6 +21,7 @@ use rerun::sink::{GrpcSink, LogSink};
 use rerun::{Clear, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines, StoreKind, TextLog, TimeColumn, TimePoint, Timeline};
 use simbus_shared::interface::Channel;
 use simbus_shared::trajectory::{ControlSample, PlantSample};
+use simbus_shared::viewer::listening;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::thread::JoinHandle;
@@ -228,7 +229,7 @@ pub fn preflight(sinks: &[Sink]) -> Result<()> {
             }
             Sink::Connect(url) => check_listening(url)?,
             #[cfg(feature = "web")]
-            Sink::Web(port) => WebViewer::check_free(*port, &format!("--viewer web={port}"))?,
+            Sink::Web(port) => simbus_shared::viewer::check_web_ports_free(*port, &format!("--viewer web={port}")).map_err(anyhow::Error::msg)?,
             _ => {}
         }
     }
@@ -252,12 +253,6 @@ fn spawn_viewer(port: u16) -> Result<()> {
         std::thread::sleep(Duration::from_millis(50));
     }
     Ok(())
-}
-
-/// Whether something accepts connections at `host` (`ip:port`).
-pub fn listening(host: &str) -> bool {
-    use std::net::ToSocketAddrs;
-    host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, Duration::from_millis(300)).is_ok())
 }
 
 /// Whether what listens at `host` speaks HTTP/2, as a Rerun viewer's gRPC server does: sent the

@@ -6,8 +6,7 @@
 //! browser that opens late (past it, the oldest goes) and only queues, so no browser, slow or
 //! absent, holds a sender back.
 
-use crate::recorder::listening;
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, Result};
 use simbus_shared::viewer;
 
 /// How much of the stream the proxy keeps for a browser that connects late: all of a 160 s
@@ -23,17 +22,6 @@ pub struct WebViewer {
 }
 
 impl WebViewer {
-    /// Refuses a `port` (or its stream's, the next) that something already listens on; `what`
-    /// names the option in the message (`--viewer web=9090`, `--port 9090`).
-    pub fn check_free(port: u16, what: &str) -> Result<()> {
-        for p in [port, port + 1] {
-            if listening(&format!("127.0.0.1:{p}")) {
-                bail!("{what}: port {p} is taken (the web viewer uses {port} and its stream {}); choose another port", port + 1);
-            }
-        }
-        Ok(())
-    }
-
     /// Serves the viewer on `port` and its stream on `port + 1`, keeping `history_bytes`.
     pub fn serve(port: u16, history_bytes: u64, what: &str) -> Result<Self> {
         let options = rerun::ServerOptions { memory_limit: rerun::MemoryLimit::from_bytes(history_bytes), ..Default::default() };

@@ -11,6 +11,8 @@ use std::path::Path;
 pub struct Trajectory {
     columns: BTreeMap<String, Vec<f64>>,
     rows: usize,
+    /// The file read, for the errors of what it lacks.
+    path: std::path::PathBuf,
 }
 
 impl Trajectory {
@@ -18,7 +20,7 @@ impl Trajectory {
         let path = dir.join("trajectory.csv");
         let text = simbus_shared::files::read_input_text(&path, "trajectory", u64::MAX)?;
         let mut lines = text.lines();
-        let header: Vec<String> = lines.next().context("empty trajectory")?.split(',').map(str::to_string).collect();
+        let header: Vec<String> = lines.next().with_context(|| format!("{}: empty", path.display()))?.split(',').map(str::to_string).collect();
         let mut columns: BTreeMap<String, Vec<f64>> = header.iter().map(|h| (h.clone(), Vec::new())).collect();
         let mut rows = 0;
         for (n, line) in lines.enumerate() {
@@ -35,7 +37,7 @@ impl Trajectory {
         if rows == 0 {
             bail!("{}: a header and no rows (nothing was recorded)", path.display());
         }
-        Ok(Self { columns, rows })
+        Ok(Self { columns, rows, path })
     }
 
     /// Rows (ticks recorded), at least one.
@@ -44,7 +46,7 @@ impl Trajectory {
     }
 
     pub fn col(&self, name: &str) -> Result<&[f64]> {
-        self.columns.get(name).map(Vec::as_slice).with_context(|| format!("no column {name} in trajectory.csv"))
+        self.columns.get(name).map(Vec::as_slice).with_context(|| format!("{}: no column {name}", self.path.display()))
     }
 
     /// A column as a plotted line, decimated to ≤ 4,000 points (the figure is 1,100 px wide).
@@ -133,4 +135,21 @@ pub fn rms(v: &[f64]) -> f64 {
 
 pub fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_column_the_run_did_not_record_is_named_with_the_runs_file() {
+        let dir = std::env::temp_dir().join(format!("simbus-report-trajectory-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("trajectory.csv"), "t_s,alpha_deg\n0,1.5\n0.01,1.6\n").unwrap();
+        let t = Trajectory::read(&dir).unwrap();
+        assert_eq!(t.col("alpha_deg").unwrap(), [1.5, 1.6]);
+        let e = t.col("theta_norm").unwrap_err().to_string();
+        assert!(e.contains(&dir.join("trajectory.csv").display().to_string()) && e.contains("no column theta_norm"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

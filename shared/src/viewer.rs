@@ -65,6 +65,26 @@ pub fn parse_sinks(values: &[String]) -> Result<Vec<SinkSpec>, String> {
     Ok(unique)
 }
 
+/// Whether something accepts connections at `host` (`127.0.0.1:9876`), looked at for 300 ms.
+pub fn listening(host: &str) -> bool {
+    use std::net::ToSocketAddrs;
+    host.to_socket_addrs().ok().into_iter().flatten().any(|a| std::net::TcpStream::connect_timeout(&a, std::time::Duration::from_millis(300)).is_ok())
+}
+
+/// Refuses a web viewer's `port` (or its stream's, the next) that something already listens
+/// on; `what` names the option in the message (`--viewer web=9090`, `--port 9090`).
+pub fn check_web_ports_free(port: u16, what: &str) -> Result<(), String> {
+    if port == u16::MAX {
+        return Err(format!("{what}: the web viewer uses {port} and the next port, and there is none after {port}; choose another port"));
+    }
+    for p in [port, port + 1] {
+        if listening(&format!("127.0.0.1:{p}")) {
+            return Err(format!("{what}: port {p} is taken (the web viewer uses {port} and its stream {}); choose another port", port + 1));
+        }
+    }
+    Ok(())
+}
+
 /// The address of a Rerun gRPC proxy (a viewer's, or the web sink's stream) on this machine.
 pub fn local_url(port: u16) -> String {
     format!("rerun+http://127.0.0.1:{port}/proxy")

@@ -1293,6 +1293,11 @@ fn a_live_viewer_that_stops_answering_mid_run_is_said_at_the_end_and_in_the_summ
     // The recording file holds every row whatever the viewer did.
     let check = Command::new(bin_dir().join("simbus-rrd")).arg("check").arg(&out).output().unwrap();
     assert!(check.status.success(), "{}{}", String::from_utf8_lossy(&check.stdout), String::from_utf8_lossy(&check.stderr));
+    // Was: a recording id the files do not hold was compared as an empty recording, "DIFFERENT".
+    let check = Command::new(bin_dir().join("simbus-rrd")).args(["check", "--recording", "r000000000000"]).arg(&out).output().unwrap();
+    let e = String::from_utf8_lossy(&check.stderr);
+    assert_eq!(check.status.code(), Some(2), "{e}");
+    assert!(e.contains("--recording r000000000000: no such recording") && e.contains("recording.rrd"), "{e}");
 }
 
 /// Findings of the fifth hostile session, each failing on the main before its fix.

@@ -235,6 +235,10 @@ fn a_campaign_viewer_where_it_cannot_serve_is_refused_saying_what_to_do() {
     assert!(refused(&["--viewer", "spawn"]).contains("a campaign serves only web[=PORT]"));
     assert!(refused(&["--viewer", "web=80"]).contains("a port from 1024 to 65534"));
     assert!(refused(&["--pace", "1", "--engine", "slurm"]).contains("--pace is for --engine local"));
+    // Was: a taken port was found only once the campaign had planned (minutes, for a large one).
+    let port = free_port_pair();
+    let _taken = std::net::TcpListener::bind(("127.0.0.1", port + 1)).unwrap();
+    assert!(refused(&["--viewer", &format!("web={port}")]).contains(&format!("--viewer web={port}: port {} is taken", port + 1)));
     // Refused before anything was planned.
     assert!(!dir.join("out").join("plan.json").exists());
 }

@@ -59,6 +59,12 @@ fn run(cli: Cli) -> Result<bool> {
             let files = if files.is_empty() { Recording::files_in(&run_dir)? } else { files };
             let own = own_recording(&run_dir)?;
             let rec = Recording::read(&files, recording.as_deref().or(own.as_deref()))?;
+            if let Some(id) = &recording {
+                if !rec.recording_ids.contains(id) {
+                    let there = if rec.recording_ids.is_empty() { "none".to_owned() } else { rec.recording_ids.iter().cloned().collect::<Vec<_>>().join(", ") };
+                    anyhow::bail!("--recording {id}: no such recording in {} (there: {there})", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+                }
+            }
             if recording.is_none() && own.is_none() && rec.recording_ids.len() > 1 {
                 anyhow::bail!("{}: {} recordings ({}); name one with --recording ID", files[0].display(), rec.recording_ids.len(), rec.recording_ids.iter().cloned().collect::<Vec<_>>().join(", "));
             }

@@ -49,7 +49,7 @@ fn main() -> std::process::ExitCode {
 
 fn serve(cli: &Cli) -> Result<()> {
     let what = format!("--port {}", cli.port);
-    WebViewer::check_free(cli.port, &what)?;
+    simbus_shared::viewer::check_web_ports_free(cli.port, &what).map_err(anyhow::Error::msg)?;
     let _web = WebViewer::serve(cli.port, cli.history_mb * 1024 * 1024, &what)?;
     simbus_shared::say!("simbus-web: web viewer at {} (the stream for monitors: {})", viewer::web_url(cli.port), viewer::web_stream_url(cli.port));
     ProcessStatus::Ready.write(cli.status.as_deref())?;

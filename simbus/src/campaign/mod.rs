@@ -54,8 +54,10 @@ pub struct Options {
 impl Options {
     /// Refuses what the engine or the mode cannot honour, before anything is planned.
     fn check(&self) -> Result<()> {
-        if self.web_port.is_some() {
+        if let Some(port) = self.web_port {
             viewer::check_possible(self.flight.mode, self.engine.engine())?;
+            // Before the planning, which may take minutes: a taken port is known now.
+            simbus_shared::viewer::check_web_ports_free(port, &format!("--viewer web={port}")).map_err(anyhow::Error::msg)?;
         }
         if self.pace.is_some() && self.engine.engine() == Engine::Slurm {
             return Err(anyhow!("--pace is for --engine local (a Slurm task flies its case unpaced)"));
