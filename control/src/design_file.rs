@@ -217,6 +217,32 @@ impl DesignFile {
         if d.schedule.points.len() != cells {
             bail!("{}: schedule.points has {} entries for a grid of {} × {} = {cells} operating points", path.display(), d.schedule.points.len(), g.velocities_fps.len(), g.altitudes_ft.len());
         }
+        // `points` is the design's record, `schedule` what flies: one edited without the other
+        // would report gains that are not flown.
+        let kept: Vec<_> = d.schedule.kept().collect();
+        if kept.len() != d.points.len() {
+            bail!(
+                "{}: points has {} entries and schedule.points {} kept operating points: the file was edited in one place (the schedule flown is `schedule`); edit both, or design again",
+                path.display(),
+                d.points.len(),
+                kept.len()
+            );
+        }
+        for (i, (record, flown)) in d.points.iter().zip(&kept).enumerate() {
+            for (field, ours, theirs) in [("velocity_fps", record.velocity_fps, flown.velocity_fps), ("altitude_ft", record.altitude_ft, flown.altitude_ft)] {
+                if ours != theirs {
+                    bail!("{}: points[{i}].{field} = {ours}, but the schedule's kept point {i} is at {theirs}: the file was edited in one place; edit both, or design again", path.display());
+                }
+            }
+            if record.k != rows(&flown.k) {
+                bail!(
+                    "{}: points[{i}].k (V {} ft/s, h {} ft) differs from the gains the schedule flies there (schedule.points): the file was edited in one place; edit both, or design again",
+                    path.display(),
+                    record.velocity_fps,
+                    record.altitude_ft
+                );
+            }
+        }
         Ok(d)
     }
 

@@ -35,5 +35,11 @@ fn design_writes_the_table_with_every_design_input() {
     let model = sim::plant::model(15_560.0, LimitSet::Paper).unwrap();
     let fresh = control::schedule::Schedule::design(&model, control::schedule::Grid::default(), control::schedule::Weights::default());
     assert_eq!(serde_json::to_string(&written.schedule).unwrap(), serde_json::to_string(&fresh).unwrap());
+    // Was: the record's gains edited without the schedule's were read, and reported gains that
+    // did not fly.
+    let mut edited: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    edited["points"][3]["k"][0][0] = serde_json::json!(1e300);
+    let e = DesignFile::parse(&edited.to_string(), &out).unwrap_err().to_string();
+    assert!(e.contains(&out.display().to_string()) && e.contains("points[3].k") && e.contains("edited in one place"), "{e}");
     let _ = std::fs::remove_file(&out);
 }
