@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 
 pub struct TrajectoryFile {
     path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    /// None once a write failed: the file was cut back to its last whole row, and nothing more
+    /// is written (the buffer's rest is dropped, not flushed after the cut).
+    out: Option<std::io::BufWriter<std::fs::File>>,
     /// The header's telemetry columns; None until the header is written.
     columns: Option<Vec<String>>,
     /// By layout: for each telemetry column, the index of its value in that declaration.
@@ -60,13 +62,14 @@ impl TrajectoryFile {
                 }
                 f
             }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => files::open_no_follow(std::fs::OpenOptions::new().write(true).create_new(true), path)?,
+            // Readable too: a failed write cuts the file back to its last whole row, read from its end.
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => files::open_no_follow(std::fs::OpenOptions::new().read(true).write(true).create_new(true), path)?,
             Err(e) => return Err(e.into()),
         };
         let identity = files::identity_of(&file.metadata()?);
         let t = Self {
             path: path.into(),
-            out: std::io::BufWriter::new(file),
+            out: Some(std::io::BufWriter::new(file)),
             columns,
             maps: BTreeMap::new(),
             line: String::with_capacity(2048),
@@ -124,14 +127,42 @@ impl TrajectoryFile {
     }
 
     fn put(&mut self, bytes: &[u8]) -> Result<()> {
-        self.out.write_all(bytes).with_context(|| format!("writing {}", self.path.display()))?;
+        let written = match self.out.as_mut() {
+            Some(out) => out.write_all(bytes),
+            None => return Err(self.closed()),
+        };
+        if let Err(e) = written {
+            return Err(self.failed(e));
+        }
         self.hash.update(bytes);
         self.bytes += bytes.len() as u64;
         Ok(())
     }
 
     pub fn flush(&mut self) -> Result<()> {
-        self.out.flush().with_context(|| format!("writing {}", self.path.display()))
+        let flushed = match self.out.as_mut() {
+            Some(out) => out.flush(),
+            None => return Err(self.closed()),
+        };
+        if let Err(e) = flushed {
+            return Err(self.failed(e));
+        }
+        Ok(())
+    }
+
+    fn closed(&self) -> anyhow::Error {
+        anyhow::anyhow!("{}: a write failed before; the file was cut back to its last whole row", self.path.display())
+    }
+
+    /// A failed write: part of a row may be in the file. It is cut back to its last whole row and
+    /// written no more.
+    fn failed(&mut self, e: std::io::Error) -> anyhow::Error {
+        let kept = match self.out.take().map(std::io::BufWriter::into_parts) {
+            Some((file, _unwritten)) => simbus_shared::trajectory_tail::cut_to_whole_rows(&file)
+                .map_or_else(|c| format!("; cutting it back to its last whole row failed too ({c})"), |_| "; the file keeps its whole rows".into()),
+            None => String::new(),
+        };
+        anyhow::anyhow!("writing {}: {e}{kept}", self.path.display())
     }
 
     /// What this monitor wrote, checked against the file at its path now (flushed): the same

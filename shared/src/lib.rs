@@ -21,6 +21,7 @@ pub mod succession;
 pub mod summary;
 pub mod trace;
 pub mod trajectory;
+pub mod trajectory_tail;
 pub mod viewer;
 pub mod wire;
 

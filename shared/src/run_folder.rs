@@ -261,6 +261,18 @@ pub fn claim(dir: &Path, force: bool, inputs: &[&Path], live: impl Fn(&str) -> b
 /// writes its own files there; its recording is already `recording.rrd`), and unless `replace`
 /// one that exists or lies anywhere inside the folder of a run other than `run_id`: a recording
 /// is never written over, or into another run's files, without being asked.
+/// Whether `file` is a Rerun recording (or empty): it begins with an `.rrd` stream's magic,
+/// `RRF` and a version (Rerun's `RRF2`, the `RRF0`/`RRF1` of older files).
+fn is_recording(file: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let Ok(f) = std::fs::File::open(file) else { return false };
+    if f.take(4).read_to_end(&mut head).is_err() {
+        return false;
+    }
+    head.is_empty() || (head.len() == 4 && head.starts_with(b"RRF"))
+}
+
 pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool, inputs: &[&Path]) -> Result<(), String> {
     // The command's own inputs are never written over, --replace-recording or not.
     let same = |input: &Path| std::fs::canonicalize(input).ok().zip(std::fs::canonicalize(file).ok()).is_some_and(|(a, b)| a == b);
@@ -300,6 +312,10 @@ pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool, i
         }
     }
     if replace {
+        // Only a recording is replaced: another run's trajectory or summary is its result.
+        if file.symlink_metadata().is_ok() && !is_recording(file) {
+            return Err(format!("--viewer save={}: exists and is not a Rerun recording (it does not begin as an .rrd file does); --replace-recording writes over recordings only", file.display()));
+        }
         return Ok(());
     }
     if file.symlink_metadata().is_ok() {

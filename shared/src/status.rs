@@ -168,6 +168,14 @@ impl RunExit {
         }
     }
 
+    /// Whether a run that ended so flew its scenario to an outcome of the scenario's own — to
+    /// its end, lost, or stopped by its own policy (a hung controller under `abort`), its
+    /// recording short or not — rather than ended by a process's failure, a peer, a controller
+    /// that left, a refusal or a signal. A campaign counts only these as its cases' results.
+    pub fn is_result(self) -> bool {
+        matches!(self, RunExit::Completed | RunExit::Lost | RunExit::Aborted | RunExit::RecordingIncomplete)
+    }
+
     /// Its name in files and messages: completed, lost, refused, …
     pub fn name(self) -> &'static str {
         match self {

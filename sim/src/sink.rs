@@ -62,8 +62,10 @@ pub struct CsvFile {
 impl CsvFile {
     /// Creates (truncates) `path`; the writer starts when the telemetry is declared.
     pub fn create(path: &Path) -> Result<Self> {
-        // Never through a link planted where the trajectory goes.
-        let file = simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().write(true).create(true).truncate(true), path).with_context(|| format!("creating {}", path.display()))?;
+        // Never through a link planted where the trajectory goes; readable, because a failed
+        // write cuts the file back to its last whole row, read from its end.
+        let file =
+            simbus_shared::files::open_no_follow(std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(true), path).with_context(|| format!("creating {}", path.display()))?;
         Ok(Self { shown: path.display().to_string(), file: Some(file), layout: 0, batch: Vec::with_capacity(BATCH), tx: None, writer: None })
     }
 
@@ -79,17 +81,26 @@ impl CsvFile {
                 let mut text = String::with_capacity(WRITE_BYTES + 4096);
                 text.push_str(&header);
                 text.push('\n');
+                // A write that fails (a full disk) may leave part of a row: the file is cut back
+                // to its last whole row, so that what is there reads as the rows it holds.
+                let write = |file: &mut std::fs::File, text: &str| {
+                    file.write_all(text.as_bytes()).map_err(|e| {
+                        let kept = simbus_shared::trajectory_tail::cut_to_whole_rows(file)
+                            .map_or_else(|c| format!("; cutting it back to its last whole row failed too ({c})"), |_| "; the file keeps its whole rows".into());
+                        anyhow!("writing {shown}: {e}{kept}")
+                    })
+                };
                 for batch in rx {
                     for (p, c) in &batch {
                         write_csv_line(&mut text, p, c, c.telemetry.values());
                         text.push('\n');
                         if text.len() >= WRITE_BYTES {
-                            file.write_all(text.as_bytes()).with_context(|| format!("writing {shown}"))?;
+                            write(&mut file, &text)?;
                             text.clear();
                         }
                     }
                 }
-                file.write_all(text.as_bytes()).with_context(|| format!("writing {shown}"))
+                write(&mut file, &text)
             })
             .context("starting the trajectory writer")?;
         (self.tx, self.writer) = (Some(tx), Some(writer));

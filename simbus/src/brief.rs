@@ -49,15 +49,27 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
     let recording = out.join("recording.rrd");
     line(&mut b, "files", &format!("{}/", out.display()));
     if trajectory.is_file() {
-        let rows = s.recording.as_ref().map_or(s.ticks, |r| r.rows);
-        line(&mut b, "", &format!("trajectory.csv ({rows} rows), summary.json (all of it)"));
+        // The rows the file holds, read from its end: a run that failed writing it has fewer
+        // than it flew. A monitor's own count is the exact one (a live monitor's gaps included).
+        let on_disk = simbus_shared::trajectory_tail::rows(&trajectory);
+        let rows = match (on_disk, &s.recording) {
+            (None, _) => "cut: not ending in a whole row".to_owned(),
+            (Some(_), Some(r)) => format!("{} rows", r.rows),
+            (Some(n), None) if n == s.ticks => format!("{n} rows"),
+            (Some(n), None) => format!("{n} rows of the {} ticks flown", s.ticks),
+        };
+        line(&mut b, "", &format!("trajectory.csv ({rows}), summary.json (all of it)"));
     } else {
         line(&mut b, "", "summary.json (all of it)");
     }
     if recording.is_file() {
         let mb = std::fs::metadata(&recording).map_or(0.0, |m| m.len() as f64 / 1e6);
-        // Whole only as its monitor reported it; a failed monitor's file is what it got to write.
-        let whole = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
+        // Whole as its monitor reported it; a monitor that failed for another file (a
+        // `--viewer save=` elsewhere) finished this one first. Otherwise it is what the monitor
+        // got to write.
+        let reported = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
+        let failed_elsewhere = message.is_some_and(|m| m.contains(".rrd") && !m.contains(&recording.display().to_string()));
+        let whole = reported || failed_elsewhere;
         let state = if whole { "" } else { ", not whole: see the outcome" };
         line(&mut b, "", &format!("recording.rrd ({mb:.0} MB{state}), to open with"));
         line(&mut b, "open", &format!("rerun {}", recording.display()));

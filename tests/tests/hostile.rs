@@ -256,17 +256,26 @@ fn a_recording_file_is_never_written_over_or_into_another_runs_folder_unless_ask
     let dir = scratch("save");
     let s = scenario(&dir, "s", 30.0, "");
     let other = dir.join("other.rrd");
-    std::fs::write(&other, "someone's recording").unwrap();
+    // A recording's first bytes, as Rerun writes them.
+    std::fs::write(&other, "RRF2 someone's recording").unwrap();
     let flag = format!("save={}", other.display());
     let o = run(&s, &dir.join("a"), &["--viewer", &flag]);
     let e = stderr(&o);
     assert_eq!(o.status.code(), code(RunExit::Refused), "{e}");
     assert!(e.contains("exists") && e.contains("--replace-recording"), "{e}");
     assert!(!dir.join("a").exists(), "a refused run made its folder");
-    assert_eq!(std::fs::read_to_string(&other).unwrap(), "someone's recording");
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "RRF2 someone's recording");
     let o = run(&s, &dir.join("b"), &["--viewer", &flag, "--replace-recording"]);
     assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
     assert!(std::fs::metadata(&other).unwrap().len() > 1000, "the asked-for replacement was not written");
+    // Was (the eleventh session): --replace-recording wrote over another run's trajectory.csv.
+    let theirs = dir.join("b").join("trajectory.csv");
+    let before = std::fs::read(&theirs).unwrap();
+    let o = run(&s, &dir.join("d"), &["--viewer", &format!("save={}", theirs.display()), "--replace-recording"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{e}");
+    assert!(e.contains("is not a Rerun recording") && e.contains("writes over recordings only"), "{e}");
+    assert!(std::fs::read(&theirs).unwrap() == before, "another run's trajectory was written over");
     // Into another run's folder, even as a new file.
     let into = format!("save={}", dir.join("b").join("mine.rrd").display());
     let o = run(&s, &dir.join("c"), &["--viewer", &into]);
@@ -612,6 +621,8 @@ fn a_full_disk_ends_the_run_as_a_failure_of_the_process_that_wrote() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{e}");
     assert!(e.contains("the monitor failed") && e.contains("No space left on device"), "{e}");
+    // Was (the eleventh session): the trajectory ended in part of a row.
+    assert!(std::fs::read(out.join("trajectory.csv")).unwrap().ends_with(b"\n"), "the trajectory ends in a cut row");
 }
 
 /// Was: a recording (`--viewer save=FILE`) on a disk that filled was cut, and the run ended
@@ -671,6 +682,12 @@ fn a_full_disk_under_an_in_process_run_ends_it_as_a_failure_with_its_summary() {
     let end = sm.end.expect("how it ended");
     assert!(end.exit == RunExit::ProcessFailed && end.reason.contains("trajectory.csv") && end.reason.contains("No space left"), "{end:?}");
     assert!(!sm.completed);
+    // Was (the eleventh session): the file ended in part of a row, and the account said it held
+    // every tick's row.
+    let rows = simbus_shared::trajectory_tail::rows(&out.join("trajectory.csv")).expect("whole rows only");
+    assert!(rows < 6001, "{rows}");
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.contains(&format!("trajectory.csv ({rows} rows of the 6001 ticks flown)")), "{printed}");
 }
 
 /// Was: an in-process campaign whose disk filled tried every later case (a failure line each),
@@ -696,6 +713,36 @@ fn a_campaign_whose_disk_fills_stops_at_the_first_case_it_cannot_record_and_keep
     assert!(!out.join("campaign.csv.tmp").exists());
     let finished = std::fs::read_dir(out.join("cases")).unwrap().flatten().filter(|c| c.path().join("case.json").is_file()).count();
     assert!(finished >= 1, "{e}");
+}
+
+/// Was (the eleventh session): trio cases whose monitor failed on a full disk mid-flight were
+/// printed "done", then listed as missing, the full disk named nowhere; their trajectories
+/// ended in part of a row.
+#[test]
+fn trio_cases_that_fail_on_a_full_disk_are_failed_cases_with_the_reason() {
+    let dir = scratch("full-trio-campaign");
+    let disk = SmallDisk::mount(&dir, "12m");
+    let base = scenario(&disk.0, "base", 40.0, "");
+    let campaign = disk.join("c.toml");
+    let values = "[15000.0, 15100.0, 15200.0, 15300.0]";
+    std::fs::write(&campaign, format!("name = \"c\"\nbase = \"{}\"\ncontrollers = [\"adaptive\"]\n[[parameter]]\nname = \"w\"\nset = \"aircraft.weight_lb\"\nvalues = {values}\n", base.display()))
+        .unwrap();
+    // Two at once, each recorded: both pass the room check at their start and fill the disk.
+    let out = disk.join("out");
+    let o = simbus(["campaign"], &root()).arg(&campaign).args(["--jobs", "2", "--record", "--out"]).arg(&out).output().unwrap();
+    let e = stderr(&o);
+    let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("campaign.json")).unwrap_or_else(|_| panic!("no campaign.json: {e}"))).unwrap();
+    assert_eq!(meta["missing"].as_array().map(Vec::len), Some(0), "{e}");
+    let failed = meta["failed"].as_array().unwrap();
+    assert!(failed.iter().any(|f| f["error"].as_str().is_some_and(|r| r.contains("process-failed") && r.contains("No space left on device"))), "{failed:?}");
+    for f in failed {
+        let id = f["case"].as_str().unwrap();
+        assert!(!e.contains(&format!("{id} done")), "{id} printed done: {e}");
+        let trajectory = out.join("cases").join(id).join("run").join("trajectory.csv");
+        if let Ok(bytes) = std::fs::read(&trajectory) {
+            assert!(bytes.is_empty() || bytes.ends_with(b"\n"), "{id}: the trajectory ends in a cut row");
+        }
+    }
 }
 
 extern "C" {

@@ -75,26 +75,14 @@ fn missing_files(folder: &Path, flight: simbus_shared::campaign::Flight, ticks: 
 /// Why a finished run's `trajectory.csv` is not whole, if it is not: gone, not a regular file,
 /// or its last row not the run's last tick (`ticks` − 1) — read from its end, not the whole file.
 fn trajectory_defect(path: &Path, ticks: u64) -> Option<String> {
-    use std::io::{Read, Seek, SeekFrom};
-    let mut file = match files::open_no_follow(std::fs::OpenOptions::new().read(true), path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Some(String::new()),
-        Err(e) => return Some(e.to_string()),
-    };
-    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let mut tail = Vec::new();
-    let read = file.seek(SeekFrom::Start(len.saturating_sub(64 << 10))).and_then(|_| file.take(64 << 10).read_to_end(&mut tail));
-    if let Err(e) = read {
-        return Some(e.to_string());
-    }
-    let text = String::from_utf8_lossy(&tail);
-    let Some(body) = text.strip_suffix('\n') else { return Some(format!("{len} bytes, not ending in a whole row")) };
-    let last = body.rsplit('\n').next().unwrap_or("");
-    let tick = last.split(',').next().and_then(|t| t.parse::<u64>().ok());
-    match (tick, ticks.checked_sub(1)) {
-        (Some(t), Some(want)) if t == want => None,
-        (None, None) if last.starts_with("tick,") => None,
-        _ => Some(format!("its last row is not tick {} of {ticks}", ticks.saturating_sub(1))),
+    use simbus_shared::trajectory_tail::{tail, Tail};
+    match tail(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some(String::new()),
+        Err(e) => Some(e.to_string()),
+        Ok(Tail::Cut(why)) => Some(why),
+        Ok(Tail::Rows { last }) if Some(last) == ticks.checked_sub(1) => None,
+        Ok(Tail::HeaderOnly) if ticks == 0 => None,
+        Ok(_) => Some(format!("its last row is not tick {} of {ticks}", ticks.saturating_sub(1))),
     }
 }
 
@@ -306,6 +294,9 @@ fn flight(dir: &Path, plan: &CampaignPlan, case: &PlannedCase, host: &Host, sche
                 return Ok(None);
             }
             match ended.summary {
+                // A run that a process failed, or that ended before flying, is no result of the
+                // case's scenario: the case failed, for the reason the run gives.
+                Some(_) if !ended.exit.is_result() => bail!("the run {}: {}", ended.exit.name(), ended.message.unwrap_or_default()),
                 Some(s) => Ok(Some((ended.exit, s))),
                 None => bail!("no summary (the run {}): {}", ended.exit.name(), ended.message.unwrap_or_default()),
             }

@@ -170,12 +170,16 @@ impl Campaign {
         let mut base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
         let mut fixed = Vec::new();
         flatten("", &file.fixed, &mut fixed);
+        let fixed_keys: Vec<String> = fixed.iter().map(|(k, _)| k.clone()).collect();
         for (key, value) in fixed {
             *create(&mut base, &key).ok_or_else(|| invalid(format!("`fixed.{key}`: no such place in the base scenario")))? = value;
         }
 
         if file.controllers.is_empty() {
             return Err(invalid("`controllers` is empty: name at least one of nominal, adaptive, adaptive-only".into()));
+        }
+        if let Some((i, c)) = file.controllers.iter().enumerate().find(|(i, c)| file.controllers[..*i].contains(c)) {
+            return Err(invalid(format!("`controllers[{i}]` = {:?} is named twice: each controller flies every case once", c.name())));
         }
         if file.parameters.is_empty() {
             return Err(invalid("no [[parameter]]: a campaign sweeps at least one".into()));
@@ -189,6 +193,13 @@ impl Campaign {
                 return Err(invalid(format!("`{}` = {:?} is used twice", field("name"), p.name)));
             }
             for key in p.set.list() {
+                // Two parameters on one key would fly the last one's value under both names.
+                if let Some((j, q)) = file.parameters[..i].iter().enumerate().find(|(_, q)| q.set.list().contains(&key)) {
+                    return Err(invalid(format!("`{}` = {key:?} is also set by parameter[{j}] ({:?}): one key, one parameter", field("set"), q.name)));
+                }
+                if fixed_keys.iter().any(|k| k == key) {
+                    return Err(invalid(format!("`{}` = {key:?} is also fixed (`fixed.{key}`): a key is either swept or fixed", field("set"))));
+                }
                 if lookup(&mut base, key).is_none() {
                     return Err(invalid(format!("`{}` = {key:?}: the base scenario has no such key (e.g. \"fault[0].start_s\", \"fault[0].lambda[1]\")", field("set"))));
                 }
@@ -433,6 +444,16 @@ mod tests {
     fn values_that_name_the_same_case_and_empty_integer_ranges_are_refused() {
         let e = Campaign::load(&write(&dir("dup"), &GRID.replace("[1.0, 0.5, 0.25]", "[0.5, 0.50]"))).unwrap_err().to_string();
         assert!(e.contains("name the same case"), "{e}");
+        // Was (the eleventh session): two parameters on one key, or a key both swept and fixed,
+        // flew one value under two names; a controller named twice, blamed on the values.
+        let twice = GRID.replace("name = \"fault_time_s\"\nset = \"fault[0].start_s\"", "name = \"again\"\nset = \"fault[0].lambda[1]\"");
+        let e = Campaign::load(&write(&dir("same-key"), &twice)).unwrap_err().to_string();
+        assert!(e.contains("parameter[1].set") && e.contains("also set by parameter[0] (\"lambda_e\")"), "{e}");
+        let fixed = format!("{GRID}[fixed]\n\"fault[0].start_s\" = 12.0\n");
+        let e = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap_err().to_string();
+        assert!(e.contains("parameter[1].set") && e.contains("also fixed"), "{e}");
+        let e = Campaign::load(&write(&dir("two-controllers"), &GRID.replace("[\"nominal\", \"adaptive\"]", "[\"adaptive\", \"adaptive\"]"))).unwrap_err().to_string();
+        assert!(e.contains("`controllers[1]` = \"adaptive\" is named twice"), "{e}");
         // −0 sets the scenario 0 does.
         let e = Campaign::load(&write(&dir("dup-zero"), &GRID.replace("[10.0, 20.0]", "[0.0, -0.0]"))).unwrap_err().to_string();
         assert!(e.contains("name the same case") && e.contains(", 0) and (1, 0)"), "{e}");
