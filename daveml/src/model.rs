@@ -25,6 +25,9 @@ pub struct Variable {
     /// `name`: what check data and other tools refer to (the AIAA standard names, often).
     pub name: String,
     pub units: String,
+    /// `sign`: the file's words for the positive sense ("trailing edge down", "left roll"), or
+    /// empty. A reader that maps a variable onto its own sign convention reads it here.
+    pub sign: String,
     pub role: Role,
     pub initial: Option<f64>,
     /// `minValue`, `maxValue`: the value is limited to them whenever it is set or computed.

@@ -211,6 +211,7 @@ impl<'a, 'input> Loader<'a, 'input> {
                 id: id.to_string(),
                 name: self.attribute(node, "name")?.to_string(),
                 units: self.attribute(node, "units")?.to_string(),
+                sign: node.attribute("sign").unwrap_or_default().to_string(),
                 role: Role::Constant,
                 initial,
                 min,
