@@ -26,9 +26,10 @@ pub enum Airframe {
 pub struct DataAirframe {
     pub vehicle: DataVehicle,
     pub start: EarthStart,
-    /// The files' text as read and checked (aero, inertia): what a run folder keeps, so that
-    /// its plant flies what the launcher checked.
-    pub texts: [String; 2],
+    /// The files' text as read and checked, each under the name its run-folder copy has (aero,
+    /// inertia, then propulsion if there is one): what a run folder keeps, so that its plant
+    /// flies what the launcher checked.
+    pub texts: Vec<(&'static str, String)>,
 }
 
 /// Where a DAVE-ML aircraft's files are.
@@ -36,7 +37,8 @@ pub struct DataAirframe {
 pub enum ModelFiles<'a> {
     /// At the scenario's paths, relative to this folder (the scenario's own, as the user gave it).
     Beside(&'a Path),
-    /// The copies in a run folder ([`run_folder::AERO_MODEL`], [`run_folder::INERTIA_MODEL`]).
+    /// The copies in a run folder ([`run_folder::AERO_MODEL`], [`run_folder::INERTIA_MODEL`],
+    /// [`run_folder::PROPULSION_MODEL`]).
     Copied(&'a Path),
 }
 
@@ -54,10 +56,10 @@ impl DataAirframe {
     }
 }
 
-/// The SHA-256 of a DAVE-ML aircraft's two files (aero, inertia), as the launcher gives it to
-/// the plant: `<aero>,<inertia>`.
-pub fn models_sha256(texts: &[String; 2]) -> String {
-    format!("{},{}", simbus_shared::files::sha256_hex(texts[0].as_bytes()), simbus_shared::files::sha256_hex(texts[1].as_bytes()))
+/// The SHA-256 of a DAVE-ML aircraft's files (aero, inertia, propulsion if any), as the
+/// launcher gives it to the plant: `<aero>,<inertia>[,<propulsion>]`.
+pub fn models_sha256(texts: &[(&'static str, String)]) -> String {
+    texts.iter().map(|(_, t)| simbus_shared::files::sha256_hex(t.as_bytes())).collect::<Vec<_>>().join(",")
 }
 
 /// The Earth of a check case.
@@ -80,16 +82,26 @@ impl Airframe {
     /// The scenario's vehicle; a DAVE-ML aircraft's files found where `models` says.
     pub fn of(s: &Scenario, path: &Path, models: ModelFiles) -> Result<Self> {
         let Some(files) = &s.aircraft.daveml else { return Ok(Airframe::X15(crate::plant::plant_model(s)?)) };
-        let (aero_path, inertia_path) = match models {
-            ModelFiles::Beside(base) => (base.join(&files.aero), base.join(&files.inertia)),
-            ModelFiles::Copied(run) => (run.join(run_folder::AERO_MODEL), run.join(run_folder::INERTIA_MODEL)),
+        let at = |given: &Path, copy: &str| match models {
+            ModelFiles::Beside(base) => base.join(given),
+            ModelFiles::Copied(run) => run.join(copy),
         };
-        let (aero, aero_text) = read_model(&aero_path)?;
-        let (inertia, inertia_text) = read_model(&inertia_path)?;
+        let (aero, aero_text) = read_model(&at(&files.aero, run_folder::AERO_MODEL))?;
+        let (inertia, inertia_text) = read_model(&at(&files.inertia, run_folder::INERTIA_MODEL))?;
+        let mut texts = vec![(run_folder::AERO_MODEL, aero_text), (run_folder::INERTIA_MODEL, inertia_text)];
+        let propulsion = match &files.propulsion {
+            Some(p) => {
+                let (model, text) = read_model(&at(p, run_folder::PROPULSION_MODEL))?;
+                texts.push((run_folder::PROPULSION_MODEL, text));
+                Some(model)
+            }
+            None => None,
+        };
+        let inertia_set: Vec<(String, f64)> = files.inertia_set.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let earth = earth_model(s.earth.unwrap_or_default().model);
         let w = s.wind.unwrap_or_default();
         let wind = MeanWind { at_zero_fps: Vector3::from(w.at_zero_fps), per_ft: Vector3::from(w.per_ft) };
-        let mut vehicle = DataVehicle::new(aero, &inertia, earth, wind).with_context(|| format!("{}: [aircraft.daveml]", path.display()))?;
+        let mut vehicle = DataVehicle::build(aero, &inertia, &inertia_set, propulsion, earth, wind).with_context(|| format!("{}: [aircraft.daveml]", path.display()))?;
         let mut set_by: std::collections::BTreeMap<usize, &str> = std::collections::BTreeMap::new();
         for (id, value) in &files.set {
             // One variable named twice (its id and its standard name) with two values: which?
@@ -111,7 +123,7 @@ impl Airframe {
             heading_rad: d(st.heading_deg),
             rates_body_rad_s: Vector3::from(st.rates_dps.map(d)),
         };
-        Ok(Airframe::Data(DataAirframe { vehicle, start, texts: [aero_text, inertia_text] }))
+        Ok(Airframe::Data(DataAirframe { vehicle, start, texts }))
     }
 
     /// The X-15, for what only it has (the paper's controllers, the schedule's design).

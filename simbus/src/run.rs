@@ -320,7 +320,7 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     let schedule_sha256 = schedule_text.as_deref().map(|t| files::sha256_hex(t.as_bytes()));
     let mut inputs = vec![(run_folder::SCENARIO, text)];
     if let Airframe::Data(d) = &prepared.airframe {
-        inputs.extend([(run_folder::AERO_MODEL, d.texts[0].clone()), (run_folder::INERTIA_MODEL, d.texts[1].clone())]);
+        inputs.extend(d.texts.iter().cloned());
     }
     let has_schedule = schedule_text.is_some();
     inputs.extend(schedule_text.map(|t| (run_folder::SCHEDULE, t)));

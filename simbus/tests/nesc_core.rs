@@ -146,3 +146,39 @@ fn a_dave_ml_model_computing_nan_fails_the_run_as_the_model_not_as_a_lost_flight
     assert!(end.reason.contains("the model \"nan\" failed") && !s.diverged, "{s:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// NASA's F-16 (its aerodynamics, inertia with the check cases' centre of mass, and engine, the
+/// package's files unchanged) flies from a scenario, in one process and through the trio to
+/// the bit, and its run folder keeps the three models it flew.
+#[test]
+fn the_nasa_f16_flies_from_a_scenario_in_one_process_and_through_the_trio_alike() {
+    let dir = std::env::temp_dir().join(format!("simbus-f16-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let models = root().join("models/nesc/f16");
+    let scenario = dir.join("f16.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "name = \"f16\"\nduration_s = 2.0\ndt_s = 0.005\n[aircraft.daveml]\naero = \"{m}/F16_aero.dml\"\ninertia = \"{m}/F16_inertia.dml\"\npropulsion = \"{m}/F16_prop.dml\"\n\
+             inertia_set = {{ CG_PCT_MAC = 25.0 }}\n[start]\nlatitude_deg = 36.01916667\nlongitude_deg = -75.67444444\naltitude_ft = 10013.0\nvelocity_ned_fps = [400.0, 400.0, 0.0]\n\
+             pitch_deg = 2.635085\nheading_deg = 45.0\n[divergence]\nmin_altitude_ft = 0.0\n",
+            m = models.display()
+        ),
+    )
+    .unwrap();
+    let bin = Path::new(env!("CARGO_BIN_EXE_simbus"));
+    let fly = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let o = Command::new(bin).arg("run").arg(&scenario).arg("--out").arg(&out).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        for copy in ["aircraft_aero.dml", "aircraft_inertia.dml", "aircraft_propulsion.dml"] {
+            assert!(out.join(copy).is_file(), "{name}: no {copy}");
+        }
+        std::fs::read_to_string(out.join("trajectory.csv")).unwrap()
+    };
+    let alone = fly("in-process", &["--in-process"]);
+    let trio = fly("trio", &[]);
+    assert_eq!(alone.lines().count(), 402);
+    assert!(alone == trio, "the trio's F-16 flew another flight than the one process's");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -14,11 +14,19 @@ type Checked = Result<(), ScenarioError>;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DaveMlFiles {
-    /// The aerodynamic model: the coefficients CD, CY, CL, Cl, Cm, Cn and the reference area,
+    /// The aerodynamic model: the six coefficients (wind or body axes) and the reference area,
     /// span and chord.
     pub aero: PathBuf,
     /// The mass and inertia model.
     pub inertia: PathBuf,
+    /// The propulsion model, if the vehicle has an engine: its thrust from the power lever (the
+    /// controller's throttle), the altitude and Mach.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub propulsion: Option<PathBuf>,
+    /// Inputs of the inertia model set, by id or name (the F-16's centre of mass:
+    /// `CG_PCT_MAC = 25.0`, the check cases'; its file's default is 35).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub inertia_set: BTreeMap<String, f64>,
     /// Constants of the aerodynamic model set to other values (a check case's own changes, such
     /// as case 1's sphere without drag: `CD = 0.0`), by variable id.
     #[serde(default)]
@@ -88,13 +96,17 @@ impl Scenario {
     /// The checks of a data vehicle's sections, or the refusal of those sections for the X-15.
     pub(super) fn validate_vehicle(&self, c: &Check) -> Checked {
         let Some(files) = &self.aircraft.daveml else { return self.validate_x15_earth(c) };
-        for (key, path) in [("aircraft.daveml.aero", &files.aero), ("aircraft.daveml.inertia", &files.inertia)] {
+        for (key, path) in [("aircraft.daveml.aero", &files.aero), ("aircraft.daveml.inertia", &files.inertia)].into_iter().chain(files.propulsion.as_ref().map(|p| ("aircraft.daveml.propulsion", p)))
+        {
             if path.as_os_str().is_empty() {
                 return c.refuse(key, "\"\"".into(), "a DAVE-ML file's path, relative to the scenario".into());
             }
         }
         for (id, v) in &files.set {
             c.range(&format!("aircraft.daveml.set.{id}"), *v, -1e9, 1e9, "(a model constant)")?;
+        }
+        for (id, v) in &files.inertia_set {
+            c.range(&format!("aircraft.daveml.inertia_set.{id}"), *v, -1e9, 1e9, "(an input of the inertia model)")?;
         }
         let Some(s) = &self.start else {
             return c.refuse("[start]", "missing".into(), "where a DAVE-ML aircraft starts: latitude_deg, longitude_deg, altitude_ft (and velocity_ned_fps, roll/pitch/heading_deg, rates_dps)".into());
