@@ -146,7 +146,8 @@ pub struct DataVehicle {
     pub mass: MassProperties,
     /// The centre of mass from the moment reference centre, body axes (forward, right, down), ft.
     pub cg_from_mrc_ft: Vector3<f64>,
-    propulsion: Option<Propulsion>,
+    /// Boxed: most vehicles have none, and the model is large.
+    propulsion: Option<Box<Propulsion>>,
 }
 
 const COEFFICIENTS: [&str; 6] = ["CD", "CY", "CL", "Cl", "Cm", "Cn"];
@@ -320,7 +321,7 @@ impl DataVehicle {
         let span_ft = geometry(1).unwrap_or(0.0);
         let chord_ft = geometry(2).unwrap_or(0.0);
         let (mass, cg_from_mrc_ft) = inertia_of(inertia, inertia_inputs)?;
-        let propulsion = propulsion.map(Propulsion::new).transpose()?;
+        let propulsion = propulsion.map(Propulsion::new).transpose()?.map(Box::new);
         Ok(Self { earth, wind, aero, base, inputs, coefficients, body_axes, geometry_slots, area_ft2, span_ft, chord_ft, mass, cg_from_mrc_ft, propulsion })
     }
 
