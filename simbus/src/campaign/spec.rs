@@ -170,7 +170,14 @@ impl Campaign {
         let mut base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
         let mut fixed = Vec::new();
         flatten("", &file.fixed, &mut fixed);
-        let fixed_keys: Vec<String> = fixed.iter().map(|(k, _)| k.clone()).collect();
+        // One place, one value: two fixed keys of one place (`lambda[1]`, `lambda[01]`) or one
+        // inside another (`fault[0].lambda`, `fault[0].lambda[1]`) would keep only the last.
+        let fixed_places: Vec<(String, Vec<String>)> = fixed.iter().map(|(k, _)| (k.clone(), place(k).ok_or_else(|| invalid(format!("`fixed.{k}`: not a key (name.name[index]…)"))))).map(|(k, p)| p.map(|p| (k, p))).collect::<Result<_, _>>()?;
+        for (i, (key, at)) in fixed_places.iter().enumerate() {
+            if let Some((other, _)) = fixed_places[..i].iter().find(|(_, q)| overlap(q, at)) {
+                return Err(invalid(format!("`fixed.{key}` and `fixed.{other}` set one place: fix it once")));
+            }
+        }
         for (key, value) in fixed {
             *create(&mut base, &key).ok_or_else(|| invalid(format!("`fixed.{key}`: no such place in the base scenario")))? = value;
         }
@@ -192,13 +199,24 @@ impl Campaign {
             if file.parameters[..i].iter().any(|q| q.name == p.name) {
                 return Err(invalid(format!("`{}` = {:?} is used twice", field("name"), p.name)));
             }
-            for key in p.set.list() {
-                // Two parameters on one key would fly the last one's value under both names.
-                if let Some((j, q)) = file.parameters[..i].iter().enumerate().find(|(_, q)| q.set.list().contains(&key)) {
-                    return Err(invalid(format!("`{}` = {key:?} is also set by parameter[{j}] ({:?}): one key, one parameter", field("set"), q.name)));
+            let keys = p.set.list();
+            for (n, key) in keys.iter().enumerate() {
+                let at = place(key).ok_or_else(|| invalid(format!("`{}` = {key:?}: not a key (name.name[index]…, e.g. \"fault[0].lambda[1]\")", field("set"))))?;
+                // Two parameters on one place, or one inside another's (`fault[0]` and
+                // `fault[0].lambda[1]`), would fly the last one's value under both names.
+                let earlier = file.parameters[..i].iter().enumerate().flat_map(|(j, q)| q.set.list().into_iter().map(move |k| (j, q, k)));
+                for (j, q, k) in earlier {
+                    if place(k).is_some_and(|other| overlap(&other, &at)) {
+                        return Err(invalid(format!("`{}` = {key:?} and parameter[{j}] ({:?}) = {k:?} set one place: one place, one parameter", field("set"), q.name)));
+                    }
                 }
-                if fixed_keys.iter().any(|k| k == key) {
-                    return Err(invalid(format!("`{}` = {key:?} is also fixed (`fixed.{key}`): a key is either swept or fixed", field("set"))));
+                if let Some(k) = keys[..n].iter().find(|k| place(k).is_some_and(|other| overlap(&other, &at))) {
+                    return Err(invalid(format!("`{}` holds {key:?} and {k:?}, which set one place: name it once", field("set"))));
+                }
+                // A fixed key may make the place a parameter sweeps (the base lacks it); a fixed
+                // key above it sets it whole, and nothing is left to sweep.
+                if let Some((k, _)) = fixed_places.iter().find(|(_, f)| f.len() < at.len() && at.starts_with(f)) {
+                    return Err(invalid(format!("`{}` = {key:?} lies inside `fixed.{k}`, which sets it whole: fix the leaves, or sweep {k:?} itself", field("set"))));
                 }
                 if lookup(&mut base, key).is_none() {
                     return Err(invalid(format!("`{}` = {key:?}: the base scenario has no such key (e.g. \"fault[0].start_s\", \"fault[0].lambda[1]\")", field("set"))));
@@ -235,7 +253,13 @@ impl Campaign {
             }
         };
         if combos.len() * file.controllers.len() > MAX_CASES {
-            return Err(invalid(format!("{} cases: at most {MAX_CASES}", combos.len() * file.controllers.len())));
+            let what = if file.sample.is_some() { "`sample.cases`" } else { "the grid" };
+            return Err(invalid(format!(
+                "{what} ({}) × {} controllers is {} cases: at most {MAX_CASES}",
+                combos.len(),
+                file.controllers.len(),
+                combos.len() * file.controllers.len()
+            )));
         }
         let mut cases: Vec<Case> = Vec::with_capacity(combos.len() * file.controllers.len());
         // Each id's case, for the check that no two parameter sets name one case (a search of
@@ -245,7 +269,9 @@ impl Campaign {
             let mut table = base.clone();
             for (p, v) in file.parameters.iter().zip(values) {
                 for key in p.set.list() {
-                    *lookup(&mut table, key).expect("checked above") = v.to_toml();
+                    // Every place was found in the base, and no parameter's lies inside another's.
+                    let slot = lookup(&mut table, key).ok_or_else(|| invalid(format!("`{}`: {key:?} is gone from the case's scenario", p.name)))?;
+                    *slot = v.to_toml();
                 }
             }
             let id_values = match &file.sample {
@@ -264,7 +290,11 @@ impl Campaign {
                 files::check_name("a case's id", &id).map_err(|e| invalid(format!("{e}: name the parameters more briefly")))?;
                 if let Some(&other) = named.get(&id) {
                     let show = |v: &[Value]| v.iter().map(Value::cell).collect::<Vec<_>>().join(", ");
-                    return Err(invalid(format!("the parameter sets ({}) and ({}) name the same case {id}: give each value once", show(&cases[other].values), show(values))));
+                    let (a, b) = (show(&cases[other].values), show(values));
+                    if a != b {
+                        return Err(invalid(format!("the parameter sets ({a}) and ({b}) name the same case id {id} (a case id keeps letters, digits, `.`, `=`, `_` and `-`, the rest become `_`): give values that differ in those")));
+                    }
+                    return Err(invalid(format!("the parameter sets ({a}) and ({b}) name the same case {id}: give each value once")));
                 }
                 named.insert(id.clone(), cases.len());
                 cases.push(Case { id, controller, values: values.clone(), scenario_text: scenario_text.clone() });
@@ -355,6 +385,26 @@ fn create<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Val
     None
 }
 
+/// A key's place in the scenario, segment by segment, its indices as numbers (`lambda[01]` and
+/// `lambda[1]` are one place).
+fn place(key: &str) -> Option<Vec<String>> {
+    let mut out = vec![];
+    for part in key.split('.') {
+        let (name, index) = split_index(part)?;
+        if name.is_empty() {
+            return None;
+        }
+        out.push(name.to_owned());
+        out.extend(index.map(|i| format!("[{i}]")));
+    }
+    Some(out)
+}
+
+/// Whether two places are one, or one lies inside the other.
+fn overlap(a: &[String], b: &[String]) -> bool {
+    a.starts_with(b) || b.starts_with(a)
+}
+
 fn split_index(part: &str) -> Option<(&str, Option<usize>)> {
     match part.split_once('[') {
         None => Some((part, None)),
@@ -440,6 +490,19 @@ mod tests {
         assert_eq!((s.divergence.max_altitude_error_ft, s.divergence.max_abs_alpha_deg), (4000.0, 40.0));
     }
 
+    /// Was (the twelfth session): a check of the day refused the committed right-flap sweep.
+    #[test]
+    fn every_committed_campaign_loads() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().join("campaigns");
+        let mut n = 0;
+        for e in std::fs::read_dir(&root).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "toml")) {
+            let c = Campaign::load(&e.path()).unwrap_or_else(|err| panic!("{}: {err}", e.path().display()));
+            assert!(!c.cases.is_empty());
+            n += 1;
+        }
+        assert!(n >= 3, "{n} campaigns");
+    }
+
     #[test]
     fn values_that_name_the_same_case_and_empty_integer_ranges_are_refused() {
         let e = Campaign::load(&write(&dir("dup"), &GRID.replace("[1.0, 0.5, 0.25]", "[0.5, 0.50]"))).unwrap_err().to_string();
@@ -448,10 +511,27 @@ mod tests {
         // flew one value under two names; a controller named twice, blamed on the values.
         let twice = GRID.replace("name = \"fault_time_s\"\nset = \"fault[0].start_s\"", "name = \"again\"\nset = \"fault[0].lambda[1]\"");
         let e = Campaign::load(&write(&dir("same-key"), &twice)).unwrap_err().to_string();
-        assert!(e.contains("parameter[1].set") && e.contains("also set by parameter[0] (\"lambda_e\")"), "{e}");
+        assert!(e.contains("parameter[1].set") && e.contains("and parameter[0] (\"lambda_e\")") && e.contains("set one place"), "{e}");
+        // A fixed key a parameter also sweeps is the parameter's in every case (a fixed key may
+        // make the place a parameter sweeps); one above a swept key sets it whole: refused.
         let fixed = format!("{GRID}[fixed]\n\"fault[0].start_s\" = 12.0\n");
-        let e = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap_err().to_string();
-        assert!(e.contains("parameter[1].set") && e.contains("also fixed"), "{e}");
+        let c = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap();
+        assert!(c.cases.iter().all(|k| !k.scenario_text.contains("start_s = 12")), "the fixed value flew over the swept one");
+        let whole = format!("{GRID}[fixed]\n\"fault[0]\" = 1.0\n");
+        let e = Campaign::load(&write(&dir("fixed-whole"), &whole)).unwrap_err().to_string();
+        assert!(e.contains("lies inside `fixed.fault[0]`"), "{e}");
+        // Was (the twelfth session): a parameter on `fault[0]` before one on `fault[0].lambda[1]`
+        // panicked the planner; index spellings aliased one place.
+        let parent = GRID.replace("name = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nvalues = [1.0, 0.5, 0.25]", "name = \"f\"\nset = \"fault[0].start_s\"\nvalues = [5.0]");
+        let parent = parent.replace("name = \"fault_time_s\"\nset = \"fault[0].start_s\"", "name = \"g\"\nset = \"fault[0]\"");
+        let e = Campaign::load(&write(&dir("parent-key"), &parent)).unwrap_err().to_string();
+        assert!(e.contains("set one place"), "{e}");
+        let alias = GRID.replace("name = \"fault_time_s\"\nset = \"fault[0].start_s\"", "name = \"again\"\nset = \"fault[+0].lambda[01]\"");
+        let e = Campaign::load(&write(&dir("alias-key"), &alias)).unwrap_err().to_string();
+        assert!(e.contains("set one place"), "{e}");
+        let fixed_alias = format!("{GRID}[fixed]\n\"fault[0].lambda[1]\" = 0.5\n\"fault[0].lambda[01]\" = 0.7\n");
+        let e = Campaign::load(&write(&dir("fixed-alias"), &fixed_alias)).unwrap_err().to_string();
+        assert!(e.contains("set one place: fix it once"), "{e}");
         let e = Campaign::load(&write(&dir("two-controllers"), &GRID.replace("[\"nominal\", \"adaptive\"]", "[\"adaptive\", \"adaptive\"]"))).unwrap_err().to_string();
         assert!(e.contains("`controllers[1]` = \"adaptive\" is named twice"), "{e}");
         // −0 sets the scenario 0 does.
