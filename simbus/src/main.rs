@@ -553,8 +553,10 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
 /// The report of what finished (also after an interruption), the failed and missing cases
 /// named; exit 0 when every case finished, else 1.
 fn report_gathered(dir: &std::path::Path, m: &campaign::CampaignMeta) -> Result<ExitCode> {
-    if m.finished > 0 {
-        simbus_report::cli::run(simbus_report::cli::Command::Campaign { dir: dir.to_path_buf() })?;
+    // A report that cannot be drawn (a full disk) does not hide the cases: they are listed, and
+    // the run ends as a failure of its own, saying how to draw it again.
+    let report = if m.finished > 0 { simbus_report::cli::run(simbus_report::cli::Command::Campaign { dir: dir.to_path_buf() }) } else { Ok(()) };
+    if m.finished > 0 && report.is_ok() {
         simbus_shared::tell!("{}: {} of {} cases finished", m.campaign.name, m.finished, m.cases);
         simbus_shared::tell!(raw "{}", simbus_report::campaign::headline(dir)?);
         simbus_shared::tell!(
@@ -571,6 +573,17 @@ fn report_gathered(dir: &std::path::Path, m: &campaign::CampaignMeta) -> Result<
         let shown: Vec<&str> = m.missing.iter().take(10).map(String::as_str).collect();
         let more = if m.missing.len() > shown.len() { format!(" and {} more", m.missing.len() - shown.len()) } else { String::new() };
         simbus_shared::say!("missing (not flown or stopped): {}{more}", shown.join(", "));
+    }
+    if let Err(e) = report {
+        let why = format!(
+            "{} of {} cases finished, {} failed, {} missing, but the report could not be written ({e:#}); campaign.csv, campaign.json and every case's record are kept: draw it again with simbus report campaign {}",
+            m.finished,
+            m.cases,
+            m.failed.len(),
+            m.missing.len(),
+            dir.display()
+        );
+        return Err(sim::fly::Ending::new(RunExit::ProcessFailed, "launcher", why).into());
     }
     if m.finished == m.cases {
         return Ok(ExitCode::SUCCESS);

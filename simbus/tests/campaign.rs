@@ -57,6 +57,16 @@ fn a_campaign_flown_in_one_process_gives_the_table_the_trios_give() {
     let (a, b) = (std::fs::read_to_string(trio.join("campaign.csv")).unwrap(), std::fs::read_to_string(one.join("campaign.csv")).unwrap());
     assert_eq!(a.lines().count(), 7, "{a}");
     assert_eq!(a, b);
+    // Was (the twelfth session): a report that could not be drawn (a full disk) ended the
+    // campaign exit 2, "refused", hiding its cases; now they are listed and it ends exit 4,
+    // saying how to draw it again. A folder where a figure goes cannot take it.
+    std::fs::remove_file(one.join("rms_alpha.png")).unwrap();
+    std::fs::create_dir(one.join("rms_alpha.png")).unwrap();
+    let o = campaign_sh(&c, &one, 2).args(["--mode", "in-process"]).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{e}");
+    assert!(e.contains("6 of 6 cases finished, 0 failed, 0 missing, but the report could not be written") && e.contains("simbus report campaign"), "{e}");
+    std::fs::remove_dir(one.join("rms_alpha.png")).unwrap();
     // A campaign with a process fault is refused in-process, before anything flies.
     let base = std::fs::read_to_string(dir.join("base.toml")).unwrap() + "[[fault]]\nkind = \"controller-crash\"\nstart_s = 25.0\nrestart = \"warm\"\n";
     std::fs::write(dir.join("crash-base.toml"), base).unwrap();

@@ -172,7 +172,8 @@ impl Campaign {
         flatten("", &file.fixed, &mut fixed);
         // One place, one value: two fixed keys of one place (`lambda[1]`, `lambda[01]`) or one
         // inside another (`fault[0].lambda`, `fault[0].lambda[1]`) would keep only the last.
-        let fixed_places: Vec<(String, Vec<String>)> = fixed.iter().map(|(k, _)| (k.clone(), place(k).ok_or_else(|| invalid(format!("`fixed.{k}`: not a key (name.name[index]…)"))))).map(|(k, p)| p.map(|p| (k, p))).collect::<Result<_, _>>()?;
+        let fixed_places: Vec<(String, Vec<String>)> =
+            fixed.iter().map(|(k, _)| (k.clone(), place(k).ok_or_else(|| invalid(format!("`fixed.{k}`: not a key (name.name[index]…)"))))).map(|(k, p)| p.map(|p| (k, p))).collect::<Result<_, _>>()?;
         for (i, (key, at)) in fixed_places.iter().enumerate() {
             if let Some((other, _)) = fixed_places[..i].iter().find(|(_, q)| overlap(q, at)) {
                 return Err(invalid(format!("`fixed.{key}` and `fixed.{other}` set one place: fix it once")));
@@ -254,12 +255,7 @@ impl Campaign {
         };
         if combos.len() * file.controllers.len() > MAX_CASES {
             let what = if file.sample.is_some() { "`sample.cases`" } else { "the grid" };
-            return Err(invalid(format!(
-                "{what} ({}) × {} controllers is {} cases: at most {MAX_CASES}",
-                combos.len(),
-                file.controllers.len(),
-                combos.len() * file.controllers.len()
-            )));
+            return Err(invalid(format!("{what} ({}) × {} controllers is {} cases: at most {MAX_CASES}", combos.len(), file.controllers.len(), combos.len() * file.controllers.len())));
         }
         let mut cases: Vec<Case> = Vec::with_capacity(combos.len() * file.controllers.len());
         // Each id's case, for the check that no two parameter sets name one case (a search of
