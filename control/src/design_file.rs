@@ -104,8 +104,7 @@ pub struct Assumption3 {
     pub sample_s: f64,
 }
 
-/// The most bytes a schedule file may hold: the paper's 44-point schedule is 0.66 MB.
-pub const MAX_SCHEDULE_BYTES: u64 = 64 << 20;
+pub use simbus_shared::files::MAX_SCHEDULE_BYTES;
 
 /// The whole file.
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -12,6 +12,7 @@ import json
 import os
 import re
 import signal
+import stat
 import sys
 import time
 from dataclasses import dataclass
@@ -109,8 +110,16 @@ def schedule_text(path: Optional[str] = None) -> str:
     path = path or os.environ.get("SIMBUS_SCHEDULE")
     if not path:
         raise ValueError("no schedule given and SIMBUS_SCHEDULE is not set: which gain schedule?")
-    with open(path, "rb") as f:
-        data = f.read()
+    # As the Rust side reads every input: a regular file only (opened without blocking, so that
+    # a FIFO is refused, not waited on), at most the schedule's limit read.
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY)
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise ValueError(f"{path}: is not a regular file (a FIFO, a device or a folder): a schedule is read from a regular file")
+    with os.fdopen(fd, "rb") as f:
+        data = f.read(wire.MAX_SCHEDULE_BYTES + 1)
+    if len(data) > wire.MAX_SCHEDULE_BYTES:
+        raise ValueError(f"{path}: larger than {wire.MAX_SCHEDULE_BYTES} bytes, the most a schedule file may hold")
     expected = os.environ.get("SIMBUS_SCHEDULE_SHA256")
     if expected and os.environ.get("SIMBUS_SCHEDULE") and os.path.abspath(path) == os.path.abspath(os.environ["SIMBUS_SCHEDULE"]):
         got = hashlib.sha256(data).hexdigest()

@@ -11,6 +11,8 @@ MAX_TELEMETRY = 64
 MAX_NAME_BYTES = 31
 MAX_UNIT_BYTES = 15
 CHECKPOINT_BYTES = 16 * 1024
+# The most bytes a schedule file may hold (control::design_file::MAX_SCHEDULE_BYTES).
+MAX_SCHEDULE_BYTES = 64 << 20
 # How every service of a run is sized (shared::bus::SIZINGS): iceoryx2 refuses an opener that
 # asks for more than the service's maker gave it. (service, history, buffer, subscribers,
 # publishers); checked against the fixture the Rust tests write.

@@ -63,3 +63,23 @@ class ScheduleText(unittest.TestCase):
                         os.environ.pop(k, None)
                     else:
                         os.environ[k] = v
+
+    def test_a_schedule_is_read_from_a_regular_file_of_bounded_size_only(self):
+        # Was (the twelfth hostile session): /dev/zero was read until memory ran out, and a
+        # FIFO blocked the controller in its open.
+        import os
+        import tempfile
+        from simbus import schedule_text
+        for path in ("/dev/zero", "/dev/null"):
+            with self.assertRaises(ValueError) as e:
+                schedule_text(path)
+            self.assertIn("not a regular file", str(e.exception))
+        with tempfile.TemporaryDirectory() as d:
+            fifo = os.path.join(d, "fifo")
+            os.mkfifo(fifo)
+            with self.assertRaises(ValueError) as e:
+                schedule_text(fifo)
+            self.assertIn(fifo, str(e.exception))
+            with self.assertRaises(ValueError) as e:
+                schedule_text(d)
+            self.assertIn("not a regular file", str(e.exception))

@@ -33,6 +33,7 @@ class WireLayout(unittest.TestCase):
         with open(LAYOUT) as f:
             doc = json.load(f)
         self.assertEqual(doc["controllers_at_once"], wire.CONTROLLERS_AT_ONCE)
+        self.assertEqual(doc["max_schedule_bytes"], wire.MAX_SCHEDULE_BYTES)
         rust = {s["service"]: (s["history"], s["buffer"], s["subscribers"], s["publishers"]) for s in doc["services"]}
         self.assertEqual(rust, wire.SIZINGS)
 

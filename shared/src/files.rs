@@ -60,6 +60,11 @@ const GENERATED_FILE_SYSTEMS: [i64; 4] = [0x9fa0, 0x6265_6572, 0x6462_6720, 0x74
 
 /// Reads the input file `path` (a `what`: "scenario", "campaign", …) whole, if it is a regular
 /// file of at most `limit` bytes.
+/// The most bytes a schedule file may hold (the paper's 44-point schedule is 0.66 MB): every
+/// reader of every language reads at most this (the Python SDK's copy is checked against the
+/// wire fixture).
+pub const MAX_SCHEDULE_BYTES: u64 = 64 << 20;
+
 pub fn read_input(path: &Path, what: &str, limit: u64) -> Result<Vec<u8>, InputError> {
     let file = open_regular(path, what)?;
     let mut bytes = Vec::new();

@@ -96,6 +96,7 @@ fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
         "types": m,
         "trajectory_columns": simbus_shared::trajectory::FIXED_COLUMNS.to_vec(),
         "controllers_at_once": simbus_shared::bus::CONTROLLERS_AT_ONCE,
+        "max_schedule_bytes": simbus_shared::files::MAX_SCHEDULE_BYTES,
         "services": simbus_shared::bus::SIZINGS,
     });
     let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
