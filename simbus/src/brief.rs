@@ -23,7 +23,15 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
             (Some(t), Some(why)) => format!("LOST at {t:.1} s: {why}"),
             _ => "LOST".to_owned(),
         },
-        _ => format!("{}: {}", exit.name().to_uppercase(), message.map_or_else(|| s.outcome(), str::to_owned)),
+        _ => {
+            // The exit's name once: the summary's own outcome begins with it.
+            let why = match (message, &s.end) {
+                (Some(m), _) => m.to_owned(),
+                (None, Some(e)) => format!("the {}: {}", e.process, e.reason),
+                (None, None) => s.outcome(),
+            };
+            format!("{}: {why}", exit.name().to_uppercase())
+        }
     };
     line(&mut b, "outcome", &outcome);
     for f in &s.faults {
@@ -67,9 +75,12 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
         // Whole as its monitor reported it; a monitor that failed for another file (a
         // `--viewer save=` elsewhere) finished this one first. Otherwise it is what the monitor
         // got to write.
+        // A monitor that failed (its trajectory's disk full) wrote what it got to: its report,
+        // if any, is not the recording's.
         let reported = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
+        let monitor_failed = s.end.as_ref().is_some_and(|e| e.process == "monitor");
         let failed_elsewhere = message.is_some_and(|m| m.contains(".rrd") && !m.contains(&recording.display().to_string()));
-        let whole = reported || failed_elsewhere;
+        let whole = if monitor_failed { failed_elsewhere } else { reported };
         let state = if whole { "" } else { ", not whole: see the outcome" };
         line(&mut b, "", &format!("recording.rrd ({mb:.0} MB{state}), to open with"));
         line(&mut b, "open", &format!("rerun {}", recording.display()));

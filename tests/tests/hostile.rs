@@ -641,6 +641,9 @@ fn a_recording_on_a_full_disk_fails_the_monitor_naming_the_file_and_the_disk() {
     assert!(e.contains("the monitor failed") && e.contains("x.rrd") && e.contains("No space left on device"), "{e}");
     let sm = summary_of(&dir.join("run"));
     assert!(!sm.completed && !sm.recording.as_ref().is_some_and(|r| r.live_viewer_cut), "{sm:?}");
+    // Was (the eleventh session): the run folder's own recording, whole, was called not whole.
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.contains("recording.rrd (") && !printed.contains("not whole"), "{printed}");
 }
 
 /// Was: a run whose folder filled while the monitor wrote `recording.rrd` ended 5 ("no monitor
@@ -688,6 +691,8 @@ fn a_full_disk_under_an_in_process_run_ends_it_as_a_failure_with_its_summary() {
     assert!(rows < 6001, "{rows}");
     let printed = String::from_utf8_lossy(&o.stdout);
     assert!(printed.contains(&format!("trajectory.csv ({rows} rows of the 6001 ticks flown)")), "{printed}");
+    // Was (the twelfth session): "PROCESS-FAILED: process-failed: the launcher: …".
+    assert!(printed.contains("PROCESS-FAILED: the launcher: ") && !printed.contains("PROCESS-FAILED: process-failed"), "{printed}");
 }
 
 /// Was: an in-process campaign whose disk filled tried every later case (a failure line each),
