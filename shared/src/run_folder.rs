@@ -430,10 +430,14 @@ mod tests {
         let e = check_save_target(&d.join("status").join("x.rrd"), &own, "r2", false, &[]).unwrap_err();
         assert!(e.contains("run r1"), "{e}");
         check_save_target(&d.join("x.rrd"), &own, "r1", false, &[]).unwrap();
-        std::fs::write(d.join("x.rrd"), "data").unwrap();
+        std::fs::write(d.join("x.rrd"), "RRF2 data").unwrap();
         let e = check_save_target(&d.join("x.rrd"), &own, "r1", false, &[]).unwrap_err();
         assert!(e.contains("exists"), "{e}");
         check_save_target(&d.join("x.rrd"), &own, "r1", true, &[]).unwrap();
+        // Only a recording is replaced: a file that does not begin as one is refused even then.
+        std::fs::write(d.join("x.rrd"), "tick,t_s\n").unwrap();
+        let e = check_save_target(&d.join("x.rrd"), &own, "r1", true, &[]).unwrap_err();
+        assert!(e.contains("not a Rerun recording"), "{e}");
         // A FIFO (the hostile session's: the monitor blocked in its open) or a link: never, even
         // when told to replace.
         let fifo = d.join("f.rrd");

@@ -435,7 +435,10 @@ impl RunStats {
 
     /// RMS (h error ft, V error ft/s, α − α_m deg when reported) over the counted ticks.
     pub fn rms(&self) -> (f64, f64, Option<f64>) {
-        let n = self.n_after.max(1) as f64;
+        if self.n_after == 0 {
+            return (f64::NAN, f64::NAN, None);
+        }
+        let n = self.n_after as f64;
         ((self.sum_h2 / n).sqrt(), (self.sum_v2 / n).sqrt(), self.sum_a2.map(|a| (a / n).sqrt()))
     }
 }
@@ -444,6 +447,20 @@ impl RunStats {
 mod tests {
     use super::*;
     use crate::interface::Surfaces;
+
+    /// Was (the thirteenth hostile session): a run that ended before its fault reported an RMS
+    /// tracking error of 0 "after the fault".
+    #[test]
+    fn a_run_that_ends_before_its_tracking_window_has_no_tracking_error() {
+        let mut s = RunStats::default();
+        let (h, v, a) = s.rms();
+        assert!(h.is_nan() && v.is_nan() && a.is_none());
+        let p = PlantSample { t_s: 1.0, altitude_cmd_ft: 10.0, altitude_ft: 7.0, ..Default::default() };
+        s.observe(&p, &ControlSample::default(), &SummaryTelemetry::default(), 5.0);
+        assert!(s.rms().0.is_nan(), "a tick before the window counts for nothing");
+        s.observe(&PlantSample { t_s: 5.0, ..p }, &ControlSample::default(), &SummaryTelemetry::default(), 5.0);
+        assert_eq!(s.rms().0, 3.0);
+    }
 
     #[test]
     fn every_number_of_a_csv_line_reads_back_to_the_same_bits() {

@@ -43,7 +43,9 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
     if s.ticks > 0 {
         let e = &s.rms_error_after_fault;
         let alpha = e.alpha_deg.map_or(String::new(), |a| format!(", α − α_m {a:.3}°"));
-        if e.h_ft.is_nan() && e.v_fps.is_nan() {
+        if e.h_ft.is_nan() && e.v_fps.is_nan() && s.sim_time_s < e.from_s {
+            line(&mut b, "tracking", &format!("none: the run ended at {:.1} s, before {:.1} s, where tracking is measured from", s.sim_time_s, e.from_s));
+        } else if e.h_ft.is_nan() && e.v_fps.is_nan() {
             line(&mut b, "tracking", "none: the run flew under no command");
         } else {
             line(&mut b, "tracking", &format!("RMS from {:.1} s: altitude {:.1} ft, speed {:.2} ft/s{alpha}", e.from_s, e.h_ft, e.v_fps));

@@ -737,7 +737,11 @@ fn trio_cases_that_fail_on_a_full_disk_are_failed_cases_with_the_reason() {
     let o = simbus(["campaign"], &root()).arg(&campaign).args(["--jobs", "2", "--record", "--out"]).arg(&out).output().unwrap();
     let e = stderr(&o);
     let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("campaign.json")).unwrap_or_else(|_| panic!("no campaign.json: {e}"))).unwrap();
-    assert_eq!(meta["missing"].as_array().map(Vec::len), Some(0), "{e}");
+    // A case whose failure could not even be recorded (the disk full by then) stops the
+    // campaign and is missing from the table, but it was said to have failed, with why.
+    for id in meta["missing"].as_array().unwrap().iter().filter_map(|m| m.as_str()) {
+        assert!(e.contains(&format!("case {id} failed: ")) && e.contains("the campaign stopped"), "{id} missing unsaid: {e}");
+    }
     let failed = meta["failed"].as_array().unwrap();
     assert!(failed.iter().any(|f| f["error"].as_str().is_some_and(|r| r.contains("process-failed") && r.contains("No space left on device"))), "{failed:?}");
     for f in failed {
@@ -748,6 +752,22 @@ fn trio_cases_that_fail_on_a_full_disk_are_failed_cases_with_the_reason() {
             assert!(bytes.is_empty() || bytes.ends_with(b"\n"), "{id}: the trajectory ends in a cut row");
         }
     }
+}
+
+/// Was (the thirteenth session): a plan whose disk was full ended exit 2, "refused before
+/// anything flew", as if its input were wrong.
+#[test]
+fn a_plan_onto_a_full_disk_is_the_campaigns_failure_not_a_refusal() {
+    let dir = scratch("full-plan");
+    let disk = SmallDisk::mount(&dir, "2m");
+    std::fs::write(disk.join("filler"), vec![0u8; (disk.free_bytes() - (100 << 10)) as usize]).unwrap();
+    let out = disk.join("p");
+    let o = simbus(["plan"], &root()).arg(root().join("campaigns/paper-elevator-sweep.toml")).arg("--out").arg(&out).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{e}");
+    assert!(e.contains("No space left on device") && e.contains("nothing was flown"), "{e}");
+    // A folder never planned keeps nothing of the attempt.
+    assert!(!out.join("plan").exists() && !out.join("schedules").exists() && !out.join("plan.json").exists());
 }
 
 extern "C" {

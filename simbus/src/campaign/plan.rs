@@ -96,15 +96,17 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
         cases.push(planned(index, case, name, schedule_sha256));
     }
     // Nothing is written until every case is planned: a refused or stopped re-plan leaves the
-    // folder's plan, its schedules and their hashes as they were.
+    // folder's plan, its schedules and their hashes as they were. A write that fails here (a
+    // full disk) is the campaign's own failure (exit 4), not a refusal of its input.
+    let unwritable = |e: anyhow::Error| -> anyhow::Error { sim::fly::Ending::new(simbus_shared::status::RunExit::ProcessFailed, "launcher", format!("{e:#}; nothing was flown")).into() };
     for (name, (_, text, _)) in &designed {
-        files::write_atomic(&schedules.join(name), text.as_bytes()).with_context(|| format!("writing {}", schedules.join(name).display()))?;
+        files::write_atomic(&schedules.join(name), text.as_bytes()).with_context(|| format!("writing {}", schedules.join(name).display())).map_err(unwritable)?;
     }
     for (case, planned) in campaign.cases.iter().zip(&cases) {
-        write_if_changed(&CampaignPlan::scenario_path(dir, planned), &case.scenario_text)?;
+        write_if_changed(&CampaignPlan::scenario_path(dir, planned), &case.scenario_text).map_err(unwritable)?;
     }
     let plan = CampaignPlan { format: PLAN_FORMAT, campaign: about(campaign), flight, cases };
-    files::write_json(&dir.join(CampaignPlan::FILE), &plan).with_context(|| format!("writing the plan into {}", dir.display()))?;
+    files::write_json(&dir.join(CampaignPlan::FILE), &plan).with_context(|| format!("writing the plan into {}", dir.display())).map_err(unwritable)?;
     // A case planned before and no longer in the plan: its scenario goes (its results, if it
     // flew, stay under cases/).
     let kept: std::collections::BTreeSet<std::path::PathBuf> = plan.cases.iter().map(|c| CampaignPlan::scenario_path(dir, c)).collect();

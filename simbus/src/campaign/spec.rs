@@ -168,6 +168,18 @@ impl Campaign {
         let base_text = Scenario::read(&base_path).map_err(|e| invalid(format!("`base`: {e}")))?;
         Scenario::parse(&base_text, &base_path).map_err(|e| invalid(format!("`base`: {e}")))?;
         let mut base: toml::Table = toml::from_str(&base_text).map_err(|e| invalid(format!("`base`: {e}")))?;
+        // A DAVE-ML aircraft's files are relative to the base scenario; each case's scenario is
+        // read from elsewhere (the plan, a case folder), so they are made absolute here.
+        let base_dir = std::path::absolute(base_path.parent().unwrap_or(Path::new("."))).unwrap_or_else(|_| base_path.parent().unwrap_or(Path::new(".")).to_path_buf());
+        if let Some(files) = base.get_mut("aircraft").and_then(|a| a.get_mut("daveml")).and_then(toml::Value::as_table_mut) {
+            for key in ["aero", "inertia", "propulsion"] {
+                if let Some(toml::Value::String(p)) = files.get_mut(key) {
+                    if Path::new(p.as_str()).is_relative() {
+                        *p = base_dir.join(p.as_str()).display().to_string();
+                    }
+                }
+            }
+        }
         let mut fixed = Vec::new();
         flatten("", &file.fixed, &mut fixed);
         // One place, one value: two fixed keys of one place (`lambda[1]`, `lambda[01]`) or one
@@ -176,10 +188,19 @@ impl Campaign {
             fixed.iter().map(|(k, _)| (k.clone(), place(k).ok_or_else(|| invalid(format!("`fixed.{k}`: not a key (name.name[index]…)"))))).map(|(k, p)| p.map(|p| (k, p))).collect::<Result<_, _>>()?;
         for (i, (key, at)) in fixed_places.iter().enumerate() {
             if let Some((other, _)) = fixed_places[..i].iter().find(|(_, q)| overlap(q, at)) {
+                if other == key {
+                    return Err(invalid(format!("`fixed.{key}` is given twice (as a key and inside a table): fix it once")));
+                }
                 return Err(invalid(format!("`fixed.{key}` and `fixed.{other}` set one place: fix it once")));
             }
         }
+        // The fixed places the base already has: a parameter may sweep a place a fixed key made
+        // (the base lacks it), never one the base has (the fixed value would never fly).
+        let mut in_base = vec![];
         for (key, value) in fixed {
+            if lookup(&mut base, &key).is_some() {
+                in_base.push(key.clone());
+            }
             *create(&mut base, &key).ok_or_else(|| invalid(format!("`fixed.{key}`: no such place in the base scenario")))? = value;
         }
 
@@ -201,6 +222,9 @@ impl Campaign {
                 return Err(invalid(format!("`{}` = {:?} is used twice", field("name"), p.name)));
             }
             let keys = p.set.list();
+            if keys.is_empty() {
+                return Err(invalid(format!("`{}` is empty: a parameter sets at least one key of the base scenario", field("set"))));
+            }
             for (n, key) in keys.iter().enumerate() {
                 let at = place(key).ok_or_else(|| invalid(format!("`{}` = {key:?}: not a key (name.name[index]…, e.g. \"fault[0].lambda[1]\")", field("set"))))?;
                 // Two parameters on one place, or one inside another's (`fault[0]` and
@@ -218,6 +242,9 @@ impl Campaign {
                 // key above it sets it whole, and nothing is left to sweep.
                 if let Some((k, _)) = fixed_places.iter().find(|(_, f)| f.len() < at.len() && at.starts_with(f)) {
                     return Err(invalid(format!("`{}` = {key:?} lies inside `fixed.{k}`, which sets it whole: fix the leaves, or sweep {k:?} itself", field("set"))));
+                }
+                if let Some((k, _)) = fixed_places.iter().find(|(k, f)| in_base.contains(k) && overlap(f, &at)) {
+                    return Err(invalid(format!("`{}` = {key:?} is also fixed (`fixed.{k}`), a place the base scenario has: the fixed value would never fly; sweep it or fix it", field("set"))));
                 }
                 if lookup(&mut base, key).is_none() {
                     return Err(invalid(format!("`{}` = {key:?}: the base scenario has no such key (e.g. \"fault[0].start_s\", \"fault[0].lambda[1]\")", field("set"))));
@@ -486,6 +513,29 @@ mod tests {
         assert_eq!((s.divergence.max_altitude_error_ft, s.divergence.max_abs_alpha_deg), (4000.0, 40.0));
     }
 
+    /// Was (the thirteenth session): a DAVE-ML base's model files were found from the working
+    /// folder, not from the base scenario, once a case's scenario was read from the plan.
+    #[test]
+    fn a_data_vehicles_model_files_are_found_from_the_base_scenario() {
+        let d = dir("daveml-base");
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        // Paths that lead to the models from the base's folder only.
+        for sub in ["mdl", "base"] {
+            std::fs::create_dir_all(d.join(sub)).unwrap();
+        }
+        for f in ["cannonball_aero.dml", "cannonball_inertia.dml"] {
+            std::fs::copy(root.join("models/nesc").join(f), d.join("mdl").join(f)).unwrap();
+        }
+        let base = std::fs::read_to_string(root.join("checkcases/04.toml")).unwrap().replace("../models/nesc/", "../mdl/");
+        std::fs::write(d.join("base/b.toml"), base).unwrap();
+        let text = "name = \"d\"\nbase = \"base/b.toml\"\ncontrollers = [\"nominal\"]\n[[parameter]]\nname = \"h\"\nset = \"start.altitude_ft\"\nvalues = [30000.0, 31000.0]\n";
+        std::fs::write(d.join("c.toml"), text).unwrap();
+        let c = Campaign::load(&d.join("c.toml")).unwrap();
+        for case in &c.cases {
+            case.prepared().unwrap_or_else(|e| panic!("{}: {e:#}", case.id));
+        }
+    }
+
     /// Was (the twelfth session): a check of the day refused the committed right-flap sweep.
     #[test]
     fn every_committed_campaign_loads() {
@@ -508,11 +558,15 @@ mod tests {
         let twice = GRID.replace("name = \"fault_time_s\"\nset = \"fault[0].start_s\"", "name = \"again\"\nset = \"fault[0].lambda[1]\"");
         let e = Campaign::load(&write(&dir("same-key"), &twice)).unwrap_err().to_string();
         assert!(e.contains("parameter[1].set") && e.contains("and parameter[0] (\"lambda_e\")") && e.contains("set one place"), "{e}");
-        // A fixed key a parameter also sweeps is the parameter's in every case (a fixed key may
-        // make the place a parameter sweeps); one above a swept key sets it whole: refused.
+        // A fixed key on a place the base has, swept too, would never fly: refused (a fixed key
+        // that makes a place the base lacks, for a parameter to sweep, is the right-flap sweep's
+        // turbulence: `every_committed_campaign_loads`); one above a swept key sets it whole.
         let fixed = format!("{GRID}[fixed]\n\"fault[0].start_s\" = 12.0\n");
-        let c = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap();
-        assert!(c.cases.iter().all(|k| !k.scenario_text.contains("start_s = 12")), "the fixed value flew over the swept one");
+        let e = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap_err().to_string();
+        assert!(e.contains("is also fixed (`fixed.fault[0].start_s`), a place the base scenario has"), "{e}");
+        let empty = GRID.replace("set = \"fault[0].start_s\"", "set = []");
+        let e = Campaign::load(&write(&dir("empty-set"), &empty)).unwrap_err().to_string();
+        assert!(e.contains("`parameter[1].set` is empty"), "{e}");
         let whole = format!("{GRID}[fixed]\n\"fault[0]\" = 1.0\n");
         let e = Campaign::load(&write(&dir("fixed-whole"), &whole)).unwrap_err().to_string();
         assert!(e.contains("lies inside `fixed.fault[0]`"), "{e}");
