@@ -235,7 +235,8 @@ def main():
     a = ap.parse_args()
     if not a.schedule:
         ap.error("no --schedule and no SIMBUS_SCHEDULE: which gain schedule?")
-    return simbus.main(PaperLaw(Schedule(a.schedule), a.variant))
+    # Made inside the SDK's main: a schedule it cannot read is a refusal, said in one line.
+    return simbus.main(lambda: PaperLaw(Schedule(a.schedule), a.variant))
 
 
 if __name__ == "__main__":

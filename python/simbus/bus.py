@@ -659,12 +659,14 @@ def _serve(controller: Controller, o: Options, stopped) -> dict:
         hold.release(lambda: _live_nodes(o.run_id))
 
 
-def main(controller: Controller, options: Optional[Options] = None) -> int:
+def main(controller, options: Optional[Options] = None) -> int:
     """A controller process's whole work (the Rust SDK's `bus::main`): its status kept for the
     launcher, its end or its error on stderr; the exit code says how (0: served the run to its
     end, superseded or stopped; 2 refused before its first answer; 4 failed after it; 6 a plant
-    of another protocol)."""
-    tag = controller.name()
+    of another protocol). `controller` is a Controller, or a function that makes one: its setup
+    (reading a schedule) is then part of the process's work, and an error there is a refusal
+    said in one line, not a crash the launcher restarts into the same error."""
+    tag = controller.name() if isinstance(controller, Controller) else "controller"
     status = None
     stop = []
     for sig in (signal.SIGTERM, signal.SIGINT):
@@ -676,6 +678,12 @@ def main(controller: Controller, options: Optional[Options] = None) -> int:
             raise Failure(EXIT_REFUSED, str(e)) from e
         status = o.status
         write_status(status, {"state": "starting"})
+        if not isinstance(controller, Controller):
+            try:
+                controller = controller()
+            except Exception as e:  # noqa: BLE001 - a setup that fails is a refusal of its input
+                raise Failure(EXIT_REFUSED, f"{type(e).__name__}: {e}") from e
+            tag = controller.name()
         end = _serve(controller, o, lambda: bool(stop))
     except Failure as e:
         write_status(status, {"state": "failed", "reason": f"{tag}: {e}"})

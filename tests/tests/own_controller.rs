@@ -226,6 +226,20 @@ fn a_second_controller_from_the_launchers_own_command_line_is_an_intruder_and_th
     assert!(trajectory(rust) == trajectory(&out), "the run differs from the Rust controller's alone");
 }
 
+/// Was (the thirteenth hostile session): a Python controller whose schedule could not be read
+/// (SIMBUS_SCHEDULE=/dev/zero) died in a traceback, was restarted three times into it, and the
+/// run ended "crashed 4 times"; now its setup runs inside the SDK's main: one refusal.
+#[test]
+fn a_python_controller_whose_schedule_cannot_be_read_is_refused_once_in_one_line() {
+    let dir = scratch("schedule-refused");
+    let o = launch(Path::new(SCENARIO), "env SIMBUS_SCHEDULE=/dev/zero python3 examples/python/paper_law.py", &dir);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(simbus_shared::status::RunExit::Refused.code().into()), "{e}");
+    let log = std::fs::read_to_string(dir.join("controller.log")).unwrap();
+    assert_eq!(log.matches("/dev/zero: is not a regular file").count(), 1, "{log}");
+    assert!(!log.contains("Traceback"), "{log}");
+}
+
 #[test]
 fn a_python_controller_of_another_protocol_version_is_refused_with_the_reason() {
     let dir = scratch("protocol");
