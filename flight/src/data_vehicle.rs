@@ -327,6 +327,11 @@ impl DataVehicle {
 
     /// Sets a constant of the aerodynamic model (a case's own value: no drag on a dragless
     /// sphere) by id or name.
+    /// The reference chord, ft (0 for a model without one).
+    pub fn chord_ft(&self) -> f64 {
+        self.chord_ft
+    }
+
     /// The aerodynamic model's name, as its file gives it.
     pub fn name(&self) -> &str {
         &self.aero.name
@@ -586,7 +591,7 @@ impl Vehicle for DataVehicle {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::ellipsoid::WGS84;
     use std::path::Path;
@@ -689,7 +694,8 @@ mod tests {
         }
     }
 
-    fn nasa_f16() -> DataVehicle {
+    /// NASA's F-16 as the check cases fly it.
+    pub(crate) fn nasa_f16() -> DataVehicle {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/nesc/f16");
         let read = |f: &str| {
             let path = dir.join(f);

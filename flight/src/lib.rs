@@ -30,6 +30,7 @@ pub mod aero;
 pub mod aircraft;
 pub mod airdata;
 pub mod atmosphere;
+pub mod data_trim;
 pub mod data_vehicle;
 pub mod earth;
 pub mod earth_frame;
