@@ -3,6 +3,8 @@
 //! scenario is prepared, with the Earth, start and mean wind its sections give.
 
 use anyhow::{anyhow, Context, Result};
+use flight::actuators::Controls;
+use flight::data_trim::TrimTarget;
 use flight::data_vehicle::DataVehicle;
 use flight::earth_frame::{EarthStart, MeanWind};
 use flight::ellipsoid::{EarthModel, Geodetic, ROUND, WGS84};
@@ -26,6 +28,8 @@ pub enum Airframe {
 pub struct DataAirframe {
     pub vehicle: DataVehicle,
     pub start: EarthStart,
+    /// Its trim at the start (`start.trim`): the state flown from and the controls held.
+    pub trim: Option<(State, Controls)>,
     /// The files' text as read and checked, each under the name its run-folder copy has (aero,
     /// inertia, then propulsion if there is one): what a run folder keeps, so that its plant
     /// flies what the launcher checked.
@@ -50,9 +54,9 @@ impl<'a> ModelFiles<'a> {
 }
 
 impl DataAirframe {
-    /// The inertial state it starts from.
+    /// The inertial state it starts from: its trim's, or where `[start]` puts it.
     pub fn state(&self) -> State {
-        self.start.state(&self.vehicle.earth, self.vehicle.mass.weight_lb)
+        self.trim.map_or_else(|| self.start.state(&self.vehicle.earth, self.vehicle.mass.weight_lb), |(s, _)| s)
     }
 }
 
@@ -123,7 +127,15 @@ impl Airframe {
             heading_rad: d(st.heading_deg),
             rates_body_rad_s: Vector3::from(st.rates_dps.map(d)),
         };
-        Ok(Airframe::Data(DataAirframe { vehicle, start, texts }))
+        let trim = if st.trim {
+            let target = TrimTarget { at: start.at, velocity_ned_fps: start.velocity_ned_fps, heading_rad: start.heading_rad };
+            // From a light aircraft's cruise: a few degrees up, a fifth of the throttle.
+            let t = flight::data_trim::trim(&vehicle, &target, [3f64.to_radians(), 0.2, (-3f64).to_radians()]).map_err(|e| anyhow!("{}: start.trim: {e}", path.display()))?;
+            Some((t.state, Controls { elevator_rad: t.elevator_rad, throttle: t.throttle, ..Controls::default() }))
+        } else {
+            None
+        };
+        Ok(Airframe::Data(DataAirframe { vehicle, start, trim, texts }))
     }
 
     /// The X-15, for what only it has (the paper's controllers, the schedule's design).

@@ -76,7 +76,19 @@ pub fn refuse_process_faults(p: &Prepared) -> Result<()> {
 /// Flies a prepared scenario under the controller that commands nothing (a DAVE-ML vehicle
 /// with no controls: the check cases), every row into `sink`.
 pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink, stop: &AtomicBool) -> Result<Summary> {
-    sim::fly(p, &mut InProcess::new(&mut simbus_controller::nothing::Nothing)?.stopped_by(stop), sink)
+    use simbus_controller::nothing::{Held, Nothing};
+    // A trimmed data vehicle holds its trim's controls; any other has none to move.
+    if let sim::airframe::Airframe::Data(d) = &p.airframe {
+        if let Some((_, c)) = d.trim {
+            let held = simbus_shared::interface::Command {
+                surfaces: simbus_shared::interface::Surfaces::Channels { aileron_rad: c.aileron_rad, elevator_rad: c.elevator_rad, rudder_rad: c.rudder_rad },
+                throttle: c.throttle,
+                speed_brake: 0.0,
+            };
+            return sim::fly(p, &mut InProcess::new(&mut Held(held))?.stopped_by(stop), sink);
+        }
+    }
+    sim::fly(p, &mut InProcess::new(&mut Nothing)?.stopped_by(stop), sink)
 }
 
 /// Flies a prepared scenario with the paper's controller (`variant` overriding the scenario's)

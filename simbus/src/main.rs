@@ -91,7 +91,7 @@ enum CheckCommand {
     /// farthest simulation's. Exits 0 when every case flown meets the target (or is a named
     /// exception), 1 when one does not, 2 when a case cannot be flown.
     Nesc {
-        /// The cases to fly (01 to 10; all when none is named).
+        /// The cases to fly (01 to 11; all when none is named).
         #[arg(value_name = "CASE")]
         cases: Vec<String>,
         /// Keep each case's trace as DIR/NN.csv, in the check cases' columns and units at 0.1 s.
@@ -326,10 +326,10 @@ fn check_models(files: &[PathBuf]) -> ExitCode {
 /// Flies the named check cases (all when none) and prints the table.
 fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::Path) -> Result<ExitCode> {
     use anyhow::Context as _;
-    let all: Vec<String> = simbus::nesc::CASES.iter().map(|c| c.to_string()).collect();
-    let named = if cases.is_empty() { all } else { cases.iter().map(|c| if c.len() == 1 { format!("0{c}") } else { c.clone() }).collect() };
-    if let Some(bad) = named.iter().find(|c| !simbus::nesc::CASES.contains(&c.as_str())) {
-        return Err(anyhow!("check case {bad:?}: not one this simbus flies (01 to 10)"));
+    let all: Vec<String> = simbus::nesc::all_cases().map(str::to_string).collect();
+    let named = if cases.is_empty() { all.clone() } else { cases.iter().map(|c| if c.len() == 1 { format!("0{c}") } else { c.clone() }).collect() };
+    if let Some(bad) = named.iter().find(|c| !all.contains(c)) {
+        return Err(anyhow!("check case {bad:?}: not one this simbus flies ({})", all.join(", ")));
     }
     if let Some(out) = out {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;

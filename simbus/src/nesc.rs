@@ -17,8 +17,18 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The atmospheric cases this version flies.
+/// The atmospheric cases of the sphere and the brick this version flies (each meets the target).
 pub const CASES: [&str; 10] = ["01", "02", "03", "04", "05", "06", "07", "08", "09", "10"];
+
+/// The F-16's cases this version flies: 11, trimmed and its trim controls held (19 of its 20
+/// compared variables meet the target; its dynamic pressure is 12 % past the farther of the two
+/// simulations that published it).
+pub const F16_CASES: [&str; 1] = ["11"];
+
+/// Every case `simbus check nesc` flies, in order.
+pub fn all_cases() -> impl Iterator<Item = &'static str> {
+    CASES.into_iter().chain(F16_CASES)
+}
 
 /// A trajectory row in the check cases' names and units (NASA/TM-2015-218675 vol. II's
 /// variable list).

@@ -283,9 +283,21 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
         return Err(refuse(anyhow::anyhow!("--controller {}: a DAVE-ML aircraft flies under no controller (the paper's are the X-15's)", c.name())));
     }
-    // Its controls move nothing: a controller's commands would be recorded and never flown.
+    // A controller of the user's for a data vehicle is not offered yet: its observation and
+    // commands are the X-15's interface.
     if let (Airframe::Data(_), Some(_)) = (&prepared.airframe, &o.controller_cmd) {
-        return Err(refuse(anyhow::anyhow!("--controller-cmd: a DAVE-ML aircraft flies under no controller (its model has no controls; what one commanded would be recorded and never flown)")));
+        return Err(refuse(anyhow::anyhow!(
+            "--controller-cmd: a DAVE-ML aircraft flies under the controller that commands nothing, or holds its trim (start.trim), in this version; a controller of your own for it is not supported yet"
+        )));
+    }
+    // The held trim is the launcher's: the bus's controller process does not trim.
+    if let Airframe::Data(d) = &prepared.airframe {
+        if d.trim.is_some() && !o.in_process {
+            return Err(refuse(anyhow::anyhow!(
+                "{}: start.trim: a trimmed DAVE-ML aircraft flies in one process in this version (--in-process); the bus's controller process does not trim",
+                o.scenario.display()
+            )));
+        }
     }
     let bin = if o.in_process {
         in_process::refuse_process_faults(&prepared).map_err(refuse)?;

@@ -83,9 +83,9 @@ fn simbus_check_nesc_prints_the_table_keeps_each_cases_trace_in_the_check_cases_
     }
     assert_eq!(csv.lines().count(), 302);
     assert!(!out.join("02.csv").exists());
-    let o = Command::new(&simbus).args(["check", "nesc", "11"]).current_dir(root()).output().unwrap();
+    let o = Command::new(&simbus).args(["check", "nesc", "14"]).current_dir(root()).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && e.contains("\"11\"") && e.contains("01 to 10"), "{e}");
+    assert!(o.status.code() == Some(2) && e.contains("\"14\"") && e.contains("01, 02, 03, 04, 05, 06, 07, 08, 09, 10, 11"), "{e}");
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -180,5 +180,34 @@ fn the_nasa_f16_flies_from_a_scenario_in_one_process_and_through_the_trio_alike(
     let trio = fly("trio", &[]);
     assert_eq!(alone.lines().count(), 402);
     assert!(alone == trio, "the trio's F-16 flew another flight than the one process's");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// NASA's F-16 (its package's aerodynamics, engine and inertia with the cases' centre of mass)
+/// flown through check case 11 from its scenario: trimmed where it starts (`start.trim`), its
+/// trim controls held for 180 s over the rotating WGS-84 Earth, measured against the three
+/// simulations that published the case (sims 02, 04, 05). Measured: 19 of the 20 compared
+/// variables no farther from the consensus than the farthest simulation; the dynamic pressure,
+/// published by two, 7.7·10⁻³ psf from their median against the farther's 6.9·10⁻³.
+#[test]
+fn check_case_11_flies_the_f16_trimmed_and_held_within_the_simulations_spread_but_for_its_dynamic_pressure() {
+    let c = simbus::nesc::check_case(&root().join("checkcases"), "11").unwrap();
+    assert!(c.trace.columns.values().all(|v| v.len() == 1801), "180 s on the 0.1 s grid");
+    assert_eq!(c.distances.len(), 20);
+    let missed: Vec<&str> = c.missed.iter().map(|m| m.variable.as_str()).collect();
+    assert_eq!(missed, ["dynamicPressure_lbf_ft2"], "{}", simbus::nesc::table(std::slice::from_ref(&c)));
+    let q = c.distances.iter().find(|d| d.variable == "dynamicPressure_lbf_ft2").unwrap();
+    assert!(q.ours < 1.25 * q.farthest, "{q:?}");
+    // A trimmed start is the trim's attitude and rates: given ones are refused; and it flies in
+    // one process (the bus's controller process does not trim), refused through the trio.
+    let dir = std::env::temp_dir().join(format!("simbus-nesc-11-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("checkcases/11.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
+    std::fs::write(dir.join("pitched.toml"), text.replace("trim = true", "trim = true\npitch_deg = 2.0")).unwrap();
+    let e = simbus_shared::scenario::Scenario::read(&dir.join("pitched.toml")).and_then(|t| simbus_shared::scenario::Scenario::parse(&t, &dir.join("pitched.toml")).map(|_| ()).map_err(Into::into));
+    assert!(e.is_err_and(|e| e.to_string().contains("start.pitch_deg")));
+    let o = Command::new(simbus_tests::bin("simbus")).arg("run").arg(root().join("checkcases/11.toml")).arg("--out").arg(dir.join("trio")).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("start.trim") && e.contains("--in-process"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

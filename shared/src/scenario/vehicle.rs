@@ -78,6 +78,12 @@ pub struct StartSection {
     /// p, q, r relative to the inertial frame, deg/s.
     #[serde(default, deserialize_with = "super::three")]
     pub rates_dps: [f64; 3],
+    /// Trimmed here (a data vehicle with controls: NASA's F-16): wings level at this ground
+    /// velocity and heading, its pitch, throttle and elevator solved, its rates turning with the
+    /// local axes; the trimmed controls are held through the run (NESC cases 11 and 12).
+    /// `pitch_deg`, `roll_deg` and `rates_dps` are then the trim's and must not be given.
+    #[serde(default)]
+    pub trim: bool,
 }
 
 /// The mean wind: north, east, down, ft/s, at the ellipsoid and its change with altitude (a
@@ -119,6 +125,13 @@ impl Scenario {
         c.range("start.altitude_ft", altitude_ft, -1_000.0, 1_000_000.0, "ft")?;
         for (i, v) in s.velocity_ned_fps.iter().enumerate() {
             c.range(&format!("start.velocity_ned_fps[{i}]"), *v, -30_000.0, 30_000.0, "ft/s")?;
+        }
+        if s.trim {
+            for (key, given) in [("start.pitch_deg", s.pitch_deg != 0.0), ("start.roll_deg", s.roll_deg != 0.0), ("start.rates_dps", s.rates_dps != [0.0; 3])] {
+                if given {
+                    return c.refuse(key, "given".into(), "none with start.trim: the trim solves the pitch and flies wings level, turning with the local axes".into());
+                }
+            }
         }
         c.range("start.roll_deg", s.roll_deg, -180.0, 180.0, "deg")?;
         c.range("start.pitch_deg", s.pitch_deg, -90.0, 90.0, "deg")?;
