@@ -204,7 +204,7 @@ fn check_case_11_flies_the_f16_trimmed_and_held_within_the_simulations_spread_bu
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(root().join("checkcases/11.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
     std::fs::write(dir.join("pitched.toml"), text.replace("trim = true", "trim = true\npitch_deg = 2.0")).unwrap();
-    let e = simbus_shared::scenario::Scenario::read(&dir.join("pitched.toml")).and_then(|t| simbus_shared::scenario::Scenario::parse(&t, &dir.join("pitched.toml")).map(|_| ()).map_err(Into::into));
+    let e = simbus_shared::scenario::Scenario::read(&dir.join("pitched.toml")).and_then(|t| simbus_shared::scenario::Scenario::parse(&t, &dir.join("pitched.toml")).map(|_| ()));
     assert!(e.is_err_and(|e| e.to_string().contains("start.pitch_deg")));
     let o = Command::new(simbus_tests::bin("simbus")).arg("run").arg(root().join("checkcases/11.toml")).arg("--out").arg(dir.join("trio")).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
