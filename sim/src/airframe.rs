@@ -54,6 +54,16 @@ impl<'a> ModelFiles<'a> {
 }
 
 impl DataAirframe {
+    /// The command that holds its trim (`start.trim`), if it is trimmed: what the controller
+    /// `held` answers every tick, in one process and on the bus alike.
+    pub fn held_command(&self) -> Option<simbus_shared::interface::Command> {
+        self.trim.map(|(_, c)| simbus_shared::interface::Command {
+            surfaces: simbus_shared::interface::Surfaces::Channels { aileron_rad: c.aileron_rad, elevator_rad: c.elevator_rad, rudder_rad: c.rudder_rad },
+            throttle: c.throttle,
+            speed_brake: 0.0,
+        })
+    }
+
     /// The inertial state it starts from: its trim's, or where `[start]` puts it.
     pub fn state(&self) -> State {
         self.trim.map_or_else(|| self.start.state(&self.vehicle.earth, self.vehicle.mass.weight_lb), |(s, _)| s)

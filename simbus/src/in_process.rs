@@ -79,12 +79,7 @@ pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink, stop: &AtomicBool) -> 
     use simbus_controller::nothing::{Held, Nothing};
     // A trimmed data vehicle holds its trim's controls; any other has none to move.
     if let sim::airframe::Airframe::Data(d) = &p.airframe {
-        if let Some((_, c)) = d.trim {
-            let held = simbus_shared::interface::Command {
-                surfaces: simbus_shared::interface::Surfaces::Channels { aileron_rad: c.aileron_rad, elevator_rad: c.elevator_rad, rudder_rad: c.rudder_rad },
-                throttle: c.throttle,
-                speed_brake: 0.0,
-            };
+        if let Some(held) = d.held_command() {
             return sim::fly(p, &mut InProcess::new(&mut Held(held))?.stopped_by(stop), sink);
         }
     }

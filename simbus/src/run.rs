@@ -290,15 +290,6 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
             "--controller-cmd: a DAVE-ML aircraft flies under the controller that commands nothing, or holds its trim (start.trim), in this version; a controller of your own for it is not supported yet"
         )));
     }
-    // The held trim is the launcher's: the bus's controller process does not trim.
-    if let Airframe::Data(d) = &prepared.airframe {
-        if d.trim.is_some() && !o.in_process {
-            return Err(refuse(anyhow::anyhow!(
-                "{}: start.trim: a trimmed DAVE-ML aircraft flies in one process in this version (--in-process); the bus's controller process does not trim",
-                o.scenario.display()
-            )));
-        }
-    }
     let bin = if o.in_process {
         in_process::refuse_process_faults(&prepared).map_err(refuse)?;
         None

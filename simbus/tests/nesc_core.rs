@@ -198,16 +198,32 @@ fn check_case_11_flies_the_f16_trimmed_and_held_within_the_simulations_spread_bu
     assert_eq!(missed, ["dynamicPressure_lbf_ft2"], "{}", simbus::nesc::table(std::slice::from_ref(&c)));
     let q = c.distances.iter().find(|d| d.variable == "dynamicPressure_lbf_ft2").unwrap();
     assert!(q.ours < 1.25 * q.farthest, "{q:?}");
-    // A trimmed start is the trim's attitude and rates: given ones are refused; and it flies in
-    // one process (the bus's controller process does not trim), refused through the trio.
+    // A trimmed start is the trim's attitude and rates: given ones are refused; through the trio
+    // (the controller process trims as the launcher does) it flies the one process's flight to
+    // the bit.
     let dir = std::env::temp_dir().join(format!("simbus-nesc-11-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(root().join("checkcases/11.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
     std::fs::write(dir.join("pitched.toml"), text.replace("trim = true", "trim = true\npitch_deg = 2.0")).unwrap();
     let e = simbus_shared::scenario::Scenario::read(&dir.join("pitched.toml")).and_then(|t| simbus_shared::scenario::Scenario::parse(&t, &dir.join("pitched.toml")).map(|_| ()));
     assert!(e.is_err_and(|e| e.to_string().contains("start.pitch_deg")));
-    let o = Command::new(simbus_tests::bin("simbus")).arg("run").arg(root().join("checkcases/11.toml")).arg("--out").arg(dir.join("trio")).output().unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && e.contains("start.trim") && e.contains("--in-process"), "{e}");
+    let bin = simbus_tests::bin("simbus");
+    let short = text.replace("duration_s = 180.0", "duration_s = 5.0");
+    std::fs::write(dir.join("short.toml"), short).unwrap();
+    let fly = |name: &str, extra: &[&str]| {
+        let o = Command::new(&bin)
+            .arg("run")
+            .arg(dir.join("short.toml"))
+            .arg("--out")
+            .arg(dir.join(name))
+            .args(["--viewer", "none"])
+            .args(extra)
+            .env("SIMBUS_BIN", bin.parent().unwrap())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.join(name).join("trajectory.csv")).unwrap()
+    };
+    assert!(fly("alone", &["--in-process"]) == fly("trio", &[]), "the trio's trimmed F-16 flew another flight");
     let _ = std::fs::remove_dir_all(&dir);
 }

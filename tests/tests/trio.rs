@@ -645,5 +645,5 @@ fn a_check_case_flies_through_the_trio_to_the_bit_of_one_process_with_its_earth_
         .output()
         .unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && e.contains("--controller-cmd") && e.contains("never flown"), "{e}");
+    assert!(o.status.code() == Some(2) && e.contains("--controller-cmd") && e.contains("not supported yet"), "{e}");
 }
