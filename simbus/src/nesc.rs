@@ -20,10 +20,10 @@ use std::path::{Path, PathBuf};
 /// The atmospheric cases of the sphere and the brick this version flies (each meets the target).
 pub const CASES: [&str; 10] = ["01", "02", "03", "04", "05", "06", "07", "08", "09", "10"];
 
-/// The F-16's cases this version flies: 11, trimmed and its trim controls held (19 of its 20
-/// compared variables meet the target; its dynamic pressure is 12 % past the farther of the two
-/// simulations that published it).
-pub const F16_CASES: [&str; 1] = ["11"];
+/// The F-16's cases this version flies: 11 and 12, trimmed (subsonic, supersonic) and their trim
+/// controls held; each meets the target, its dynamic pressure a named exception (two
+/// simulations published it; simbus agrees with sim_05).
+pub const F16_CASES: [&str; 2] = ["11", "12"];
 
 /// Every case `simbus check nesc` flies, in order.
 pub fn all_cases() -> impl Iterator<Item = &'static str> {
@@ -134,7 +134,7 @@ pub struct Exception {
     pub why: &'static str,
 }
 
-pub const EXCEPTIONS: [Exception; 5] = [
+pub const EXCEPTIONS: [Exception; 7] = [
     Exception {
         case: "04",
         variable: "gePosition_ft_X",
@@ -160,6 +160,22 @@ pub const EXCEPTIONS: [Exception; 5] = [
         apart: 0.0,
         within: 1e-7,
         why: "the simulations split three and two (0.0617° and 0.0621° at 30 s); simbus agrees with sim_04 and sim_05 to 1e-8°, the median is one of the other three",
+    },
+    Exception {
+        case: "11",
+        variable: "dynamicPressure_lbf_ft2",
+        agrees_with: "sim_05",
+        apart: 0.0,
+        within: 0.002,
+        why: "two simulations published it (sim_04 and sim_05, 0.015 psf RMS apart), so the consensus is halfway between them; simbus agrees with sim_05 to 8.7e-4 psf RMS, and with its true airspeed to 1.6e-5 kt",
+    },
+    Exception {
+        case: "12",
+        variable: "dynamicPressure_lbf_ft2",
+        agrees_with: "sim_05",
+        apart: 0.0,
+        within: 0.004,
+        why: "as case 11: two published it (0.05 psf RMS apart); simbus agrees with sim_05 to 1.7e-3 psf RMS, and with its true airspeed to 5e-5 kt",
     },
 ];
 

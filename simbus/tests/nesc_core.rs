@@ -184,20 +184,22 @@ fn the_nasa_f16_flies_from_a_scenario_in_one_process_and_through_the_trio_alike(
 }
 
 /// NASA's F-16 (its package's aerodynamics, engine and inertia with the cases' centre of mass)
-/// flown through check case 11 from its scenario: trimmed where it starts (`start.trim`), its
-/// trim controls held for 180 s over the rotating WGS-84 Earth, measured against the three
-/// simulations that published the case (sims 02, 04, 05). Measured: 19 of the 20 compared
-/// variables no farther from the consensus than the farthest simulation; the dynamic pressure,
-/// published by two, 7.7·10⁻³ psf from their median against the farther's 6.9·10⁻³.
+/// flown through check cases 11 and 12 from their scenarios: trimmed where it starts
+/// (`start.trim`; subsonic at 10,013 ft, Mach 2 at 30,013 ft), its trim controls held for 180 s
+/// over the rotating WGS-84 Earth, measured against the three simulations that published them
+/// (sims 02, 04, 05): every compared variable no farther from the consensus than the farthest
+/// simulation, but for the dynamic pressure, which two published (04 and 05): simbus is with
+/// sim_05 (8.7e-4 and 1.7e-3 psf RMS), a named exception.
 #[test]
-fn check_case_11_flies_the_f16_trimmed_and_held_within_the_simulations_spread_but_for_its_dynamic_pressure() {
-    let c = simbus::nesc::check_case(&root().join("checkcases"), "11").unwrap();
-    assert!(c.trace.columns.values().all(|v| v.len() == 1801), "180 s on the 0.1 s grid");
-    assert_eq!(c.distances.len(), 20);
-    let missed: Vec<&str> = c.missed.iter().map(|m| m.variable.as_str()).collect();
-    assert_eq!(missed, ["dynamicPressure_lbf_ft2"], "{}", simbus::nesc::table(std::slice::from_ref(&c)));
-    let q = c.distances.iter().find(|d| d.variable == "dynamicPressure_lbf_ft2").unwrap();
-    assert!(q.ours < 1.25 * q.farthest, "{q:?}");
+fn check_cases_11_and_12_fly_the_f16_trimmed_and_held_within_the_simulations_spread() {
+    for case in simbus::nesc::F16_CASES {
+        let c = simbus::nesc::check_case(&root().join("checkcases"), case).unwrap();
+        assert!(c.trace.columns.values().all(|v| v.len() == 1801), "case {case}: 180 s on the 0.1 s grid");
+        assert_eq!(c.distances.len(), 20);
+        assert!(c.missed.is_empty(), "case {case}: {}", simbus::nesc::table(std::slice::from_ref(&c)));
+        let unmet: Vec<&str> = c.distances.iter().filter(|d| !d.meets()).map(|d| d.variable.as_str()).collect();
+        assert_eq!(unmet, ["dynamicPressure_lbf_ft2"], "case {case}: only the named exception");
+    }
     // A trimmed start is the trim's attitude and rates: given ones are refused; through the trio
     // (the controller process trims as the launcher does) it flies the one process's flight to
     // the bit.
