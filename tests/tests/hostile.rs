@@ -766,8 +766,8 @@ fn a_plan_onto_a_full_disk_is_the_campaigns_failure_not_a_refusal() {
     let e = stderr(&o);
     assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{e}");
     assert!(e.contains("No space left on device") && e.contains("nothing was flown"), "{e}");
-    // A folder never planned keeps nothing of the attempt.
-    assert!(!out.join("plan").exists() && !out.join("schedules").exists() && !out.join("plan.json").exists());
+    // A folder never planned keeps nothing of the attempt (was: its campaign.lock).
+    assert!(!out.join("plan").exists() && !out.join("schedules").exists() && !out.join("plan.json").exists() && !out.join("campaign.lock").exists());
 }
 
 extern "C" {

@@ -55,6 +55,9 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) 
         for d in ["schedules", "plan"] {
             let _ = std::fs::remove_dir_all(dir.join(d));
         }
+        // Its lock too (the runner holds it still: unlinked, it locks nothing another runner
+        // opens after): a folder never planned is left as it was.
+        let _ = std::fs::remove_file(dir.join("campaign.lock"));
     }
     planned
 }
