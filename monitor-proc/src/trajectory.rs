@@ -157,11 +157,7 @@ impl TrajectoryFile {
     /// A failed write: part of a row may be in the file. It is cut back to its last whole row and
     /// written no more.
     fn failed(&mut self, e: std::io::Error) -> anyhow::Error {
-        let kept = match self.out.take().map(std::io::BufWriter::into_parts) {
-            Some((file, _unwritten)) => simbus_shared::trajectory_tail::cut_to_whole_rows(&file)
-                .map_or_else(|c| format!("; cutting it back to its last whole row failed too ({c})"), |_| "; the file keeps its whole rows".into()),
-            None => String::new(),
-        };
+        let kept = self.out.take().map(std::io::BufWriter::into_parts).map_or_else(String::new, |(file, _unwritten)| simbus_shared::trajectory_tail::mend_after_failed_write(&file));
         anyhow::anyhow!("writing {}: {e}{kept}", self.path.display())
     }
 

@@ -34,6 +34,16 @@ pub fn cut_to_whole_rows(file: &File) -> std::io::Result<u64> {
     Ok(0)
 }
 
+/// After a write to `file` failed: cuts it back to its last whole row, and says how that went,
+/// as the end of the failed write's message ("; the file keeps its whole rows"). Every writer of
+/// a trajectory says it in these words.
+pub fn mend_after_failed_write(file: &File) -> String {
+    match cut_to_whole_rows(file) {
+        Ok(_) => "; the file keeps its whole rows".into(),
+        Err(e) => format!("; cutting it back to its last whole row failed too ({e})"),
+    }
+}
+
 /// How the end of a trajectory file reads.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Tail {

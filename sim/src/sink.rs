@@ -84,11 +84,7 @@ impl CsvFile {
                 // A write that fails (a full disk) may leave part of a row: the file is cut back
                 // to its last whole row, so that what is there reads as the rows it holds.
                 let write = |file: &mut std::fs::File, text: &str| {
-                    file.write_all(text.as_bytes()).map_err(|e| {
-                        let kept = simbus_shared::trajectory_tail::cut_to_whole_rows(file)
-                            .map_or_else(|c| format!("; cutting it back to its last whole row failed too ({c})"), |_| "; the file keeps its whole rows".into());
-                        anyhow!("writing {shown}: {e}{kept}")
-                    })
+                    file.write_all(text.as_bytes()).map_err(|e| anyhow!("writing {shown}: {e}{}", simbus_shared::trajectory_tail::mend_after_failed_write(file)))
                 };
                 for batch in rx {
                     for (p, c) in &batch {

@@ -74,11 +74,8 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
     }
     if recording.is_file() {
         let mb = std::fs::metadata(&recording).map_or(0.0, |m| m.len() as f64 / 1e6);
-        // Whole as its monitor reported it; a monitor that failed for another file (a
-        // `--viewer save=` elsewhere) finished this one first. Otherwise it is what the monitor
-        // got to write.
-        // A monitor that failed (its trajectory's disk full) wrote what it got to: its report,
-        // if any, is not the recording's.
+        // Whole as its monitor reported it. A monitor that failed wrote what it got to, unless it
+        // failed for another file (a `--viewer save=` elsewhere): it finished this one first.
         let reported = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
         let monitor_failed = s.end.as_ref().is_some_and(|e| e.process == "monitor");
         let failed_elsewhere = message.is_some_and(|m| m.contains(".rrd") && !m.contains(&recording.display().to_string()));
