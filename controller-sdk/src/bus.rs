@@ -10,7 +10,7 @@
 use crate::{check_controller_name, check_telemetry, Controller, Reader, Writer};
 use anyhow::{anyhow, bail, Context, Result};
 use iceoryx2::port::update_connections::UpdateConnections;
-use simbus_shared::bus::{self, Checkpoint, CheckpointFlags, ControlCommand, ControllerInfo, Header, PlantState, ProcessFault, Telemetry, WireCommand};
+use simbus_shared::bus::{self, Checkpoint, CommandFlags, ControlCommand, ControllerInfo, Header, PlantState, ProcessFault, Telemetry, WireCommand};
 use simbus_shared::status::{ProcessStatus, RunExit};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -339,6 +339,9 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
     let stage = |answered: bool| if answered { RunExit::ProcessFailed } else { RunExit::Refused };
     loop {
         if bus::terminated() {
+            if let (true, Some(epoch)) = (*answered, at.epoch) {
+                leave(&ports, Header::new(run, epoch, at.expected.unwrap_or(0)));
+            }
             return Ok(End::Stopped);
         }
         waiter.wait_unless(|| ports.states.has_samples().unwrap_or(true)).map_err(|e| Failure { exit: stage(*answered), error: anyhow!("waiting for the plant: {e}") })?;
@@ -380,7 +383,7 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
         let mut w = Writer::new();
         guarded(|| format!("save (tick {k})"), || controller.save(&mut w)).and_then(|r| r.map_err(|e| anyhow!("{tag}: saving its state at tick {k}: {e}"))).map_err(failed)?;
         bus::send_checkpoint(&ports.checkpoint_pub, header, w.bytes()).map_err(|e| failed(anyhow!("tick {k}: {e}")))?;
-        let flags = CheckpointFlags { cold_join: at.joined_cold }.bits();
+        let flags = CommandFlags { cold_join: at.joined_cold, leaving: false }.bits();
         let msg = ControlCommand { header, flags, _pad: 0, command: WireCommand::of(&command), telemetry: Telemetry::new(layout, &values) };
         ports.command_pub.send_copy(msg).map_err(|e| failed(anyhow!("command send: {e:?}")))?;
         let _ = ports.command_notify.notify();
@@ -389,6 +392,16 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
             simbus_shared::trace::mark(&o.run_id, "controller", "first-answer");
         }
         *answered = true;
+    }
+}
+
+/// Tells the plant this controller leaves (a command with only [`CommandFlags::leaving`]): it
+/// may be one of several processes of a command line, whose exit the launcher sees only when
+/// the last of them ends. Best effort: a plant already gone needs no word.
+fn leave(ports: &Ports, header: Header) {
+    let msg = ControlCommand { header, flags: CommandFlags { cold_join: false, leaving: true }.bits(), _pad: 0, command: WireCommand::default(), telemetry: Telemetry::default() };
+    if ports.command_pub.send_copy(msg).is_ok() {
+        let _ = ports.command_notify.notify();
     }
 }
 

@@ -3,7 +3,7 @@
 //! controller's restarts and swaps noticed, the end and its outcome. No I/O: the monitor feeds
 //! it what it reads and writes what it gives back.
 
-use simbus_shared::bus::{self, CheckpointFlags, ControlCommand, PlantState, TickKind};
+use simbus_shared::bus::{self, CommandFlags, ControlCommand, PlantState, TickKind};
 use simbus_shared::succession::{Succession, Verdict};
 use simbus_shared::trajectory::outcome::Outcome;
 use simbus_shared::trajectory::{ControlSample, PlantSample};
@@ -32,7 +32,7 @@ impl ControllerSeen {
                 Some(("WARN", format!("a second controller ({name}) answers under epoch {epoch} beside the running one, or not started by the run's launcher: the plant ignores it")))
             }
             Verdict::Restart => {
-                let cold = CheckpointFlags::of(c.flags).is_ok_and(|f| f.cold_join);
+                let cold = CommandFlags::of(c.flags).is_ok_and(|f| f.cold_join);
                 let start = if cold { "cold: its own fresh state, the trajectory changes" } else { "warm: from the checkpoint" };
                 Some(("WARN", format!("controller restarted: a new {name} process answers (epoch {epoch}, {start})")))
             }

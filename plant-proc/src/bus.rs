@@ -86,6 +86,9 @@ struct ControllerWatch {
     /// The name each controller node declared: two controllers may declare one layout (the
     /// same telemetry), and the run is named by the one whose commands flew.
     names: BTreeMap<bus::NodeId, String>,
+    /// The running controller said it leaves after its answer to this tick: the run ends when
+    /// the next tick's command is awaited, that answer flown.
+    left_after: Option<u64>,
 }
 
 impl ControllerWatch {
@@ -361,10 +364,23 @@ impl<'w> BusLink<'w> {
     fn take_command(&mut self, i: &TickInput) -> Result<Option<ControlCommand>> {
         // Declarations first: a newcomer is judged by the tag it declared.
         self.read_declarations()?;
+        if let Some(tick) = self.controller.left_after {
+            return Err(left(tick));
+        }
         let mut found: Option<ControlCommand> = None;
         while let Some(sample) = self.ports.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
             let c = *sample.payload();
             let node = sample.header().node_id();
+            if c.flags & bus::CommandFlags::LEAVING != 0 && c.header.check(self.run, 0, None).is_ok() {
+                if self.is_running_controller_leaving(i, node) {
+                    if found.is_some() {
+                        self.controller.left_after = Some(i.tick);
+                        break;
+                    }
+                    return Err(left(i.tick.saturating_sub(1)));
+                }
+                continue;
+            }
             match c.header.check(self.run, 0, Some(i.tick)) {
                 Ok(()) => {}
                 Err(Rejection::Protocol { got }) => {
@@ -382,7 +398,7 @@ impl<'w> BusLink<'w> {
                     continue;
                 }
             }
-            let flags = bus::CheckpointFlags::of(c.flags);
+            let flags = bus::CommandFlags::of(c.flags);
             if let Err(e) = flags.and_then(|_| c.command.command()) {
                 self.waits.rejected += 1;
                 self.log(format!("tick {}: refused a command: {e}", i.tick));
@@ -417,6 +433,21 @@ impl<'w> BusLink<'w> {
             found = Some(c);
         }
         Ok(found)
+    }
+
+    /// A controller says it leaves the run (stopped by a signal): the running one's leaving ends
+    /// the run at once, whatever else of its command line lives on; another's (an intruder, one
+    /// that never answered) changes nothing. A signal to the plant too (Ctrl-C to the whole run)
+    /// is the run's end, not the controller's.
+    fn is_running_controller_leaving(&mut self, i: &TickInput, node: bus::NodeId) -> bool {
+        if bus::terminated() {
+            return false;
+        }
+        let running = self.controller.succession.bound() == Some(node);
+        if !running {
+            self.log(format!("tick {}: a controller that is not the running one left", i.tick));
+        }
+        running
     }
 
     fn restarted(&mut self, i: &TickInput, cold: bool) {
@@ -671,4 +702,9 @@ pub fn run_on_bus(
     link.follow_monitor(monitor);
     link.pass_on_faults(&prepared.scenario.faults);
     sim::fly(prepared, &mut link, &mut sim::sink::Discard)
+}
+
+/// The running controller's leaving, its last answer to `tick`, as the run's end.
+fn left(tick: u64) -> anyhow::Error {
+    Ending::new(RunExit::ControllerExited, "controller", format!("it left before the run's end, after its answer to tick {tick}: stopped by a signal (SIGTERM or SIGINT)")).into()
 }

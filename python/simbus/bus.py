@@ -578,11 +578,27 @@ class _Runner:
         self.command_pub.send_copy(msg)
         self.notifier.notify()
 
+    def leave(self) -> None:
+        """Tells the plant this controller leaves (a command with only the leaving flag), once it
+        has answered: it may be one of several processes of a command line, whose exit the
+        launcher sees only when the last of them ends. Best effort: a plant already gone needs
+        no word."""
+        if self.expected is None or self.epoch is None:
+            return
+        msg = wire.ControlCommand()
+        msg.header, msg.flags = wire.Header(wire.PROTOCOL_VERSION, self.epoch, self.run, self.expected), wire.LEAVING
+        try:
+            self.command_pub.send_copy(msg)
+            self.notifier.notify()
+        except Exception:  # noqa: BLE001 - the run is being left either way
+            pass
+
     def serve(self, stopped) -> dict:
         """Answers every tick until the run's end; the status that says how it ended."""
         silent_since = time.monotonic()
         while True:
             if stopped():
+                self.leave()
                 return {"state": "left", "why": "stopped by a signal (SIGTERM or SIGINT)"}
             self.wait()
             # A monitor or plant that subscribed since gets the declaration from the history now.

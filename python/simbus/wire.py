@@ -6,7 +6,7 @@ writes (`shared/tests/fixtures/wire_layout.json`)."""
 
 import ctypes
 
-PROTOCOL_VERSION = 12
+PROTOCOL_VERSION = 13
 MAX_TELEMETRY = 64
 MAX_NAME_BYTES = 31
 MAX_UNIT_BYTES = 15
@@ -140,7 +140,7 @@ NORMAL, LAST, END = 0, 1, 2
 FAULT_NONE, FAULT_CRASH, FAULT_HANG = 0, 1, 2
 RESTARTS = ("warm", "cold", "none")
 # ControlCommand.flags
-COLD_JOIN = 1
+COLD_JOIN, LEAVING = 1, 2
 
 STRUCTS = [Header, Observation, WireCommand, Telemetry, ControlSample, PlantSample, PlantState, ControlCommand, ControllerInfo, CheckpointHeader]
 

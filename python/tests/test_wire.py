@@ -37,6 +37,14 @@ class WireLayout(unittest.TestCase):
         rust = {s["service"]: (s["history"], s["buffer"], s["subscribers"], s["publishers"]) for s in doc["services"]}
         self.assertEqual(rust, wire.SIZINGS)
 
+    def test_every_code_is_the_rust_sides(self):
+        with open(LAYOUT) as f:
+            codes = json.load(f)["codes"]
+        self.assertEqual(codes["PlantState.kind"], {"normal": wire.NORMAL, "last": wire.LAST, "end": wire.END})
+        self.assertEqual(codes["PlantState.controller_fault"], {"none": wire.FAULT_NONE, "crash": wire.FAULT_CRASH, "hang": wire.FAULT_HANG})
+        self.assertEqual(codes["PlantState.controller_fault_restart"], {str(i): name for i, name in enumerate(wire.RESTARTS)})
+        self.assertEqual(codes["ControlCommand.flags"], {"cold_join": wire.COLD_JOIN, "leaving": wire.LEAVING})
+
     def test_the_trajectorys_fixed_columns_are_the_rust_sides(self):
         with open(LAYOUT) as f:
             doc = json.load(f)

@@ -157,7 +157,7 @@ impl ProcessFault {
 #[type_name("simbus::ControlCommand")]
 pub struct ControlCommand {
     pub header: Header,
-    /// How the controller behind it joined ([`CheckpointFlags`] bits).
+    /// How the controller behind it joined, or that it leaves ([`CommandFlags`] bits).
     pub flags: u32,
     pub _pad: u32,
     pub command: WireCommand,
@@ -286,30 +286,33 @@ impl TickKind {
     }
 }
 
-/// What a command says of how its controller joined (its state itself is in its checkpoint).
+/// What a command says of its controller beyond the command: how it joined (its state itself is
+/// in its checkpoint), or that it is leaving.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct CheckpointFlags {
+pub struct CommandFlags {
     /// A controller that joined a run under way without resuming from its checkpoint (`--cold`,
     /// or none to resume from): its trajectory differs from then on.
     pub cold_join: bool,
+    /// The controller leaves the run before its end without failing (stopped by SIGTERM or
+    /// SIGINT): the message carries no command, and the plant, when it is the running
+    /// controller's, ends the run at once ([`crate::status::RunExit::ControllerExited`]).
+    /// Its process's exit alone cannot say so when it is one of several of a command line.
+    pub leaving: bool,
 }
 
-impl CheckpointFlags {
-    const COLD_JOIN: u32 = 1;
+impl CommandFlags {
+    pub const COLD_JOIN: u32 = 1;
+    pub const LEAVING: u32 = 2;
 
     pub fn bits(self) -> u32 {
-        if self.cold_join {
-            Self::COLD_JOIN
-        } else {
-            0
-        }
+        (if self.cold_join { Self::COLD_JOIN } else { 0 }) | (if self.leaving { Self::LEAVING } else { 0 })
     }
 
     pub fn of(bits: u32) -> Result<Self, UnknownCode> {
-        if bits & !Self::COLD_JOIN != 0 {
+        if bits & !(Self::COLD_JOIN | Self::LEAVING) != 0 {
             return Err(UnknownCode { field: "ControlCommand.flags", code: bits });
         }
-        Ok(Self { cold_join: bits & Self::COLD_JOIN != 0 })
+        Ok(Self { cold_join: bits & Self::COLD_JOIN != 0, leaving: bits & Self::LEAVING != 0 })
     }
 }
 
@@ -688,10 +691,10 @@ mod tests {
         }
         assert!(ProcessFault::of(&PlantState { controller_fault: 3, ..Default::default() }).is_err());
         assert!(ProcessFault::of(&PlantState { controller_fault: 1, controller_fault_restart: 3, ..Default::default() }).is_err());
-        for bits in 0..2 {
-            assert_eq!(CheckpointFlags::of(bits).unwrap().bits(), bits);
+        for bits in 0..4 {
+            assert_eq!(CommandFlags::of(bits).unwrap().bits(), bits);
         }
-        assert_eq!(CheckpointFlags::of(2).unwrap_err().to_string(), format!("ControlCommand.flags = 2 is not a code of this protocol (version {PROTOCOL_VERSION})"));
+        assert_eq!(CommandFlags::of(4).unwrap_err().to_string(), format!("ControlCommand.flags = 4 is not a code of this protocol (version {PROTOCOL_VERSION})"));
 
         for o in [Outcome::Completed, Outcome::Diverged, Outcome::Aborted] {
             assert_eq!(Outcome::from_code(o.code()), Ok(o));

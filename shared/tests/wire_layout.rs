@@ -15,6 +15,25 @@ macro_rules! layout {
     }};
 }
 
+/// The codes of the messages' enumerated fields, as the Python SDK must write and read them.
+fn codes() -> serde_json::Value {
+    use simbus_shared::bus::{CommandFlags, ProcessFault, TickKind};
+    use simbus_shared::scenario::Restart;
+    let fault = |f: ProcessFault| {
+        let mut st = PlantState::default();
+        f.put(&mut st);
+        (st.controller_fault, st.controller_fault_restart)
+    };
+    let crash = |restart| fault(ProcessFault::Crash { index: 0, restart, after_s: 0.0 });
+    let restarts: BTreeMap<u32, &str> = [Restart::Warm, Restart::Cold, Restart::None].into_iter().map(|r| (crash(r).1, r.name())).collect();
+    serde_json::json!({
+        "PlantState.kind": { "normal": TickKind::Normal.code(), "last": TickKind::Last.code(), "end": TickKind::End.code() },
+        "PlantState.controller_fault": { "none": fault(ProcessFault::None).0, "crash": crash(Restart::Warm).0, "hang": fault(ProcessFault::Hang { index: 0, duration_s: 0.0 }).0 },
+        "PlantState.controller_fault_restart": restarts,
+        "ControlCommand.flags": { "cold_join": CommandFlags::COLD_JOIN, "leaving": CommandFlags::LEAVING },
+    })
+}
+
 #[test]
 fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
     let mut m = BTreeMap::new();
@@ -98,6 +117,7 @@ fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
         "controllers_at_once": simbus_shared::bus::CONTROLLERS_AT_ONCE,
         "max_schedule_bytes": simbus_shared::files::MAX_SCHEDULE_BYTES,
         "services": simbus_shared::bus::SIZINGS,
+        "codes": codes(),
     });
     let text = serde_json::to_string_pretty(&doc).unwrap() + "\n";
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/wire_layout.json");

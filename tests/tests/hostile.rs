@@ -395,6 +395,37 @@ fn a_killed_controller_is_dead_to_the_plant_though_an_intruder_from_its_line_liv
     assert!(sm.aborted.as_deref().is_some_and(|a| a.contains("the controller is gone")), "{sm:?}");
 }
 
+/// Was: the running controller of a line of two, stopped by SIGTERM while the other lived,
+/// ended the run only after the plant's `bus.max_wait_s` ("the controller is gone"), aborted —
+/// the launcher learns of a controller's leaving from its line's exit, which the second one
+/// held off. Now the leaving controller tells the plant on the bus, in either SDK.
+#[test]
+fn the_running_controller_of_a_line_of_two_that_leaves_ends_the_run_at_once_in_either_language() {
+    let dir = scratch("leaves-beside-intruder");
+    let s = scenario(&dir, "s", 60.0, "[bus]\nmax_wait_s = 30.0\n");
+    let ph = bin("pitch-hold").display().to_string();
+    for (name, controller) in [("rust", ph.clone()), ("python", "python3 examples/python/pitch_hold.py".to_string())] {
+        let pid_file = dir.join(format!("{name}.pid"));
+        let line = format!("{controller} & echo $! > {}; sleep 2; {ph}; wait", pid_file.display());
+        let out = dir.join(name);
+        let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+        // Past the second controller's start (2 s, 10 s flown at pace 5).
+        wait_for_rows(&out, 1500);
+        let first: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+        let t0 = Instant::now();
+        assert!(Command::new("kill").args(["-TERM", &first.to_string()]).status().unwrap().success());
+        let o = wait_within(child, Duration::from_secs(25), "the run whose controller left");
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{name}: {e}");
+        assert!(t0.elapsed() < Duration::from_secs(10), "{name}: {:?}, not at once", t0.elapsed());
+        let sm = summary_of(&out);
+        let end = sm.end.as_ref().unwrap_or_else(|| panic!("{name}: no end in {sm:?}"));
+        assert_eq!((end.exit, end.process.as_str()), (RunExit::ControllerExited, "controller"), "{name}: {end:?}");
+        assert!(end.reason.contains("left before the run's end") && e.contains("left before the run's end"), "{name}: {end:?} / {e}");
+        assert!(sm.bus.as_ref().is_some_and(|b| b.intruder_commands > 0), "{name}: the second controller never answered: {sm:?}");
+    }
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.
