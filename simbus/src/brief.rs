@@ -9,7 +9,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The end of a run in a few lines, for `simbus run` to print.
-pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) -> String {
+/// `saved` are the `--viewer save=FILE` recordings beside the run folder's.
+pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: RunExit, message: Option<&str>) -> String {
     let mut b = String::new();
     let mode = match s.mode {
         simbus_shared::summary::RunMode::Bus => "through the trio",
@@ -62,28 +63,36 @@ pub fn run_block(s: &Summary, out: &Path, exit: RunExit, message: Option<&str>) 
         // The rows the file holds, read from its end: a run that failed writing it has fewer
         // than it flew. A monitor's own count is the exact one (a live monitor's gaps included).
         let on_disk = simbus_shared::trajectory_tail::rows(&trajectory);
-        let rows = match (on_disk, &s.recording) {
+        let rows = match (on_disk, s.recording.as_ref().map(|r| r.rows)) {
             (None, _) => "cut: not ending in a whole row".to_owned(),
-            (Some(_), Some(r)) => format!("{} rows", r.rows),
-            (Some(n), None) if n == s.ticks => format!("{n} rows"),
-            (Some(n), None) => format!("{n} rows of the {} ticks flown", s.ticks),
+            (Some(_), Some(n)) | (Some(n), None) if n == s.ticks => format!("{n} rows"),
+            (Some(_), Some(n)) | (Some(n), None) => format!("{n} rows of the {} ticks flown", s.ticks),
         };
         line(&mut b, "", &format!("trajectory.csv ({rows}), summary.json (all of it)"));
     } else {
         line(&mut b, "", "summary.json (all of it)");
     }
-    if recording.is_file() {
-        let mb = std::fs::metadata(&recording).map_or(0.0, |m| m.len() as f64 / 1e6);
-        // Whole as its monitor reported it. A monitor that failed wrote what it got to, unless it
-        // failed for another file (a `--viewer save=` elsewhere): it finished this one first.
-        let reported = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
-        let monitor_failed = s.end.as_ref().is_some_and(|e| e.process == "monitor");
-        let failed_elsewhere = message.is_some_and(|m| m.contains(".rrd") && !m.contains(&recording.display().to_string()));
-        let whole = if monitor_failed { failed_elsewhere } else { reported };
-        let state = if whole { "" } else { ", not whole: see the outcome" };
-        line(&mut b, "", &format!("recording.rrd ({mb:.0} MB{state}), to open with"));
-        line(&mut b, "open", &format!("rerun {}", recording.display()));
-        line(&mut b, "", &format!("rerun --web-viewer {}   (in a browser)", recording.display()));
+    // Whole as its monitor reported it. A monitor that failed wrote what it got to of each
+    // file, finishing the others first: only the file its failure names is not whole.
+    let reported = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
+    let monitor_failed = s.end.as_ref().is_some_and(|e| e.process == "monitor");
+    let whole = |file: &Path| {
+        if monitor_failed {
+            let named = |f: &Path| message.is_some_and(|m| m.contains(&f.display().to_string()));
+            // A failure that names no recording (the trajectory's) leaves them all cut short.
+            let any_named = std::iter::once(recording.as_path()).chain(saved.iter().map(|p| p.as_path())).any(named);
+            any_named && !named(file)
+        } else {
+            reported
+        }
+    };
+    for file in std::iter::once(&recording).chain(saved).filter(|f| f.is_file()) {
+        let mb = std::fs::metadata(file).map_or(0.0, |m| m.len() as f64 / 1e6);
+        let state = if whole(file) { "" } else { ", not whole: see the outcome" };
+        let name = if *file == recording { "recording.rrd".to_owned() } else { file.display().to_string() };
+        line(&mut b, "", &format!("{name} ({mb:.0} MB{state}), to open with"));
+        line(&mut b, "open", &format!("rerun {}", file.display()));
+        line(&mut b, "", &format!("rerun --web-viewer {}   (in a browser)", file.display()));
     }
     b
 }

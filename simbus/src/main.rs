@@ -416,6 +416,16 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
     if let (true, Some(v)) = (no_recording, a.viewers.iter().flat_map(|v| v.split(',')).find(|v| *v != "none")) {
         return Err(anyhow!("--viewer none records and shows nothing, yet --viewer {v} asks for a sink: give one or the other"));
     }
+    // The recordings saved elsewhere, for the end-of-run account to list (a bad value is
+    // refused by the run itself, in its words).
+    let saved: Vec<PathBuf> = simbus_shared::viewer::parse_sinks(&a.viewers)
+        .unwrap_or_default()
+        .into_iter()
+        .filter_map(|v| match v {
+            simbus_shared::viewer::SinkSpec::Save(Some(p)) => Some(p),
+            _ => None,
+        })
+        .collect();
     let viewers = a.viewers.into_iter().filter(|v| v != "none" && v != "save").collect();
     let o = RunOptions {
         scenario: a.scenario,
@@ -443,7 +453,7 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
     let ended = run(&o, &stop)?;
     match (&ended.summary, a.json) {
         (Some(s), true) => simbus_shared::tell!("{}", serde_json::to_string_pretty(s)?),
-        (Some(s), false) => simbus_shared::tell!(raw "{}", simbus::brief::run_block(s, &ended.out, ended.exit, ended.message.as_deref())),
+        (Some(s), false) => simbus_shared::tell!(raw "{}", simbus::brief::run_block(s, &ended.out, &saved, ended.exit, ended.message.as_deref())),
         (None, _) => {}
     }
     // The last line is how the run went: its failure's message, or the summary's outcome.

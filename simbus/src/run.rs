@@ -236,6 +236,9 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
             (Airframe::X15(_), None) => unreachable!("an in-process run of the X-15 parses its schedule"),
         };
         summary.schedule_sha256 = r.schedule_sha256.clone();
+        if !o.no_trajectory {
+            summary.recording = Some(trajectory_account(&r.out.join("trajectory.csv"), summary.ticks));
+        }
         simbus_shared::status::release_reserve();
         if let Err(e) = write_summary(&r.out, &summary) {
             // What flew is known and ends the run as it ended; the folder lacks its summary,
@@ -253,6 +256,20 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
         return Ok(Ended { exit: RunExit::of(&summary), out: r.out, summary: Some(summary), message: None });
     }
     fly_trio(o, r, stop)
+}
+
+/// What an in-process run's one recording, its trajectory, holds against the ticks flown: the
+/// rows on disk, read from its end (a run that failed writing it holds fewer, cut back to its
+/// last whole row).
+fn trajectory_account(path: &Path, ticks: u64) -> simbus_shared::summary::RecordingAccount {
+    let on_disk = simbus_shared::trajectory_tail::rows(path);
+    let rows = on_disk.unwrap_or(0);
+    let defect = match on_disk {
+        None => Some(format!("{}: does not end in a whole row", path.display())),
+        Some(n) if n > ticks => Some(format!("{}: {n} rows for {ticks} ticks flown", path.display())),
+        Some(_) => None,
+    };
+    simbus_shared::summary::RecordingAccount { asked: true, rows, lacking: ticks.saturating_sub(rows), defect, live_viewer_cut: false }
 }
 
 /// Everything that may refuse the run, before anything flies: the scenario, the schedule (and

@@ -268,6 +268,9 @@ fn a_recording_file_is_never_written_over_or_into_another_runs_folder_unless_ask
     let o = run(&s, &dir.join("b"), &["--viewer", &flag, "--replace-recording"]);
     assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
     assert!(std::fs::metadata(&other).unwrap().len() > 1000, "the asked-for replacement was not written");
+    // Was (the thirteenth session): the end-of-run account listed the run folder's recording only.
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.contains(&format!("{} (", other.display())) && printed.contains(&format!("rerun {}", other.display())), "{printed}");
     // Was (the eleventh session): --replace-recording wrote over another run's trajectory.csv.
     let theirs = dir.join("b").join("trajectory.csv");
     let before = std::fs::read(&theirs).unwrap();
@@ -720,6 +723,9 @@ fn a_full_disk_under_an_in_process_run_ends_it_as_a_failure_with_its_summary() {
     // every tick's row.
     let rows = simbus_shared::trajectory_tail::rows(&out.join("trajectory.csv")).expect("whole rows only");
     assert!(rows < 6001, "{rows}");
+    // Was (the thirteenth session): no recording account in a failed in-process run's summary.
+    let recording = sm.recording.as_ref().expect("the recording account");
+    assert_eq!((recording.rows, recording.lacking, sm.ticks), (rows, sm.ticks - rows, 6001), "{recording:?}");
     let printed = String::from_utf8_lossy(&o.stdout);
     assert!(printed.contains(&format!("trajectory.csv ({rows} rows of the 6001 ticks flown)")), "{printed}");
     // Was (the twelfth session): "PROCESS-FAILED: process-failed: the launcher: …".
