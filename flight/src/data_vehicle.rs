@@ -86,6 +86,20 @@ pub enum DataVehicleError {
     NoSuchInput { model: String, id: String, inputs: String },
     #[error("{model}: input {input} (line {line}) is none a propulsion model is given: PWR or powerLeverAngle (pct), ALT or altitudeMSL (ft), RMACH or mach")]
     UnknownPropulsionInput { model: String, input: String, line: u32 },
+    /// What is wrong with the inertia or propulsion model given beside the aerodynamic one
+    /// (every other error is the aerodynamic model's).
+    #[error("as its {part} model, {error}")]
+    Of { part: &'static str, error: Box<DataVehicleError> },
+}
+
+impl DataVehicleError {
+    /// Which of a vehicle's models the error is of: "aero", "inertia" or "propulsion".
+    pub fn part(&self) -> &'static str {
+        match self {
+            DataVehicleError::Of { part, .. } => part,
+            _ => "aero",
+        }
+    }
 }
 
 /// An input the vehicle gives the aerodynamic model.
@@ -320,13 +334,12 @@ impl DataVehicle {
         // Span and chord scale only moments: a model without them has none to scale.
         let span_ft = geometry(1).unwrap_or(0.0);
         let chord_ft = geometry(2).unwrap_or(0.0);
-        let (mass, cg_from_mrc_ft) = inertia_of(inertia, inertia_inputs)?;
-        let propulsion = propulsion.map(Propulsion::new).transpose()?.map(Box::new);
+        let of = |part| move |e| DataVehicleError::Of { part, error: Box::new(e) };
+        let (mass, cg_from_mrc_ft) = inertia_of(inertia, inertia_inputs).map_err(of("inertia"))?;
+        let propulsion = propulsion.map(Propulsion::new).transpose().map_err(of("propulsion"))?.map(Box::new);
         Ok(Self { earth, wind, aero, base, inputs, coefficients, body_axes, geometry_slots, area_ft2, span_ft, chord_ft, mass, cg_from_mrc_ft, propulsion })
     }
 
-    /// Sets a constant of the aerodynamic model (a case's own value: no drag on a dragless
-    /// sphere) by id or name.
     /// The reference chord, ft (0 for a model without one).
     pub fn chord_ft(&self) -> f64 {
         self.chord_ft

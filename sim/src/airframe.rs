@@ -2,7 +2,7 @@
 //! given as DAVE-ML files ([`DataAirframe`]: NASA's check-case models), built once when the
 //! scenario is prepared, with the Earth, start and mean wind its sections give.
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use flight::actuators::Controls;
 use flight::data_trim::TrimTarget;
 use flight::data_vehicle::DataVehicle;
@@ -115,7 +115,18 @@ impl Airframe {
         let earth = earth_model(s.earth.unwrap_or_default().model);
         let w = s.wind.unwrap_or_default();
         let wind = MeanWind { at_zero_fps: Vector3::from(w.at_zero_fps), per_ft: Vector3::from(w.per_ft) };
-        let mut vehicle = DataVehicle::build(aero, &inertia, &inertia_set, propulsion, earth, wind).with_context(|| format!("{}: [aircraft.daveml]", path.display()))?;
+        let mut vehicle = DataVehicle::build(aero, &inertia, &inertia_set, propulsion, earth, wind).map_err(|e| {
+            // Named by the key that gave the file: a file given as another model's (the aero
+            // model as `propulsion`) is refused as that key's.
+            let part = e.part();
+            let file = match part {
+                "inertia" => Some(&files.inertia),
+                "propulsion" => files.propulsion.as_ref(),
+                _ => Some(&files.aero),
+            };
+            let file = file.map_or(String::new(), |f| format!(" = {:?}", f.display().to_string()));
+            anyhow!("{}: aircraft.daveml.{part}{file}: {e}", path.display())
+        })?;
         let mut set_by: std::collections::BTreeMap<usize, &str> = std::collections::BTreeMap::new();
         for (id, value) in &files.set {
             // One variable named twice (its id and its standard name) with two values: which?

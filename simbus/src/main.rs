@@ -468,7 +468,18 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
 fn plan_command(a: PlanArgs) -> Result<ExitCode> {
     let c = Campaign::load(&a.campaign)?;
     let Some(out) = a.out else {
-        simbus_shared::tell!("{}: {} cases ({} controllers × {} parameter sets)", c.file.name, c.cases.len(), c.file.controllers.len(), c.cases.len() / c.file.controllers.len());
+        // Each case's scenario is checked as planning checks it; its schedule is designed (and
+        // its command's coverage checked) only when planned into a folder.
+        for case in &c.cases {
+            campaign::plan::check_case(case, a.flight.flight())?;
+        }
+        simbus_shared::tell!(
+            "{}: {} cases ({} controllers × {} parameter sets), each scenario valid; the schedules are designed, and each command checked against its schedule, when planned with --out",
+            c.file.name,
+            c.cases.len(),
+            c.file.controllers.len(),
+            c.cases.len() / c.file.controllers.len()
+        );
         for (i, case) in c.cases.iter().enumerate() {
             simbus_shared::tell!("{i} {}", case.id);
         }

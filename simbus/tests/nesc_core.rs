@@ -147,6 +147,22 @@ fn a_dave_ml_model_computing_nan_fails_the_run_as_the_model_not_as_a_lost_flight
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A model file given under the wrong key (the aerodynamics as the engine, the engine as the
+/// inertia) is refused naming that key and its file (was: the model's name and an input only).
+#[test]
+fn a_model_file_given_as_another_part_is_refused_naming_its_key_and_file() {
+    let dir = std::env::temp_dir().join(format!("simbus-wrong-part-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("checkcases/11.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
+    for (key, from, to, words) in [("propulsion", "F16_prop.dml", "F16_aero.dml", "input vt"), ("inertia", "F16_inertia.dml", "F16_prop.dml", "no input CG_PCT_MAC")] {
+        let scenario = dir.join(format!("{key}.toml"));
+        std::fs::write(&scenario, text.replace(from, to)).unwrap();
+        let e = format!("{:#}", sim::Prepared::load(&scenario).err().unwrap_or_else(|| panic!("{key}: flown")));
+        assert!(e.contains(&format!("aircraft.daveml.{key} = ")) && e.contains(to) && e.contains(&format!("as its {key} model")) && e.contains(words), "{key}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// NASA's F-16 (its aerodynamics, inertia with the check cases' centre of mass, and engine, the
 /// package's files unchanged) flies from a scenario, in one process and through the trio to
 /// the bit, and its run folder keeps the three models it flew.

@@ -732,6 +732,25 @@ fn a_full_disk_under_an_in_process_run_ends_it_as_a_failure_with_its_summary() {
     assert!(printed.contains("PROCESS-FAILED: the launcher: ") && !printed.contains("PROCESS-FAILED: process-failed"), "{printed}");
 }
 
+/// Was (the thirteenth session): `simbus plan` without `--out` listed the cases of a campaign
+/// that planning refuses: its cases were never checked.
+#[test]
+fn a_plan_listed_without_a_folder_checks_every_case_as_planning_does() {
+    let dir = scratch("plan-list");
+    let crash = "[[fault]]\nkind = \"controller-crash\"\nstart_s = 20.0\nrestart = \"warm\"\nrestart_after_s = 0.5\n";
+    let base = scenario(&dir, "base", 40.0, crash);
+    let campaign = dir.join("c.toml");
+    std::fs::write(&campaign, format!("name = \"c\"\nbase = \"{}\"\ncontrollers = [\"adaptive\"]\n[[parameter]]\nname = \"t\"\nset = \"fault[0].start_s\"\nvalues = [10.0, 12.0]\n", base.display()))
+        .unwrap();
+    let o = simbus(["plan"], &root()).arg(&campaign).output().unwrap();
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("2 cases"), "{}", stderr(&o));
+    let o = simbus(["plan"], &root()).arg(&campaign).args(["--mode", "in-process"]).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("process fault") && e.contains("--mode trio"), "{e}");
+    assert!(o.stdout.is_empty(), "listed: {}", String::from_utf8_lossy(&o.stdout));
+}
+
 /// Was: an in-process campaign whose disk filled tried every later case (a failure line each),
 /// then exited 2 ("refused before anything flew") and left `campaign.csv.tmp` behind.
 #[test]

@@ -62,6 +62,16 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) 
     planned
 }
 
+/// A case as planning checks it before designing its schedule: its scenario valid, and no
+/// process fault in a campaign flown in one process.
+pub fn check_case(case: &Case, flight: Flight) -> Result<sim::fly::Prepared> {
+    let p = case.prepared()?;
+    if flight.mode == Mode::InProcess {
+        in_process::refuse_process_faults(&p).with_context(|| format!("case {}: fly the campaign with --mode trio", case.id))?;
+    }
+    Ok(p)
+}
+
 fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) -> Result<CampaignPlan> {
     let schedules = dir.join("schedules");
     let scenarios = dir.join("plan");
@@ -78,10 +88,7 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
             let why = format!("interrupted (Ctrl-C or SIGTERM) while planning: {index} of {} cases planned, nothing flown", campaign.cases.len());
             return Err(sim::fly::Ending::new(simbus_shared::status::RunExit::Interrupted, "launcher", why).into());
         }
-        let p = case.prepared()?;
-        if flight.mode == Mode::InProcess {
-            in_process::refuse_process_faults(&p).with_context(|| format!("case {}: fly the campaign with --mode trio", case.id))?;
-        }
+        let p = check_case(case, flight)?;
         let name = schedule_name(&p.scenario);
         if !designed.contains_key(&name) {
             let d = design::design(&p)?;
