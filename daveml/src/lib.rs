@@ -10,6 +10,7 @@
 //! | module | job |
 //! |---|---|
 //! | [`parse`](mod@parse) | the XML to a checked model |
+//! | [`aiaa`] | what the standard's surface names and `sign` words mean to a reader |
 //! | [`math`] | the MathML subset, as expression trees |
 //! | [`table`] | n-dimensional gridded interpolation |
 //! | [`model`] | the compiled model and its evaluation |
@@ -19,6 +20,7 @@
 //! Reference: AIAA, *Flight Dynamics Model Exchange Standard*, ANSI/AIAA S-119-2011, and the
 //! DAVE-ML 2.0 reference manual (daveml.org). The crate does no I/O: the caller reads the file.
 
+pub mod aiaa;
 pub mod check;
 pub mod error;
 pub mod math;

@@ -114,30 +114,9 @@ enum Given {
         degrees: bool,
     },
     Mach,
-    /// A control surface: channel 0 δe, 1 δa, 2 δr, in the file's unit and sense.
-    Surface {
-        channel: usize,
-        degrees: bool,
-        sense: f64,
-    },
+    /// A control surface, in the file's unit and sense.
+    Surface(daveml::aiaa::SurfaceVariable),
 }
-
-/// A surface a model may take: its AIAA name, the F-16's id, the `sign` words of the
-/// controller's sense and of the opposite one, and the controller's sense in words.
-type Surface = (&'static str, &'static str, &'static [&'static str], &'static [&'static str], &'static str);
-
-/// The surfaces a model may take, channel by channel (δe, δa, δr).
-const SURFACES: [Surface; 3] = [
-    ("elevatorDeflection", "el", &["", "trailing edge down", "TED", "+TED", "+ted", "ted"], &["trailing edge up", "TEU", "+TEU"], "trailing edge down"),
-    (
-        "aileronDeflection",
-        "ail",
-        &["", "right roll", "roll right", "RWD", "+RWD", "right wing down"],
-        &["left roll", "roll left", "LWD", "+LWD", "left wing down"],
-        "for a right roll (left trailing edge down)",
-    ),
-    ("rudderDeflection", "rdr", &["", "trailing edge left", "TEL", "+TEL", "nose left"], &["trailing edge right", "TER", "+TER", "nose right"], "trailing edge left"),
-];
 
 /// A vehicle of DAVE-ML models over an Earth, in a mean wind.
 #[derive(Debug, Clone)]
@@ -256,7 +235,7 @@ fn given(v: &daveml::Variable) -> Option<Given> {
     if is(&["XMACH", "mach"]) {
         return Some(Given::Mach);
     }
-    SURFACES.iter().position(|(name, id, ..)| is(&[name, id])).map(|channel| Given::Surface { channel, degrees, sense: 1.0 })
+    None
 }
 
 impl DataVehicle {
@@ -279,29 +258,23 @@ impl DataVehicle {
         let model = aero.name.clone();
         let mut inputs = vec![];
         for (slot, v) in aero.variables().iter().enumerate().filter(|(_, v)| v.role == daveml::Role::Input) {
-            let mut g = given(v).ok_or_else(|| DataVehicleError::UnknownInput { model: model.clone(), input: v.id.clone(), line: v.line })?;
+            let surface = daveml::aiaa::surface(v).map_err(|e| match e {
+                daveml::aiaa::SurfaceError::Units { allowed } => DataVehicleError::Units { model: model.clone(), what: v.id.clone(), units: v.units.clone(), allowed },
+                daveml::aiaa::SurfaceError::Sign { allowed } => DataVehicleError::Sign { model: model.clone(), id: v.id.clone(), line: v.line, sign: v.sign.clone(), allowed },
+            })?;
+            let g = surface.map(Given::Surface).or_else(|| given(v)).ok_or_else(|| DataVehicleError::UnknownInput { model: model.clone(), input: v.id.clone(), line: v.line })?;
             let unit = match g {
                 Given::Airspeed => Some(Unit::FeetPerSecond),
                 Given::Rate(_) => Some(Unit::RadiansPerSecond),
                 Given::Mach => Some(Unit::None),
-                Given::Alpha { .. } | Given::Beta { .. } | Given::Surface { .. } => None,
+                Given::Alpha { .. } | Given::Beta { .. } | Given::Surface(_) => None,
             };
             if let Some(u) = unit {
                 u.check(&model, v)?;
             }
-            let angle = matches!(g, Given::Alpha { .. } | Given::Beta { .. } | Given::Surface { .. });
+            let angle = matches!(g, Given::Alpha { .. } | Given::Beta { .. });
             if angle && !(v.units.starts_with("deg") || v.units.starts_with("rad")) {
                 return Err(DataVehicleError::Units { model: model.clone(), what: v.id.clone(), units: v.units.clone(), allowed: "rad or deg" });
-            }
-            if let Given::Surface { channel, ref mut sense, .. } = g {
-                let (_, _, same, opposite, allowed) = SURFACES[channel];
-                *sense = if same.contains(&v.sign.as_str()) {
-                    1.0
-                } else if opposite.contains(&v.sign.as_str()) {
-                    -1.0
-                } else {
-                    return Err(DataVehicleError::Sign { model: model.clone(), id: v.id.clone(), line: v.line, sign: v.sign.clone(), allowed });
-                };
             }
             inputs.push((slot, g));
         }
@@ -415,14 +388,7 @@ impl DataVehicle {
                     }
                 }
                 Given::Mach => speed / air.sound_speed_fps,
-                Given::Surface { channel, degrees, sense } => {
-                    let rad = sense * [controls.elevator_rad, controls.aileron_rad, controls.rudder_rad][channel];
-                    if degrees {
-                        rad.to_degrees()
-                    } else {
-                        rad
-                    }
-                }
+                Given::Surface(surface) => surface.from_reader_rad([controls.elevator_rad, controls.aileron_rad, controls.rudder_rad][surface.channel as usize]),
             };
         }
         self.aero.evaluate(&mut values);
@@ -638,7 +604,7 @@ pub(crate) mod tests {
         // a CG offset flew as if in slug, ft², ft/s, or none.
         let kg = model(&(constant("XMASS", "kg", 1.0) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 2.0) + &constant("XIZZ", "slugft2", 2.5)));
         let e = DataVehicle::new(model(&swing), &kg, WGS84, MeanWind::default()).unwrap_err();
-        assert!(matches!(&e, DataVehicleError::UnitsRead { id, units, .. } if id == "XMASS" && units == "kg"), "{e}");
+        assert!(matches!(&e, DataVehicleError::Of { part: "inertia", error } if matches!(&**error, DataVehicleError::UnitsRead { id, units, .. } if id == "XMASS" && units == "kg")), "{e}");
         let e = DataVehicle::new(model(&constant("SWING", "m2", 2.0)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
         assert!(e.to_string().contains("SWING (line 4) is in \"m2\"") && e.to_string().contains("ft2"), "{e}");
         let knots = "<variableDef name=\"trueAirspeed\" varID=\"VRW\" units=\"kts\"><isInput/></variableDef>\n";

@@ -6,7 +6,7 @@ writes (`shared/tests/fixtures/wire_layout.json`)."""
 
 import ctypes
 
-PROTOCOL_VERSION = 13
+PROTOCOL_VERSION = 14
 MAX_TELEMETRY = 64
 MAX_NAME_BYTES = 31
 MAX_UNIT_BYTES = 15
@@ -56,7 +56,8 @@ class Observation(_Named):
             "t_s", "dt_s", "alpha_rad", "beta_rad", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad",
             "theta_rad", "psi_rad", "velocity_fps", "altitude_ft", "flight_path_rad", "mach",
             "qbar_psf", "velocity_cmd_fps", "altitude_cmd_ft", "velocity_cmd_rate_fps2",
-            "altitude_cmd_rate_fps",
+            "altitude_cmd_rate_fps", "latitude_rad", "longitude_rad", "velocity_north_fps",
+            "velocity_east_fps", "velocity_down_fps",
         )
     ]
 

@@ -42,6 +42,13 @@ pub struct Observation {
     pub altitude_cmd_ft: f64,
     pub velocity_cmd_rate_fps2: f64,
     pub altitude_cmd_rate_fps: f64,
+    /// Where the vehicle is over its Earth (geodetic latitude, Earth-fixed longitude) and how it
+    /// moves over the ground (north, east, down): what a navigator steers by.
+    pub latitude_rad: f64,
+    pub longitude_rad: f64,
+    pub velocity_north_fps: f64,
+    pub velocity_east_fps: f64,
+    pub velocity_down_fps: f64,
 }
 
 impl Observation {

@@ -2,7 +2,7 @@
 //! of a code it does not define.
 
 /// Version of the message layouts; a peer of another version is refused.
-pub const PROTOCOL_VERSION: u32 = 13;
+pub const PROTOCOL_VERSION: u32 = 14;
 
 /// A code a wire field does not define: refused, never read as a default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -62,7 +62,12 @@ fn the_wire_layout_is_the_one_the_python_sdk_mirrors() {
             velocity_cmd_fps,
             altitude_cmd_ft,
             velocity_cmd_rate_fps2,
-            altitude_cmd_rate_fps
+            altitude_cmd_rate_fps,
+            latitude_rad,
+            longitude_rad,
+            velocity_north_fps,
+            velocity_east_fps,
+            velocity_down_fps
         ]
     );
     layout!(m, "simbus::WireCommand", WireCommand, [surfaces, surface_rad, throttle, speed_brake]);

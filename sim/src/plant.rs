@@ -14,7 +14,7 @@ use flight::x15_earth::FlownEarth;
 use flight::{Vehicle, Wind, X15Config, X15};
 use simbus_controller::Observation;
 use simbus_shared::scenario::{Divergence, Excursion, GustAxis, LimitSet, Loss, Scenario};
-use simbus_shared::trajectory::{command, PlantSample};
+use simbus_shared::trajectory::{command, earth, PlantSample};
 use std::path::Path;
 
 /// The surface limits of a scenario's (or a tool's) limit set.
@@ -121,6 +121,7 @@ fn observation(tick: u64, t_s: f64, dt_s: f64, m: &Signals, f: &FlightData, cmd:
         altitude_cmd_ft: cmd.altitude_ft,
         velocity_cmd_rate_fps2: rate.0,
         altitude_cmd_rate_fps: rate.1,
+        ..Observation::default()
     }
 }
 
@@ -265,13 +266,18 @@ impl<'m> Plant<'m> {
         let loss = self.divergence.check(&excursion);
         let measured = self.injector.sense(t_s, &signals(&f, s));
         let rate = self.profile.rate_at(t_s);
-        let observation = observation(tick, t_s, self.dt_s, &measured, &f, &command, rate);
+        let mut observation = observation(tick, t_s, self.dt_s, &measured, &f, &command, rate);
         let mut sample = plant_sample(tick, t_s, &f, s, &command);
         sample.fault_active = self.injector.active_mask(t_s);
         sample.command_status = self.command_status;
         sample.measured = shown(&measured);
         sample.gust = gust_sample(&wind);
         sample.earth = earth_sample(self.model, s, t_s, &f);
+        // Where it is, as the row shows it (the Earth-fixed longitude over a rotating Earth).
+        let e = &sample.earth;
+        (observation.latitude_rad, observation.longitude_rad) = (e[earth::LATITUDE_DEG].to_radians(), e[earth::LONGITUDE_DEG].to_radians());
+        let v = earth::VELOCITY_NED_FPS;
+        (observation.velocity_north_fps, observation.velocity_east_fps, observation.velocity_down_fps) = (e[v], e[v + 1], e[v + 2]);
         Tick { tick, t_s, measured, command, observation, sample, loss, wind }
     }
 
