@@ -5,9 +5,11 @@
 //! reference model and Lyapunov matrix over a (V, h) grid, and its interpolation), the outer-loop
 //! [`pid`]s, the reference model and the adaptive law ([`controller`]) build on them;
 //! [`design_file`] is the designed schedule as a file. The only I/O is reading and writing that
-//! file.
+//! file. Beside the paper's controller, [`data_law`] flies a control law given as DAVE-ML (NASA's
+//! F-16 control system and autopilot) through the same open interface.
 
 pub mod controller;
+pub mod data_law;
 pub mod design_file;
 pub mod error;
 mod linalg;

@@ -109,10 +109,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     let mut c = control::sdk::Paper::new(control::controller::Controller::new(config, &schedule));
                     Ok(simbus_controller::bus::main(&mut c, Ok(options)))
                 }
-                // A DAVE-ML aircraft: nothing to command, or its trim to hold.
-                Ok(None) => match held(&scenario) {
-                    Ok(Some(command)) => Ok(simbus_controller::bus::main(&mut simbus_controller::nothing::Held(command), Ok(options))),
-                    Ok(None) => Ok(simbus_controller::bus::main(&mut simbus_controller::nothing::Nothing, Ok(options))),
+                // A DAVE-ML aircraft: its law, its trim held, or nothing to command.
+                Ok(None) => match data_controller(&scenario) {
+                    Ok(mut c) => Ok(simbus_controller::bus::main(c.as_mut(), Ok(options))),
                     Err(e) => {
                         let _ = ProcessStatus::Failed { reason: format!("controller-proc: {e:#}") }.write(status.as_deref());
                         Err(e)
@@ -165,20 +164,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
 /// The paper's controller for a scenario, as its configuration and its schedule: the schedule
 /// loaded (or designed), the command checked to stay inside it; None for a scenario whose
 /// aircraft is a DAVE-ML model (it flies under the controller that commands nothing).
-/// The trim controls a DAVE-ML aircraft with `start.trim` holds, trimmed as the launcher and the
-/// plant trim it (`sim::airframe`), from the models of the run folder the scenario is in (the
-/// launcher's copies, which the plant checked), else beside the scenario.
-fn held(scenario: &Path) -> Result<Option<simbus_shared::interface::Command>> {
+/// The controller of a DAVE-ML aircraft (`control::data_law::data_controller`: its law, its trim
+/// held, or nothing), its trim solved as the launcher and the plant solve it (`sim::airframe`),
+/// from the models of the run folder the scenario is in (the launcher's copies, which the plant
+/// checked), else beside the scenario.
+fn data_controller(scenario: &Path) -> Result<Box<dyn simbus_controller::Controller>> {
     let text = simbus_shared::scenario::Scenario::read(scenario)?;
-    let parsed = simbus_shared::scenario::Scenario::parse(&text, scenario)?;
-    if !parsed.start.is_some_and(|s| s.trim) {
-        return Ok(None);
-    }
     let folder = scenario.parent().unwrap_or(Path::new("."));
     let models = if folder.join(simbus_shared::run_folder::AERO_MODEL).is_file() { sim::airframe::ModelFiles::Copied(folder) } else { sim::airframe::ModelFiles::beside(scenario) };
     let p = sim::Prepared::parse_in(&text, scenario, models)?;
-    let sim::airframe::Airframe::Data(d) = &p.airframe else { return Ok(None) };
-    Ok(d.held_command())
+    let sim::airframe::Airframe::Data(d) = &p.airframe else { anyhow::bail!("{}: not a DAVE-ML aircraft", scenario.display()) };
+    let law = d.law.clone().zip(p.scenario.controller.daveml.as_ref());
+    control::data_law::data_controller(law, d.trim.as_ref().map(|(_, c)| c), &d.first_observation(&p.scenario)).map_err(|e| anyhow::anyhow!("{}: {e}", scenario.display()))
 }
 
 fn paper(

@@ -133,6 +133,9 @@ pub const SCHEDULE: &str = "schedule.json";
 pub const AERO_MODEL: &str = "aircraft_aero.dml";
 pub const INERTIA_MODEL: &str = "aircraft_inertia.dml";
 pub const PROPULSION_MODEL: &str = "aircraft_propulsion.dml";
+/// A control law given as DAVE-ML (`[controller.daveml]`), as the launcher checked it: what the
+/// run's controllers fly.
+pub const CONTROL_LAW: &str = "controller_law.dml";
 /// The folder of the processes' status files.
 pub const STATUS: &str = "status";
 
@@ -143,7 +146,7 @@ pub fn is_artefact(name: &str) -> bool {
     let numbered = |stem: &str, ext: &str| {
         name.strip_prefix(stem).and_then(|r| r.strip_suffix(ext)).is_some_and(|n| n.is_empty() || (n.len() > 1 && n.starts_with('.') && n[1..].bytes().all(|b| b.is_ascii_digit())))
     };
-    [MARKER, "summary.json", "trajectory.csv", SCENARIO, SCHEDULE, AERO_MODEL, INERTIA_MODEL, PROPULSION_MODEL, "plant.log", "controller.log", "monitor.log"].contains(&name)
+    [MARKER, "summary.json", "trajectory.csv", SCENARIO, SCHEDULE, AERO_MODEL, INERTIA_MODEL, PROPULSION_MODEL, CONTROL_LAW, "plant.log", "controller.log", "monitor.log"].contains(&name)
         || numbered("recording", ".rrd")
         || numbered("monitor", ".json")
 }

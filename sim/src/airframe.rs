@@ -31,9 +31,12 @@ pub struct DataAirframe {
     /// Its trim at the start (`start.trim`): the state flown from and the controls held.
     pub trim: Option<(State, Controls)>,
     /// The files' text as read and checked, each under the name its run-folder copy has (aero,
-    /// inertia, then propulsion if there is one): what a run folder keeps, so that its plant
-    /// flies what the launcher checked.
+    /// inertia, then propulsion if there is one, then the control law if there is one): what a
+    /// run folder keeps, so that its plant and controllers fly what the launcher checked.
     pub texts: Vec<(&'static str, String)>,
+    /// The control law given as DAVE-ML (`[controller.daveml]`), loaded (boxed: a model is
+    /// large beside the rest of an airframe).
+    pub law: Option<Box<daveml::Model>>,
 }
 
 /// Where a DAVE-ML aircraft's files are.
@@ -54,14 +57,10 @@ impl<'a> ModelFiles<'a> {
 }
 
 impl DataAirframe {
-    /// The command that holds its trim (`start.trim`), if it is trimmed: what the controller
-    /// `held` answers every tick, in one process and on the bus alike.
-    pub fn held_command(&self) -> Option<simbus_shared::interface::Command> {
-        self.trim.map(|(_, c)| simbus_shared::interface::Command {
-            surfaces: simbus_shared::interface::Surfaces::Channels { aileron_rad: c.aileron_rad, elevator_rad: c.elevator_rad, rudder_rad: c.rudder_rad },
-            throttle: c.throttle,
-            speed_brake: 0.0,
-        })
+    /// What a controller observes at the scenario's first tick: what the plant will show it,
+    /// for a control law to solve its trims and take its start values from before it flies.
+    pub fn first_observation(&self, s: &Scenario) -> simbus_controller::Observation {
+        crate::plant::Plant::at(&self.vehicle, self.state(), s).observe(0).observation
     }
 
     /// The inertial state it starts from: its trim's, or where `[start]` puts it.
@@ -70,8 +69,8 @@ impl DataAirframe {
     }
 }
 
-/// The SHA-256 of a DAVE-ML aircraft's files (aero, inertia, propulsion if any), as the
-/// launcher gives it to the plant: `<aero>,<inertia>[,<propulsion>]`.
+/// The SHA-256 of a DAVE-ML aircraft's files (aero, inertia, propulsion and control law if
+/// any), as the launcher gives it to the plant: `<aero>,<inertia>[,<propulsion>][,<law>]`.
 pub fn models_sha256(texts: &[(&'static str, String)]) -> String {
     texts.iter().map(|(_, t)| simbus_shared::files::sha256_hex(t.as_bytes())).collect::<Vec<_>>().join(",")
 }
@@ -108,6 +107,14 @@ impl Airframe {
                 let (model, text) = read_model(&at(p, run_folder::PROPULSION_MODEL))?;
                 texts.push((run_folder::PROPULSION_MODEL, text));
                 Some(model)
+            }
+            None => None,
+        };
+        let law = match &s.controller.daveml {
+            Some(l) => {
+                let (model, text) = read_model(&at(&l.law, run_folder::CONTROL_LAW)).map_err(|e| anyhow!("controller.daveml.law: {e:#}"))?;
+                texts.push((run_folder::CONTROL_LAW, text));
+                Some(Box::new(model))
             }
             None => None,
         };
@@ -156,7 +163,7 @@ impl Airframe {
         } else {
             None
         };
-        Ok(Airframe::Data(DataAirframe { vehicle, start, trim, texts }))
+        Ok(Airframe::Data(DataAirframe { vehicle, start, trim, texts, law }))
     }
 
     /// The X-15, for what only it has (the paper's controllers, the schedule's design).

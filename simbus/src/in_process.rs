@@ -73,17 +73,16 @@ pub fn refuse_process_faults(p: &Prepared) -> Result<()> {
     Ok(())
 }
 
-/// Flies a prepared scenario under the controller that commands nothing (a DAVE-ML vehicle
-/// with no controls: the check cases), every row into `sink`.
+/// Flies a prepared DAVE-ML vehicle under its own controller (`control::data_law::data_controller`:
+/// its law as data, its trim held, or nothing moved: the check cases), every row into `sink`.
 pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink, stop: &AtomicBool) -> Result<Summary> {
-    use simbus_controller::nothing::{Held, Nothing};
-    // A trimmed data vehicle holds its trim's controls; any other has none to move.
+    // A data vehicle flies its law, else holds its trim, else has nothing to move.
     if let sim::airframe::Airframe::Data(d) = &p.airframe {
-        if let Some(held) = d.held_command() {
-            return sim::fly(p, &mut InProcess::new(&mut Held(held))?.stopped_by(stop), sink);
-        }
+        let law = d.law.clone().zip(p.scenario.controller.daveml.as_ref());
+        let mut c = control::data_law::data_controller(law, d.trim.as_ref().map(|(_, c)| c), &d.first_observation(&p.scenario)).map_err(|e| anyhow!("{}: {e}", p.path.display()))?;
+        return sim::fly(p, &mut InProcess::new(c.as_mut())?.stopped_by(stop), sink);
     }
-    sim::fly(p, &mut InProcess::new(&mut Nothing)?.stopped_by(stop), sink)
+    sim::fly(p, &mut InProcess::new(&mut simbus_controller::nothing::Nothing)?.stopped_by(stop), sink)
 }
 
 /// Flies a prepared scenario with the paper's controller (`variant` overriding the scenario's)

@@ -27,8 +27,10 @@ use thiserror::Error;
 mod air;
 mod divergence;
 mod faults;
+mod law;
 mod validate;
 mod vehicle;
+pub use law::{DataLawSection, LawCommand, LawStart, LawStep};
 pub use vehicle::{DaveMlFiles, EarthKind, EarthSection, StartSection, WindSection};
 
 pub use air::*;
@@ -181,6 +183,10 @@ pub struct ControllerSection {
     pub reference_input: Option<ReferenceInput>,
     pub speed_pid: Option<Pid>,
     pub altitude_pid: Option<Pid>,
+    /// A control law given as DAVE-ML, for a DAVE-ML aircraft: it flies instead of the held
+    /// trim (law.rs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub daveml: Option<DataLawSection>,
 }
 
 /// What the plant does when the controller is alive but silent past its deadline (a hang).

@@ -44,6 +44,7 @@ impl Scenario {
             self.validate_command(&c)?;
         }
         self.validate_controller(&c)?;
+        self.validate_law(&c)?;
         self.validate_faults(&c)?;
         self.check_contradictions(path)?;
         self.validate_outages(&c)?;
