@@ -86,6 +86,8 @@ pub enum DataVehicleError {
     NoSuchInput { model: String, id: String, inputs: String },
     #[error("{model}: input {input} (line {line}) is none a propulsion model is given: PWR or powerLeverAngle (pct), ALT or altitudeMSL (ft), RMACH or mach")]
     UnknownPropulsionInput { model: String, input: String, line: u32 },
+    #[error("{model}: XIXX = {ix}, XIYY = {iy}, XIZZ = {iz}, XIZX = {ixz} slug·ft²: no body has them (each moment at most the sum of the other two, XIZX² below XIXX·XIZZ)")]
+    NotPhysical { model: String, ix: f64, iy: f64, iz: f64, ixz: f64 },
     /// What is wrong with the inertia or propulsion model given beside the aerodynamic one
     /// (every other error is the aerodynamic model's).
     #[error("as its {part} model, {error}")]
@@ -514,12 +516,7 @@ fn inertia_of(m: &daveml::Model, inputs: &[(String, f64)]) -> Result<(MassProper
     }
     let p = MassProperties { weight_lb: mass * G0_FPS2, ix_slug_ft2: get("XIXX")?, iy_slug_ft2: get("XIYY")?, iz_slug_ft2: get("XIZZ")?, ixz_slug_ft2: get("XIZX").unwrap_or(0.0) };
     if !p.is_physical() {
-        return Err(DataVehicleError::OutOfRange {
-            model: m.name.clone(),
-            what: "XIXX, XIYY, XIZZ, XIZX",
-            value: p.ix_slug_ft2,
-            allowed: "moments of inertia above 0 that meet the triangle inequality",
-        });
+        return Err(DataVehicleError::NotPhysical { model: m.name.clone(), ix: p.ix_slug_ft2, iy: p.iy_slug_ft2, iz: p.iz_slug_ft2, ixz: p.ixz_slug_ft2 });
     }
     Ok((p, cg))
 }
@@ -605,6 +602,10 @@ pub(crate) mod tests {
         let kg = model(&(constant("XMASS", "kg", 1.0) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 2.0) + &constant("XIZZ", "slugft2", 2.5)));
         let e = DataVehicle::new(model(&swing), &kg, WGS84, MeanWind::default()).unwrap_err();
         assert!(matches!(&e, DataVehicleError::Of { part: "inertia", error } if matches!(&**error, DataVehicleError::UnitsRead { id, units, .. } if id == "XMASS" && units == "kg")), "{e}");
+        // Was (the fourteenth session): moments no body has were named by XIXX's value alone.
+        let flat = model(&(constant("XMASS", "slug", 1.0) + &constant("XIXX", "slugft2", 1.0) + &constant("XIYY", "slugft2", 1.0) + &constant("XIZZ", "slugft2", 5.0)));
+        let e = DataVehicle::new(model(&swing), &flat, WGS84, MeanWind::default()).unwrap_err().to_string();
+        assert!(e.contains("XIXX = 1, XIYY = 1, XIZZ = 5, XIZX = 0") && e.contains("no body has them"), "{e}");
         let e = DataVehicle::new(model(&constant("SWING", "m2", 2.0)), &inertia(1.0, 0.0), WGS84, MeanWind::default()).unwrap_err();
         assert!(e.to_string().contains("SWING (line 4) is in \"m2\"") && e.to_string().contains("ft2"), "{e}");
         let knots = "<variableDef name=\"trueAirspeed\" varID=\"VRW\" units=\"kts\"><isInput/></variableDef>\n";

@@ -27,7 +27,7 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         _ => {
             // The exit's name once: the summary's own outcome begins with it.
             let why = match (message, &s.end) {
-                (Some(m), _) => m.to_owned(),
+                (Some(m), _) => m.strip_prefix(&format!("{}: ", exit.name())).unwrap_or(m).to_owned(),
                 (None, Some(e)) => format!("the {}: {}", e.process, e.reason),
                 (None, None) => s.outcome(),
             };

@@ -9,7 +9,8 @@
 //! ([`RunHold`]) for as long as any of them lives. When SIGTERM or SIGINT comes (the launcher
 //! stopping the controller, or the launcher's death through its parent-death signal) it passes
 //! SIGTERM to every descendant, then SIGKILL after a grace; when the shell ends, whatever it left
-//! running is stopped the same way. Every process is reaped before the guard exits — with the
+//! running is stopped the same way — or killed at once when the shell was (SIGKILL, a crash:
+//! what it left crashes with it). Every process is reaped before the guard exits — with the
 //! shell's own status (its exit code, or the same signal), so the launcher reads the
 //! controller's end as it would the controller's own — and its hold given up last, so the last
 //! process out of the run removes its bus resources.
@@ -103,9 +104,12 @@ pub fn run(run_id: &str, line: &str) -> Result<i32, String> {
             break;
         }
         if stopping.is_none() && (status.is_some() || bus::terminated()) {
-            // The controller is to stop, or it ended and left processes behind.
-            signal_tree(libc::SIGTERM);
-            stopping = Some(Instant::now());
+            // A shell killed by another signal than a stop's (SIGKILL, SIGSEGV) is the line's
+            // crash: what it left crashes with it, saying nothing (a controller stopped by
+            // SIGTERM would tell the plant it leaves, ending the run the launcher is to restart).
+            let crashed = status.is_some_and(|s| libc::WIFSIGNALED(s) && !matches!(libc::WTERMSIG(s), libc::SIGTERM | libc::SIGINT)) && !bus::terminated();
+            signal_tree(if crashed { libc::SIGKILL } else { libc::SIGTERM });
+            (stopping, killed) = (Some(Instant::now()), crashed);
         }
         if !killed && stopping.is_some_and(|t| t.elapsed() > GRACE) {
             signal_tree(libc::SIGKILL);

@@ -85,16 +85,17 @@ enum CheckCommand {
         #[arg(required = true, value_name = "FILE")]
         files: Vec<PathBuf>,
     },
-    /// NASA's 6-DOF check cases (NASA/TM-2015-218675, atmospheric cases 1 to 10): each flown
+    /// NASA's 6-DOF check cases (NASA/TM-2015-218675, atmospheric cases 1 to 12): each flown
     /// from its scenario (CASES/NN.toml) and measured against the published simulations' outputs
     /// (CASES/reference/NN): a table of simbus's RMS distance from their median beside the
     /// farthest simulation's. Exits 0 when every case flown meets the target (or is a named
     /// exception), 1 when one does not, 2 when a case cannot be flown.
     Nesc {
-        /// The cases to fly (01 to 11; all when none is named).
+        /// The cases to fly (01 to 12; all when none is named).
         #[arg(value_name = "CASE")]
         cases: Vec<String>,
-        /// Keep each case's trace as DIR/NN.csv, in the check cases' columns and units at 0.1 s.
+        /// Keep each case's trace as DIR/NN.csv, in the check cases' columns and units at 0.1 s
+        /// (a file there that is not such a trace is refused, not written over).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// The folder of the cases' scenarios and reference data.
@@ -179,8 +180,11 @@ struct FlightArgs {
 }
 
 impl FlightArgs {
-    fn flight(&self) -> Flight {
-        Flight { mode: self.mode, record: self.record, lean: self.lean }
+    fn flight(&self) -> Result<Flight> {
+        if self.record && self.mode == Mode::InProcess {
+            return Err(anyhow!("--record: an in-process case has no monitor to record it (it writes trajectory.csv only); record trio cases (--mode trio)"));
+        }
+        Ok(Flight { mode: self.mode, record: self.record, lean: self.lean })
     }
 }
 
@@ -341,6 +345,11 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
     }
     let mut seen = std::collections::BTreeSet::new();
     let named: Vec<String> = named.into_iter().filter(|c| seen.insert(c.clone())).collect();
+    if let Some(out) = out {
+        for case in &named {
+            simbus::nesc::check_trace_target(&out.join(format!("{case}.csv"))).map_err(anyhow::Error::msg)?;
+        }
+    }
     let mut checks = vec![];
     for case in &named {
         let c = simbus::nesc::check_case(dir, case).with_context(|| format!("check case {case}"))?;
@@ -467,11 +476,12 @@ fn run_command(a: RunArgs) -> Result<ExitCode> {
 
 fn plan_command(a: PlanArgs) -> Result<ExitCode> {
     let c = Campaign::load(&a.campaign)?;
+    let flight = a.flight.flight()?;
     let Some(out) = a.out else {
         // Each case's scenario is checked as planning checks it; its schedule is designed (and
         // its command's coverage checked) only when planned into a folder.
         for case in &c.cases {
-            campaign::plan::check_case(case, a.flight.flight())?;
+            campaign::plan::check_case(case, flight)?;
         }
         simbus_shared::tell!(
             "{}: {} cases ({} controllers × {} parameter sets), each scenario valid; the schedules are designed, and each command checked against its schedule, when planned with --out",
@@ -486,7 +496,7 @@ fn plan_command(a: PlanArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     };
     let stop = stop_flag()?;
-    let dir = campaign::plan_folder(&c, &out, a.flight.flight(), &stop)?;
+    let dir = campaign::plan_folder(&c, &out, flight, &stop)?;
     simbus_shared::tell!("{}: {} cases planned into {} (fly case i with: simbus run-case {} i)", c.file.name, c.cases.len(), dir.display(), dir.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -543,7 +553,7 @@ fn campaign_command(a: CampaignArgs) -> Result<ExitCode> {
         }
         Some(Err(e)) => return Err(anyhow!(e)),
     };
-    let opt = campaign::Options { out: out.clone(), flight: a.flight.flight(), engine, bin: None, web_port, pace: a.pace };
+    let opt = campaign::Options { out: out.clone(), flight: a.flight.flight()?, engine, bin: None, web_port, pace: a.pace };
     if opt.flight.mode == Mode::Trio {
         simbus::trio::check_bin_dir(&simbus::trio::bin_dir()?)?;
     }

@@ -225,6 +225,23 @@ pub fn check_case(dir: &Path, case: &str) -> Result<CaseCheck> {
 }
 
 /// A case's trace as `NN.csv`: `time` and the check cases' columns.
+/// Whether `path` may take a case's trace: it is not there, or it is one simbus wrote (a
+/// regular file whose first line is the traces' `time,…`). Anything else is the user's, and is
+/// refused by name before a case flies.
+pub fn check_trace_target(path: &Path) -> Result<(), String> {
+    use std::io::Read as _;
+    let Ok(meta) = std::fs::symlink_metadata(path) else { return Ok(()) };
+    let ours = meta.is_file() && {
+        let mut head = [0u8; 5];
+        std::fs::File::open(path).and_then(|mut f| f.read_exact(&mut head)).is_ok() && &head == b"time,"
+    };
+    if ours {
+        Ok(())
+    } else {
+        Err(format!("{}: exists and is not a check-case trace simbus wrote (a file beginning \"time,\"): not written over; choose another --out, or remove it", path.display()))
+    }
+}
+
 pub fn csv(t: &Trace) -> String {
     let names: Vec<&String> = t.columns.keys().collect();
     let samples = t.columns.values().map(Vec::len).max().unwrap_or(0);

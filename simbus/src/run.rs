@@ -410,6 +410,9 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         };
         // The plant's account of its controller died with it; the monitor's names it.
         s.controller = s.controller.or_else(|| trio::monitor_reports(&r.out).into_iter().rev().find_map(|m| m.controller));
+        if !matches!(end.exit, RunExit::Refused | RunExit::ProtocolMismatch) {
+            trio::account_killed_plant(&mut s, &t, t.monitor_mode.unwrap_or(r.prepared.scenario.bus.monitor));
+        }
         trio::rewrite_summary(&t, &mut s);
         end.summary = Some(s);
     }

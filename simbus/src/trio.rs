@@ -451,7 +451,8 @@ impl<'a> Trio<'a> {
             }
             _ => {
                 m.restarts += 1;
-                self.o.note(&format!("monitor crashed ({}); restart {} (it rejoins and logs the gap)", describe(status), m.restarts));
+                let how = if status.success() { "left before the run's end" } else { "crashed" };
+                self.o.note(&format!("monitor {how} ({}); restart {} (it rejoins and logs the gap)", describe(status), m.restarts));
                 m.pending = Some((Instant::now(), vec!["--rejoin".into(), "--faults-done-through".into(), self.monitor_faults_through.to_string()]));
             }
         }
@@ -488,7 +489,9 @@ impl<'a> Trio<'a> {
                 c.done = true;
                 None
             }
-            Some(ProcessStatus::Left { why }) if status.success() => {
+            // Left, its command ending as it does then: 0, or the SIGTERM or SIGINT that stopped
+            // it (a shell of its line stopped with it).
+            Some(ProcessStatus::Left { why }) if status.success() || matches!(status.signal(), Some(libc::SIGTERM | libc::SIGINT)) => {
                 c.done = true;
                 Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: format!("it left before the run's end: {why}") })
             }
@@ -779,6 +782,20 @@ fn csv_rows(path: &Path) -> u64 {
 /// (exit 5), and the message says how many.
 fn account_recording(s: &mut Summary, o: &TrioOptions) -> Option<String> {
     let mode = s.bus.as_ref().and_then(|b| b.monitor.mode)?;
+    account_recording_as(s, o, mode)
+}
+
+/// The same for a summary that holds no bus account (the plant was killed and its summary is
+/// the recording's): `mode` is the monitor mode the run was flown under. A run whose monitor
+/// wrote nothing (none asked) has no recording to account.
+pub(crate) fn account_killed_plant(s: &mut Summary, o: &TrioOptions, mode: MonitorMode) -> Option<String> {
+    if monitor_reports(&o.out).is_empty() && !o.out.join("trajectory.csv").exists() {
+        return None;
+    }
+    account_recording_as(s, o, mode)
+}
+
+fn account_recording_as(s: &mut Summary, o: &TrioOptions, mode: MonitorMode) -> Option<String> {
     // A monitor that failed as it finished (the plant's summary already written) ended the run
     // as a failure all the same, whichever of the two the launcher saw end first.
     let failed_monitor = match (&s.end, ProcessStatus::read(&o.out.join("status").join("monitor.json"))) {

@@ -86,6 +86,15 @@ fn simbus_check_nesc_prints_the_table_keeps_each_cases_trace_in_the_check_cases_
     let o = Command::new(&simbus).args(["check", "nesc", "14"]).current_dir(root()).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && e.contains("\"14\"") && e.contains("01, 02, 03, 04, 05, 06, 07, 08, 09, 10, 11"), "{e}");
+    // Was (the fourteenth session): a file of the user's under a case's name was written over.
+    std::fs::write(out.join("01.csv"), "the user's own\n").unwrap();
+    let o = Command::new(&simbus).args(["check", "nesc", "1", "--out"]).arg(&out).current_dir(root()).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && e.contains("01.csv: exists and is not a check-case trace"), "{e}");
+    assert_eq!(std::fs::read_to_string(out.join("01.csv")).unwrap(), "the user's own\n");
+    // Its own trace it writes again.
+    let o = Command::new(&simbus).args(["check", "nesc", "08", "--out"]).arg(&out).current_dir(root()).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&out);
 }
 

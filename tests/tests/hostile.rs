@@ -429,6 +429,44 @@ fn the_running_controller_of_a_line_of_two_that_leaves_ends_the_run_at_once_in_e
     }
 }
 
+/// Was (the fourteenth session): the controller command's guard stopped by SIGTERM was taken
+/// for a crash ("warm restart 1", `controller_restarts: 1`) though its controller left; the
+/// line's shell killed outright ended the run as the controller's leaving, not as the line's
+/// crash it is.
+#[test]
+fn a_stopped_guard_is_a_leaving_and_a_killed_shell_is_a_crash_restarted_warm() {
+    let dir = scratch("guard-and-shell");
+    let s = scenario(&dir, "s", 40.0, "[bus]\nmax_wait_s = 30.0\n");
+    let ph = bin("pitch-hold").display().to_string();
+    let reference = dir.join("reference");
+    let o = run(&s, &reference, &["--viewer", "none", "--controller-cmd", &ph]);
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
+    for (name, target) in [("guard", "guard"), ("shell", "/bin/sh")] {
+        let out = dir.join(name);
+        // `; true` keeps the shell as the controller's parent (a lone command is exec'd).
+        let line = format!("{ph}; true # marker-{name}");
+        let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+        wait_for_rows(&out, 500);
+        // The launcher's and the guard's command lines hold the line too: the process is found
+        // by what it runs.
+        let is = |c: &str| c.split_whitespace().nth(if target == "guard" { 1 } else { 0 }) == Some(target) && c.contains(&format!("marker-{name}")) && (target != "guard" || c.contains(&run_id));
+        let pid = simbus_tests::processes().into_iter().find(|(_, c)| is(c)).unwrap_or_else(|| panic!("no {target}")).0;
+        let signal = if name == "guard" { "-TERM" } else { "-KILL" };
+        assert!(Command::new("kill").args([signal, &pid.to_string()]).status().unwrap().success());
+        let o = wait_within(child, Duration::from_secs(60), name);
+        let (e, sm) = (stderr(&o), summary_of(&out));
+        if name == "guard" {
+            assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{e}");
+            assert_eq!(sm.controller_restarts, 0, "{e}");
+            assert!(!e.contains("crashed"), "{e}");
+        } else {
+            assert_eq!(o.status.code(), code(RunExit::Completed), "{e}");
+            assert_eq!(sm.controller_restarts, 1, "{e}");
+            assert!(std::fs::read(out.join("trajectory.csv")).unwrap() == std::fs::read(reference.join("trajectory.csv")).unwrap(), "a warm restart flies the flight unbroken");
+        }
+    }
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.
@@ -749,6 +787,10 @@ fn a_plan_listed_without_a_folder_checks_every_case_as_planning_does() {
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(e.contains("process fault") && e.contains("--mode trio"), "{e}");
     assert!(o.stdout.is_empty(), "listed: {}", String::from_utf8_lossy(&o.stdout));
+    // Was (the fourteenth session): `--record` in one process was accepted, and recorded nothing.
+    let o = simbus(["plan"], &root()).arg(&campaign).args(["--mode", "in-process", "--record"]).output().unwrap();
+    let e = stderr(&o);
+    assert!(o.status.code() == Some(2) && e.contains("--record: an in-process case has no monitor"), "{e}");
 }
 
 /// Was: an in-process campaign whose disk filled tried every later case (a failure line each),
@@ -1217,6 +1259,8 @@ fn every_end_leaves_a_summary_whose_ticks_are_the_rows_recorded_and_whose_restar
                 assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
                 let end = sm.end.as_ref().unwrap();
                 assert_eq!((end.exit, end.process.as_str()), (RunExit::ProcessFailed, "plant"), "{end:?}");
+                // Was (the fourteenth session): no recording account.
+                assert_eq!(sm.recording.as_ref().map(|r| (r.rows, r.lacking, r.defect.is_none())), Some((rows, 0, true)), "{sm:?}");
                 // Its statistics are the recording's: the largest |α| of its rows, to the bit.
                 let alpha = text.lines().skip(1).map(|l| l.split(',').nth(8).unwrap().parse::<f64>().unwrap().abs()).fold(0.0, f64::max);
                 assert_eq!(sm.max_abs_deg.alpha.to_bits(), alpha.to_bits(), "{sm:?}");

@@ -187,6 +187,9 @@ impl Campaign {
         let fixed_places: Vec<(String, Vec<String>)> =
             fixed.iter().map(|(k, _)| (k.clone(), place(k).ok_or_else(|| invalid(format!("`fixed.{k}`: not a key (name.name[index]…)"))))).map(|(k, p)| p.map(|p| (k, p))).collect::<Result<_, _>>()?;
         for (i, (key, at)) in fixed_places.iter().enumerate() {
+            if let Some((place, why)) = campaign_place(at) {
+                return Err(invalid(format!("`fixed.{key}`: {place} is the campaign's to set ({why}); the fixed value would never fly")));
+            }
             if let Some((other, _)) = fixed_places[..i].iter().find(|(_, q)| overlap(q, at)) {
                 if other == key {
                     return Err(invalid(format!("`fixed.{key}` is given twice (as a key and inside a table): fix it once")));
@@ -227,6 +230,9 @@ impl Campaign {
             }
             for (n, key) in keys.iter().enumerate() {
                 let at = place(key).ok_or_else(|| invalid(format!("`{}` = {key:?}: not a key (name.name[index]…, e.g. \"fault[0].lambda[1]\")", field("set"))))?;
+                if let Some((place, why)) = campaign_place(&at) {
+                    return Err(invalid(format!("`{}` = {key:?}: {place} is the campaign's to set ({why}): its cases would fly alike under other names", field("set"))));
+                }
                 // Two parameters on one place, or one inside another's (`fault[0]` and
                 // `fault[0].lambda[1]`), would fly the last one's value under both names.
                 let earlier = file.parameters[..i].iter().enumerate().flat_map(|(j, q)| q.set.list().into_iter().map(move |k| (j, q, k)));
@@ -423,6 +429,17 @@ fn place(key: &str) -> Option<Vec<String>> {
     Some(out)
 }
 
+/// The places of a case's scenario the campaign itself sets: its name (the case's id), its
+/// controller's variant (`controllers`), and its description. A swept or fixed value there would
+/// name flights that fly alike.
+const CAMPAIGN_PLACES: [(&str, &str); 3] =
+    [("name", "the case's name is its id"), ("description", "a description changes no flight"), ("controller.variant", "`controllers` sets each case's controller")];
+
+/// Whether `at` is one of [`CAMPAIGN_PLACES`] (or holds one): why, if it is.
+fn campaign_place(at: &[String]) -> Option<(&'static str, &'static str)> {
+    CAMPAIGN_PLACES.into_iter().find(|(k, _)| place(k).is_some_and(|p| overlap(&p, at)))
+}
+
 /// Whether two places are one, or one lies inside the other.
 fn overlap(a: &[String], b: &[String]) -> bool {
     a.starts_with(b) || b.starts_with(a)
@@ -561,6 +578,14 @@ mod tests {
         // A fixed key on a place the base has, swept too, would never fly: refused (a fixed key
         // that makes a place the base lacks, for a parameter to sweep, is the right-flap sweep's
         // turbulence: `every_committed_campaign_loads`); one above a swept key sets it whole.
+        // Was (the fourteenth session): a swept or fixed controller variant, name or description
+        // named cases that flew alike (the variant is `controllers`').
+        for (set, words) in [("controller.variant", "`controllers` sets"), ("name", "its id"), ("description", "changes no flight")] {
+            let e = Campaign::load(&write(&dir("campaign-place"), &GRID.replace("set = \"fault[0].start_s\"", &format!("set = {set:?}")))).unwrap_err().to_string();
+            assert!(e.contains(&format!("{set} is the campaign's to set")) && e.contains(words), "{e}");
+            let e = Campaign::load(&write(&dir("campaign-place-fixed"), &format!("{GRID}[fixed]\n{set:?} = \"x\"\n"))).unwrap_err().to_string();
+            assert!(e.contains(&format!("`fixed.{set}`")) && e.contains("would never fly"), "{e}");
+        }
         let fixed = format!("{GRID}[fixed]\n\"fault[0].start_s\" = 12.0\n");
         let e = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap_err().to_string();
         assert!(e.contains("is also fixed (`fixed.fault[0].start_s`), a place the base scenario has"), "{e}");
