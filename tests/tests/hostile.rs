@@ -715,7 +715,9 @@ fn a_recording_on_a_full_disk_fails_the_monitor_naming_the_file_and_the_disk() {
     assert!(!sm.completed && !sm.recording.as_ref().is_some_and(|r| r.live_viewer_cut), "{sm:?}");
     // Was (the eleventh session): the run folder's own recording, whole, was called not whole.
     let printed = String::from_utf8_lossy(&o.stdout);
-    assert!(printed.contains("recording.rrd (") && !printed.contains("not whole"), "{printed}");
+    assert!(printed.lines().any(|l| l.contains("recording.rrd (") && !l.contains("not whole")), "{printed}");
+    // And the cut one is listed as such (was, the thirteenth session: not listed at all).
+    assert!(printed.lines().any(|l| l.contains("x.rrd (") && l.contains("not whole")), "{printed}");
 }
 
 /// Was: a run whose folder filled while the monitor wrote `recording.rrd` ended 5 ("no monitor
