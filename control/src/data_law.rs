@@ -40,7 +40,7 @@ const LAYOUT: u64 = u64::from_le_bytes(*b"dml-v001");
 pub enum DataLawError {
     #[error("{model}: input {input} (line {line}) is given nothing: it is no input the controller feeds (by its standard name), and controller.daveml neither sets, trims nor commands it")]
     Unwired { model: String, input: String, line: u32 },
-    #[error("controller.daveml.{key}: {model} has no input {id} (its inputs: {inputs})")]
+    #[error("controller.daveml.{key}: {model} has no input or constant {id} (its inputs: {inputs})")]
     NoSuchInput { model: String, key: String, id: String, inputs: String },
     #[error("controller.daveml.{key}: {model} has no output {id} (its outputs: {outputs})")]
     NoSuchOutput { model: String, key: String, id: String, outputs: String },
@@ -227,8 +227,15 @@ impl DataLaw {
         let m = model.name.clone();
         let inputs: Vec<usize> = model.variables().iter().enumerate().filter(|(_, v)| v.role == Role::Input).map(|(i, _)| i).collect();
         let list = |slots: &mut dyn Iterator<Item = usize>| slots.map(|i| name_of(model.variable(i))).collect::<Vec<_>>().join(", ");
+        // What a key may give: an input, or a constant of the law's (its design point, set to the
+        // aircraft's own trim); never a computed variable.
         let input = |key: &str, id: &str| -> Result<usize, DataLawError> {
-            model.find(id).filter(|s| inputs.contains(s)).ok_or_else(|| DataLawError::NoSuchInput { model: m.clone(), key: key.into(), id: id.into(), inputs: list(&mut inputs.iter().copied()) })
+            model.find(id).filter(|&s| inputs.contains(&s) || model.variable(s).role == Role::Constant).ok_or_else(|| DataLawError::NoSuchInput {
+                model: m.clone(),
+                key: key.into(),
+                id: id.into(),
+                inputs: list(&mut inputs.iter().copied()),
+            })
         };
         // Fed: every input of a standard name the observation gives.
         let mut fed = Vec::new();
@@ -555,4 +562,106 @@ pub fn data_controller(law: Option<(Box<Model>, &DataLawSection)>, trim: Option<
         }
         (None, None) => Box::new(Nothing),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn law() -> Model {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/nesc/f16/F16_control.dml");
+        daveml::parse(&std::fs::read_to_string(&path).unwrap(), &path).unwrap()
+    }
+
+    /// The scenario's section as a scenario reads it.
+    fn spec(toml: &str) -> DataLawSection {
+        let text = format!("law = \"x.dml\"\n{toml}");
+        let full = format!(
+            "name = \"t\"\nduration_s = 10.0\ndt_s = 0.01\n[aircraft.daveml]\naero = \"a\"\ninertia = \"i\"\n[start]\nlatitude_deg = 0.0\nlongitude_deg = 0.0\naltitude_ft = 10000.0\ntrim = true\n[controller.daveml]\n{text}"
+        );
+        simbus_shared::scenario::Scenario::parse(&full, Path::new("t.toml")).unwrap().controller.daveml.unwrap()
+    }
+
+    const WIRED: &str = "set = { throttle = 0.0, longStk = 0.0, latStk = 0.0, pedal = 0.0, sasOn = 0.0, apOn = 0.0, latOffset = 0.0 }\ntrim = { throttleTrim = \"PWR\", longStkTrim = \"el\" }\n[controller.daveml.command]\naltCmd = { start = \"altMsl\" }\nkeasCmd = { start = \"Vequiv\" }\nbaseChiCmd = { start = \"psi\" }\n";
+
+    fn first() -> Observation {
+        Observation { alpha_rad: 0.046, theta_rad: 0.046, velocity_fps: 565.7, altitude_ft: 10_013.0, qbar_psf: 280.8, psi_rad: 0.785, mach: 0.525, ..Observation::default() }
+    }
+
+    /// With the augmentation off the law is the mixer: el = −25·longStkTrim, PWR = 100·throttle;
+    /// the trims solved make the outputs the aircraft's trim, in the open interface's senses.
+    #[test]
+    fn the_trims_are_solved_so_that_the_outputs_are_the_aircrafts_trim() {
+        let trim = Controls { elevator_rad: (-3.232758f64).to_radians(), throttle: 0.1387382, ..Controls::default() };
+        let mut l = DataLaw::new(law(), &spec(WIRED), Some(&trim), &first()).unwrap();
+        let mut t = vec![0.0; l.telemetry().len()];
+        let c = l.step(&first(), &mut t);
+        let Surfaces::Channels { elevator_rad, .. } = c.surfaces else { panic!("channels") };
+        assert!((elevator_rad - trim.elevator_rad).abs() < 1e-12 && (c.throttle - trim.throttle).abs() < 1e-12, "{c:?}");
+        assert!((l.state.trims[0] - 0.1387382).abs() < 1e-12 || (l.state.trims[1] - 0.1387382).abs() < 1e-12, "{:?}", l.state.trims);
+        assert_eq!(l.name(), "f-16-simple-control-system");
+        assert!(l.telemetry().iter().any(|c| c.name == "law_el" && c.unit == "deg"));
+    }
+
+    /// The section itself is checked where the scenario is read: one source for an input, steps
+    /// in time order within the run, a start or a course.
+    #[test]
+    fn a_law_section_is_checked_with_its_scenario() {
+        let refused = |section: &str| {
+            let full = format!("name = \"t\"\nduration_s = 10.0\ndt_s = 0.01\n[aircraft.daveml]\naero = \"a\"\ninertia = \"i\"\n[start]\nlatitude_deg = 0.0\nlongitude_deg = 0.0\naltitude_ft = 10000.0\n[controller.daveml]\nlaw = \"x.dml\"\n{section}");
+            simbus_shared::scenario::Scenario::parse(&full, Path::new("t.toml")).unwrap_err().to_string()
+        };
+        assert!(refused("set = { altCmd = 1.0 }\n[controller.daveml.command]\naltCmd = { start = 1.0 }\n").contains("has one source"));
+        let e = refused("[controller.daveml.command]\naltCmd = { start = 1.0, steps = [{ t_s = 5.0, by = 1.0 }, { t_s = 4.0, by = 1.0 }] }\n");
+        assert!(e.contains("steps[1].t_s") && e.contains("time order"), "{e}");
+        assert!(refused("[controller.daveml.command]\naltCmd = { start = 1.0, steps = [{ t_s = 11.0, by = 1.0 }] }\n").contains("within the run"));
+        assert!(refused("[controller.daveml.command]\naltCmd = { steps = [] }\n").contains("one of start"));
+        assert!(refused("set = { x = nan }\n").contains("controller.daveml.set.x"));
+    }
+
+    #[test]
+    fn a_law_wired_wrong_is_refused_naming_the_input_and_the_key() {
+        let trim = Controls::default();
+        let e = DataLaw::new(law(), &spec(&WIRED.replace("latOffset = 0.0 ", "")), Some(&trim), &first()).unwrap_err().to_string();
+        assert!(e.contains("input latOffset") && e.contains("is given nothing"), "{e}");
+        let e = DataLaw::new(law(), &spec(&WIRED.replace("pedal = 0.0,", "pedal = 0.0, alpha = 1.0,")), Some(&trim), &first()).unwrap_err().to_string();
+        assert!(e.contains("controller.daveml.set.alpha") && e.contains("fed from the observation"), "{e}");
+        let e = DataLaw::new(law(), &spec(&WIRED.replace("pedal = 0.0,", "pedal = 0.0, nope = 1.0,")), Some(&trim), &first()).unwrap_err().to_string();
+        assert!(e.contains("set.nope") && e.contains("no input or constant nope"), "{e}");
+        let e = DataLaw::new(law(), &spec(WIRED), None, &first()).unwrap_err().to_string();
+        assert!(e.contains("not trimmed"), "{e}");
+        let e = DataLaw::new(
+            law(),
+            &spec(&WIRED.replace("latOffset = 0.0 ", "").replace("[controller.daveml.command]\n", "[controller.daveml.command]\nlatOffset = { cross_track_of = \"altMsl\" }\n")),
+            Some(&trim),
+            &first(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("cross_track_of") && e.contains("the course is one of the law's commanded inputs"), "{e}");
+    }
+
+    /// A warm restart continues the law exactly: its checkpoint holds the cross-track distance.
+    #[test]
+    fn a_restored_law_continues_to_the_bit() {
+        let trim = Controls::default();
+        let wired = WIRED.replace("latOffset = 0.0 ", "").replace("[controller.daveml.command]\n", "[controller.daveml.command]\nlatOffset = { cross_track_of = \"baseChiCmd\" }\n");
+        let mut a = DataLaw::new(law(), &spec(&wired), Some(&trim), &first()).unwrap();
+        let mut b = a.clone();
+        let mut t = vec![0.0; a.telemetry().len()];
+        let at = |k: u64| Observation { tick: k, t_s: k as f64 * 0.01, velocity_north_fps: 400.0, velocity_east_fps: 410.0 + k as f64, ..first() };
+        for k in 0..50 {
+            a.step(&at(k), &mut t);
+        }
+        let mut w = Writer::new();
+        a.save(&mut w).unwrap();
+        b.restore(&mut Reader::new(w.bytes())).unwrap();
+        let (ca, cb) = (a.step(&at(50), &mut t), b.step(&at(50), &mut t));
+        assert_eq!(format!("{ca:?}"), format!("{cb:?}"));
+        assert!(a.state.cross.last().unwrap().0 > 0.0, "flying right of the course: {:?}", a.state.cross);
+        let mut other = Writer::new();
+        other.u64(7).unwrap();
+        assert!(b.restore(&mut Reader::new(other.bytes())).is_err());
+    }
 }

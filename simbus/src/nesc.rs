@@ -21,9 +21,12 @@ use std::path::{Path, PathBuf};
 pub const CASES: [&str; 10] = ["01", "02", "03", "04", "05", "06", "07", "08", "09", "10"];
 
 /// The F-16's cases this version flies: 11 and 12, trimmed (subsonic, supersonic) and their trim
-/// controls held; each meets the target, its dynamic pressure a named exception (two
-/// simulations published it; simbus agrees with sim_05).
-pub const F16_CASES: [&str; 2] = ["11", "12"];
+/// controls held; 13.1–13.4, under the package's autopilot (F16_control.dml: an altitude, a speed
+/// and a heading step, a lateral offset); 15 and 16, under its navigator (F16_gnc.dml: circles
+/// around the North Pole and around the Equator's crossing of the date line). Each meets the
+/// target, the variables only two simulations published named exceptions (simbus agrees with
+/// sim_05).
+pub const F16_CASES: [&str; 8] = ["11", "12", "13p1", "13p2", "13p3", "13p4", "15", "16"];
 
 /// Every case `simbus check nesc` flies, in order.
 pub fn all_cases() -> impl Iterator<Item = &'static str> {
@@ -134,7 +137,7 @@ pub struct Exception {
     pub why: &'static str,
 }
 
-pub const EXCEPTIONS: [Exception; 7] = [
+pub const EXCEPTIONS: [Exception; 16] = [
     Exception {
         case: "04",
         variable: "gePosition_ft_X",
@@ -177,7 +180,36 @@ pub const EXCEPTIONS: [Exception; 7] = [
         within: 0.004,
         why: "as case 11: two published it (0.05 psf RMS apart); simbus agrees with sim_05 to 1.7e-3 psf RMS, and with its true airspeed to 5e-5 kt",
     },
+    // Cases 13.1–13.4: the F-16 under its autopilot. The dynamic pressure and the true airspeed
+    // were published by two simulations each, so the consensus is halfway between them; simbus
+    // flies with sim_05 on both.
+    Exception { case: "13p1", variable: "dynamicPressure_lbf_ft2", agrees_with: "sim_05", apart: 0.0, within: 0.02, why: TWO_PUBLISHED },
+    Exception { case: "13p1", variable: "trueAirspeed_nmi_h", agrees_with: "sim_05", apart: 0.0, within: 0.012, why: TWO_PUBLISHED },
+    Exception {
+        case: "13p1",
+        variable: "feVelocity_ft_s_X",
+        agrees_with: "sim_05",
+        apart: 0.0,
+        within: 0.013,
+        why: "sim_05 is itself the farthest of the three (0.076 ft/s RMS from their median); simbus agrees with it to 0.008 ft/s RMS, and its other velocities meet against all three",
+    },
+    Exception { case: "13p2", variable: "dynamicPressure_lbf_ft2", agrees_with: "sim_05", apart: 0.0, within: 0.013, why: TWO_PUBLISHED },
+    Exception {
+        case: "13p2",
+        variable: "trueAirspeed_nmi_h",
+        agrees_with: "sim_05",
+        apart: 0.0,
+        within: 0.008,
+        why: "two published it, 5.1 kt RMS apart: sim_02 slows by 10 KEAS (the package's README's step), sim_05 by the case's 5; simbus, commanded 5, agrees with sim_05 to 0.005 kt RMS",
+    },
+    Exception { case: "13p3", variable: "dynamicPressure_lbf_ft2", agrees_with: "sim_05", apart: 0.0, within: 0.006, why: TWO_PUBLISHED },
+    Exception { case: "13p3", variable: "trueAirspeed_nmi_h", agrees_with: "sim_05", apart: 0.0, within: 0.004, why: TWO_PUBLISHED },
+    Exception { case: "13p4", variable: "dynamicPressure_lbf_ft2", agrees_with: "sim_05", apart: 0.0, within: 0.005, why: TWO_PUBLISHED },
+    Exception { case: "13p4", variable: "trueAirspeed_nmi_h", agrees_with: "sim_05", apart: 0.0, within: 0.004, why: TWO_PUBLISHED },
 ];
+
+/// Why a variable two simulations published is an exception where simbus flies with one.
+const TWO_PUBLISHED: &str = "two simulations published it, so the consensus is halfway between them and a simulation with either is as far from it; simbus flies with sim_05";
 
 /// One case flown and compared.
 pub struct CaseCheck {
@@ -224,7 +256,6 @@ pub fn check_case(dir: &Path, case: &str) -> Result<CaseCheck> {
     Ok(CaseCheck { case: case.into(), trace, distances, missed })
 }
 
-/// A case's trace as `NN.csv`: `time` and the check cases' columns.
 /// Whether `path` may take a case's trace: it is not there, or it is one simbus wrote (a
 /// regular file whose first line is the traces' `time,…`). Anything else is the user's, and is
 /// refused by name before a case flies.
@@ -242,6 +273,7 @@ pub fn check_trace_target(path: &Path) -> Result<(), String> {
     }
 }
 
+/// A case's trace as `NN.csv`: `time` and the check cases' columns.
 pub fn csv(t: &Trace) -> String {
     let names: Vec<&String> = t.columns.keys().collect();
     let samples = t.columns.values().map(Vec::len).max().unwrap_or(0);

@@ -156,6 +156,67 @@ fn a_dave_ml_model_computing_nan_fails_the_run_as_the_model_not_as_a_lost_flight
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// NASA's F-16 flown by the package's own control laws, given as data (F16_control.dml,
+/// F16_gnc.dml, unchanged): cases 13.1–13.4 under the autopilot (an altitude, a speed and a
+/// heading step, a 2,000 ft lateral offset) and 15–16 under the navigator (circles round the
+/// North Pole and round the Equator's crossing of the date line), each over its whole published
+/// span against sims 02, 04 and 05: every variable within the farthest simulation's distance
+/// from their median, but the named exceptions (the variables only two published, where simbus
+/// flies with sim_05).
+#[test]
+fn the_f16_under_its_own_autopilot_and_navigator_meets_cases_13_15_and_16() {
+    for (case, seconds) in [("13p1", 20), ("13p2", 20), ("13p3", 30), ("13p4", 60), ("15", 180), ("16", 180)] {
+        let c = simbus::nesc::check_case(&root().join("checkcases"), case).unwrap();
+        assert!(c.trace.columns.values().all(|v| v.len() == 10 * seconds + 1), "case {case}: {seconds} s on the 0.1 s grid");
+        assert_eq!(c.distances.len(), 20, "case {case}");
+        assert!(c.missed.is_empty(), "case {case}: {}", simbus::nesc::table(std::slice::from_ref(&c)));
+        let excepted: Vec<&str> = simbus::nesc::EXCEPTIONS.iter().filter(|e| e.case == case).map(|e| e.variable).collect();
+        for d in c.distances.iter().filter(|d| !d.meets()) {
+            assert!(excepted.contains(&d.variable.as_str()), "case {case}: {} misses and is no named exception", d.variable);
+        }
+    }
+    // The step flew: 13.1 climbs its 100 ft.
+    let c = simbus::nesc::check_case(&root().join("checkcases"), "13p1").unwrap();
+    let h = &c.trace.columns["altitudeMsl_ft"];
+    let last = h.last().copied().flatten().unwrap();
+    assert!((last - 10_113.0).abs() < 2.0, "13.1 ends at {last} ft");
+}
+
+/// The autopilot as data flies through the trio as in one process, to the bit, and a crashed
+/// controller process restarted warm from its checkpoint (the law's start values, its
+/// cross-track distance, its trims) flies on as if it had not crashed: case 13.4's lateral
+/// offset, cut to 25 s, its crash at 22 s, after the step.
+#[test]
+fn the_autopilot_as_data_flies_the_trio_to_the_bit_and_survives_a_warm_restart() {
+    let dir = std::env::temp_dir().join(format!("simbus-nesc-13p4-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text =
+        std::fs::read_to_string(root().join("checkcases/13p4.toml")).unwrap().replace("../models", &root().join("models").display().to_string()).replace("duration_s = 60.0", "duration_s = 25.0");
+    std::fs::write(dir.join("short.toml"), &text).unwrap();
+    let crash = "\n[[fault]]\nkind = \"controller-crash\"\nstart_s = 22.0\nrestart = \"warm\"\nrestart_after_s = 0.2\n";
+    std::fs::write(dir.join("crash.toml"), text + crash).unwrap();
+    let bin = simbus_tests::bin("simbus");
+    let fly = |scenario: &str, name: &str, extra: &[&str]| {
+        let o =
+            Command::new(&bin).arg("run").arg(dir.join(scenario)).arg("--out").arg(dir.join(name)).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.join(name).join("trajectory.csv")).unwrap()
+    };
+    let alone = fly("short.toml", "alone", &["--in-process"]);
+    assert!(alone.lines().next().unwrap().contains("law_latoffset"), "the law's telemetry");
+    assert!(alone == fly("short.toml", "trio", &[]), "the trio's autopilot flew another flight");
+    let crashed = fly("crash.toml", "crashed", &[]);
+    let sm = simbus_shared::summary::Summary::read(&dir.join("crashed")).unwrap();
+    assert_eq!(sm.controller_restarts, 1, "{sm:?}");
+    // Every column to the bit but `fault_active`, which marks the crash's tick.
+    let without_fault = |t: &str| -> Vec<String> {
+        let at = t.lines().next().unwrap().split(',').position(|c| c == "fault_active").unwrap();
+        t.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| *i != at).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect()
+    };
+    assert!(without_fault(&crashed) == without_fault(&alone), "the warm restart flew another flight");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A model file given under the wrong key (the aerodynamics as the engine, the engine as the
 /// inertia) is refused naming that key and its file (was: the model's name and an input only).
 #[test]
@@ -217,7 +278,7 @@ fn the_nasa_f16_flies_from_a_scenario_in_one_process_and_through_the_trio_alike(
 /// sim_05 (8.7e-4 and 1.7e-3 psf RMS), a named exception.
 #[test]
 fn check_cases_11_and_12_fly_the_f16_trimmed_and_held_within_the_simulations_spread() {
-    for case in simbus::nesc::F16_CASES {
+    for case in ["11", "12"] {
         let c = simbus::nesc::check_case(&root().join("checkcases"), case).unwrap();
         assert!(c.trace.columns.values().all(|v| v.len() == 1801), "case {case}: 180 s on the 0.1 s grid");
         assert_eq!(c.distances.len(), 20);

@@ -145,9 +145,14 @@ impl Scenario {
                 c.range(&format!("wind.per_ft[{i}]"), w.per_ft[i], -1.0, 1.0, "(ft/s)/ft")?;
             }
         }
-        // What acts on the X-15's surfaces and air has no meaning for a vehicle with none, yet.
-        if !self.faults.is_empty() {
-            return c.refuse("fault", format!("{} faults", self.faults.len()), "none with a DAVE-ML aircraft (its faults act on the X-15's surfaces, sensors and controller)".into());
+        // What acts on the X-15's surfaces, sensors and air has no meaning for a vehicle with
+        // none, yet; a process's crash or hang is the bus's, whatever the aircraft.
+        if let Some((i, f)) = self.faults.iter().enumerate().find(|(_, f)| !f.is_process()) {
+            return c.refuse(
+                &format!("fault[{i}]"),
+                f.describe(),
+                "only a process fault (controller-crash, controller-hang, monitor-crash) with a DAVE-ML aircraft: the others act on the X-15's surfaces and sensors".into(),
+            );
         }
         if self.turbulence.is_some() || !self.gusts.is_empty() {
             return c.refuse("[turbulence] / [[gust]]", "given".into(), "none with a DAVE-ML aircraft (its mean wind is [wind])".into());
