@@ -268,7 +268,7 @@ pub fn unflown_summary(p: &Prepared, mode: RunMode, ended: RunEnd, message: &str
 /// ticks are the rows recorded — the ticks known to have flown — and its statistics theirs.
 pub fn summary_of_recording(p: &Prepared, mode: RunMode, ended: RunEnd, message: &str, trajectory: &Path, wall_s: f64) -> Summary {
     let mut stats = RunStats::default();
-    let mut rows = 0;
+    let (mut rows, mut last_tick) = (0, None);
     let rms_from = rms_from_s(&p.scenario);
     if let Ok(text) = std::fs::read_to_string(trajectory) {
         let mut lines = text.lines();
@@ -281,11 +281,15 @@ pub fn summary_of_recording(p: &Prepared, mode: RunMode, ended: RunEnd, message:
                 let Ok((ps, cs)) = simbus_shared::trajectory::read_csv_line(line, columns.len(), 1) else { break };
                 stats.observe(&ps, &cs, &names, rms_from);
                 rows += 1;
+                last_tick = last_tick.max(Some(ps.tick));
             }
         }
     }
     let account = LinkAccount { controller: None, controller_restarts: 0, monitor_dropped: 0, bus: None };
-    let end = End { rows, loss: None, aborted: Some(message.to_string()), ended: Some(ended) };
+    // The ticks flown reach the last one recorded: a rejoined monitor's gap is ticks flown that
+    // the recording lacks, not ticks that never flew.
+    let ticks = last_tick.map_or(rows, |t| t + 1).max(rows);
+    let end = End { rows: ticks, loss: None, aborted: Some(message.to_string()), ended: Some(ended) };
     summary(p, account, mode, (0, 0), &stats, end, rms_from, wall_s)
 }
 

@@ -27,10 +27,11 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         _ => {
             // The exit's name once: the summary's own outcome begins with it.
             let why = match (message, &s.end) {
-                (Some(m), _) => m.strip_prefix(&format!("{}: ", exit.name())).unwrap_or(m).to_owned(),
+                (Some(m), _) => m.to_owned(),
                 (None, Some(e)) => format!("the {}: {}", e.process, e.reason),
                 (None, None) => s.outcome(),
             };
+            let why = why.strip_prefix(&format!("{}: ", exit.name())).map(str::to_owned).unwrap_or(why);
             format!("{}: {why}", exit.name().to_uppercase())
         }
     };
@@ -57,7 +58,6 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
     }
     line(&mut b, "counted", &counted(s));
     let trajectory = out.join("trajectory.csv");
-    let recording = out.join("recording.rrd");
     line(&mut b, "files", &format!("{}/", out.display()));
     if trajectory.is_file() {
         // The rows the file holds, read from its end: a run that failed writing it has fewer
@@ -72,24 +72,28 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
     } else {
         line(&mut b, "", "summary.json (all of it)");
     }
-    // Whole as its monitor reported it. A monitor that failed wrote what it got to of each
-    // file, finishing the others first: only the file its failure names is not whole.
-    let reported = s.recording.as_ref().is_some_and(|r| r.defect.is_none());
+    // Whole when a monitor's report lists it as it is now (its size and SHA-256): a monitor
+    // killed before its report, or one that failed writing it, left it cut. A monitor that
+    // failed finished its other files first: only the file its failure names is cut then.
+    let reports = crate::trio::monitor_reports(out);
+    let same = |a: &Path, b: &Path| std::fs::canonicalize(a).ok().is_some_and(|a| std::fs::canonicalize(b).ok() == Some(a));
+    let listed = |file: &Path| reports.iter().flat_map(|r| &r.files).any(|w| same(Path::new(&w.path), file) && w.differs().is_none());
     let monitor_failed = s.end.as_ref().is_some_and(|e| e.process == "monitor");
-    let whole = |file: &Path| {
-        if monitor_failed {
-            let named = |f: &Path| message.is_some_and(|m| m.contains(&f.display().to_string()));
-            // A failure that names no recording (the trajectory's) leaves them all cut short.
-            let any_named = std::iter::once(recording.as_path()).chain(saved.iter().map(|p| p.as_path())).any(named);
-            any_named && !named(file)
-        } else {
-            reported
-        }
-    };
-    for file in std::iter::once(&recording).chain(saved).filter(|f| f.is_file()) {
+    let named = |f: &Path| message.is_some_and(|m| m.contains(&f.display().to_string()));
+    let whole = |file: &Path| listed(file) && !(monitor_failed && named(file));
+    // The run folder's recordings (a rejoined monitor writes recording.N.rrd), then the saved.
+    let mut own: Vec<std::path::PathBuf> = std::fs::read_dir(out)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("recording") && n.ends_with(".rrd") && simbus_shared::run_folder::is_artefact(n)))
+        .collect();
+    own.sort_by_key(|p| (p.as_os_str().len(), p.clone()));
+    for file in own.iter().chain(saved).filter(|f| f.is_file()) {
         let mb = std::fs::metadata(file).map_or(0.0, |m| m.len() as f64 / 1e6);
         let state = if whole(file) { "" } else { ", not whole: see the outcome" };
-        let name = if *file == recording { "recording.rrd".to_owned() } else { file.display().to_string() };
+        let name = if file.parent() == Some(out) { file.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()) } else { file.display().to_string() };
         line(&mut b, "", &format!("{name} ({mb:.0} MB{state}), to open with"));
         line(&mut b, "open", &format!("rerun {}", file.display()));
         line(&mut b, "", &format!("rerun --web-viewer {}   (in a browser)", file.display()));

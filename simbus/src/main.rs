@@ -308,6 +308,20 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
     }
 }
 
+/// Where a path would be once made: its nearest existing ancestor's real path, with the rest.
+fn resolved(p: &std::path::Path) -> Option<PathBuf> {
+    let mut rest = Vec::new();
+    let mut at = std::path::absolute(p).ok()?;
+    loop {
+        if let Ok(mut real) = std::fs::canonicalize(&at) {
+            real.extend(rest.iter().rev());
+            return Some(real);
+        }
+        rest.push(at.file_name()?.to_owned());
+        at = at.parent()?.to_path_buf();
+    }
+}
+
 /// Checks each model, going on after one is refused: 2 if any was refused, else 1 if any case
 /// failed, else 0.
 fn check_models(files: &[PathBuf]) -> ExitCode {
@@ -336,12 +350,16 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
         return Err(anyhow!("check case {bad:?}: not one this simbus flies ({})", all.join(", ")));
     }
     if let Some(out) = out {
-        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
         // What is compared is not written over: the cases and their published data are inputs.
-        let (o, d) = (std::fs::canonicalize(out).with_context(|| format!("{}", out.display()))?, std::fs::canonicalize(dir).with_context(|| format!("{}", dir.display()))?);
-        if o.starts_with(&d) {
+        // Checked before anything is made, so that a refusal leaves no folder among them.
+        let d = std::fs::canonicalize(dir).with_context(|| format!("{}", dir.display()))?;
+        if resolved(out).is_some_and(|o| o.starts_with(&d)) {
             return Err(anyhow!("--out {}: inside --cases-dir {} (the cases and their reference data are this check's inputs); choose another folder", out.display(), dir.display()));
         }
+        if std::fs::symlink_metadata(out).is_ok_and(|m| !m.is_dir()) {
+            return Err(anyhow!("--out {}: exists and is not a folder", out.display()));
+        }
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     }
     let mut seen = std::collections::BTreeSet::new();
     let named: Vec<String> = named.into_iter().filter(|c| seen.insert(c.clone())).collect();

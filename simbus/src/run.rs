@@ -408,8 +408,10 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
             RunExit::Refused | RunExit::ProtocolMismatch => sim::fly::unflown_summary(&r.prepared, RunMode::Bus, ended, &message, wall_s),
             _ => sim::fly::summary_of_recording(&r.prepared, RunMode::Bus, ended, &message, &r.out.join("trajectory.csv"), wall_s),
         };
-        // The plant's account of its controller died with it; the monitor's names it.
+        // The plant's account of its controller died with it; the monitor's names it, and the
+        // launcher counted its restarts.
         s.controller = s.controller.or_else(|| trio::monitor_reports(&r.out).into_iter().rev().find_map(|m| m.controller));
+        s.controller_restarts = s.controller_restarts.max(end.controller_restarts.into());
         if !matches!(end.exit, RunExit::Refused | RunExit::ProtocolMismatch) {
             trio::account_killed_plant(&mut s, &t, t.monitor_mode.unwrap_or(r.prepared.scenario.bus.monitor));
         }

@@ -595,6 +595,9 @@ pub struct TrioEnd {
     pub message: Option<String>,
     /// Which process ended the run and why, when one did (its refusal, failure or leaving).
     pub ended: Option<RunEnd>,
+    /// The controller restarts the launcher made: the summary's count when the plant's own
+    /// (which counts those that joined it) died with it.
+    pub controller_restarts: u32,
 }
 
 /// Flies the trio; the caller has designed `o.schedule`. `stop` is raised by Ctrl-C.
@@ -613,7 +616,7 @@ pub fn run(o: &TrioOptions, stop: &AtomicBool) -> Result<TrioEnd> {
         tag: new_tag(&o.run_id),
         monitor_faults_through: 0,
     };
-    let end = fly(&mut t, stop);
+    let end = fly(&mut t, stop).map(|e| TrioEnd { controller_restarts: t.controller.restarts, ..e });
     t.stop_all();
     drop(hold);
     simbus_shared::trace::mark(&o.run_id, "launcher", "released");
@@ -637,7 +640,7 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
     if t.o.viewers.iter().flat_map(|v| v.split(',')).any(|v| !(v == "none" || v == "save" || v.starts_with("save="))) {
         if let Err((exit, message)) = t.await_monitor(stop) {
             let ended = Some(RunEnd { exit, process: "monitor".into(), reason: message.clone() });
-            return Ok(TrioEnd { exit, summary: None, message: Some(message), ended });
+            return Ok(TrioEnd { controller_restarts: 0, exit, summary: None, message: Some(message), ended });
         }
     }
     simbus_shared::trace::mark(&t.o.run_id, "launcher", "monitor-ready");
@@ -664,7 +667,7 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
                 process: "launcher".into(),
                 reason: "interrupted (Ctrl-C or SIGTERM) while the plant could not write its summary".into(),
             });
-            return Ok(TrioEnd { exit: RunExit::Interrupted, summary, message: Some("interrupted; stopping the trio".into()), ended });
+            return Ok(TrioEnd { controller_restarts: 0, exit: RunExit::Interrupted, summary, message: Some("interrupted; stopping the trio".into()), ended });
         }
         Supervised::PeerEnded(end) => return ended_by_peer(t, end),
     };
@@ -683,15 +686,16 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
             s.controller_restarts = s.controller_restarts.max(t.controller.restarts.into());
             let message = account_recording(&mut s, t.o).or_else(|| s.end.as_ref().map(|_| s.outcome()));
             rewrite_summary(t.o, &mut s);
-            TrioEnd { exit: RunExit::of(&s), summary: Some(s), message, ended: None }
+            TrioEnd { controller_restarts: 0, exit: RunExit::of(&s), summary: Some(s), message, ended: None }
         }
         (None, Some(exit @ (RunExit::Refused | RunExit::ProtocolMismatch))) => {
             let why = reason(&t.plant, status);
-            TrioEnd { exit, summary: None, message: Some(why.clone()), ended: Some(RunEnd { exit, process: "plant".into(), reason: why }) }
+            TrioEnd { controller_restarts: 0, exit, summary: None, message: Some(why.clone()), ended: Some(RunEnd { exit, process: "plant".into(), reason: why }) }
         }
         (None, Some(RunExit::ProcessFailed)) => {
             let why = reason(&t.plant, status);
             TrioEnd {
+                controller_restarts: 0,
                 exit: RunExit::ProcessFailed,
                 summary: None,
                 message: Some(format!("the plant failed: {why}")),
@@ -703,7 +707,7 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
             let message = format!("the plant died ({}) with {rows} ticks recorded; {}", describe(status), reason(&t.plant, status));
             // With no summary of the plant's, the caller makes one of the recording.
             let ended = s.is_none().then(|| RunEnd { exit: RunExit::ProcessFailed, process: "plant".into(), reason: message.clone() });
-            TrioEnd { exit: RunExit::ProcessFailed, summary: s, message: Some(message), ended }
+            TrioEnd { controller_restarts: 0, exit: RunExit::ProcessFailed, summary: s, message: Some(message), ended }
         }
     })
 }
@@ -734,7 +738,7 @@ fn ended_by_peer(t: &mut Trio, end: Ended) -> Result<TrioEnd> {
         account_recording(s, t.o);
         rewrite_summary(t.o, s);
     }
-    Ok(TrioEnd { exit, summary, message: Some(message), ended: Some(ended) })
+    Ok(TrioEnd { controller_restarts: 0, exit, summary, message: Some(message), ended: Some(ended) })
 }
 
 /// Writes the summary the launcher completed (or made, for a run refused before the plant wrote

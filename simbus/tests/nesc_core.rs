@@ -119,6 +119,11 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && e.contains("inside --cases-dir"), "{e}");
     assert!(!cases.join("reference/01/01.csv").exists());
+    // Was (the fifteenth session): a refused --out not yet made was made first, a folder among
+    // the reference data that broke every later check.
+    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/01/sim_07.csv")).output().unwrap();
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"));
+    assert!(!cases.join("reference/01/sim_07.csv").exists(), "the refused --out was made");
     // Planted by hand: not a simulation either.
     let drag = simbus::nesc::fly(&cases.join("01.toml")).unwrap();
     std::fs::write(cases.join("reference/01/01.csv"), simbus::nesc::csv(&drag)).unwrap();

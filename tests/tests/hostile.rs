@@ -1278,6 +1278,47 @@ fn every_end_leaves_a_summary_whose_ticks_are_the_rows_recorded_and_whose_restar
     assert!(sm.end.as_ref().unwrap().reason.contains("crashed 4 times"), "{sm:?}");
 }
 
+/// Was (the fifteenth session): a plant killed after a controller's warm restart left a summary
+/// with `controller_restarts: 0`; a monitor killed and rejoined left its cut `recording.rrd`
+/// called whole and its successor's `recording.1.rrd` unlisted.
+#[test]
+fn a_killed_plants_summary_counts_the_launchers_restarts_and_a_rejoined_monitors_recordings_are_listed_as_they_are() {
+    let dir = scratch("fifteenth");
+    let s = scenario(&dir, "s", 60.0, "");
+    let out = dir.join("restarted");
+    let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "5"]);
+    wait_for_rows(&out, 300);
+    // SAFETY: kill(2) on the run's own controller, then its plant.
+    unsafe { kill(pid_of("controller-proc", &run_id), 9) };
+    wait_for_rows(&out, 900);
+    unsafe { kill(pid_of("plant-proc", &run_id), 9) };
+    let o = wait_within(child, Duration::from_secs(30), "the killed plant's run");
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{}", stderr(&o));
+    assert_eq!(summary_of(&out).controller_restarts, 1, "{}", stderr(&o));
+    let short = scenario(&dir, "short", 40.0, "");
+    let out = dir.join("rejoined");
+    // Recording (the default sink), its brief read: launched by hand, its output kept.
+    let mut child = Command::new(bin("simbus"))
+        .arg("run")
+        .arg(&short)
+        .arg("--out")
+        .arg(&out)
+        .args(["--pace", "5", "--no-pin"])
+        .env("SIMBUS_BIN", bin_dir())
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let run_id = simbus_tests::run_id_once_claimed(&mut child, &out);
+    wait_for_rows(&out, 300);
+    unsafe { kill(pid_of("monitor-proc", &run_id), 9) };
+    let o = wait_within(child, Duration::from_secs(60), "the rejoined monitor's run");
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.lines().any(|l| l.contains("recording.rrd (") && l.contains("not whole")), "{printed}");
+    assert!(printed.lines().any(|l| l.contains("recording.1.rrd (") && !l.contains("not whole")), "{printed}");
+}
+
 /// Was: `bus.controller_deadline_s = 5e-324` was accepted (every other duration starts at a
 /// millisecond); `--viewer none` beside `--viewer save=FILE` was accepted (and recorded
 /// nothing); a second `simbus plan` racing the first into one folder said "not a campaign
