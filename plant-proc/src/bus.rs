@@ -133,6 +133,9 @@ pub struct BusLink<'w> {
     /// The scenario's controller-process faults (crash, hang) by index, passed on to the
     /// controller at the ticks they act.
     process_faults: Vec<(usize, Fault)>,
+    /// The plant's status file, if the launcher gave it one: where it says at once that the
+    /// running controller left.
+    status: Option<std::path::PathBuf>,
 }
 
 impl<'w> BusLink<'w> {
@@ -157,6 +160,7 @@ impl<'w> BusLink<'w> {
             log: Vec::new(),
             not_started: None,
             process_faults: Vec::new(),
+            status: None,
         })
     }
 
@@ -365,7 +369,7 @@ impl<'w> BusLink<'w> {
         // Declarations first: a newcomer is judged by the tag it declared.
         self.read_declarations()?;
         if let Some(tick) = self.controller.left_after {
-            return Err(left(tick));
+            return Err(left(Some(tick)));
         }
         let mut found: Option<ControlCommand> = None;
         while let Some(sample) = self.ports.command_sub.receive().map_err(|e| anyhow!("receive: {e:?}"))? {
@@ -373,11 +377,14 @@ impl<'w> BusLink<'w> {
             let node = sample.header().node_id();
             if c.flags & bus::CommandFlags::LEAVING != 0 && c.header.check(self.run, 0, None).is_ok() {
                 if self.is_running_controller_leaving(i, node) {
+                    // Its last answer: this tick's, the one before, or none yet.
+                    let last = if found.is_some() { Some(i.tick) } else { self.controller.succession.bound().and(i.tick.checked_sub(1)) };
+                    let _ = simbus_shared::status::ProcessStatus::Ending { exit: RunExit::ControllerExited, reason: left_reason(last) }.write(self.status.as_deref());
                     if found.is_some() {
                         self.controller.left_after = Some(i.tick);
                         break;
                     }
-                    return Err(left(i.tick.saturating_sub(1)));
+                    return Err(left(last));
                 }
                 continue;
             }
@@ -443,7 +450,9 @@ impl<'w> BusLink<'w> {
         if bus::terminated() {
             return false;
         }
-        let running = self.controller.succession.bound() == Some(node);
+        // Before any controller answered, the one that leaves is the run's (a line of one
+        // stopped at its start): nobody else is flying it.
+        let running = self.controller.succession.bound().is_none_or(|b| b == node);
         if !running {
             self.log(format!("tick {}: a controller that is not the running one left", i.tick));
         }
@@ -673,6 +682,7 @@ pub fn run_on_bus(
     pace: Option<f64>,
     monitor: Option<Option<MonitorMode>>,
     tag: Option<u64>,
+    status: Option<&std::path::Path>,
 ) -> Result<simbus_shared::summary::Summary> {
     let _hold = bus::RunHold::take(run_id).map_err(|e| anyhow!(e))?;
     let b = prepared.scenario.bus;
@@ -682,6 +692,7 @@ pub fn run_on_bus(
     let waitset = bus::Waiter::waitset().map_err(|e| anyhow!(e))?;
     let waiter = bus::Waiter::new(&waitset, &listener, bus::POLL).map_err(|e| anyhow!(e))?;
     let mut link = BusLink::connect(m, run_id, waiter, policy, tag)?;
+    link.status = status.map(std::path::Path::to_path_buf);
     simbus_shared::trace::mark(run_id, "plant", "joined");
     let monitor = monitor.unwrap_or(Some(b.monitor));
     let peers = simbus_shared::args::duration(policy.max_wait_s.max(5.0));
@@ -704,7 +715,13 @@ pub fn run_on_bus(
     sim::fly(prepared, &mut link, &mut sim::sink::Discard)
 }
 
-/// The running controller's leaving, its last answer to `tick`, as the run's end.
-fn left(tick: u64) -> anyhow::Error {
-    Ending::new(RunExit::ControllerExited, "controller", format!("it left before the run's end, after its answer to tick {tick}: stopped by a signal (SIGTERM or SIGINT)")).into()
+/// The running controller's leaving, its last answer to `tick` (none: before its first), as
+/// the run's end.
+fn left(tick: Option<u64>) -> anyhow::Error {
+    Ending::new(RunExit::ControllerExited, "controller", left_reason(tick)).into()
+}
+
+fn left_reason(tick: Option<u64>) -> String {
+    let when = tick.map_or_else(|| "before its first answer".to_owned(), |t| format!("after its answer to tick {t}"));
+    format!("it left before the run's end, {when}: stopped by a signal (SIGTERM or SIGINT)")
 }

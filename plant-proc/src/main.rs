@@ -209,6 +209,7 @@ fn fly_on_bus(
     tag: Option<u64>,
     sha256: Option<&str>,
     models: Option<(&std::path::Path, Option<&str>)>,
+    status: Option<&std::path::Path>,
 ) -> Result<RunExit, Failure> {
     let monitor = monitor.map(|m| match m {
         MonitorArg::Record => Some(MonitorMode::Record),
@@ -241,7 +242,7 @@ fn fly_on_bus(
     if summary_file.exists() {
         return Err(refused(anyhow::anyhow!("{}: exists; not writing over another run's summary (choose another --out)", summary_file.display())));
     }
-    let summary = bus::run_on_bus(&prepared, run_id, controller_wait_s, pace, monitor, tag).map_err(failed)?;
+    let summary = bus::run_on_bus(&prepared, run_id, controller_wait_s, pace, monitor, tag, status).map_err(failed)?;
     simbus_shared::trace::mark(run_id, "plant", "flown");
     if sim::fly::write_summary(out, &summary).is_err() {
         // A full disk: the room kept for last words takes the summary.
@@ -254,8 +255,9 @@ fn fly_on_bus(
 
 fn run(cli: Cli) -> Result<RunExit, Failure> {
     let done = match cli.command {
-        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status: _, controller_tag, scenario_sha256, models, models_sha256 } => {
-            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref(), models.as_deref().map(|m| (m, models_sha256.as_deref())))
+        Command::Run { scenario, run_id, controller_wait_s, monitor, pace, out, status, controller_tag, scenario_sha256, models, models_sha256 } => {
+            let models = models.as_deref().map(|m| (m, models_sha256.as_deref()));
+            return fly_on_bus(&scenario, &run_id, controller_wait_s, monitor, pace, &out, controller_tag, scenario_sha256.as_deref(), models, status.as_deref());
         }
         Command::Trim(c) => trim(&c),
         Command::Linearize(c) => linearize(&c),

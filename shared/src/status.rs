@@ -55,6 +55,10 @@ pub enum ProcessStatus {
     /// Left the run before its end without failing (stopped by a signal, or its own code
     /// returned): for a controller, the run ends at once ([`RunExit::ControllerExited`]).
     Left { why: String },
+    /// The plant has decided how the run ends — its running controller said it leaves — and is
+    /// finishing it (its summary follows): what tells the launcher, which sees only that a
+    /// controller command line ended, whose leaving it was.
+    Ending { exit: RunExit, reason: String },
     /// Done with the run.
     Finished { how: String },
 }

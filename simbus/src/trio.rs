@@ -490,14 +490,35 @@ impl<'a> Trio<'a> {
                 None
             }
             // Left, its command ending as it does then: 0, or the SIGTERM or SIGINT that stopped
-            // it (a shell of its line stopped with it).
-            Some(ProcessStatus::Left { why }) if status.success() || matches!(status.signal(), Some(libc::SIGTERM | libc::SIGINT)) => {
+            // it (a shell of its line stopped with it). Which controller of the line left, the
+            // plant knows: the running one's leaving ends the run there at once (the plant says
+            // so in its status); another's, with the running one gone without a word, is the
+            // running one's crash.
+            Some(ProcessStatus::Left { .. }) if status.success() || stopped_by_signal(status) => {
+                if plant_ending(&mut self.plant, Duration::from_secs(2)) {
+                    self.controller.done = true;
+                    return None;
+                }
+                self.o.note("a controller of the line said it left, but the plant flies on: it was not the running one, whose end is a crash");
+                self.controller_crashed(status)
+            }
+            // Stopped by SIGTERM or SIGINT before its SDK could say so (a Python controller at
+            // its start): a leaving all the same, never a crash to restart.
+            Some(ProcessStatus::Starting | ProcessStatus::Ready) | None if stopped_by_signal(status) => {
                 c.done = true;
-                Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: format!("it left before the run's end: {why}") })
+                Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: format!("it left before the run's end: stopped by a signal ({})", describe(status)) })
             }
             // Exit 0 with no end of its own said (a controller that never wrote one, or a
             // pipeline whose status is its last command's while the controller in it crashed):
             // a crash like any other.
+            _ => self.controller_crashed(status),
+        }
+    }
+
+    /// The controller crashed (or ended unsaid): restarted warm, up to the limit.
+    fn controller_crashed(&mut self, status: ExitStatus) -> Option<Ended> {
+        let c = &mut self.controller;
+        match () {
             _ if c.restarts >= self.o.max_restarts => {
                 c.done = true;
                 Some(Ended {
@@ -621,6 +642,28 @@ pub fn run(o: &TrioOptions, stop: &AtomicBool) -> Result<TrioEnd> {
     drop(hold);
     simbus_shared::trace::mark(&o.run_id, "launcher", "released");
     end
+}
+
+/// Whether a process ended by SIGTERM or SIGINT, or a shell said one of its commands did (its
+/// exit code 128 + the signal).
+fn stopped_by_signal(status: ExitStatus) -> bool {
+    matches!(status.signal(), Some(libc::SIGTERM | libc::SIGINT)) || matches!(status.code(), Some(c) if c == 128 + libc::SIGTERM || c == 128 + libc::SIGINT)
+}
+
+/// Whether the plant says, within `grace`, that it is ending the run (its status `Ending`), or
+/// has ended it.
+fn plant_ending(plant: &mut Proc, grace: Duration) -> bool {
+    let deadline = Instant::now() + grace;
+    loop {
+        let ended = plant.child.as_mut().is_none_or(|c| matches!(c.try_wait(), Ok(Some(_))));
+        if ended || matches!(plant.status(), Some(ProcessStatus::Ending { .. })) {
+            return true;
+        }
+        if Instant::now() >= deadline {
+            return false;
+        }
+        std::thread::sleep(LOOK);
+    }
 }
 
 /// A launcher's tag for its run's controllers: any nonzero number another launcher would not

@@ -467,6 +467,54 @@ fn a_stopped_guard_is_a_leaving_and_a_killed_shell_is_a_crash_restarted_warm() {
     }
 }
 
+/// Was (the fifteenth session): the intruder of a line of two stopped by SIGTERM, then the
+/// running controller killed, ended the run as exit 7 — the intruder's leaving, written in the
+/// line's one status file, was taken for the running one's; the crash was never restarted. And
+/// a Python controller stopped at its start, before its SDK could say so, was restarted as a
+/// crash.
+#[test]
+fn an_intruders_leaving_is_not_the_running_controllers_and_a_stop_before_the_sdk_is_a_leaving() {
+    let dir = scratch("intruder-leaves-first");
+    let s = scenario(&dir, "s", 40.0, "[bus]\nmax_wait_s = 30.0\n");
+    let ph = bin("pitch-hold").display().to_string();
+    let reference = dir.join("reference");
+    let o = run(&s, &reference, &["--viewer", "none", "--controller-cmd", &ph]);
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{}", stderr(&o));
+    let (first, second) = (dir.join("first.pid"), dir.join("second.pid"));
+    let line = format!("{ph} & echo $! > {}; sleep 2; {ph} & echo $! > {}; wait", first.display(), second.display());
+    let out = dir.join("run");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+    wait_for_rows(&out, 1500);
+    let pid = |f: &Path| std::fs::read_to_string(f).unwrap().trim().to_owned();
+    assert!(Command::new("kill").args(["-TERM", &pid(&second)]).status().unwrap().success());
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(Command::new("kill").args(["-KILL", &pid(&first)]).status().unwrap().success());
+    let o = wait_within(child, Duration::from_secs(60), "the run whose running controller crashed");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::Completed), "{e}");
+    assert_eq!(summary_of(&out).controller_restarts, 1, "{e}");
+    assert!(std::fs::read(out.join("trajectory.csv")).unwrap() == std::fs::read(reference.join("trajectory.csv")).unwrap(), "the warm restart flew another flight");
+    // A Python controller stopped within its first moments.
+    let out = dir.join("python-at-start");
+    let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", "python3 examples/python/pitch_hold.py"]);
+    let t0 = Instant::now();
+    let pid = loop {
+        // The interpreter itself (python3 may be a shim that execs it by its full path): not
+        // the launcher, the guard or the shell, whose command lines hold the line too.
+        let interpreter = |c: &str| c.contains("examples/python/pitch_hold.py") && !c.contains("--controller-cmd") && !c.contains(" guard ") && !c.starts_with("/bin/sh");
+        if let Some((p, _)) = simbus_tests::processes().into_iter().find(|(_, c)| interpreter(c)) {
+            break p;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(10), "no python controller of {run_id}");
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert!(Command::new("kill").args(["-TERM", &pid.to_string()]).status().unwrap().success());
+    let o = wait_within(child, Duration::from_secs(60), "the run whose Python controller was stopped at its start");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{e}");
+    assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.

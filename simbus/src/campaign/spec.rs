@@ -233,6 +233,12 @@ impl Campaign {
                 if let Some((place, why)) = campaign_place(&at) {
                     return Err(invalid(format!("`{}` = {key:?}: {place} is the campaign's to set ({why}): its cases would fly alike under other names", field("set"))));
                 }
+                if let Some(place) = adaptive_place(&at, &file.controllers) {
+                    return Err(invalid(format!(
+                        "`{}` = {key:?}: {place} is the adaptive law's, and the campaign flies only the nominal controller (no adaptive law): its cases would fly alike",
+                        field("set")
+                    )));
+                }
                 // Two parameters on one place, or one inside another's (`fault[0]` and
                 // `fault[0].lambda[1]`), would fly the last one's value under both names.
                 let earlier = file.parameters[..i].iter().enumerate().flat_map(|(j, q)| q.set.list().into_iter().map(move |k| (j, q, k)));
@@ -440,6 +446,19 @@ fn campaign_place(at: &[String]) -> Option<(&'static str, &'static str)> {
     CAMPAIGN_PLACES.into_iter().find(|(k, _)| place(k).is_some_and(|p| overlap(&p, at)))
 }
 
+/// The adaptive law's own places: a campaign that flies only the nominal controller (the LQR
+/// alone) would fly alike whatever they hold.
+const ADAPTIVE_PLACES: [&str; 4] = ["controller.gamma_x", "controller.gamma_d", "controller.theta_max", "controller.channel_rates"];
+
+/// Whether `at` is one of [`ADAPTIVE_PLACES`] (or inside one), when no controller of the
+/// campaign adapts.
+fn adaptive_place(at: &[String], controllers: &[Variant]) -> Option<&'static str> {
+    if controllers.iter().any(|c| *c != Variant::Nominal) {
+        return None;
+    }
+    ADAPTIVE_PLACES.into_iter().find(|k| place(k).is_some_and(|p| overlap(&p, at)))
+}
+
 /// Whether two places are one, or one lies inside the other.
 fn overlap(a: &[String], b: &[String]) -> bool {
     a.starts_with(b) || b.starts_with(a)
@@ -586,6 +605,11 @@ mod tests {
             let e = Campaign::load(&write(&dir("campaign-place-fixed"), &format!("{GRID}[fixed]\n{set:?} = \"x\"\n"))).unwrap_err().to_string();
             assert!(e.contains(&format!("`fixed.{set}`")) && e.contains("would never fly"), "{e}");
         }
+        // Was (the fifteenth session): the adaptive law's gains swept for the nominal controller
+        // alone named cases that flew alike.
+        let nominal = GRID.replace("controllers = [\"nominal\", \"adaptive\"]", "controllers = [\"nominal\"]").replace("set = \"fault[0].start_s\"", "set = \"controller.gamma_x\"");
+        let e = Campaign::load(&write(&dir("nominal-gamma"), &nominal)).unwrap_err().to_string();
+        assert!(e.contains("controller.gamma_x is the adaptive law's") && e.contains("only the nominal controller"), "{e}");
         let fixed = format!("{GRID}[fixed]\n\"fault[0].start_s\" = 12.0\n");
         let e = Campaign::load(&write(&dir("fixed-key"), &fixed)).unwrap_err().to_string();
         assert!(e.contains("is also fixed (`fixed.fault[0].start_s`), a place the base scenario has"), "{e}");
