@@ -80,7 +80,6 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
     let listed = |file: &Path| reports.iter().flat_map(|r| &r.files).any(|w| same(Path::new(&w.path), file) && w.differs().is_none());
     let monitor_failed = s.end.as_ref().is_some_and(|e| e.process == "monitor");
     let named = |f: &Path| message.is_some_and(|m| m.contains(&f.display().to_string()));
-    let whole = |file: &Path| listed(file) && !(monitor_failed && named(file));
     // The run folder's recordings (a rejoined monitor writes recording.N.rrd), then the saved.
     let mut own: Vec<std::path::PathBuf> = std::fs::read_dir(out)
         .into_iter()
@@ -90,6 +89,10 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("recording") && n.ends_with(".rrd") && simbus_shared::run_folder::is_artefact(n)))
         .collect();
     own.sort_by_key(|p| (p.as_os_str().len(), p.clone()));
+    // A monitor that failed writing one recording finished the others before it reported: they
+    // are whole though its report is not there to list them.
+    let failed_on_another = |file: &Path| monitor_failed && !named(file) && own.iter().chain(saved).any(|f| named(f));
+    let whole = |file: &Path| (listed(file) && !(monitor_failed && named(file))) || failed_on_another(file);
     for file in own.iter().chain(saved).filter(|f| f.is_file()) {
         let mb = std::fs::metadata(file).map_or(0.0, |m| m.len() as f64 / 1e6);
         let state = if whole(file) { "" } else { ", not whole: see the outcome" };
