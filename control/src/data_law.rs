@@ -54,7 +54,7 @@ pub enum DataLawError {
     NoOutputs { model: String },
     #[error("controller.daveml.trim: the aircraft is not trimmed (start.trim = true): there is no trim to solve {input} for")]
     NoTrim { input: String },
-    #[error("controller.daveml.trim.{input}: output {output} is not a surface or the throttle: nothing of the aircraft's trim to match")]
+    #[error("controller.daveml.trim.{input}: output {output}: not one to trim it for (a surface or the throttle, each for one input)")]
     TrimOutput { input: String, output: String },
     #[error("controller.daveml.trim.{input}: no value of it makes {output} = {target} (after {iterations} sweeps the residual is {residual:e})")]
     TrimUnsolved { input: String, output: String, target: f64, iterations: usize, residual: f64 },
@@ -336,6 +336,10 @@ impl DataLaw {
                 outputs: model.outputs().map(|v| v.id.clone()).collect::<Vec<_>>().join(", "),
             })?;
             let u = outputs.iter().find(|(s, _)| *s == o).map(|(_, u)| *u).ok_or_else(|| DataLawError::TrimOutput { input: id.clone(), output: out.clone() })?;
+            // One output, one trim: two inputs solved for one output leave another untrimmed.
+            if targets.iter().any(|(t, _)| *t == o) {
+                return Err(DataLawError::TrimOutput { input: id.clone(), output: format!("{out}, which another input is trimmed for already (one output trims one input)") });
+            }
             trimmed.push(slot);
             targets.push((o, u.target(trim)));
             wired.push(slot);
@@ -429,7 +433,9 @@ impl DataLaw {
                 return Ok(x);
             }
         }
-        let (i, r) = (0..x.len()).map(|i| (i, residual(&x, i))).fold((0usize, 0.0f64), |best, (i, r)| if r.abs() > best.1.abs() { (i, r) } else { best });
+        // The worst residual, a NaN (an output the model cannot compute there) worst of all.
+        let worst = |r: f64| if r.is_nan() { f64::INFINITY } else { r.abs() };
+        let (i, r) = (0..x.len()).map(|i| (i, residual(&x, i))).fold((0usize, 0.0f64), |best, (i, r)| if worst(r) > worst(best.1) { (i, r) } else { best });
         let input = spec.trim.keys().nth(i).cloned().unwrap_or_default();
         Err(DataLawError::TrimUnsolved { output: spec.trim.get(&input).cloned().unwrap_or_default(), input, target: targets[i].1, iterations: SWEEPS, residual: r })
     }
@@ -631,6 +637,9 @@ mod tests {
         assert!(e.contains("set.nope") && e.contains("no input or constant nope"), "{e}");
         let e = DataLaw::new(law(), &spec(WIRED), None, &first()).unwrap_err().to_string();
         assert!(e.contains("not trimmed"), "{e}");
+        // Was (the sixteenth session): two inputs trimmed for one output, the other untrimmed.
+        let e = DataLaw::new(law(), &spec(&WIRED.replace("throttleTrim = \"PWR\"", "throttleTrim = \"el\"")), Some(&trim), &first()).unwrap_err().to_string();
+        assert!(e.contains("one output trims one input"), "{e}");
         let e = DataLaw::new(
             law(),
             &spec(&WIRED.replace("latOffset = 0.0 ", "").replace("[controller.daveml.command]\n", "[controller.daveml.command]\nlatOffset = { cross_track_of = \"altMsl\" }\n")),

@@ -339,9 +339,9 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
     let stage = |answered: bool| if answered { RunExit::ProcessFailed } else { RunExit::Refused };
     loop {
         if bus::terminated() {
-            if let (true, Some(epoch)) = (*answered, at.epoch) {
-                leave(&ports, Header::new(run, epoch, at.expected.unwrap_or(0)));
-            }
+            // Before its first answer too: the plant, flying no controller yet, ends the run
+            // (a controller that has not answered is nobody's running one but the run's).
+            leave(&ports, Header::new(run, at.epoch.unwrap_or(0), at.expected.unwrap_or(0)));
             return Ok(End::Stopped);
         }
         waiter.wait_unless(|| ports.states.has_samples().unwrap_or(true)).map_err(|e| Failure { exit: stage(*answered), error: anyhow!("waiting for the plant: {e}") })?;

@@ -579,14 +579,13 @@ class _Runner:
         self.notifier.notify()
 
     def leave(self) -> None:
-        """Tells the plant this controller leaves (a command with only the leaving flag), once it
-        has answered: it may be one of several processes of a command line, whose exit the
-        launcher sees only when the last of them ends. Best effort: a plant already gone needs
-        no word."""
-        if self.expected is None or self.epoch is None:
-            return
+        """Tells the plant this controller leaves (a command with only the leaving flag): it may
+        be one of several processes of a command line, whose exit the launcher sees only when
+        the last of them ends. Best effort: a plant already gone needs no word."""
         msg = wire.ControlCommand()
-        msg.header, msg.flags = wire.Header(wire.PROTOCOL_VERSION, self.epoch, self.run, self.expected), wire.LEAVING
+        # Before its first answer too: the plant, flying no controller yet, ends the run.
+        header = wire.Header(wire.PROTOCOL_VERSION, self.epoch or 0, self.run, self.expected or 0)
+        msg.header, msg.flags = header, wire.LEAVING
         try:
             self.command_pub.send_copy(msg)
             self.notifier.notify()

@@ -63,7 +63,9 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         // The rows the file holds, read from its end: a run that failed writing it has fewer
         // than it flew. A monitor's own count is the exact one (a live monitor's gaps included).
         let on_disk = simbus_shared::trajectory_tail::rows(&trajectory);
+        let empty = std::fs::metadata(&trajectory).is_ok_and(|m| m.len() == 0);
         let rows = match (on_disk, s.recording.as_ref().map(|r| r.rows)) {
+            (None, _) if empty => "empty: nothing was written".to_owned(),
             (None, _) => "cut: not ending in a whole row".to_owned(),
             (Some(_), Some(n)) | (Some(n), None) if n == s.ticks => format!("{n} rows"),
             (Some(_), Some(n)) | (Some(n), None) => format!("{n} rows of the {} ticks flown", s.ticks),
@@ -89,11 +91,21 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("recording") && n.ends_with(".rrd") && simbus_shared::run_folder::is_artefact(n)))
         .collect();
     own.sort_by_key(|p| (p.as_os_str().len(), p.clone()));
+    // A rejoined monitor's successor of a saved file (`x.1.rrd`) is in its report.
+    let mut saved: Vec<std::path::PathBuf> = saved.to_vec();
+    for w in reports.iter().flat_map(|r| &r.files) {
+        let p = Path::new(&w.path);
+        if p.extension().is_some_and(|e| e == "rrd") && !own.iter().chain(&saved).any(|f| same(f, p)) {
+            saved.push(p.to_path_buf());
+        }
+    }
+    let saved = &saved[..];
     // A monitor that failed writing one recording finished the others before it reported: they
     // are whole though its report is not there to list them.
     let failed_on_another = |file: &Path| monitor_failed && !named(file) && own.iter().chain(saved).any(|f| named(f));
     let whole = |file: &Path| (listed(file) && !(monitor_failed && named(file))) || failed_on_another(file);
-    for file in own.iter().chain(saved).filter(|f| f.is_file()) {
+    // An empty file holds nothing to open (a run refused before its monitor wrote).
+    for file in own.iter().chain(saved).filter(|f| f.is_file() && std::fs::metadata(f).is_ok_and(|m| m.len() > 0)) {
         let mb = std::fs::metadata(file).map_or(0.0, |m| m.len() as f64 / 1e6);
         let state = if whole(file) { "" } else { ", not whole: see the outcome" };
         let name = if file.parent() == Some(out) { file.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()) } else { file.display().to_string() };

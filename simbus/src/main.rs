@@ -85,13 +85,14 @@ enum CheckCommand {
         #[arg(required = true, value_name = "FILE")]
         files: Vec<PathBuf>,
     },
-    /// NASA's 6-DOF check cases (NASA/TM-2015-218675, atmospheric cases 1 to 12): each flown
+    /// NASA's 6-DOF check cases (NASA/TM-2015-218675, atmospheric cases 1 to 12, 13.1 to 13.4, 15
+    /// and 16): each flown
     /// from its scenario (CASES/NN.toml) and measured against the published simulations' outputs
     /// (CASES/reference/NN): a table of simbus's RMS distance from their median beside the
     /// farthest simulation's. Exits 0 when every case flown meets the target (or is a named
     /// exception), 1 when one does not, 2 when a case cannot be flown.
     Nesc {
-        /// The cases to fly (01 to 12; all when none is named).
+        /// The cases to fly (01 to 12, 13p1 to 13p4, 15, 16; all when none is named).
         #[arg(value_name = "CASE")]
         cases: Vec<String>,
         /// Keep each case's trace as DIR/NN.csv, in the check cases' columns and units at 0.1 s

@@ -298,14 +298,23 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     };
     let refuse = |e: anyhow::Error| (out.clone(), e);
     if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
-        return Err(refuse(anyhow::anyhow!("--controller {}: a DAVE-ML aircraft flies under no controller (the paper's are the X-15's)", c.name())));
+        return Err(refuse(anyhow::anyhow!(
+            "--controller {}: a DAVE-ML aircraft flies under its own controller (its law, [controller.daveml]; its trim held; or nothing): the paper's are the X-15's",
+            c.name()
+        )));
     }
     // A controller of the user's for a data vehicle is not offered yet: its observation and
     // commands are the X-15's interface.
     if let (Airframe::Data(_), Some(_)) = (&prepared.airframe, &o.controller_cmd) {
         return Err(refuse(anyhow::anyhow!(
-            "--controller-cmd: a DAVE-ML aircraft flies under the controller that commands nothing, or holds its trim (start.trim), in this version; a controller of your own for it is not supported yet"
+            "--controller-cmd: a DAVE-ML aircraft flies under its own controller (its law as data, [controller.daveml]; its trim held; or nothing) in this version; a controller of your own for it is not supported yet"
         )));
+    }
+    // Its law is wired against its model now, before the folder is made: a key the law cannot
+    // take is refused naming the user's scenario.
+    if let Airframe::Data(d) = &prepared.airframe {
+        let law = d.law.clone().zip(prepared.scenario.controller.daveml.as_ref());
+        control::data_law::data_controller(law, d.trim.as_ref().map(|(_, c)| c), &d.first_observation(&prepared.scenario)).map_err(|e| refuse(anyhow::anyhow!("{}: {e}", o.scenario.display())))?;
     }
     let bin = if o.in_process {
         in_process::refuse_process_faults(&prepared).map_err(refuse)?;

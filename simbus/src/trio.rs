@@ -499,6 +499,12 @@ impl<'a> Trio<'a> {
                     self.controller.done = true;
                     return None;
                 }
+                // Nothing flown yet: no controller ran but the one of the line that left (stopped
+                // before it could join and say so).
+                if csv_rows(&self.o.out.join("trajectory.csv")) == 0 && !self.o.no_trajectory {
+                    self.controller.done = true;
+                    return Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: "it left before its first answer: stopped by a signal (SIGTERM or SIGINT)".into() });
+                }
                 self.o.note("a controller of the line said it left, but the plant flies on: it was not the running one, whose end is a crash");
                 self.controller_crashed(status)
             }

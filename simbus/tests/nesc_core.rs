@@ -222,6 +222,27 @@ fn the_autopilot_as_data_flies_the_trio_to_the_bit_and_survives_a_warm_restart()
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Was (the sixteenth session): a law the scenario wires wrong was refused only once the run's
+/// folder was made (its copies, an empty trajectory, no summary left in it), naming the copy.
+#[test]
+fn a_law_wired_wrong_is_refused_before_the_run_folder_is_made_naming_the_users_file() {
+    let dir = std::env::temp_dir().join(format!("simbus-law-wiring-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("checkcases/13p1.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
+    let scenario = dir.join("wrong.toml");
+    std::fs::write(&scenario, text.replace("pedal = 0.0,", "pedal = 0.0, nope = 1.0,")).unwrap();
+    let bin = simbus_tests::bin("simbus");
+    for extra in [&["--in-process"][..], &[]] {
+        let out = dir.join(format!("run{}", extra.len()));
+        let o = Command::new(&bin).arg("run").arg(&scenario).arg("--out").arg(&out).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(&scenario.display().to_string()) && e.contains("controller.daveml.set.nope"), "{e}");
+        assert!(!out.exists(), "the refused run made its folder");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A model file given under the wrong key (the aerodynamics as the engine, the engine as the
 /// inertia) is refused naming that key and its file (was: the model's name and an input only).
 #[test]

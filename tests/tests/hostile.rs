@@ -494,6 +494,13 @@ fn an_intruders_leaving_is_not_the_running_controllers_and_a_stop_before_the_sdk
     assert_eq!(o.status.code(), code(RunExit::Completed), "{e}");
     assert_eq!(summary_of(&out).controller_restarts, 1, "{e}");
     assert!(std::fs::read(out.join("trajectory.csv")).unwrap() == std::fs::read(reference.join("trajectory.csv")).unwrap(), "the warm restart flew another flight");
+    // Was (the sixteenth session): a Rust controller stopped in its first milliseconds said it
+    // left, was taken for an intruder's leaving, and was restarted until "crashed 4 times".
+    let out = dir.join("rust-at-start");
+    let o = run(&s, &out, &["--viewer", "none", "--controller-cmd", &format!("(sleep 0.005; kill -TERM $$) & exec {ph}")]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{e}");
+    assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
     // A Python controller stopped within its first moments.
     let out = dir.join("python-at-start");
     let (child, run_id) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", "python3 examples/python/pitch_hold.py"]);
@@ -649,6 +656,10 @@ fn every_end_of_a_run_has_its_own_exit_and_the_failing_processs_own_reason() {
         let wall = t0.elapsed();
         let e = stderr(&o);
         assert_eq!(o.status.code(), code(exit), "{name}: {e}");
+        // Was (the sixteenth session): an empty trajectory of a run refused at its start called
+        // "cut", an empty recording offered to open.
+        let printed = String::from_utf8_lossy(&o.stdout);
+        assert!(!printed.contains("cut: not ending") && !printed.contains("(0 MB"), "{name}: {printed}");
         // At once: not after the plant's 30 s wait for a controller.
         assert!(wall < Duration::from_secs(15), "{name}: {wall:?}");
         let sm = summary_of(&out);

@@ -66,6 +66,8 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) 
 /// process fault in a campaign flown in one process.
 pub fn check_case(case: &Case, flight: Flight) -> Result<sim::fly::Prepared> {
     let p = case.prepared()?;
+    // A campaign flies the paper's controllers, on the schedule it designs for the X-15.
+    p.x15().with_context(|| format!("case {}: a campaign flies the paper's controllers", case.id))?;
     if flight.mode == Mode::InProcess {
         in_process::refuse_process_faults(&p).with_context(|| format!("case {}: fly the campaign with --mode trio", case.id))?;
     }

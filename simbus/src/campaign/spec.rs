@@ -171,9 +171,11 @@ impl Campaign {
         // A DAVE-ML aircraft's files are relative to the base scenario; each case's scenario is
         // read from elsewhere (the plan, a case folder), so they are made absolute here.
         let base_dir = std::path::absolute(base_path.parent().unwrap_or(Path::new("."))).unwrap_or_else(|_| base_path.parent().unwrap_or(Path::new(".")).to_path_buf());
-        if let Some(files) = base.get_mut("aircraft").and_then(|a| a.get_mut("daveml")).and_then(toml::Value::as_table_mut) {
-            for key in ["aero", "inertia", "propulsion"] {
-                if let Some(toml::Value::String(p)) = files.get_mut(key) {
+        // A control law given as data too (`controller.daveml.law`).
+        for (section, keys) in [("aircraft", &["aero", "inertia", "propulsion"][..]), ("controller", &["law"][..])] {
+            let Some(files) = base.get_mut(section).and_then(|a| a.get_mut("daveml")).and_then(toml::Value::as_table_mut) else { continue };
+            for key in keys {
+                if let Some(toml::Value::String(p)) = files.get_mut(*key) {
                     if Path::new(p.as_str()).is_relative() {
                         *p = base_dir.join(p.as_str()).display().to_string();
                     }
