@@ -450,9 +450,10 @@ impl<'w> BusLink<'w> {
         if bus::terminated() {
             return false;
         }
-        // Before any controller answered, the one that leaves is the run's (a line of one
-        // stopped at its start): nobody else is flying it.
-        let running = self.controller.succession.bound().is_none_or(|b| b == node);
+        // Before any controller answered, or once the running one is dead (a restart stopped at
+        // its start), the one that leaves is the run's: nobody else is flying it.
+        let b = &self.ports.bus;
+        let running = self.controller.succession.bound().is_none_or(|bound| bound == node || !b.node_alive(&bound));
         if !running {
             self.log(format!("tick {}: a controller that is not the running one left", i.tick));
         }

@@ -91,29 +91,56 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("recording") && n.ends_with(".rrd") && simbus_shared::run_folder::is_artefact(n)))
         .collect();
     own.sort_by_key(|p| (p.as_os_str().len(), p.clone()));
-    // A rejoined monitor's successor of a saved file (`x.1.rrd`) is in its report.
+    // A rejoined monitor's successors of a saved file (`x.1.rrd`, `x.2.rrd`: its report names
+    // them, and a monitor killed before its report left them beside the file), each once.
     let mut saved: Vec<std::path::PathBuf> = saved.to_vec();
-    for w in reports.iter().flat_map(|r| &r.files) {
-        let p = Path::new(&w.path);
-        if p.extension().is_some_and(|e| e == "rrd") && !own.iter().chain(&saved).any(|f| same(f, p)) {
-            saved.push(p.to_path_buf());
+    let successors: Vec<std::path::PathBuf> = saved.iter().flat_map(|p| numbered_beside(p)).collect();
+    for p in reports.iter().flat_map(|r| &r.files).map(|w| std::path::PathBuf::from(&w.path)).filter(|p| p.extension().is_some_and(|e| e == "rrd")).chain(successors) {
+        if !own.iter().chain(&saved).any(|f| same(f, &p) || *f == p) {
+            saved.push(p);
         }
     }
+    saved.dedup();
     let saved = &saved[..];
     // A monitor that failed writing one recording finished the others before it reported: they
     // are whole though its report is not there to list them.
     let failed_on_another = |file: &Path| monitor_failed && !named(file) && own.iter().chain(saved).any(|f| named(f));
     let whole = |file: &Path| (listed(file) && !(monitor_failed && named(file))) || failed_on_another(file);
     // An empty file holds nothing to open (a run refused before its monitor wrote).
+    let mut listed_once: Vec<std::path::PathBuf> = Vec::new();
     for file in own.iter().chain(saved).filter(|f| f.is_file() && std::fs::metadata(f).is_ok_and(|m| m.len() > 0)) {
-        let mb = std::fs::metadata(file).map_or(0.0, |m| m.len() as f64 / 1e6);
+        let real = std::fs::canonicalize(file).unwrap_or_else(|_| file.clone());
+        if listed_once.contains(&real) {
+            continue;
+        }
+        listed_once.push(real);
+        let bytes = std::fs::metadata(file).map_or(0, |m| m.len());
+        let size = if bytes < 1_000_000 { format!("{:.0} kB", bytes as f64 / 1e3) } else { format!("{:.0} MB", bytes as f64 / 1e6) };
         let state = if whole(file) { "" } else { ", not whole: see the outcome" };
         let name = if file.parent() == Some(out) { file.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()) } else { file.display().to_string() };
-        line(&mut b, "", &format!("{name} ({mb:.0} MB{state}), to open with"));
+        line(&mut b, "", &format!("{name} ({size}{state}), to open with"));
         line(&mut b, "open", &format!("rerun {}", file.display()));
         line(&mut b, "", &format!("rerun --web-viewer {}   (in a browser)", file.display()));
     }
     b
+}
+
+/// The files a rejoined monitor numbers after `path` (`x.rrd`: `x.1.rrd`, `x.2.rrd`, …).
+fn numbered_beside(path: &Path) -> Vec<std::path::PathBuf> {
+    let (Some(stem), Some(ext)) = (path.file_stem().and_then(|s| s.to_str()), path.extension().and_then(|e| e.to_str())) else { return Vec::new() };
+    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut found: Vec<(u64, std::path::PathBuf)> = std::fs::read_dir(folder)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            let n = name.strip_prefix(stem)?.strip_prefix('.')?.strip_suffix(ext)?.strip_suffix('.')?;
+            n.parse::<u64>().ok().filter(|_| n.bytes().all(|b| b.is_ascii_digit())).map(|k| (k, folder.join(&name)))
+        })
+        .collect();
+    found.sort();
+    found.into_iter().map(|(_, p)| p).collect()
 }
 
 fn line(b: &mut String, label: &str, text: &str) {

@@ -9,8 +9,8 @@
 //! ([`RunHold`]) for as long as any of them lives. When SIGTERM or SIGINT comes (the launcher
 //! stopping the controller, or the launcher's death through its parent-death signal) it passes
 //! SIGTERM to every descendant, then SIGKILL after a grace; when the shell ends, whatever it left
-//! running is stopped the same way — or killed at once when the shell was (SIGKILL, a crash:
-//! what it left crashes with it). Every process is reaped before the guard exits — with the
+//! running is stopped the same way — or killed at once when the shell crashed (killed by
+//! another signal than a stop's, or exited with a failure's code): what it left crashes with it. Every process is reaped before the guard exits — with the
 //! shell's own status (its exit code, or the same signal), so the launcher reads the
 //! controller's end as it would the controller's own — and its hold given up last, so the last
 //! process out of the run removes its bus resources.
@@ -107,7 +107,11 @@ pub fn run(run_id: &str, line: &str) -> Result<i32, String> {
             // A shell killed by another signal than a stop's (SIGKILL, SIGSEGV) is the line's
             // crash: what it left crashes with it, saying nothing (a controller stopped by
             // SIGTERM would tell the plant it leaves, ending the run the launcher is to restart).
-            let crashed = status.is_some_and(|s| libc::WIFSIGNALED(s) && !matches!(libc::WTERMSIG(s), libc::SIGTERM | libc::SIGINT)) && !bus::terminated();
+            // A shell that failed (a nonzero exit: `pitch-hold & …; exit 3`) is the line's crash
+            // too; one that ended 0 is the line done, and what it left is stopped.
+            let killed_by = |s: i32| libc::WIFSIGNALED(s) && !matches!(libc::WTERMSIG(s), libc::SIGTERM | libc::SIGINT);
+            let failed = |s: i32| libc::WIFEXITED(s) && !matches!(libc::WEXITSTATUS(s), 0 | 130 | 143);
+            let crashed = status.is_some_and(|s| killed_by(s) || failed(s)) && !bus::terminated();
             signal_tree(if crashed { libc::SIGKILL } else { libc::SIGTERM });
             (stopping, killed) = (Some(Instant::now()), crashed);
         }

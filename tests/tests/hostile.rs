@@ -522,6 +522,65 @@ fn an_intruders_leaving_is_not_the_running_controllers_and_a_stop_before_the_sdk
     assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
 }
 
+/// Was (the seventeenth session): a warm restart stopped at its start, the running controller
+/// dead, was taken for an intruder's leaving and restarted until "crashed 4 times"; a line whose
+/// shell failed (`… & sleep 0.5; exit 3`) had its controller stopped, not killed, so that it
+/// left (exit 7) while the launcher counted a restart that never flew; a saved recording's
+/// successors (`v.1.rrd`) of a monitor killed twice were not all listed.
+#[test]
+fn a_restart_stopped_at_its_start_leaves_a_failed_shell_crashes_and_every_saved_recording_is_listed() {
+    let dir = scratch("seventeenth");
+    let s = scenario(&dir, "s", 40.0, "[bus]\nmax_wait_s = 30.0\n");
+    let ph = bin("pitch-hold").display().to_string();
+    let flag = dir.join("restarted");
+    let pid_file = dir.join("first.pid");
+    let line = format!("if [ -e {f} ]; then (sleep 0.005; kill -TERM $$) & exec {ph}; else touch {f}; {ph} & echo $! > {p}; wait; fi", f = flag.display(), p = pid_file.display());
+    let out = dir.join("restart-stopped");
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+    wait_for_rows(&out, 300);
+    let first: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+    // SAFETY: kill(2) on the run's own controller.
+    unsafe { kill(first, 9) };
+    let o = wait_within(child, Duration::from_secs(60), "the run whose restart was stopped");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{e}");
+    assert_eq!(summary_of(&out).controller_restarts, 1, "{e}");
+    let out = dir.join("failed-shell");
+    let o = run(&s, &out, &["--viewer", "none", "--pace", "20", "--controller-cmd", &format!("{ph} & sleep 0.3; exit 3")]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ProcessFailed), "{e}");
+    let sm = summary_of(&out);
+    assert!(sm.controller_restarts == 3 && sm.end.as_ref().is_some_and(|x| x.reason.contains("crashed 4 times")), "{sm:?}");
+    // A saved recording, its monitor killed twice.
+    let saved = dir.join("saved");
+    std::fs::create_dir_all(&saved).unwrap();
+    let out = dir.join("saved-run");
+    let mut child = Command::new(bin("simbus"))
+        .arg("run")
+        .arg(&s)
+        .arg("--out")
+        .arg(&out)
+        .args(["--pace", "5", "--no-pin", "--viewer"])
+        .arg(format!("save={}", saved.join("v.rrd").display()))
+        .env("SIMBUS_BIN", bin_dir())
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let run_id = simbus_tests::run_id_once_claimed(&mut child, &out);
+    for rows in [300, 900] {
+        wait_for_rows(&out, rows);
+        unsafe { kill(pid_of("monitor-proc", &run_id), 9) };
+    }
+    let o = wait_within(child, Duration::from_secs(90), "the saved run");
+    let printed = String::from_utf8_lossy(&o.stdout);
+    for f in std::fs::read_dir(&saved).unwrap().flatten().filter(|f| f.metadata().is_ok_and(|m| m.len() > 0)) {
+        let name = f.path().display().to_string();
+        assert_eq!(printed.lines().filter(|l| l.contains(&format!("{name} ("))).count(), 1, "{name} listed once: {printed}");
+    }
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.
@@ -659,7 +718,7 @@ fn every_end_of_a_run_has_its_own_exit_and_the_failing_processs_own_reason() {
         // Was (the sixteenth session): an empty trajectory of a run refused at its start called
         // "cut", an empty recording offered to open.
         let printed = String::from_utf8_lossy(&o.stdout);
-        assert!(!printed.contains("cut: not ending") && !printed.contains("(0 MB"), "{name}: {printed}");
+        assert!(!printed.contains("cut: not ending") && !printed.contains("(0 kB"), "{name}: {printed}");
         // At once: not after the plant's 30 s wait for a controller.
         assert!(wall < Duration::from_secs(15), "{name}: {wall:?}");
         let sm = summary_of(&out);
