@@ -210,7 +210,8 @@ pub struct DataLaw {
     model: Model,
     /// The model's values with `set` applied: each tick starts from them.
     base: Vec<f64>,
-    fed: Vec<(usize, Signal, Convert)>,
+    /// Each fed input, the signal it is fed and how, by its standard name.
+    fed: Vec<(usize, Signal, Convert, &'static str)>,
     commanded: Vec<Commanded>,
     trimmed: Vec<usize>,
     outputs: Vec<(usize, Use)>,
@@ -241,12 +242,12 @@ impl DataLaw {
         let mut fed = Vec::new();
         for &slot in &inputs {
             let v = model.variable(slot);
-            if let Some(&(_, signal, kind)) = FEEDS.iter().find(|(name, ..)| v.name == *name || v.id == *name) {
+            if let Some(&(name, signal, kind)) = FEEDS.iter().find(|(name, ..)| v.name == *name || v.id == *name) {
                 let convert = conversion(kind, &v.units).ok_or_else(|| DataLawError::Units { model: m.clone(), id: v.id.clone(), line: v.line, units: v.units.clone(), allowed: allowed(kind) })?;
-                fed.push((slot, signal, convert));
+                fed.push((slot, signal, convert, name));
             }
         }
-        let fed_as = |slot: usize| fed.iter().find(|(s, ..)| *s == slot).map(|_| FEEDS.iter().find(|(n, ..)| model.variable(slot).name == *n || model.variable(slot).id == *n).map_or("", |f| f.0));
+        let fed_as = |slot: usize| fed.iter().find(|(s, ..)| *s == slot).map(|f| f.3);
         let not_fed = |key: String, slot: usize| match fed_as(slot) {
             Some(name) => Err(DataLawError::Fed { key, id: model.variable(slot).id.clone(), name }),
             None => Ok(slot),
@@ -387,7 +388,7 @@ impl DataLaw {
     }
 
     fn feed(&self, v: &mut [f64], o: &Observation) {
-        for (slot, signal, convert) in &self.fed {
+        for (slot, signal, convert, _) in &self.fed {
             v[*slot] = convert(signal.of(o));
         }
     }
