@@ -356,6 +356,20 @@ impl DataVehicle {
         Ok(())
     }
 
+    /// The rate of the state under `controls` in the mean wind (what [`Vehicle::try_step`]
+    /// integrates, no fault acting).
+    pub fn derivative(&self, s: &State, controls: &Controls) -> State {
+        rigid_body_derivative(s, &self.mass, &self.loads(s, controls, &Wind::CALM), &self.earth.gravitation_ecef(&s.position_ft))
+    }
+
+    /// The engine's force at a state under `throttle`, body axes, lbf (zero without one).
+    pub fn propulsive_force_lbf(&self, s: &State, throttle: f64) -> Vector3<f64> {
+        let Some(p) = &self.propulsion else { return Vector3::zeros() };
+        let rel = air_relative(&self.earth, &self.wind, s, &Wind::CALM);
+        let h = rel.altitude_ft();
+        p.loads(throttle, h, rel.velocity_body_fps.norm() / atmosphere::exact_at_altitude_ft(h).sound_speed_fps).force_lbf
+    }
+
     /// The loads at a state under `controls`, about the centre of mass: the aerodynamic ones
     /// moved from the moment reference centre, and the propulsive ones.
     fn loads(&self, s: &State, controls: &Controls, gust: &Wind) -> BodyLoads {
@@ -535,11 +549,14 @@ impl Vehicle for DataVehicle {
         air_relative(&self.earth, &self.wind, s, &Wind::CALM).velocity_body_fps.norm()
     }
 
-    /// The controls act as commanded (the models carry no actuators); the surface faults are
-    /// the X-15's and act on none of these vehicles.
-    fn try_step(&self, s: &State, controls: &Controls, _: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
+    /// The controls act as commanded (the models carry no actuators), each channel scaled by
+    /// its effectiveness, the paper's Λ (`channel_effectiveness`: u_applied = Λ u); the X-15's
+    /// per-surface faults act on none of these vehicles (the scenario refuses them).
+    fn try_step(&self, s: &State, controls: &Controls, faults: &SurfaceFaults, wind: &Wind, dt_s: f64) -> Result<State, FlightError> {
         check_range("dt_s", dt_s, 1e-6, 1.0, "s")?;
         crate::earth_frame::check_over(&self.earth, s)?;
+        let [la, le, lr] = faults.channel_effectiveness;
+        let controls = &Controls { aileron_rad: la * controls.aileron_rad, elevator_rad: le * controls.elevator_rad, rudder_rad: lr * controls.rudder_rad, ..*controls };
         let f = |x: &State| rigid_body_derivative(x, &self.mass, &self.loads(x, controls, wind), &self.earth.gravitation_ecef(&x.position_ft));
         let next = rk4_step(s, dt_s, f);
         if next.is_finite() {

@@ -21,6 +21,7 @@
 //! | [`vehicle`] | what the loop needs of any vehicle (the X-15 is one) |
 //! | [`data_vehicle`] | a vehicle given as DAVE-ML models, over a check case's Earth, in a mean wind |
 //! | [`trim`], [`linearize`] | operating points and the fast subsystem's (A, B) and modes |
+//! | [`data_trim`], [`data_linearize`] | a data vehicle's trims (the check cases', and level at (V, h) for a schedule) and its linear model |
 //!
 //! Units: US customary (ft, slug, lbf, s) and radians everywhere inside; degrees only at user
 //! edges (see [`units`]). The crate does no I/O.
@@ -30,6 +31,7 @@ pub mod aero;
 pub mod aircraft;
 pub mod airdata;
 pub mod atmosphere;
+pub mod data_linearize;
 pub mod data_trim;
 pub mod data_vehicle;
 pub mod earth;

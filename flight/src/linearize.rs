@@ -59,9 +59,10 @@ pub struct Modes {
     pub spiral: Option<FirstOrder>,
 }
 
-/// Variables a perturbation may move.
-#[derive(Clone, Copy)]
-enum Var {
+/// Variables a perturbation may move: the fast states, the bank angle (for the spiral mode)
+/// and the three channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Var {
     Alpha,
     Beta,
     P,
@@ -136,9 +137,10 @@ fn body_rates_relative_to_ned(s: &State, f: &FlightData) -> Vector3<f64> {
     s.rates_body_rad_s - c * transport
 }
 
-fn column(model: &X15, t: &TrimPoint, var: Var, h: f64) -> [f64; 6] {
-    let plus = fast_rates(model, t, &perturbed(t, var, h));
-    let minus = fast_rates(model, t, &perturbed(t, var, -h));
+/// The central difference of `rates` in `var` with step `h`.
+fn column(rates: &dyn Fn(Var, f64) -> [f64; 6], var: Var, h: f64) -> [f64; 6] {
+    let plus = rates(var, h);
+    let minus = rates(var, -h);
     let mut c = [0.0; 6];
     for i in 0..6 {
         c[i] = (plus[i] - minus[i]) / (2.0 * h);
@@ -152,12 +154,12 @@ struct Jacobians {
     lateral: SMatrix<f64, 4, 4>,
 }
 
-fn jacobians(model: &X15, t: &TrimPoint, scale: f64) -> Jacobians {
+fn jacobians(rates: &dyn Fn(Var, f64) -> [f64; 6], scale: f64) -> Jacobians {
     use Var::*;
     let h = 1e-5 * scale;
-    let x_cols: Vec<[f64; 6]> = [Alpha, Beta, P, Q, R].iter().map(|&v| column(model, t, v, h)).collect();
-    let u_cols: Vec<[f64; 6]> = [Aileron, Elevator, Rudder].iter().map(|&v| column(model, t, v, h)).collect();
-    let phi_col = column(model, t, Phi, h);
+    let x_cols: Vec<[f64; 6]> = [Alpha, Beta, P, Q, R].iter().map(|&v| column(rates, v, h)).collect();
+    let u_cols: Vec<[f64; 6]> = [Aileron, Elevator, Rudder].iter().map(|&v| column(rates, v, h)).collect();
+    let phi_col = column(rates, Phi, h);
     let a = SMatrix::<f64, 5, 5>::from_fn(|i, j| x_cols[j][i]);
     let b = SMatrix::<f64, 5, 3>::from_fn(|i, j| u_cols[j][i]);
     // Lateral [β p r φ] ← rows/cols (1, 2, 4, φ) of the fast set.
@@ -167,10 +169,17 @@ fn jacobians(model: &X15, t: &TrimPoint, scale: f64) -> Jacobians {
     Jacobians { a, b, lateral }
 }
 
-/// Linearizes the fast subsystem at a trim point.
+/// Linearizes the X-15's fast subsystem at a trim point.
 pub fn linearize(model: &X15, t: &TrimPoint) -> Linearization {
-    let fine = jacobians(model, t, 1.0);
-    let coarse = jacobians(model, t, 4.0);
+    linearize_by(&|var, d| fast_rates(model, t, &perturbed(t, var, d)))
+}
+
+/// The fast subsystem's linear model of any vehicle, from `rates(var, d)`: [α̇ β̇ ṗ q̇ ṙ φ̇] at
+/// the operating point with `var` moved by `d` (rad, rad/s), everything else held. Central
+/// differences at two step sizes, the modes read off the blocks.
+pub fn linearize_by(rates: &dyn Fn(Var, f64) -> [f64; 6]) -> Linearization {
+    let fine = jacobians(rates, 1.0);
+    let coarse = jacobians(rates, 4.0);
     let scale_a = fine.a.amax().max(1e-300);
     let scale_b = fine.b.amax().max(1e-300);
     let step_check = ((fine.a - coarse.a).amax() / scale_a).max((fine.b - coarse.b).amax() / scale_b);
