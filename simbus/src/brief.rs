@@ -94,6 +94,7 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
     // A rejoined monitor's successors of a saved file (`x.1.rrd`, `x.2.rrd`: its report names
     // them, and a monitor killed before its report left them beside the file), each once.
     let mut saved: Vec<std::path::PathBuf> = saved.to_vec();
+    let given = saved.len();
     let successors: Vec<std::path::PathBuf> = saved.iter().flat_map(|p| numbered_beside(p)).collect();
     for p in reports.iter().flat_map(|r| &r.files).map(|w| std::path::PathBuf::from(&w.path)).filter(|p| p.extension().is_some_and(|e| e == "rrd")).chain(successors) {
         if !own.iter().chain(&saved).any(|f| same(f, &p) || *f == p) {
@@ -101,6 +102,9 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         }
     }
     saved.dedup();
+    // The given files first, then their successors in their numbers' order.
+    let given = given.min(saved.len());
+    saved[given..].sort_by_key(|p| (p.as_os_str().len(), p.clone()));
     let saved = &saved[..];
     // A monitor that failed writing one recording finished the others before it reported: they
     // are whole though its report is not there to list them.
@@ -116,8 +120,13 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         listed_once.push(real);
         let bytes = std::fs::metadata(file).map_or(0, |m| m.len());
         let size = if bytes < 1_000_000 { format!("{:.0} kB", bytes as f64 / 1e3) } else { format!("{:.0} MB", bytes as f64 / 1e6) };
-        let state = if whole(file) { "" } else { ", not whole: see the outcome" };
         let name = if file.parent() == Some(out) { file.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()) } else { file.display().to_string() };
+        // A run that flew no tick recorded no flight, only the recording's header.
+        if s.ticks == 0 {
+            line(&mut b, "", &format!("{name} ({size}): no flight in it, no tick was flown"));
+            continue;
+        }
+        let state = if whole(file) { "" } else { ", not whole: see the outcome" };
         line(&mut b, "", &format!("{name} ({size}{state}), to open with"));
         line(&mut b, "open", &format!("rerun {}", file.display()));
         line(&mut b, "", &format!("rerun --web-viewer {}   (in a browser)", file.display()));

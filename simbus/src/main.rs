@@ -353,8 +353,12 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
     if let Some(out) = out {
         // What is compared is not written over: the cases and their published data are inputs.
         // Checked before anything is made, so that a refusal leaves no folder among them.
+        // The folder and, through any link among its entries, where each really is (a cases
+        // folder of links to the cases and their reference data).
         let d = std::fs::canonicalize(dir).with_context(|| format!("{}", dir.display()))?;
-        if resolved(out).is_some_and(|o| o.starts_with(&d)) {
+        let mut inputs = vec![d.clone()];
+        inputs.extend(std::fs::read_dir(&d).into_iter().flatten().flatten().filter_map(|e| std::fs::canonicalize(e.path()).ok()));
+        if resolved(out).is_some_and(|o| inputs.iter().any(|i| o.starts_with(i))) {
             return Err(anyhow!("--out {}: inside --cases-dir {} (the cases and their reference data are this check's inputs); choose another folder", out.display(), dir.display()));
         }
         if std::fs::symlink_metadata(out).is_ok_and(|m| !m.is_dir()) {

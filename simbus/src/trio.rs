@@ -494,14 +494,16 @@ impl<'a> Trio<'a> {
             // plant knows: the running one's leaving ends the run there at once (the plant says
             // so in its status); another's, with the running one gone without a word, is the
             // running one's crash.
-            Some(ProcessStatus::Left { .. }) if status.success() || stopped_by_signal(status) => {
+            // Whatever the line's shell then exits with (`pitch-hold; exit 3`): the run ends at
+            // the leaving the plant ended it for, never restarted past it.
+            Some(ProcessStatus::Left { .. }) => {
                 if plant_ending(&mut self.plant, Duration::from_secs(2)) {
                     self.controller.done = true;
                     return None;
                 }
                 // Nothing flown yet: no controller ran but the one of the line that left (stopped
                 // before it could join and say so).
-                if csv_rows(&self.o.out.join("trajectory.csv")) == 0 && !self.o.no_trajectory {
+                if (status.success() || stopped_by_signal(status)) && csv_rows(&self.o.out.join("trajectory.csv")) == 0 && !self.o.no_trajectory {
                     self.controller.done = true;
                     return Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: "it left before its first answer: stopped by a signal (SIGTERM or SIGINT)".into() });
                 }
@@ -513,6 +515,11 @@ impl<'a> Trio<'a> {
             Some(ProcessStatus::Starting | ProcessStatus::Ready) | None if stopped_by_signal(status) => {
                 c.done = true;
                 Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: format!("it left before the run's end: stopped by a signal ({})", describe(status)) })
+            }
+            // A line ending while the plant already ends the run: nothing to restart for.
+            _ if plant_ending(&mut self.plant, Duration::ZERO) => {
+                c.done = true;
+                None
             }
             // Exit 0 with no end of its own said (a controller that never wrote one, or a
             // pipeline whose status is its last command's while the controller in it crashed):

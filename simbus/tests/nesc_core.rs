@@ -124,6 +124,18 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/01/sim_07.csv")).output().unwrap();
     assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"));
     assert!(!cases.join("reference/01/sim_07.csv").exists(), "the refused --out was made");
+    // Was (the eighteenth session): a cases folder of links to the cases and their reference
+    // data let --out land among the data the links lead to.
+    let linked = std::env::temp_dir().join(format!("simbus-nesc-linked-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&linked);
+    std::fs::create_dir_all(&linked).unwrap();
+    for name in ["01.toml", "reference"] {
+        std::os::unix::fs::symlink(cases.join(name), linked.join(name)).unwrap();
+    }
+    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&linked).arg("--out").arg(cases.join("reference/01")).output().unwrap();
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!cases.join("reference/01/01.csv").exists());
+    let _ = std::fs::remove_dir_all(&linked);
     // Planted by hand: not a simulation either.
     let drag = simbus::nesc::fly(&cases.join("01.toml")).unwrap();
     std::fs::write(cases.join("reference/01/01.csv"), simbus::nesc::csv(&drag)).unwrap();

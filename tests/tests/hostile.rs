@@ -583,6 +583,38 @@ fn a_restart_stopped_at_its_start_leaves_a_failed_shell_crashes_and_every_saved_
     }
 }
 
+/// Was (the eighteenth session): a controller stopped by SIGTERM in a line whose shell then
+/// exits 3 (`pitch-hold; exit 3`) ended the run as its leaving, yet the launcher also took the
+/// shell's 3 for a crash and started (and counted) a restart after the run had ended. A run
+/// refused before its first tick offered its recording's header as a recording to open.
+#[test]
+fn a_leaving_in_a_line_that_then_fails_ends_the_run_with_no_restart_and_a_flightless_recording_is_not_offered() {
+    let dir = scratch("eighteenth");
+    let s = scenario(&dir, "s", 40.0, "[bus]\nmax_wait_s = 30.0\n");
+    let ph = bin("pitch-hold").display().to_string();
+    let pid_file = dir.join("controller.pid");
+    let out = dir.join("left-then-failed");
+    let line = format!("{ph} & echo $! > {p}; wait; exit 3", p = pid_file.display());
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+    wait_for_rows(&out, 300);
+    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+    // SAFETY: kill(2) on the run's own controller.
+    unsafe { kill(pid, 15) };
+    let o = wait_within(child, Duration::from_secs(60), "the run whose controller left");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{e}");
+    assert!(!e.contains("warm restart"), "no restart after the leaving: {e}");
+    assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
+    let log = std::fs::read_to_string(out.join("controller.log")).unwrap();
+    assert_eq!(log.matches("stopped by a signal").count(), 1, "one controller ran: {log}");
+    // Refused at its start: the monitor wrote a recording's header, and no tick.
+    let out = dir.join("refused");
+    let o = run(&s, &out, &["--viewer", "save", "--controller-cmd", "cd /nonexistent-folder && true"]);
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(!o.status.success(), "{printed}");
+    assert!(!printed.contains("rerun "), "nothing to open: {printed}");
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.

@@ -266,10 +266,18 @@ impl Campaign {
             }
             match (&file.sample, &p.values, p.min, p.max) {
                 (None, Some(v), None, None) if !v.is_empty() => {}
+                (None, Some(_), _, _) if p.min.is_some() || p.max.is_some() => {
+                    return Err(invalid(format!("`{}`: a grid parameter sweeps its `values` alone; min/max are for a [sample]", field("min"))))
+                }
                 (None, _, _, _) => return Err(invalid(format!("`{}`: a grid parameter gives a non-empty `values` list (min/max are for a [sample])", field("values")))),
                 (Some(_), Some(v), None, None) if !v.is_empty() => {}
                 (Some(_), None, Some(lo), Some(hi)) if p.integer && lo.is_finite() && hi.is_finite() && lo.ceil() > hi.floor() => {
                     return Err(invalid(format!("`{}`: min = {lo}, max = {hi} holds no whole number (integer = true)", field("min"))));
+                }
+                // Drawn as lo + u (hi − lo): a width past the largest float (−1e308 to 1e308)
+                // draws nothing.
+                (Some(_), None, Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi && !(hi - lo).is_finite() => {
+                    return Err(invalid(format!("`{}`: min = {lo}, max = {hi} is wider than a float holds (max − min overflows): sample a narrower range", field("min"))));
                 }
                 (Some(_), None, Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi => {}
                 (Some(_), _, _, _) => return Err(invalid(format!("`{}`: a sampled parameter gives either `values` to choose from or finite `min` ≤ `max`", field("values")))),
@@ -682,5 +690,18 @@ mod tests {
         assert!(e.contains("c.toml") && e.contains("fuzzy"), "{e}");
         let e = Campaign::load(&write(&dir("bad4"), &GRID.replace("values = [10.0, 20.0]", "min = 1.0\nmax = 2.0"))).unwrap_err().to_string();
         assert!(e.contains("parameter[1].values"), "{e}");
+        // Was (the eighteenth hostile session): "gives a non-empty `values` list" of one that did.
+        let e = Campaign::load(&write(&dir("bad5"), &GRID.replace("values = [10.0, 20.0]", "values = [10.0]\nmin = 1.0\nmax = 2.0"))).unwrap_err().to_string();
+        assert!(e.contains("parameter[1].min") && e.contains("sweeps its `values` alone"), "{e}");
+    }
+
+    /// Was (the eighteenth hostile session): a sampled range of −1e308 to 1e308 panicked in the
+    /// draw (its width overflows to infinity).
+    #[test]
+    fn a_sampled_range_wider_than_a_float_is_refused_not_drawn() {
+        let text = "name = \"s\"\nbase = \"base.toml\"\ncontrollers = [\"adaptive\"]\n[sample]\ncases = 3\nseed = 1\n\
+            [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nmin = -1e308\nmax = 1e308\n";
+        let e = Campaign::load(&write(&dir("wide"), text)).unwrap_err().to_string();
+        assert!(e.contains("parameter[0].min") && e.contains("max − min overflows"), "{e}");
     }
 }
