@@ -3,9 +3,9 @@
 //! for all of them. It holds the [`Schedule`] itself, exactly, so a controller that loads it flies
 //! as one that designed it (to the bit).
 
-use crate::schedule::{Schedule, Weights};
+use crate::schedule::{Grid, Schedule, Weights};
 use anyhow::{bail, Context, Result};
-use flight::X15;
+use flight::linearize::OperatingPoints;
 use nalgebra::{Complex, SMatrix};
 use serde::{Deserialize, Serialize};
 use simbus_shared::scenario::{LimitSet, Scenario};
@@ -16,10 +16,25 @@ use std::path::Path;
 #[serde(deny_unknown_fields)]
 pub struct DesignInputs {
     pub weight_lb: f64,
-    pub limits: LimitSet,
+    /// The X-15's limit set (its scenario's `aircraft.limits`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<LimitSet>,
+    /// A DAVE-ML aircraft's: what it was designed for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub daveml: Option<DataDesign>,
     pub grid: GridRecord,
     pub weights: WeightsRecord,
     pub trim: String,
+}
+
+/// The DAVE-ML aircraft a schedule was designed for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataDesign {
+    /// Its files' SHA-256, `<aero>,<inertia>[,<propulsion>]` (`sim::airframe::models_sha256`).
+    pub models_sha256: String,
+    /// [δa, δe, δr] travel, deg (Bryson's input bounds and the controller's limits).
+    pub surface_limits_deg: [f64; 3],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,7 +44,7 @@ pub struct GridRecord {
     pub altitudes_ft: Vec<f64>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct WeightsRecord {
     pub state_max_rad: [f64; 5],
@@ -128,12 +143,53 @@ fn eigen(e: &[Complex<f64>]) -> Vec<Eigenvalue> {
     e.iter().map(|z| Eigenvalue { re: z.re, im: z.im }).collect()
 }
 
+/// The grid and weights a scenario's schedule is designed on: the X-15's own, or a DAVE-ML
+/// aircraft's `[controller.schedule]` grid with its surfaces' travel as Bryson's input bounds
+/// (everything else as the X-15's: the same state excursions, Lyapunov Q and pole cap).
+pub fn grid_and_weights(s: &Scenario) -> (Grid, Weights) {
+    match (&s.aircraft.daveml, &s.controller.schedule) {
+        (Some(files), Some(g)) => {
+            let mut w = Weights::default();
+            if let Some(l) = files.surface_limits_deg {
+                w.input_max = l.map(f64::to_radians);
+            }
+            (Grid { velocities_fps: g.velocities_fps.clone(), altitudes_ft: g.altitudes_ft.clone() }, w)
+        }
+        _ => (Grid::default(), Weights::default()),
+    }
+}
+
 impl DesignFile {
-    /// Designs the schedule on `model` (of weight `weight_lb`, limits `limits`) and records it;
-    /// `command` (t, V, h samples) checks Assumption 3 along a scenario's command.
-    pub fn design(model: &X15, weight_lb: f64, limits: LimitSet, command: Option<&[(f64, f64, f64)]>) -> Self {
+    /// Designs the schedule of scenario `s` on `model` (its operating points; `weight_lb` its
+    /// weight, `models_sha256` a DAVE-ML aircraft's files) and records it; `command` (t, V, h
+    /// samples) checks Assumption 3 along the scenario's command.
+    pub fn for_scenario(model: &dyn OperatingPoints, s: &Scenario, weight_lb: f64, models_sha256: Option<String>, command: Option<&[(f64, f64, f64)]>) -> Self {
+        let (grid, weights) = grid_and_weights(s);
+        let (limits, daveml) = match (&s.aircraft.daveml, models_sha256) {
+            (Some(files), Some(sha)) => (None, Some(DataDesign { models_sha256: sha, surface_limits_deg: files.surface_limits_deg.unwrap_or([0.0; 3]) })),
+            _ => (Some(s.aircraft.limits), None),
+        };
+        Self::design(
+            model,
+            grid,
+            weights,
+            DesignInputs { weight_lb, limits, daveml, grid: GridRecord { velocities_fps: vec![], altitudes_ft: vec![] }, weights: WeightsRecord::default(), trim: String::new() },
+            command,
+        )
+    }
+
+    /// The X-15's schedule at `weight_lb` under `limits`, on its own grid.
+    pub fn for_x15(model: &flight::X15, weight_lb: f64, limits: LimitSet, command: Option<&[(f64, f64, f64)]>) -> Self {
+        let inputs =
+            DesignInputs { weight_lb, limits: Some(limits), daveml: None, grid: GridRecord { velocities_fps: vec![], altitudes_ft: vec![] }, weights: WeightsRecord::default(), trim: String::new() };
+        Self::design(model, Grid::default(), Weights::default(), inputs, command)
+    }
+
+    /// Designs the schedule on `model` over `grid` with `weights` and records it with what it
+    /// was designed for (`inputs`: its grid, weights and trim records are filled here).
+    fn design(model: &dyn OperatingPoints, grid: Grid, weights: Weights, inputs: DesignInputs, command: Option<&[(f64, f64, f64)]>) -> Self {
         let started = std::time::Instant::now();
-        let schedule = Schedule::design(model, crate::schedule::Grid::default(), Weights::default());
+        let schedule = Schedule::design(model, grid, weights);
         let design_time_s = started.elapsed().as_secs_f64();
         let points = schedule
             .kept()
@@ -171,9 +227,11 @@ impl DesignFile {
             })
             .collect();
         let w = &schedule.weights;
+        let trim = match inputs.daveml {
+            None => "wings level, γ = 0, engine lit (quasi-steady at 50 % where V̇ = 0 is impossible)",
+            Some(_) => "wings level, γ = 0, over the scenario's start on its heading, in calm air: pitch, throttle and elevator solved (the check cases' trim)",
+        };
         let design_inputs = DesignInputs {
-            weight_lb,
-            limits,
             grid: GridRecord { velocities_fps: schedule.grid.velocities_fps.clone(), altitudes_ft: schedule.grid.altitudes_ft.clone() },
             weights: WeightsRecord {
                 state_max_rad: w.state_max,
@@ -182,7 +240,8 @@ impl DesignFile {
                 max_pole_rad_s: w.max_pole_rad_s,
                 rule: "Bryson: Q = diag(1/x_max²), R = diag(ρ)·diag(1/u_max²), ρ ≥ 1 per channel caps the reference-model poles".into(),
             },
-            trim: "wings level, γ = 0, engine lit (quasi-steady at 50 % where V̇ = 0 is impossible)".into(),
+            trim: trim.into(),
+            ..inputs
         };
         let excluded = schedule.excluded.iter().map(|e| ExcludedRecord { velocity_fps: e.velocity_fps, altitude_ft: e.altitude_ft, reason: e.reason.clone() }).collect();
         let assumption3 = command.map(|c| assumption3(c, &schedule));
@@ -254,9 +313,27 @@ impl DesignFile {
         Ok(serde_json::to_string_pretty(self)? + "\n")
     }
 
-    /// The schedule, if it was designed for the scenario's aircraft (weight and limits).
-    pub fn schedule_for(self, path: &Path, s: &Scenario) -> Result<Schedule> {
+    /// The schedule, if it was designed for the scenario's aircraft: the X-15's weight and
+    /// limits, or a DAVE-ML aircraft's files (`models_sha256`), travel and grid.
+    pub fn schedule_for(self, path: &Path, s: &Scenario, models_sha256: Option<&str>) -> Result<Schedule> {
         let d = &self.design_inputs;
+        if let (Some(files), Some(sha)) = (&s.aircraft.daveml, models_sha256) {
+            let Some(data) = &d.daveml else { bail!("{}: designed for the X-15, but the scenario's aircraft is a DAVE-ML model; design a schedule for it", path.display()) };
+            if data.models_sha256 != sha {
+                bail!("{}: design_inputs.daveml.models_sha256 differs from the scenario's aircraft files' (another aircraft, or its files changed since); design a schedule for it", path.display());
+            }
+            if Some(data.surface_limits_deg) != files.surface_limits_deg {
+                bail!("{}: design_inputs.daveml.surface_limits_deg = {:?}, but the scenario's are {:?}", path.display(), data.surface_limits_deg, files.surface_limits_deg);
+            }
+            let (grid, _) = grid_and_weights(s);
+            if self.schedule.grid != grid {
+                bail!("{}: its grid differs from the scenario's controller.schedule; design a schedule for it", path.display());
+            }
+            return Ok(self.schedule);
+        }
+        if d.daveml.is_some() {
+            bail!("{}: designed for a DAVE-ML aircraft, but the scenario's is the X-15", path.display());
+        }
         if d.weight_lb != s.aircraft.weight_lb {
             bail!(
                 "{}: design_inputs.weight_lb = {}, but the scenario's aircraft weighs {} lb; design a schedule for it (controller-proc design --scenario …)",
@@ -265,8 +342,8 @@ impl DesignFile {
                 s.aircraft.weight_lb
             );
         }
-        if d.limits != s.aircraft.limits {
-            bail!("{}: design_inputs.limits = {}, but the scenario's are {}", path.display(), d.limits.name(), s.aircraft.limits.name());
+        if d.limits != Some(s.aircraft.limits) {
+            bail!("{}: design_inputs.limits = {}, but the scenario's are {}", path.display(), d.limits.map_or("none", LimitSet::name), s.aircraft.limits.name());
         }
         Ok(self.schedule)
     }

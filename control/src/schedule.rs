@@ -15,9 +15,8 @@
 use crate::error::ControlError;
 use crate::lyapunov;
 use crate::riccati;
-use flight::linearize::linearize;
-use flight::trim::{trim, EngineTrim, TrimPoint, TrimRequest};
-use flight::X15;
+use flight::linearize::OperatingPoints;
+use flight::trim::TrimPoint;
 use nalgebra::{Complex, DMatrix, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -147,10 +146,9 @@ fn dyn_of<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix<f64
 }
 
 /// Designs one point: trim, linearize, LQR, reference model, Lyapunov.
-pub fn design_point(model: &X15, velocity_fps: f64, altitude_ft: f64, weights: &Weights) -> Result<OperatingPoint, String> {
-    let req = TrimRequest { velocity_fps, altitude_ft, flight_path_rad: 0.0, engine: EngineTrim::Lit };
-    let t = trim(model, &req).map_err(|e| e.to_string())?;
-    let lin = linearize(model, &t);
+pub fn design_point(model: &dyn OperatingPoints, velocity_fps: f64, altitude_ft: f64, weights: &Weights) -> Result<OperatingPoint, String> {
+    let t = model.trim_level(velocity_fps, altitude_ft).map_err(|e| e.to_string())?;
+    let lin = model.linearize(&t);
     let (a, b) = (lin.a, lin.b);
     let (lqr, input_scale) = lqr_with_pole_cap(&a, &b, weights)?;
     let k = Mat53::from_fn(|i, j| lqr.k_paper[(i, j)]);
@@ -232,7 +230,7 @@ fn lqr_with_pole_cap(a: &Mat5, b: &Mat53, w: &Weights) -> Result<(riccati::Lqr, 
 impl Schedule {
     /// Designs every grid point; the ones that fail are listed with the reason. The grid needs
     /// at least two strictly ascending values on each axis.
-    pub fn design(model: &X15, grid: Grid, weights: Weights) -> Self {
+    pub fn design(model: &dyn OperatingPoints, grid: Grid, weights: Weights) -> Self {
         for axis in [&grid.velocities_fps, &grid.altitudes_ft] {
             assert!(axis.len() >= 2 && axis.windows(2).all(|w| w[1] > w[0]), "grid axis must ascend with ≥ 2 points: {axis:?}");
         }

@@ -6,6 +6,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use control::design_file::{check_coverage, DesignFile, ASSUMPTION3_SAMPLE_S, COVERAGE_STEP_S};
 use flight::mass::DEFAULT_WEIGHT_LB;
+use sim::airframe::Pilot;
 use simbus_controller::bus::Options;
 use simbus_shared::scenario::{LimitSet, Variant};
 use simbus_shared::status::{ProcessStatus, RunExit};
@@ -124,19 +125,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
         }
         Command::Design { scenario, out, json: print } => {
-            let (model, weight, limits, samples) = match &scenario {
+            let d = match &scenario {
                 Some(path) => {
                     let p = sim::Prepared::load(path)?;
-                    p.x15()?;
+                    if p.pilot() == Pilot::Own {
+                        anyhow::bail!("{}: this DAVE-ML aircraft flies under its own controller, on no gain schedule (the paper's fly one under [command])", path.display());
+                    }
                     let s = &p.scenario;
                     let samples: Vec<(f64, f64, f64)> = sim::CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
-                    let (w, l) = (s.aircraft.weight_lb, s.aircraft.limits);
-                    let sim::airframe::Airframe::X15(model) = p.airframe else { unreachable!("checked: the X-15") };
-                    (model, w, l, Some(samples))
+                    let a = &p.airframe;
+                    let d = DesignFile::for_scenario(a.operating_points().as_ref(), s, a.weight_lb(s), a.models_sha256(), Some(&samples));
+                    d
                 }
-                None => (sim::plant::model(DEFAULT_WEIGHT_LB, LimitSet::Paper)?, DEFAULT_WEIGHT_LB, LimitSet::Paper, None),
+                None => DesignFile::for_x15(&sim::plant::model(DEFAULT_WEIGHT_LB, LimitSet::Paper)?, DEFAULT_WEIGHT_LB, LimitSet::Paper, None),
             };
-            let d = DesignFile::design(&model, weight, limits, samples.as_deref());
             d.write(&out)?;
             if print {
                 simbus_shared::tell!("{}", serde_json::to_string_pretty(&d)?);
@@ -170,9 +172,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
 /// checked), else beside the scenario.
 fn data_controller(scenario: &Path) -> Result<Box<dyn simbus_controller::Controller>> {
     let text = simbus_shared::scenario::Scenario::read(scenario)?;
-    let folder = scenario.parent().unwrap_or(Path::new("."));
-    let models = if folder.join(simbus_shared::run_folder::AERO_MODEL).is_file() { sim::airframe::ModelFiles::Copied(folder) } else { sim::airframe::ModelFiles::beside(scenario) };
-    let p = sim::Prepared::parse_in(&text, scenario, models)?;
+    let p = sim::Prepared::parse_in(&text, scenario, models_of(scenario))?;
     let sim::airframe::Airframe::Data(d) = &p.airframe else { anyhow::bail!("{}: not a DAVE-ML aircraft", scenario.display()) };
     let law = d.law.clone().zip(p.scenario.controller.daveml.as_ref());
     control::data_law::data_controller(law, d.trim.as_ref().map(|(_, c)| c), &d.first_observation(&p.scenario)).map_err(|e| anyhow::anyhow!("{}: {e}", scenario.display()))
@@ -186,23 +186,36 @@ fn paper(
 ) -> Result<Option<(control::controller::ControllerConfig, control::schedule::Schedule)>> {
     let text = simbus_shared::scenario::Scenario::read(scenario)?;
     simbus_shared::files::check_sha256(scenario, &text, scenario_sha256).map_err(anyhow::Error::msg)?;
-    let parsed = simbus_shared::scenario::Scenario::parse(&text, scenario)?;
-    if parsed.aircraft.daveml.is_some() {
+    let p = sim::Prepared::parse_in(&text, scenario, models_of(scenario))?;
+    if p.pilot() == Pilot::Own {
         if let Some(v) = variant {
-            anyhow::bail!("--controller {}: the scenario's aircraft is a DAVE-ML model, flown under no controller", v.name());
+            anyhow::bail!("--controller {}: the scenario's DAVE-ML aircraft flies under its own controller", v.name());
         }
         return Ok(None);
     }
-    let p = sim::Prepared::of(parsed, scenario)?;
     let schedule = match schedule {
         Some(path) => {
             let text = DesignFile::read_text(path)?;
             simbus_shared::files::check_sha256(path, &text, schedule_sha256).map_err(anyhow::Error::msg)?;
-            DesignFile::parse(&text, path)?.schedule_for(path, &p.scenario)?
+            DesignFile::parse(&text, path)?.schedule_for(path, &p.scenario, p.airframe.models_sha256().as_deref())?
         }
-        None => control::schedule::Schedule::design(p.x15()?, control::schedule::Grid::default(), control::schedule::Weights::default()),
+        None => {
+            let a = &p.airframe;
+            DesignFile::for_scenario(a.operating_points().as_ref(), &p.scenario, a.weight_lb(&p.scenario), a.models_sha256(), None).schedule
+        }
     };
     let s = &p.scenario;
     check_coverage(&schedule, sim::CommandProfile::new(s).samples(s.duration_s, COVERAGE_STEP_S), &p.path)?;
-    Ok(Some((control::scenario::controller_config(s, variant, &p.x15()?.config.actuators.limits), schedule)))
+    Ok(Some((control::scenario::controller_config(s, variant, &p.airframe.surface_limits(s)?), schedule)))
+}
+
+/// Where a scenario's DAVE-ML files are: the launcher's copies in the run folder the scenario is
+/// in (which the plant checked), else beside it.
+fn models_of(scenario: &Path) -> sim::airframe::ModelFiles<'_> {
+    let folder = scenario.parent().unwrap_or(Path::new("."));
+    if folder.join(simbus_shared::run_folder::AERO_MODEL).is_file() {
+        sim::airframe::ModelFiles::Copied(folder)
+    } else {
+        sim::airframe::ModelFiles::beside(scenario)
+    }
 }

@@ -27,7 +27,7 @@ fn design_writes_the_table_with_every_design_input() {
         assert_eq!(p.eig_a.len(), 5);
         assert!(p.eig_a_m.iter().all(|e| e.re < 0.0));
     }
-    assert_eq!((written.design_inputs.weight_lb, written.design_inputs.limits), (15_560.0, LimitSet::Paper));
+    assert_eq!((written.design_inputs.weight_lb, written.design_inputs.limits), (15_560.0, Some(LimitSet::Paper)));
     let a3 = written.assumption3.unwrap();
     assert!(a3.holds && a3.max_p_dot_norm < a3.q0);
     // The file's schedule is the one the design made, to the bit (a controller that loads it flies

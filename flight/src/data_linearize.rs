@@ -30,7 +30,7 @@ use crate::data_vehicle::DataVehicle;
 use crate::earth_frame::air_relative;
 use crate::ellipsoid::Geodetic;
 use crate::error::FlightError;
-use crate::linearize::{linearize_by, Linearization, Var};
+use crate::linearize::{linearize_by, Linearization, OperatingPoints, Var};
 use crate::state::{body_velocity, State};
 use crate::trim::{EngineTrim, SpeedHold, TrimPoint, TrimRequest};
 use crate::turbulence::Wind;
@@ -143,6 +143,16 @@ impl LevelOver<'_> {
         let ds = self.vehicle.derivative(s, controls);
         let (plus, minus) = (self.fast(&s.axpy(EPSILON_S, &ds)), self.fast(&s.axpy(-EPSILON_S, &ds)));
         std::array::from_fn(|i| (plus[i] - minus[i]) / (2.0 * EPSILON_S))
+    }
+}
+
+impl OperatingPoints for LevelOver<'_> {
+    fn trim_level(&self, velocity_fps: f64, altitude_ft: f64) -> Result<TrimPoint, FlightError> {
+        self.trim(velocity_fps, altitude_ft)
+    }
+
+    fn linearize(&self, t: &TrimPoint) -> Linearization {
+        LevelOver::linearize(self, t)
     }
 }
 

@@ -169,6 +169,35 @@ fn jacobians(rates: &dyn Fn(Var, f64) -> [f64; 6], scale: f64) -> Jacobians {
     Jacobians { a, b, lateral }
 }
 
+/// A vehicle a gain schedule is designed on: its operating points, trimmed wings level (γ = 0)
+/// at an airspeed and a height, and its fast subsystem's linear model at each.
+pub trait OperatingPoints {
+    fn trim_level(&self, velocity_fps: f64, altitude_ft: f64) -> Result<TrimPoint, crate::FlightError>;
+    fn linearize(&self, t: &TrimPoint) -> Linearization;
+}
+
+impl<T: OperatingPoints + ?Sized> OperatingPoints for &T {
+    fn trim_level(&self, velocity_fps: f64, altitude_ft: f64) -> Result<TrimPoint, crate::FlightError> {
+        (**self).trim_level(velocity_fps, altitude_ft)
+    }
+
+    fn linearize(&self, t: &TrimPoint) -> Linearization {
+        (**self).linearize(t)
+    }
+}
+
+/// The X-15 over its design sphere, its engine lit ([`crate::trim`]: quasi-steady at the
+/// throttle's bound where V̇ = 0 is out of reach).
+impl OperatingPoints for X15 {
+    fn trim_level(&self, velocity_fps: f64, altitude_ft: f64) -> Result<TrimPoint, crate::FlightError> {
+        crate::trim::trim(self, &crate::trim::TrimRequest { velocity_fps, altitude_ft, flight_path_rad: 0.0, engine: crate::trim::EngineTrim::Lit })
+    }
+
+    fn linearize(&self, t: &TrimPoint) -> Linearization {
+        linearize(self, t)
+    }
+}
+
 /// Linearizes the X-15's fast subsystem at a trim point.
 pub fn linearize(model: &X15, t: &TrimPoint) -> Linearization {
     linearize_by(&|var, d| fast_rates(model, t, &perturbed(t, var, d)))

@@ -3,7 +3,7 @@
 //! scenario is prepared, with the Earth, start and mean wind its sections give.
 
 use anyhow::{anyhow, Result};
-use flight::actuators::Controls;
+use flight::actuators::{Controls, Limits};
 use flight::data_trim::TrimTarget;
 use flight::data_vehicle::DataVehicle;
 use flight::earth_frame::{EarthStart, MeanWind};
@@ -56,7 +56,24 @@ impl<'a> ModelFiles<'a> {
     }
 }
 
+/// Who flies a scenario: one decision, made here, that the launcher, the in-process run and
+/// the controller process all read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pilot {
+    /// The paper's controller on a gain schedule designed for the aircraft: the X-15's, or a
+    /// DAVE-ML aircraft's under `[command]`.
+    Paper,
+    /// A DAVE-ML aircraft's own: its law as data (`[controller.daveml]`), else its trim held,
+    /// else nothing moved (`control::data_law::data_controller` chooses among them).
+    Own,
+}
+
 impl DataAirframe {
+    /// Where its schedule is designed: level over its start, on its heading.
+    pub fn level_over(&self) -> flight::data_linearize::LevelOver<'_> {
+        flight::data_linearize::LevelOver { vehicle: &self.vehicle, latitude_rad: self.start.at.latitude_rad, longitude_rad: self.start.at.longitude_rad, heading_rad: self.start.heading_rad }
+    }
+
     /// What a controller observes at the scenario's first tick: what the plant will show it,
     /// for a control law to solve its trims and take its start values from before it flies.
     pub fn first_observation(&self, s: &Scenario) -> simbus_controller::Observation {
@@ -166,11 +183,63 @@ impl Airframe {
         Ok(Airframe::Data(DataAirframe { vehicle, start, trim, texts, law }))
     }
 
-    /// The X-15, for what only it has (the paper's controllers, the schedule's design).
+    /// The X-15, for what only it has.
     pub fn x15(&self) -> Result<&X15> {
         match self {
             Airframe::X15(m) => Ok(m),
-            Airframe::Data(d) => Err(anyhow!("this scenario's aircraft is the DAVE-ML model {:?}: the paper's controllers and their gain schedule are the X-15's", d.vehicle.name())),
+            Airframe::Data(d) => Err(anyhow!("this scenario's aircraft is the DAVE-ML model {:?}, not the X-15", d.vehicle.name())),
+        }
+    }
+
+    /// Who flies it in scenario `s`.
+    pub fn pilot(&self, s: &Scenario) -> Pilot {
+        match self {
+            Airframe::X15(_) => Pilot::Paper,
+            Airframe::Data(_) if !s.command.waypoints.is_empty() => Pilot::Paper,
+            Airframe::Data(_) => Pilot::Own,
+        }
+    }
+
+    /// Its operating points, for a gain schedule: the X-15's trims, or a DAVE-ML aircraft's
+    /// level over its start.
+    pub fn operating_points(&self) -> Box<dyn flight::linearize::OperatingPoints + '_> {
+        match self {
+            Airframe::X15(m) => Box::new(m),
+            Airframe::Data(d) => Box::new(d.level_over()),
+        }
+    }
+
+    /// The surfaces' travel the paper's controller keeps to: the X-15's limit set, or a DAVE-ML
+    /// aircraft's `surface_limits_deg` (validated: given whenever the paper's controller flies it).
+    pub fn surface_limits(&self, s: &Scenario) -> Result<Limits> {
+        match self {
+            Airframe::X15(m) => Ok(m.config.actuators.limits),
+            Airframe::Data(d) => {
+                let [a, e, r] = s
+                    .aircraft
+                    .daveml
+                    .as_ref()
+                    .and_then(|f| f.surface_limits_deg)
+                    .ok_or_else(|| anyhow!("aircraft.daveml.surface_limits_deg: missing: the paper's controller needs the travel of {:?}'s surfaces", d.vehicle.name()))?
+                    .map(f64::to_radians);
+                Ok(Limits { elevator_rad: (-e, e), aileron_rad: a, rudder_rad: r, stabilizer_rad: (-e, e) })
+            }
+        }
+    }
+
+    /// The weight the schedule is designed at, lb: the scenario's X-15, or the inertia model's.
+    pub fn weight_lb(&self, s: &Scenario) -> f64 {
+        match self {
+            Airframe::X15(_) => s.aircraft.weight_lb,
+            Airframe::Data(d) => d.vehicle.mass.weight_lb,
+        }
+    }
+
+    /// A DAVE-ML aircraft's files' SHA-256 ([`models_sha256`]); None for the X-15.
+    pub fn models_sha256(&self) -> Option<String> {
+        match self {
+            Airframe::X15(_) => None,
+            Airframe::Data(d) => Some(models_sha256(&d.texts)),
         }
     }
 }

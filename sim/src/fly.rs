@@ -108,9 +108,14 @@ impl Prepared {
         Ok(Self { path: path.into(), scenario, airframe, sha256: None })
     }
 
-    /// The X-15 the scenario flies, for what only the X-15 has (its controllers' design).
+    /// The X-15 the scenario flies, for what only the X-15 has.
     pub fn x15(&self) -> Result<&X15> {
         self.airframe.x15()
+    }
+
+    /// Who flies it ([`crate::airframe::Pilot`]).
+    pub fn pilot(&self) -> crate::airframe::Pilot {
+        self.airframe.pilot(&self.scenario)
     }
 }
 

@@ -12,7 +12,8 @@ use std::path::Path;
 pub fn design(p: &Prepared) -> Result<DesignFile> {
     let s = &p.scenario;
     let samples: Vec<(f64, f64, f64)> = CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
-    Ok(DesignFile::design(p.x15()?, s.aircraft.weight_lb, s.aircraft.limits, Some(&samples)))
+    let a = &p.airframe;
+    Ok(DesignFile::for_scenario(a.operating_points().as_ref(), s, a.weight_lb(s), a.models_sha256(), Some(&samples)))
 }
 
 /// Refuses a scenario whose command leaves the schedule's covered region (every
@@ -29,7 +30,7 @@ pub fn load(p: &Prepared, file: &Path) -> Result<Schedule> {
 
 /// A schedule read from `file`, checked against the scenario's aircraft and command.
 pub fn checked(p: &Prepared, d: DesignFile, file: &Path) -> Result<Schedule> {
-    let schedule = d.schedule_for(file, &p.scenario)?;
+    let schedule = d.schedule_for(file, &p.scenario, p.airframe.models_sha256().as_deref())?;
     check_coverage(p, &schedule)?;
     Ok(schedule)
 }

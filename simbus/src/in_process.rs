@@ -90,7 +90,8 @@ pub fn fly_uncommanded(p: &Prepared, sink: &mut dyn Sink, stop: &AtomicBool) -> 
 pub fn fly(p: &Prepared, schedule: &Schedule, variant: Option<Variant>, sink: &mut dyn Sink, stop: &AtomicBool) -> Result<Summary> {
     refuse_process_faults(p)?;
     design::check_coverage(p, schedule)?;
-    let config = control::scenario::controller_config(&p.scenario, variant, &p.x15()?.config.actuators.limits);
+    let limits = p.airframe.surface_limits(&p.scenario)?;
+    let config = control::scenario::controller_config(&p.scenario, variant, &limits);
     let mut paper = Paper::new(control::controller::Controller::new(config, schedule));
     sim::fly(p, &mut InProcess::new(&mut paper)?.stopped_by(stop), sink)
 }

@@ -309,6 +309,28 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
     }
 }
 
+/// The real paths of `root` and of every folder within it (links followed, each folder once),
+/// four levels deep: the check cases' `reference/<case>/` is two.
+fn real_folders(root: &std::path::Path) -> Vec<PathBuf> {
+    let mut found = vec![root.to_path_buf()];
+    let mut level = vec![root.to_path_buf()];
+    for _ in 0..4 {
+        let mut next = Vec::new();
+        for folder in &level {
+            for entry in std::fs::read_dir(folder).into_iter().flatten().flatten() {
+                if let Ok(real) = std::fs::canonicalize(entry.path()) {
+                    if real.is_dir() && !found.contains(&real) && found.len() < 10_000 {
+                        found.push(real.clone());
+                        next.push(real);
+                    }
+                }
+            }
+        }
+        level = next;
+    }
+    found
+}
+
 /// Where a path would be once made: its nearest existing ancestor's real path, with the rest.
 fn resolved(p: &std::path::Path) -> Option<PathBuf> {
     let mut rest = Vec::new();
@@ -353,15 +375,18 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
     if let Some(out) = out {
         // What is compared is not written over: the cases and their published data are inputs.
         // Checked before anything is made, so that a refusal leaves no folder among them.
-        // The folder and, through any link among its entries, where each really is (a cases
-        // folder of links to the cases and their reference data).
+        // The folder and, through any link within it, where each of its folders really is (a
+        // cases folder of links to the cases and their reference data, at any depth).
         let d = std::fs::canonicalize(dir).with_context(|| format!("{}", dir.display()))?;
-        let mut inputs = vec![d.clone()];
-        inputs.extend(std::fs::read_dir(&d).into_iter().flatten().flatten().filter_map(|e| std::fs::canonicalize(e.path()).ok()));
+        let inputs = real_folders(&d);
         if resolved(out).is_some_and(|o| inputs.iter().any(|i| o.starts_with(i))) {
             return Err(anyhow!("--out {}: inside --cases-dir {} (the cases and their reference data are this check's inputs); choose another folder", out.display(), dir.display()));
         }
-        if std::fs::symlink_metadata(out).is_ok_and(|m| !m.is_dir()) {
+        let bus = simbus_shared::bus::domain::root();
+        if resolved(out).is_some_and(|o| std::fs::canonicalize(&bus).is_ok_and(|b| o.starts_with(b))) {
+            return Err(anyhow!("--out {}: inside the bus's folder {} (its runs' shared-memory domains); choose another folder", out.display(), bus.display()));
+        }
+        if std::fs::metadata(out).is_ok_and(|m| !m.is_dir()) || (std::fs::symlink_metadata(out).is_ok() && std::fs::metadata(out).is_err()) {
             return Err(anyhow!("--out {}: exists and is not a folder", out.display()));
         }
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;

@@ -4,7 +4,7 @@
 use crate::{design, in_process, trio};
 use anyhow::Result;
 use control::design_file::DesignFile;
-use sim::airframe::Airframe;
+use sim::airframe::{Airframe, Pilot};
 use sim::fly::{write_summary, Prepared};
 use sim::sink::{CsvFile, Discard, Sink};
 use simbus_shared::files;
@@ -230,10 +230,10 @@ pub fn run(o: &RunOptions, stop: &AtomicBool) -> Result<Ended> {
             simbus_shared::status::reserve(&status.join("launcher.json"));
         }
         let mut sink: Box<dyn Sink> = if o.no_trajectory { Box::new(Discard) } else { Box::new(CsvFile::create(&r.out.join("trajectory.csv"))?) };
-        let mut summary = match (&r.prepared.airframe, r.schedule.as_ref()) {
-            (Airframe::Data(_), _) => in_process::fly_uncommanded(&r.prepared, sink.as_mut(), stop)?,
-            (Airframe::X15(_), Some(schedule)) => in_process::fly(&r.prepared, schedule, o.controller, sink.as_mut(), stop)?,
-            (Airframe::X15(_), None) => unreachable!("an in-process run of the X-15 parses its schedule"),
+        let mut summary = match (r.prepared.pilot(), r.schedule.as_ref()) {
+            (Pilot::Own, _) => in_process::fly_uncommanded(&r.prepared, sink.as_mut(), stop)?,
+            (Pilot::Paper, Some(schedule)) => in_process::fly(&r.prepared, schedule, o.controller, sink.as_mut(), stop)?,
+            (Pilot::Paper, None) => unreachable!("an in-process run of the paper's controller parses its schedule"),
         };
         summary.schedule_sha256 = r.schedule_sha256.clone();
         if !o.no_trajectory {
@@ -297,9 +297,9 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
         None => default_out(&prepared.scenario.name).map_err(|e| (given_out(), e))?,
     };
     let refuse = |e: anyhow::Error| (out.clone(), e);
-    if let (Airframe::Data(_), Some(c)) = (&prepared.airframe, o.controller) {
+    if let (Pilot::Own, Some(c)) = (prepared.pilot(), o.controller) {
         return Err(refuse(anyhow::anyhow!(
-            "--controller {}: a DAVE-ML aircraft flies under its own controller (its law, [controller.daveml]; its trim held; or nothing): the paper's are the X-15's",
+            "--controller {}: this DAVE-ML aircraft flies under its own controller (its law, [controller.daveml]; its trim held; or nothing); the paper's fly one under [command]",
             c.name()
         )));
     }
@@ -312,7 +312,7 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     }
     // Its law is wired against its model now, before the folder is made: a key the law cannot
     // take is refused naming the user's scenario.
-    if let Airframe::Data(d) = &prepared.airframe {
+    if let (Airframe::Data(d), Pilot::Own) = (&prepared.airframe, prepared.pilot()) {
         let law = d.law.clone().zip(prepared.scenario.controller.daveml.as_ref());
         control::data_law::data_controller(law, d.trim.as_ref().map(|(_, c)| c), &d.first_observation(&prepared.scenario)).map_err(|e| refuse(anyhow::anyhow!("{}: {e}", o.scenario.display())))?;
     }
@@ -384,10 +384,7 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
         cores: o.placement.cores(),
         bin: r.bin.expect("a trio run has its binaries"),
         schedule: r.schedule_file,
-        models: match &r.prepared.airframe {
-            Airframe::Data(d) => Some(sim::airframe::models_sha256(&d.texts)),
-            Airframe::X15(_) => None,
-        },
+        models: r.prepared.airframe.models_sha256(),
         log: o.log.clone(),
         no_trajectory: o.no_trajectory,
         replace_recording: o.replace_recording,
@@ -398,12 +395,6 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
     match &o.log {
         None => simbus_shared::say!("run {} → {}", r.run_id, r.out.display()),
         Some(_) => t.note(&format!("run {} → {}", r.run_id, r.out.display())),
-    }
-    for v in o.viewers.iter().flat_map(|v| v.split(',')) {
-        // A bad port is the monitor's to refuse, with its reason.
-        if let Ok(Some(port)) = simbus_shared::viewer::web_port(v) {
-            simbus_shared::say!("web viewer: {} (served by the monitor on localhost; forward ports {port} and {} to watch from elsewhere)", simbus_shared::viewer::web_url(port), port + 1);
-        }
     }
     let started = std::time::Instant::now();
     let mut end = trio::run(&t, stop)?;
@@ -438,9 +429,9 @@ fn fly_trio(o: &RunOptions, r: Ready, stop: &AtomicBool) -> Result<Ended> {
 /// command when `check`), or one designed now; with the text of its file, for the run folder's
 /// copy.
 fn schedule_for(p: &Prepared, given: Option<&Path>, check: bool) -> Result<(Option<control::schedule::Schedule>, Option<String>)> {
-    if let Airframe::Data(_) = p.airframe {
+    if p.pilot() == Pilot::Own {
         return match given {
-            Some(path) => Err(anyhow::anyhow!("--schedule {}: a DAVE-ML aircraft flies under no controller, so no gain schedule", path.display())),
+            Some(path) => Err(anyhow::anyhow!("--schedule {}: this DAVE-ML aircraft flies under its own controller, on no gain schedule", path.display())),
             None => Ok((None, None)),
         };
     }

@@ -480,12 +480,14 @@ impl<'a> Trio<'a> {
                 }
                 None
             }
-            Some(ProcessStatus::Superseded { tick, epoch }) if status.success() => {
+            // Its end said, whatever the line's shell then exits with (`pitch-hold; exit 3`):
+            // the run it served is over, or served by another.
+            Some(ProcessStatus::Superseded { tick, epoch }) => {
                 self.o.note(&format!("controller superseded at tick {tick} by a controller of epoch {epoch}; the run goes on"));
                 c.done = true;
                 None
             }
-            Some(ProcessStatus::Finished { .. }) if status.success() => {
+            Some(ProcessStatus::Finished { .. }) => {
                 c.done = true;
                 None
             }
@@ -511,8 +513,9 @@ impl<'a> Trio<'a> {
                 self.controller_crashed(status)
             }
             // Stopped by SIGTERM or SIGINT before its SDK could say so (a Python controller at
-            // its start): a leaving all the same, never a crash to restart.
-            Some(ProcessStatus::Starting | ProcessStatus::Ready) | None if stopped_by_signal(status) => {
+            // its start): a leaving all the same, never a crash to restart. Once joined (`Ready`)
+            // its SDK says a leaving itself: a line that then ends 143 without one crashed.
+            Some(ProcessStatus::Starting) | None if stopped_by_signal(status) => {
                 c.done = true;
                 Some(Ended { exit: RunExit::ControllerExited, process: "controller", reason: format!("it left before the run's end: stopped by a signal ({})", describe(status)) })
             }
@@ -537,7 +540,7 @@ impl<'a> Trio<'a> {
                 Some(Ended {
                     exit: RunExit::ProcessFailed,
                     process: "controller",
-                    reason: format!("it crashed {} times (--max-restarts {}); the last time: {}", c.restarts + 1, self.o.max_restarts, crash_reason(c, status)),
+                    reason: format!("it crashed {} (--max-restarts {}); the last time: {}", times(c.restarts + 1), self.o.max_restarts, crash_reason(c, status)),
                 })
             }
             _ => {
@@ -663,6 +666,15 @@ fn stopped_by_signal(status: ExitStatus) -> bool {
     matches!(status.signal(), Some(libc::SIGTERM | libc::SIGINT)) || matches!(status.code(), Some(c) if c == 128 + libc::SIGTERM || c == 128 + libc::SIGINT)
 }
 
+/// "once", "4 times".
+fn times(n: u32) -> String {
+    if n == 1 {
+        "once".into()
+    } else {
+        format!("{n} times")
+    }
+}
+
 /// Whether the plant says, within `grace`, that it is ending the run (its status `Ending`), or
 /// has ended it.
 fn plant_ending(plant: &mut Proc, grace: Duration) -> bool {
@@ -697,6 +709,12 @@ fn fly(t: &mut Trio, stop: &AtomicBool) -> Result<TrioEnd> {
         if let Err((exit, message)) = t.await_monitor(stop) {
             let ended = Some(RunEnd { exit, process: "monitor".into(), reason: message.clone() });
             return Ok(TrioEnd { controller_restarts: 0, exit, summary: None, message: Some(message), ended });
+        }
+        // Its address once the monitor serves it (a port it could not take is its refusal).
+        for v in t.o.viewers.iter().flat_map(|v| v.split(',')) {
+            if let Ok(Some(port)) = simbus_shared::viewer::web_port(v) {
+                simbus_shared::say!("web viewer: {} (served by the monitor on localhost; forward ports {port} and {} to watch from elsewhere)", simbus_shared::viewer::web_url(port), port + 1);
+            }
         }
     }
     simbus_shared::trace::mark(&t.o.run_id, "launcher", "monitor-ready");

@@ -135,6 +135,13 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&linked).arg("--out").arg(cases.join("reference/01")).output().unwrap();
     assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!cases.join("reference/01/01.csv").exists());
+    // And (the nineteenth session) a link one level down: the case's own reference folder.
+    std::fs::remove_file(linked.join("reference")).unwrap();
+    std::fs::create_dir_all(linked.join("reference")).unwrap();
+    std::os::unix::fs::symlink(cases.join("reference/01"), linked.join("reference/01")).unwrap();
+    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&linked).arg("--out").arg(cases.join("reference/01")).output().unwrap();
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!cases.join("reference/01/01.csv").exists());
     let _ = std::fs::remove_dir_all(&linked);
     // Planted by hand: not a simulation either.
     let drag = simbus::nesc::fly(&cases.join("01.toml")).unwrap();

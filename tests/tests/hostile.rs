@@ -615,6 +615,45 @@ fn a_leaving_in_a_line_that_then_fails_ends_the_run_with_no_restart_and_a_flight
     assert!(!printed.contains("rerun "), "nothing to open: {printed}");
 }
 
+/// Was (the nineteenth session): a line whose controller finished the run and whose shell then
+/// exited 3 was restarted (a restart started after the run's end, and counted) when the plant
+/// had not yet exited; a controller SIGKILLed in a line that then exits 143 was taken for a
+/// leaving; a web viewer's address was printed for a port the monitor then could not take.
+#[test]
+fn a_line_that_fails_after_its_run_is_over_is_not_restarted_a_kill_is_a_crash_whatever_the_shell_says_and_no_address_is_offered_unserved() {
+    let dir = scratch("nineteenth");
+    let s = scenario(&dir, "s", 40.0, "[bus]\nmax_wait_s = 30.0\n");
+    let ph = bin("pitch-hold").display().to_string();
+    for k in 0..3 {
+        let out = dir.join(format!("finished-then-failed-{k}"));
+        let o = run(&s, &out, &["--viewer", "none", "--controller-cmd", &format!("{ph}; exit 3")]);
+        let e = stderr(&o);
+        assert!(o.status.success(), "{e}");
+        assert!(!e.contains("warm restart"), "{e}");
+        assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
+    }
+    let pid_file = dir.join("controller.pid");
+    let out = dir.join("killed-in-a-143-line");
+    let line = format!("{ph} & echo $! > {p}; wait; exit 143", p = pid_file.display());
+    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+    wait_for_rows(&out, 300);
+    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+    // SAFETY: kill(2) on the run's own controller.
+    unsafe { kill(pid, 9) };
+    let o = wait_within(child, Duration::from_secs(60), "the run whose controller was killed");
+    let e = stderr(&o);
+    assert!(o.status.success(), "restarted warm and flown to the end: {e}");
+    assert_eq!(summary_of(&out).controller_restarts, 1, "{e}");
+    // A port another program holds: the monitor refuses it, and no address is offered.
+    let held = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = held.local_addr().unwrap().port();
+    let out = dir.join("port-taken");
+    let o = run(&s, &out, &["--viewer", &format!("web={port}"), "--controller-cmd", &ph]);
+    let printed = String::from_utf8_lossy(&o.stdout).into_owned() + &stderr(&o);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{printed}");
+    assert!(!printed.contains("web viewer:"), "{printed}");
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.

@@ -187,6 +187,18 @@ pub struct ControllerSection {
     /// trim (law.rs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub daveml: Option<DataLawSection>,
+    /// The gain schedule's design grid, for a DAVE-ML aircraft under `[command]` (the X-15's is
+    /// its own: V 2,000–7,000 ft/s, h 40,000–120,000 ft).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<ScheduleGrid>,
+}
+
+/// Where a gain schedule is designed: every pair of these airspeeds and heights, ascending.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleGrid {
+    pub velocities_fps: Vec<f64>,
+    pub altitudes_ft: Vec<f64>,
 }
 
 /// What the plant does when the controller is alive but silent past its deadline (a hang).

@@ -72,14 +72,19 @@ impl Scenario {
     }
 
     fn validate_command(&self, c: &Check) -> Checked {
+        self.validate_waypoints(c, (500.0, 8_000.0), (10_000.0, 250_000.0))
+    }
+
+    /// The waypoints, speeds and heights within the aircraft's ranges (ft/s, ft).
+    pub(super) fn validate_waypoints(&self, c: &Check, (v_lo, v_hi): (f64, f64), (h_lo, h_hi): (f64, f64)) -> Checked {
         let w = &self.command.waypoints;
         if w.len() < 2 || w.len() > MAX_WAYPOINTS {
             return c.refuse("command.waypoints", format!("{} waypoints", w.len()), format!("2 to {MAX_WAYPOINTS}"));
         }
         for (i, p) in w.iter().enumerate() {
             c.range(&format!("command.waypoints[{i}].t_s"), p.t_s, 0.0, self.duration_s, "s (inside the run)")?;
-            c.range(&format!("command.waypoints[{i}].velocity_fps"), p.velocity_fps, 500.0, 8_000.0, "ft/s")?;
-            c.range(&format!("command.waypoints[{i}].altitude_ft"), p.altitude_ft, 10_000.0, 250_000.0, "ft")?;
+            c.range(&format!("command.waypoints[{i}].velocity_fps"), p.velocity_fps, v_lo, v_hi, "ft/s")?;
+            c.range(&format!("command.waypoints[{i}].altitude_ft"), p.altitude_ft, h_lo, h_hi, "ft")?;
             if i > 0 && p.t_s <= w[i - 1].t_s {
                 return c.refuse(&format!("command.waypoints[{i}].t_s"), p.t_s.to_string(), format!("greater than the previous waypoint's {} s", w[i - 1].t_s));
             }
@@ -92,6 +97,9 @@ impl Scenario {
 
     fn validate_controller(&self, c: &Check) -> Checked {
         let s = &self.controller;
+        if self.aircraft.daveml.is_none() && s.schedule.is_some() {
+            return c.refuse("controller.schedule", "given".into(), "only for a DAVE-ML aircraft: the X-15's schedule is designed on its own grid (V 2,000–7,000 ft/s, h 40,000–120,000 ft)".into());
+        }
         // Where the law stays finite at the loop's steps: adaptation rates above 10³ and a
         // projection bound below 10⁻³ drive θ past any float within seconds (measured on the
         // paper's scenarios: 10⁴ gave a NaN command at tick 753, θ_max = 10⁻⁶ at tick 18), which is

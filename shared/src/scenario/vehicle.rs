@@ -31,6 +31,11 @@ pub struct DaveMlFiles {
     /// as case 1's sphere without drag: `CD = 0.0`), by variable id.
     #[serde(default)]
     pub set: BTreeMap<String, f64>,
+    /// The surfaces' travel the paper's controller keeps to, [δa, δe, δr], deg, each ± (the
+    /// models carry no actuators, so nothing else limits them): needed when it flies the
+    /// aircraft (`[command]`), and its design's Bryson input weights.
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "super::three_or_none")]
+    pub surface_limits_deg: Option<[f64; 3]>,
 }
 
 /// Which Earth a vehicle flies over: one of these for a data vehicle (WGS-84 when `[earth]` is
@@ -145,20 +150,79 @@ impl Scenario {
                 c.range(&format!("wind.per_ft[{i}]"), w.per_ft[i], -1.0, 1.0, "(ft/s)/ft")?;
             }
         }
-        // What acts on the X-15's surfaces, sensors and air has no meaning for a vehicle with
-        // none, yet; a process's crash or hang is the bus's, whatever the aircraft.
-        if let Some((i, f)) = self.faults.iter().enumerate().find(|(_, f)| !f.is_process()) {
+        // What acts on the X-15's own surfaces, sensors and air has no meaning for a vehicle
+        // without them, yet; a process's crash or hang is the bus's, whatever the aircraft; the
+        // paper's Λ scales any aircraft's three channels.
+        if let Some((i, f)) = self.faults.iter().enumerate().find(|(_, f)| !(f.is_process() || matches!(f, super::Fault::ChannelEffectiveness { .. }))) {
             return c.refuse(
                 &format!("fault[{i}]"),
                 f.describe(),
-                "only a process fault (controller-crash, controller-hang, monitor-crash) with a DAVE-ML aircraft: the others act on the X-15's surfaces and sensors".into(),
+                "with a DAVE-ML aircraft, a process fault (controller-crash, controller-hang, monitor-crash) or channel-effectiveness: the others act on the X-15's surfaces and sensors".into(),
             );
+        }
+        if let Some(limits) = files.surface_limits_deg {
+            for (i, l) in limits.iter().enumerate() {
+                c.range(&format!("aircraft.daveml.surface_limits_deg[{i}]"), *l, 0.1, 90.0, "deg (δa, δe, δr, each ±)")?;
+            }
         }
         if self.turbulence.is_some() || !self.gusts.is_empty() {
             return c.refuse("[turbulence] / [[gust]]", "given".into(), "none with a DAVE-ML aircraft (its mean wind is [wind])".into());
         }
-        if !self.command.waypoints.is_empty() {
-            return c.refuse("command.waypoints", format!("{} waypoints", self.command.waypoints.len()), "none with a DAVE-ML aircraft: it flies from [start] under no command".into());
+        if self.command.waypoints.is_empty() {
+            if let Some((key, _)) =
+                [("controller.schedule", self.controller.schedule.is_some()), ("aircraft.daveml.surface_limits_deg", files.surface_limits_deg.is_some())].iter().find(|(_, given)| *given)
+            {
+                return c.refuse(key, "given".into(), "only with [command]: the paper's controller and its schedule fly a DAVE-ML aircraft that is commanded".into());
+            }
+            return Ok(());
+        }
+        self.validate_commanded_data_vehicle(c, s, altitude_ft)
+    }
+
+    /// A DAVE-ML aircraft under `[command]` is flown by the paper's controller on a gain
+    /// schedule designed for it: trimmed at its start, which is the command's first point, with
+    /// its surfaces' travel and the schedule's grid given, and no law of its own.
+    fn validate_commanded_data_vehicle(&self, c: &Check, s: &StartSection, altitude_ft: f64) -> Checked {
+        let files = self.aircraft.daveml.as_ref().expect("a data vehicle");
+        if self.controller.daveml.is_some() {
+            return c.refuse("controller.daveml", "given with [command]".into(), "one controller: its own law ([controller.daveml], no [command]) or the paper's under [command]".into());
+        }
+        if !s.trim {
+            return c.refuse("start.trim", "false".into(), "true with [command]: the paper's controller starts from the trim at the command's first point".into());
+        }
+        if files.surface_limits_deg.is_none() {
+            return c.refuse("aircraft.daveml.surface_limits_deg", "missing".into(), "[δa, δe, δr] travel, deg, with [command]: the paper's controller keeps to it".into());
+        }
+        let Some(grid) = &self.controller.schedule else {
+            return c.refuse("controller.schedule", "missing".into(), "the design grid (velocities_fps, altitudes_ft) with [command]: a DAVE-ML aircraft's envelope is its own".into());
+        };
+        for (key, axis, lo, hi, unit) in
+            [("controller.schedule.velocities_fps", &grid.velocities_fps, 50.0, 5_000.0, "ft/s"), ("controller.schedule.altitudes_ft", &grid.altitudes_ft, 0.0, 100_000.0, "ft")]
+        {
+            if axis.len() < 2 || axis.len() > 64 {
+                return c.refuse(key, format!("{} breakpoints", axis.len()), "2 to 64".into());
+            }
+            for (i, v) in axis.iter().enumerate() {
+                c.range(&format!("{key}[{i}]"), *v, lo, hi, unit)?;
+                if i > 0 && *v <= axis[i - 1] {
+                    return c.refuse(&format!("{key}[{i}]"), crate::args::shortest(*v), format!("greater than the previous breakpoint's {}", crate::args::shortest(axis[i - 1])));
+                }
+            }
+        }
+        self.validate_waypoints(c, (50.0, 5_000.0), (0.0, 100_000.0))?;
+        let first = self.command.waypoints[0];
+        let speed = (s.velocity_ned_fps[0].powi(2) + s.velocity_ned_fps[1].powi(2) + s.velocity_ned_fps[2].powi(2)).sqrt();
+        let wind = self.wind.is_some_and(|w| w.at_zero_fps != [0.0; 3] || w.per_ft != [0.0; 3]);
+        if (first.velocity_fps - speed).abs() > 0.5 || (first.altitude_ft - altitude_ft).abs() > 1.0 || s.velocity_ned_fps[2] != 0.0 || wind {
+            return c.refuse(
+                "command.waypoints[0]",
+                format!("V {} ft/s, h {} ft", crate::args::shortest(first.velocity_fps), crate::args::shortest(altitude_ft)),
+                format!(
+                    "where [start] is, level and in calm air: its speed {} ft/s (|start.velocity_ned_fps|, down 0) and start.altitude_ft {} (the run starts trimmed at the command's first point)",
+                    crate::args::shortest(speed),
+                    crate::args::shortest(altitude_ft)
+                ),
+            );
         }
         Ok(())
     }

@@ -24,6 +24,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
+use simbus_shared::args::shortest;
 use simbus_shared::files;
 use simbus_shared::scenario::{Scenario, Variant, MAX_FILE_BYTES};
 use std::path::{Path, PathBuf};
@@ -272,15 +273,28 @@ impl Campaign {
                 (None, _, _, _) => return Err(invalid(format!("`{}`: a grid parameter gives a non-empty `values` list (min/max are for a [sample])", field("values")))),
                 (Some(_), Some(v), None, None) if !v.is_empty() => {}
                 (Some(_), None, Some(lo), Some(hi)) if p.integer && lo.is_finite() && hi.is_finite() && lo.ceil() > hi.floor() => {
-                    return Err(invalid(format!("`{}`: min = {lo}, max = {hi} holds no whole number (integer = true)", field("min"))));
+                    return Err(invalid(format!("`{}`: min = {}, max = {} holds no whole number (integer = true)", field("min"), shortest(lo), shortest(hi))));
+                }
+                // A whole number past 2⁵³ is not exact in a float, nor past 2⁶³ in the draw.
+                (Some(_), None, Some(lo), Some(hi)) if p.integer && (lo.abs() > MAX_WHOLE || hi.abs() > MAX_WHOLE) => {
+                    return Err(invalid(format!(
+                        "`{}`: min = {}, max = {}: integer = true draws whole numbers within ±2⁵³ ({}), where a float holds each exactly",
+                        field("min"),
+                        shortest(lo),
+                        shortest(hi),
+                        MAX_WHOLE
+                    )));
                 }
                 // Drawn as lo + u (hi − lo): a width past the largest float (−1e308 to 1e308)
                 // draws nothing.
                 (Some(_), None, Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi && !(hi - lo).is_finite() => {
-                    return Err(invalid(format!("`{}`: min = {lo}, max = {hi} is wider than a float holds (max − min overflows): sample a narrower range", field("min"))));
+                    return Err(invalid(format!("`{}`: min = {}, max = {} is wider than a float holds (max − min overflows): sample a narrower range", field("min"), shortest(lo), shortest(hi))));
                 }
                 (Some(_), None, Some(lo), Some(hi)) if lo.is_finite() && hi.is_finite() && lo <= hi => {}
-                (Some(_), _, _, _) => return Err(invalid(format!("`{}`: a sampled parameter gives either `values` to choose from or finite `min` ≤ `max`", field("values")))),
+                (Some(_), values, _, _) => {
+                    let key = if values.is_some() { "values" } else { "min" };
+                    return Err(invalid(format!("`{}`: a sampled parameter gives either `values` to choose from or finite `min` ≤ `max`", field(key))));
+                }
             }
         }
         let combos = match &file.sample {
@@ -352,6 +366,9 @@ impl Campaign {
         self.file.parameters.iter().map(|p| p.name.as_str()).collect()
     }
 }
+
+/// 2⁵³: the largest whole number below which every whole number is a float.
+const MAX_WHOLE: f64 = 9_007_199_254_740_992.0;
 
 fn grid(params: &[Parameter]) -> Vec<Vec<Value>> {
     let mut out: Vec<Vec<Value>> = vec![Vec::new()];
@@ -702,6 +719,12 @@ mod tests {
         let text = "name = \"s\"\nbase = \"base.toml\"\ncontrollers = [\"adaptive\"]\n[sample]\ncases = 3\nseed = 1\n\
             [[parameter]]\nname = \"lambda_e\"\nset = \"fault[0].lambda[1]\"\nmin = -1e308\nmax = 1e308\n";
         let e = Campaign::load(&write(&dir("wide"), text)).unwrap_err().to_string();
-        assert!(e.contains("parameter[0].min") && e.contains("max − min overflows"), "{e}");
+        assert!(e.contains("parameter[0].min") && e.contains("max − min overflows") && e.contains("min = -1e308"), "{e}");
+        // Was (the nineteenth): whole numbers drawn past 2⁶³ saturated below `min`.
+        let whole = text.replace("min = -1e308\nmax = 1e308", "min = 1e300\nmax = 1e308\ninteger = true");
+        let e = Campaign::load(&write(&dir("whole"), &whole)).unwrap_err().to_string();
+        assert!(e.contains("parameter[0].min") && e.contains("within ±2⁵³"), "{e}");
+        let e = Campaign::load(&write(&dir("nan"), &text.replace("min = -1e308", "min = nan"))).unwrap_err().to_string();
+        assert!(e.contains("parameter[0].min"), "{e}");
     }
 }
