@@ -255,7 +255,7 @@ impl<'s> Controller<'s> {
         let throttle_trim = self.schedule_throttle(m.velocity_fps, m.altitude_ft);
         let lever = pid::step(&c.speed_pid, &mut self.state.speed, cmd.velocity_fps, m.velocity_fps, throttle_trim, dt);
         let throttle = lever.clamp(c.throttle_min, c.throttle_max);
-        let speed_brake = ((c.throttle_min - lever) / c.throttle_min).clamp(0.0, 1.0);
+        let speed_brake = if c.throttle_min > 0.0 { ((c.throttle_min - lever) / c.throttle_min).clamp(0.0, 1.0) } else { 0.0 };
         // Altitude error positive (below the command) must pitch up: δe1 negative.
         let elevator_outer = -pid::step(&c.altitude_pid, &mut self.state.altitude, cmd.altitude_ft, m.altitude_ft, 0.0, dt);
 

@@ -32,5 +32,10 @@ pub fn controller_config(s: &Scenario, variant: Option<Variant>, limits: &Limits
         }
     }
     cfg.surface_limits_rad = [limits.aileron_rad, limits.elevator_rad.1.min(-limits.elevator_rad.0), limits.rudder_rad];
+    // A DAVE-ML aircraft's engine runs from idle (its power lever 0–100 %) and it has no speed
+    // brakes to take what the throttle cannot: the X-15's XLR-99 runs at 50 % or more.
+    if s.aircraft.daveml.is_some() {
+        cfg.throttle_min = 0.0;
+    }
     cfg
 }

@@ -163,7 +163,12 @@ pub fn fly(p: &Prepared, link: &mut dyn ControlLink, sink: &mut dyn Sink) -> Res
     let scenario = &p.scenario;
     let mut plant = match &p.airframe {
         Airframe::X15(model) => Plant::start(model, scenario, &p.path)?,
-        Airframe::Data(d) => Plant::at(&d.vehicle, d.state(), scenario).bounded_by(scenario.divergence.altitude_only()),
+        // Under the paper's controller a data vehicle is held to the whole of `[divergence]`
+        // (its bounds and the command's tracking); under its own, to the altitude bound only.
+        Airframe::Data(d) => {
+            let bounds = if p.pilot() == crate::airframe::Pilot::Paper { scenario.divergence } else { scenario.divergence.altitude_only() };
+            Plant::at(&d.vehicle, d.state(), scenario).bounded_by(bounds)
+        }
     };
     let dt = scenario.dt_s;
     let last_tick = scenario.ticks() - 1;

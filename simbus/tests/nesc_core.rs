@@ -360,3 +360,86 @@ fn check_cases_11_and_12_fly_the_f16_trimmed_and_held_within_the_simulations_spr
     assert!(fly("alone", &["--in-process"]) == fly("trio", &[]), "the trio's trimmed F-16 flew another flight");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The F-16 scenario of the paper's experiment, its model paths made absolute, in `dir`.
+fn f16_paper_scenario(dir: &Path, extra: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/f16-climb-elevator-loss.toml")).unwrap().replace("../models", &root().join("models").display().to_string());
+    let path = dir.join("f16.toml");
+    std::fs::write(&path, text + extra).unwrap();
+    path
+}
+
+/// The paper's method on a second aircraft: the gain schedule designed for NASA's F-16 by the
+/// X-15's code (trim, linearize, LQR with the pole cap, Lyapunov) over its subsonic envelope,
+/// 400–900 ft/s and 0–30,000 ft. Every point trims — each an equilibrium of the vehicle itself,
+/// its α and q̇ still after 2 s flown from it under the trim controls — and every reference
+/// model is stable with its poles within the 12 rad/s cap; Assumption 3 holds along the climb.
+#[test]
+fn the_f16s_gain_schedule_covers_its_subsonic_envelope_with_trims_that_hold_and_stable_reference_models() {
+    let dir = std::env::temp_dir().join(format!("simbus-f16-schedule-{}", std::process::id()));
+    let p = sim::Prepared::load(&f16_paper_scenario(&dir, "")).unwrap();
+    assert_eq!(p.pilot(), sim::airframe::Pilot::Paper);
+    let d = simbus::design::design(&p).unwrap();
+    assert_eq!((d.points.len(), d.excluded.len()), (24, 0), "{:?}", d.excluded);
+    assert!(d.assumption3.as_ref().is_some_and(|a| a.holds), "{:?}", d.assumption3);
+    for point in &d.points {
+        let fastest = point.eig_a_m.iter().map(|e| e.re.hypot(e.im)).fold(0.0, f64::max);
+        assert!(point.eig_a_m.iter().all(|e| e.re < 0.0) && fastest <= 12.0 * 1.0001, "V {} h {}: {:?}", point.velocity_fps, point.altitude_ft, point.eig_a_m);
+        assert!(point.care_residual < 1e-8 && point.lyapunov_residual < 1e-8, "V {} h {}", point.velocity_fps, point.altitude_ft);
+    }
+    // The trims are the vehicle's equilibria: flown 2 s from each under its trim controls.
+    let sim::airframe::Airframe::Data(f16) = &p.airframe else { panic!("the F-16") };
+    use flight::Vehicle as _;
+    for op in d.schedule.kept() {
+        let t = &op.trim;
+        let mut s = t.state;
+        for _ in 0..200 {
+            s = f16.vehicle.try_step(&s, &t.controls, &flight::SurfaceFaults::default(), &flight::Wind::CALM, 0.01).unwrap();
+        }
+        let f = f16.vehicle.flight_data(&s, &flight::Wind::CALM);
+        assert!((f.alpha_rad - t.alpha_rad).abs().to_degrees() < 0.01, "V {} h {}: α moved {:.4}°", op.velocity_fps, op.altitude_ft, (f.alpha_rad - t.alpha_rad).to_degrees());
+        assert!(
+            (f.velocity_fps - op.velocity_fps).abs() < 0.05 && (f.altitude_ft - op.altitude_ft).abs() < 0.5,
+            "V {} h {}: {} ft/s, {} ft",
+            op.velocity_fps,
+            op.altitude_ft,
+            f.velocity_fps,
+            f.altitude_ft
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The paper's controller flies the F-16 through the trio as in one process, to the bit, and a
+/// controller process crashed at 35 s and restarted warm (its θ, reference model and PIDs from
+/// its checkpoint) flies on as if it had not crashed.
+#[test]
+fn the_papers_controller_flies_the_f16_through_the_trio_to_the_bit_and_survives_a_warm_restart() {
+    let dir = std::env::temp_dir().join(format!("simbus-f16-trio-{}", std::process::id()));
+    let short = f16_paper_scenario(&dir, "").display().to_string();
+    // 40 s: the waypoints past it dropped.
+    let waypoint_t = |l: &str| l.trim().strip_prefix("{ t_s = ").and_then(|r| r.split(',').next()).and_then(|t| t.parse::<f64>().ok());
+    let text: String =
+        std::fs::read_to_string(&short).unwrap().replace("duration_s = 120.0", "duration_s = 40.0").lines().filter(|l| waypoint_t(l).is_none_or(|t| t <= 40.0)).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&short, &text).unwrap();
+    let crash = dir.join("crash.toml");
+    std::fs::write(&crash, text + "\n[[fault]]\nkind = \"controller-crash\"\nstart_s = 35.0\nrestart = \"warm\"\nrestart_after_s = 0.2\n").unwrap();
+    let bin = simbus_tests::bin("simbus");
+    let fly = |scenario: &Path, name: &str, extra: &[&str]| {
+        let o = Command::new(&bin).arg("run").arg(scenario).arg("--out").arg(dir.join(name)).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.join(name).join("trajectory.csv")).unwrap()
+    };
+    let alone = fly(Path::new(&short), "alone", &["--in-process"]);
+    assert!(alone.lines().next().unwrap().contains("theta_norm"), "the paper's controller's telemetry");
+    assert!(alone == fly(Path::new(&short), "trio", &[]), "the trio flew another flight");
+    let crashed = fly(&crash, "crashed", &[]);
+    assert_eq!(simbus_shared::summary::Summary::read(&dir.join("crashed")).unwrap().controller_restarts, 1);
+    let without_fault = |t: &str| -> Vec<String> {
+        let at = t.lines().next().unwrap().split(',').position(|c| c == "fault_active").unwrap();
+        t.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| *i != at).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect()
+    };
+    assert!(without_fault(&crashed) == without_fault(&alone), "the warm restart flew another flight");
+    let _ = std::fs::remove_dir_all(&dir);
+}

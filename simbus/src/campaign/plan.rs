@@ -14,14 +14,22 @@ use crate::{design, in_process};
 use anyhow::{anyhow, Context, Result};
 use simbus_shared::campaign::{CampaignAbout, CampaignPlan, Flight, Mode, ParameterMeta, PlannedCase, SampleMeta, PLAN_FORMAT};
 use simbus_shared::files;
-use simbus_shared::scenario::Scenario;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The schedule file (under `schedules/`) of a scenario's aircraft.
-fn schedule_name(s: &Scenario) -> String {
-    format!("{}-{}.json", s.aircraft.weight_lb, s.aircraft.limits.name())
+/// The schedule's file among a campaign's: one for each aircraft its cases fly — the X-15 by its
+/// weight and limits, a DAVE-ML aircraft by its files, travel and design grid.
+fn schedule_name(p: &sim::fly::Prepared) -> String {
+    let s = &p.scenario;
+    match p.airframe.models_sha256() {
+        None => format!("{}-{}.json", s.aircraft.weight_lb, s.aircraft.limits.name()),
+        Some(models) => {
+            let key = format!("{models}\n{:?}\n{:?}", s.aircraft.daveml.as_ref().and_then(|f| f.surface_limits_deg), s.controller.schedule);
+            format!("daveml-{}.json", &files::sha256_hex(key.as_bytes())[..16])
+        }
+    }
 }
 
 /// What the campaign is, as the plan and `campaign.json` state it.
@@ -66,8 +74,10 @@ pub fn plan(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool) 
 /// process fault in a campaign flown in one process.
 pub fn check_case(case: &Case, flight: Flight) -> Result<sim::fly::Prepared> {
     let p = case.prepared()?;
-    // A campaign flies the paper's controllers, on the schedule it designs for the X-15.
-    p.x15().with_context(|| format!("case {}: a campaign flies the paper's controllers", case.id))?;
+    // A campaign flies the paper's controllers, on the schedule it designs for the aircraft.
+    if p.pilot() != sim::airframe::Pilot::Paper {
+        anyhow::bail!("case {}: a campaign flies the paper's controllers, and this DAVE-ML aircraft flies under its own (no [command])", case.id);
+    }
     if flight.mode == Mode::InProcess {
         in_process::refuse_process_faults(&p).with_context(|| format!("case {}: fly the campaign with --mode trio", case.id))?;
     }
@@ -91,7 +101,7 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
             return Err(sim::fly::Ending::new(simbus_shared::status::RunExit::Interrupted, "launcher", why).into());
         }
         let p = check_case(case, flight)?;
-        let name = schedule_name(&p.scenario);
+        let name = schedule_name(&p);
         if !designed.contains_key(&name) {
             let d = design::design(&p)?;
             let text = d.to_text()?;
