@@ -1,6 +1,6 @@
 //! The report's commands, for `simbus-report` and `simbus report` alike.
 
-use crate::{campaign, design, paper, plot};
+use crate::{campaign, design, f16, paper, plot};
 use anyhow::Result;
 use clap::Subcommand;
 use std::path::PathBuf;
@@ -40,6 +40,21 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// docs/f16.md and its figures: the paper's method on NASA's F-16.
+    F16 {
+        /// READING/VARIANT=DIR: the F-16's climb with a fault size (any name) flown by a variant.
+        #[arg(long = "run", value_parser = parse_pair)]
+        runs: Vec<(String, PathBuf)>,
+        /// The schedule the runs flew (`simbus design`).
+        #[arg(long)]
+        schedule: PathBuf,
+        /// A campaign folder over the loss's size and time.
+        #[arg(long)]
+        campaign: Option<PathBuf>,
+        /// Where f16.md goes (its figures into f16/ beside it).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// REPORT.md and figures of a campaign folder (its campaign.csv and campaign.json).
     Campaign { dir: PathBuf },
 }
@@ -57,6 +72,7 @@ pub fn run(command: Command) -> Result<()> {
         Command::Paper { runs, cases, no_fault, turbulence, turbulence_cases, nominal_to_the_floor, out } => {
             paper::report(&paper::Inputs { runs, no_fault, cases, turbulence, turbulence_cases, nominal_to_the_floor }, &out)
         }
+        Command::F16 { runs, schedule, campaign, out } => f16::report(&f16::Inputs { runs, schedule, campaign }, &out),
         Command::Campaign { dir } => campaign::report(&dir),
     }
 }

@@ -13,6 +13,7 @@
 pub mod campaign;
 pub mod cli;
 pub mod design;
+pub mod f16;
 pub mod paper;
 mod plot;
 mod trajectory;

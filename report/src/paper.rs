@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 const COLORS: [RGBColor; 3] = [RGBColor(200, 30, 30), RGBColor(20, 90, 200), RGBColor(20, 150, 60)];
 const GREY: RGBColor = RGBColor(60, 60, 60);
-const VARIANTS: [&str; 3] = ["nominal", "adaptive", "adaptive-only"];
+pub(crate) const VARIANTS: [&str; 3] = ["nominal", "adaptive", "adaptive-only"];
 
 /// The two readings of the paper's Λ = diag(1, 0.8, 1), in the order the report gives them.
 pub const READINGS: [(&str, &str, &str); 2] =
@@ -35,27 +35,27 @@ pub struct Inputs {
     pub nominal_to_the_floor: Option<PathBuf>,
 }
 
-struct Reading {
-    key: &'static str,
-    title: &'static str,
+pub(crate) struct Reading {
+    pub(crate) key: String,
+    pub(crate) title: String,
     /// For figure titles.
-    short: &'static str,
-    runs: Vec<Run>,
+    pub(crate) short: String,
+    pub(crate) runs: Vec<Run>,
 }
 
 impl Reading {
-    fn run(&self, variant: &str) -> Option<&Run> {
+    pub(crate) fn run(&self, variant: &str) -> Option<&Run> {
         self.runs.iter().find(|r| r.name == variant)
     }
 }
 
 /// "A/B" = DIR into (A, B, DIR).
-fn split<'a>(key: &'a str, what: &str) -> Result<(&'a str, &'a str)> {
+pub(crate) fn split<'a>(key: &'a str, what: &str) -> Result<(&'a str, &'a str)> {
     key.split_once('/').with_context(|| format!("{what}: expected A/B=DIR, got {key:?}"))
 }
 
 fn load_readings(runs: &[(String, PathBuf)]) -> Result<Vec<Reading>> {
-    let mut readings: Vec<Reading> = READINGS.iter().map(|&(key, title, short)| Reading { key, title, short, runs: Vec::new() }).collect();
+    let mut readings: Vec<Reading> = READINGS.iter().map(|&(key, title, short)| Reading { key: key.into(), title: title.into(), short: short.into(), runs: Vec::new() }).collect();
     for (key, dir) in runs {
         let (reading, variant) = split(key, "--run")?;
         let r = readings.iter_mut().find(|r| r.key == reading).with_context(|| format!("--run {key}: no reading {reading:?} (right-flap, elevator-channel)"))?;
@@ -76,14 +76,14 @@ fn outcome(s: &Summary) -> String {
     s.outcome().replace("lost at", "**lost** at")
 }
 
-const TABLE_HEAD: &str = "| run | outcome | RMS h error (ft) | RMS V error (ft/s) | RMS α − α_m (deg) | max \\|α\\| (deg) | max \\|β\\| (deg) | max \\|p\\| (deg/s) | saturated ticks | max ‖θ‖ |\n|---|---|---|---|---|---|---|---|---|---|\n";
+pub(crate) const TABLE_HEAD: &str = "| run | outcome | RMS h error (ft) | RMS V error (ft/s) | RMS α − α_m (deg) | max \\|α\\| (deg) | max \\|β\\| (deg) | max \\|p\\| (deg/s) | saturated ticks | max ‖θ‖ |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
 /// A number the controller may not report: "–" when it does not.
 fn shown<T: std::fmt::Display>(v: Option<T>, precision: usize) -> String {
     v.map_or("–".into(), |v| format!("{v:.precision$}"))
 }
 
-fn table_row(label: &str, s: &Summary) -> String {
+pub(crate) fn table_row(label: &str, s: &Summary) -> String {
     let e = &s.rms_error_after_fault;
     format!(
         "| {label} | {} | {:.1} | {:.1} | {} | {:.2} | {:.2} | {:.2} | {} | {} |\n",
@@ -134,7 +134,7 @@ fn panels(runs: &[Run], cols: &[(&str, &str)]) -> Result<Vec<Panel>> {
 }
 
 /// Figures 4–6 (and ‖θ‖, ‖e‖) of one reading; returns their files and captions.
-fn figures(r: &Reading, out: &Path) -> Result<Vec<(String, String)>> {
+pub(crate) fn figures(r: &Reading, out: &Path) -> Result<Vec<(String, String)>> {
     let runs = &r.runs;
     let marks = marks(runs);
     let name = |n: &str| format!("fig{n}-{}.png", r.key);
@@ -172,7 +172,7 @@ fn rms_q_after(r: &Run) -> Result<f64> {
 }
 
 /// The three claims for one reading: (verdict, the numbers behind it).
-fn claims(r: &Reading) -> Result<Option<[(String, String); 3]>> {
+pub(crate) fn claims(r: &Reading) -> Result<Option<[(String, String); 3]>> {
     let (Some(nom), Some(ad), Some(ao)) = (r.run("nominal"), r.run("adaptive"), r.run("adaptive-only")) else { return Ok(None) };
     let (n, a, o) = (&nom.summary, &ad.summary, &ao.summary);
     let (e_nom, e_ad, e_ao) = (alpha_error(n)?, alpha_error(a)?, alpha_error(o)?);
@@ -381,7 +381,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
     md.push_str(INTRO);
     writeln!(md, "\n## The three claims, side by side\n")?;
     let all: Vec<Option<[(String, String); 3]>> = readings.iter().map(claims).collect::<Result<_>>()?;
-    writeln!(md, "| the paper's claim | {} |\n|---|{}", readings.iter().map(|r| r.title).collect::<Vec<_>>().join(" | "), "---|".repeat(readings.len()))?;
+    writeln!(md, "| the paper's claim | {} |\n|---|{}", readings.iter().map(|r| r.title.as_str()).collect::<Vec<_>>().join(" | "), "---|".repeat(readings.len()))?;
     for (i, claim) in CLAIMS.iter().enumerate() {
         let cells: Vec<String> = all.iter().map(|c| c.as_ref().map_or("–".into(), |c| format!("**{}**: {}", c[i].0, c[i].1))).collect();
         writeln!(md, "| {claim} | {} |", cells.join(" | "))?;
@@ -393,7 +393,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
         }
     }
     for r in &readings {
-        writeln!(md, "## {} — the runs\n", capitalize(r.title))?;
+        writeln!(md, "## {} — the runs\n", capitalize(&r.title))?;
         writeln!(md, "Scenario `{}`: {}.\n", r.runs[0].summary.scenario_file, r.runs[0].summary.faults.iter().map(|f| f.description.as_str()).collect::<Vec<_>>().join("; "))?;
         md.push_str(TABLE_HEAD);
         for run in &r.runs {
@@ -446,7 +446,7 @@ fn capitalize(s: &str) -> String {
     c.next().map_or(String::new(), |f| f.to_uppercase().collect::<String>() + c.as_str())
 }
 
-const CLAIMS: [&str; 3] = [
+pub(crate) const CLAIMS: [&str; 3] = [
     "1. The nominal controller alone loses the aircraft after the failure (\"fails to stabilize the plant\", \"the control inputs grow unbounded\")",
     "2. The augmented (nominal + adaptive) controller keeps tracking the command",
     "3. The adaptive controller alone is stable but oscillates",
