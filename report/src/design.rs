@@ -49,7 +49,11 @@ pub fn figures(schedule_path: &Path, scenario: Option<&Path>, out: &Path) -> Res
         };
         let targets: Vec<(f64, f64)> = match &command {
             Some(w) if !w.is_empty() => [0, w.len() / 2, w.len() - 1].iter().map(|&i| w[i]).collect(),
-            _ => vec![(g.velocities_fps[0], g.altitudes_ft[0]), (g.velocities_fps[g.velocities_fps.len() - 1], g.altitudes_ft[0]), (g.velocities_fps[g.velocities_fps.len() - 1], g.altitudes_ft[g.altitudes_ft.len() - 1])],
+            _ => vec![
+                (g.velocities_fps[0], g.altitudes_ft[0]),
+                (g.velocities_fps[g.velocities_fps.len() - 1], g.altitudes_ft[0]),
+                (g.velocities_fps[g.velocities_fps.len() - 1], g.altitudes_ft[g.altitudes_ft.len() - 1]),
+            ],
         };
         let mut chosen: Vec<(f64, f64)> = Vec::new();
         for (v, h) in targets {

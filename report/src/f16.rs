@@ -139,7 +139,11 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
         md.push_str(&campaign_table(dir)?);
     }
     writeln!(md, "\n## Figures\n")?;
-    for (file, caption) in [("fig2-operating-points.png", "Operating points and the command (cf. paper fig. 2)"), ("fig3a-poles-open-loop.png", "Poles of A_p at three points (cf. paper fig. 3a)"), ("fig3b-poles-reference-model.png", "Poles of A_m at the same points (cf. paper fig. 3b)")] {
+    for (file, caption) in [
+        ("fig2-operating-points.png", "Operating points and the command (cf. paper fig. 2)"),
+        ("fig3a-poles-open-loop.png", "Poles of A_p at three points (cf. paper fig. 3a)"),
+        ("fig3b-poles-reference-model.png", "Poles of A_m at the same points (cf. paper fig. 3b)"),
+    ] {
         if figures.join(file).exists() {
             writeln!(md, "![{caption}](f16/{file})\n\n*{caption}.*\n")?;
         }

@@ -148,6 +148,43 @@ pub fn inside(root: &Path, parts: &[&str]) -> Result<PathBuf, String> {
     Ok(at)
 }
 
+/// Where this user's runs' bus domains live, `/dev/shm/simbus-<uid>` (`bus::domain::root`, which
+/// says why there): no file of a user's goes in it.
+pub fn bus_root() -> PathBuf {
+    // SAFETY: getuid(2) cannot fail.
+    PathBuf::from(format!("/dev/shm/simbus-{}", unsafe { libc::getuid() }))
+}
+
+/// Where a path would be once made: its nearest existing ancestor's real path, with the rest
+/// (a `..` in the rest undoes the name before it, which will then be a folder made for it).
+pub fn resolved(p: &Path) -> Option<PathBuf> {
+    let mut rest = Vec::new();
+    let mut at = std::path::absolute(p).ok()?;
+    loop {
+        if let Ok(mut real) = std::fs::canonicalize(&at) {
+            for part in rest.iter().rev() {
+                match part {
+                    c if c == std::ffi::OsStr::new("..") => {
+                        real.pop();
+                    }
+                    c if c == std::ffi::OsStr::new(".") => {}
+                    c => real.push(c),
+                }
+            }
+            return Some(real);
+        }
+        rest.push(at.file_name().map_or_else(|| std::ffi::OsString::from(".."), std::ffi::OsStr::to_owned));
+        at = at.parent()?.to_path_buf();
+    }
+}
+
+/// Whether `p` is, or once made would be, inside the bus's folder ([`bus_root`]).
+pub fn in_bus_root(p: &Path) -> bool {
+    let root = bus_root();
+    let root = std::fs::canonicalize(&root).unwrap_or(root);
+    resolved(p).is_some_and(|r| r.starts_with(&root))
+}
+
 /// Writes `bytes` to `dir/name` atomically (the name a plain name, and the file replaced by a
 /// rename: a symbolic link there is replaced, never followed).
 pub fn write_inside(dir: &Path, name: &str, bytes: &[u8]) -> std::io::Result<()> {

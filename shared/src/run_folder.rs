@@ -278,6 +278,13 @@ fn is_recording(file: &Path) -> bool {
 }
 
 pub fn check_save_target(file: &Path, own: &Path, run_id: &str, replace: bool, inputs: &[&Path]) -> Result<(), String> {
+    if crate::files::in_bus_root(file) {
+        return Err(format!(
+            "--viewer save={}: inside the bus's folder {} (its runs' shared-memory domains, which simbus removes); choose another file",
+            file.display(),
+            crate::files::bus_root().display()
+        ));
+    }
     // The command's own inputs are never written over, --replace-recording or not.
     let same = |input: &Path| std::fs::canonicalize(input).ok().zip(std::fs::canonicalize(file).ok()).is_some_and(|(a, b)| a == b);
     if let Some(input) = inputs.iter().find(|i| same(i)) {

@@ -62,6 +62,14 @@ pub fn parse_sinks(values: &[String]) -> Result<Vec<SinkSpec>, String> {
             unique.push(spec);
         }
     }
+    // Each web viewer serves on its port and streams on the next: two whose ports meet would
+    // race for one of them.
+    let ports: Vec<u16> = unique.iter().filter_map(|s| if let SinkSpec::Web(p) = s { Some(*p) } else { None }).collect();
+    for (i, a) in ports.iter().enumerate() {
+        if let Some(b) = ports[i + 1..].iter().find(|b| a.abs_diff(**b) <= 1) {
+            return Err(format!("--viewer web={a} and web={b}: each web viewer takes its port and the next (its stream's); give ports at least 2 apart"));
+        }
+    }
     Ok(unique)
 }
 
@@ -122,5 +130,9 @@ mod tests {
         for bad in [&["web=1"][..], &["sav"], &["save="], &["none", "save"], &["connect="]] {
             assert!(v(bad).is_err(), "{bad:?}");
         }
+        // Was (the twentieth hostile session): web=19500 and web=19501 raced for port 19501.
+        assert!(v(&["web=19500", "web=19501"]).unwrap_err().contains("at least 2 apart"));
+        assert_eq!(v(&["web=19500", "web=19500"]), Ok(vec![SinkSpec::Web(19500)]));
+        assert_eq!(v(&["web=19500", "web=19502"]), Ok(vec![SinkSpec::Web(19500), SinkSpec::Web(19502)]));
     }
 }

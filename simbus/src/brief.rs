@@ -159,25 +159,26 @@ fn line(b: &mut String, label: &str, text: &str) {
 /// What the bus and the fault injector counted, the nonzero figures only.
 fn counted(s: &Summary) -> String {
     let mut parts = Vec::new();
-    let mut add = |n: u64, what: &str| {
+    // (one, many): "1 controller restart", "2 controller restarts".
+    let mut add = |n: u64, (one, many): (&str, &str)| {
         if n > 0 {
-            parts.push(format!("{n} {what}"));
+            parts.push(format!("{n} {}", if n == 1 { one } else { many }));
         }
     };
-    add(s.controller_restarts, "controller restarts");
-    add(s.monitor_dropped, "rows missing from the recording");
-    add(s.commands_dropped, "commands dropped");
-    add(s.commands_delayed, "commands delayed");
+    add(s.controller_restarts, ("controller restart", "controller restarts"));
+    add(s.monitor_dropped, ("row missing from the recording", "rows missing from the recording"));
+    add(s.commands_dropped, ("command dropped", "commands dropped"));
+    add(s.commands_delayed, ("command delayed", "commands delayed"));
     if let Some(b) = &s.bus {
         let swaps = b.controller_events.iter().filter(|e| matches!(e, ControllerEvent::Swap { .. })).count() as u64;
-        add(swaps, "swaps");
-        add(b.waits_over_deadline, "late answers");
-        add(b.held_ticks, "ticks held");
-        add(b.intruder_commands, "intruder commands ignored");
-        add(b.rejected_messages.saturating_sub(b.intruder_commands), "messages rejected");
+        add(swaps, ("swap", "swaps"));
+        add(b.waits_over_deadline, ("late answer", "late answers"));
+        add(b.held_ticks, ("tick held", "ticks held"));
+        add(b.intruder_commands, ("intruder command ignored", "intruder commands ignored"));
+        add(b.rejected_messages.saturating_sub(b.intruder_commands), ("message rejected", "messages rejected"));
     }
     if let Some(n) = s.saturated_ticks {
-        add(n, "ticks saturated");
+        add(n, ("tick saturated", "ticks saturated"));
     }
     if parts.is_empty() {
         "nothing (no restart, no drop, no late answer)".into()

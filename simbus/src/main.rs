@@ -331,20 +331,6 @@ fn real_folders(root: &std::path::Path) -> Vec<PathBuf> {
     found
 }
 
-/// Where a path would be once made: its nearest existing ancestor's real path, with the rest.
-fn resolved(p: &std::path::Path) -> Option<PathBuf> {
-    let mut rest = Vec::new();
-    let mut at = std::path::absolute(p).ok()?;
-    loop {
-        if let Ok(mut real) = std::fs::canonicalize(&at) {
-            real.extend(rest.iter().rev());
-            return Some(real);
-        }
-        rest.push(at.file_name()?.to_owned());
-        at = at.parent()?.to_path_buf();
-    }
-}
-
 /// Checks each model, going on after one is refused: 2 if any was refused, else 1 if any case
 /// failed, else 0.
 fn check_models(files: &[PathBuf]) -> ExitCode {
@@ -379,12 +365,11 @@ fn check_nesc(cases: &[String], out: Option<&std::path::Path>, dir: &std::path::
         // cases folder of links to the cases and their reference data, at any depth).
         let d = std::fs::canonicalize(dir).with_context(|| format!("{}", dir.display()))?;
         let inputs = real_folders(&d);
-        if resolved(out).is_some_and(|o| inputs.iter().any(|i| o.starts_with(i))) {
+        if simbus_shared::files::resolved(out).is_some_and(|o| inputs.iter().any(|i| o.starts_with(i))) {
             return Err(anyhow!("--out {}: inside --cases-dir {} (the cases and their reference data are this check's inputs); choose another folder", out.display(), dir.display()));
         }
-        let bus = simbus_shared::bus::domain::root();
-        if resolved(out).is_some_and(|o| std::fs::canonicalize(&bus).is_ok_and(|b| o.starts_with(b))) {
-            return Err(anyhow!("--out {}: inside the bus's folder {} (its runs' shared-memory domains); choose another folder", out.display(), bus.display()));
+        if simbus_shared::files::in_bus_root(out) {
+            return Err(anyhow!("--out {}: inside the bus's folder {} (its runs' shared-memory domains); choose another folder", out.display(), simbus_shared::files::bus_root().display()));
         }
         if std::fs::metadata(out).is_ok_and(|m| !m.is_dir()) || (std::fs::symlink_metadata(out).is_ok() && std::fs::metadata(out).is_err()) {
             return Err(anyhow!("--out {}: exists and is not a folder", out.display()));

@@ -297,6 +297,12 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
         None => default_out(&prepared.scenario.name).map_err(|e| (given_out(), e))?,
     };
     let refuse = |e: anyhow::Error| (out.clone(), e);
+    if files::in_bus_root(&out) {
+        return Err((
+            PathBuf::new(),
+            anyhow::anyhow!("--out {}: inside the bus's folder {} (its runs' shared-memory domains, which simbus removes); choose another folder", out.display(), files::bus_root().display()),
+        ));
+    }
     if let (Pilot::Own, Some(c)) = (prepared.pilot(), o.controller) {
         return Err(refuse(anyhow::anyhow!(
             "--controller {}: this DAVE-ML aircraft flies under its own controller (its law, [controller.daveml]; its trim held; or nothing); the paper's fly one under [command]",

@@ -143,6 +143,10 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!cases.join("reference/01/01.csv").exists());
     let _ = std::fs::remove_dir_all(&linked);
+    // And (the twentieth) through a name not yet made and back: nothing made, nothing written.
+    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/zz/../01")).output().unwrap();
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!cases.join("reference/zz").exists() && !cases.join("reference/01/01.csv").exists());
     // Planted by hand: not a simulation either.
     let drag = simbus::nesc::fly(&cases.join("01.toml")).unwrap();
     std::fs::write(cases.join("reference/01/01.csv"), simbus::nesc::csv(&drag)).unwrap();

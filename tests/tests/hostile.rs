@@ -654,6 +654,24 @@ fn a_line_that_fails_after_its_run_is_over_is_not_restarted_a_kill_is_a_crash_wh
     assert!(!printed.contains("web viewer:"), "{printed}");
 }
 
+/// Was (the twentieth session): a recording saved into the bus's folder (beside every run's
+/// domain, or inside a live run's, which it then kept from being removed) and a run folder
+/// there flew.
+#[test]
+fn nothing_of_a_users_goes_into_the_buss_folder() {
+    let dir = scratch("twentieth");
+    let s = scenario(&dir, "s", 40.0, "");
+    let root = simbus_shared::files::bus_root();
+    let saved = root.join(format!("x-{}.rrd", std::process::id()));
+    let o = run(&s, &dir.join("saved"), &["--viewer", &format!("save={}", saved.display()), "--controller-cmd", &bin("pitch-hold").display().to_string()]);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+    assert!(stderr(&o).contains("inside the bus's folder") && !saved.exists(), "{}", stderr(&o));
+    let out = root.join(format!("run-{}", std::process::id()));
+    let o = run(&s, &out, &["--in-process"]);
+    assert_eq!(o.status.code(), code(RunExit::Refused), "{}", stderr(&o));
+    assert!(stderr(&o).contains("inside the bus's folder") && !out.exists(), "{}", stderr(&o));
+}
+
 /// Was: a third controller of the launcher's own line failed at its join with iceoryx2's
 /// `ExceedsMaxSupportedPublishers`, the run never counting it; now three controllers fit (the
 /// running one, a restart or takeover, an intruder) and one past them is refused in words.

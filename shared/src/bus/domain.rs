@@ -20,8 +20,7 @@ pub fn check_run_id(run_id: &str) -> Result<(), String> {
 /// files (service configurations, node and port tags) that iceoryx2 fsyncs: on a disk that is
 /// 8–10 ms a process, on tmpfs 2 ms. One folder a user, so that two users' runs never share one.
 pub fn root() -> std::path::PathBuf {
-    // SAFETY: getuid(2) cannot fail.
-    std::path::PathBuf::from(format!("{SHM}/simbus-{}", unsafe { libc::getuid() }))
+    crate::files::bus_root()
 }
 /// Where iceoryx2 keeps its shared-memory files (POSIX shm on Linux).
 const SHM: &str = "/dev/shm";

@@ -49,8 +49,9 @@ pub enum Value {
 impl Value {
     pub fn to_toml(&self) -> toml::Value {
         match self {
-            // Whole numbers that are used as integers (ticks, seeds) must stay integers.
-            Value::Number(v) if v.fract() == 0.0 && v.abs() < 9e15 => toml::Value::Integer(*v as i64),
+            // Whole numbers that are used as integers (ticks, seeds) stay integers: every one a
+            // float holds exactly, to 2⁵³.
+            Value::Number(v) if v.fract() == 0.0 && v.abs() <= MAX_WHOLE => toml::Value::Integer(*v as i64),
             Value::Number(v) => toml::Value::Float(*v),
             Value::Text(t) => toml::Value::String(t.clone()),
         }
@@ -726,5 +727,10 @@ mod tests {
         assert!(e.contains("parameter[0].min") && e.contains("within ±2⁵³"), "{e}");
         let e = Campaign::load(&write(&dir("nan"), &text.replace("min = -1e308", "min = nan"))).unwrap_err().to_string();
         assert!(e.contains("parameter[0].min"), "{e}");
+        // Was (the twentieth): whole numbers from 9·10¹⁵ to 2⁵³ were written as floats, which
+        // a seed refuses.
+        assert_eq!(Value::Number(9_007_199_254_740_992.0).to_toml(), toml::Value::Integer(9_007_199_254_740_992));
+        assert_eq!(Value::Number(-9_007_199_254_740_991.0).to_toml(), toml::Value::Integer(-9_007_199_254_740_991));
+        assert_eq!(Value::Number(1e16).to_toml(), toml::Value::Float(1e16));
     }
 }
