@@ -6,7 +6,8 @@
 //! `closed_loop_steps_per_s`, `closed_loop_csv_steps_per_s`, `schedule_design_s` and, for a
 //! vehicle given as DAVE-ML (check case 2's brick), `data_vehicle_steps_per_s`, and for the
 //! paper run over the rotating WGS-84 Earth (`paper-elevator-loss-wgs84.toml`),
-//! `closed_loop_wgs84_steps_per_s` (medians of 5).
+//! `closed_loop_wgs84_steps_per_s`, and for the paper's controller on NASA's F-16
+//! (`f16-climb-elevator-loss.toml`), `f16_closed_loop_steps_per_s` (medians of 5).
 
 use control::schedule::{Grid, Schedule, Weights};
 use sim::fly::Prepared;
@@ -75,6 +76,20 @@ fn main() {
         .collect();
     println!("check case 2 (DAVE-ML brick), ticks/s: {data:.0?}");
     println!("data_vehicle_steps_per_s {:.0}", median(data));
+    // The paper's controller on NASA's F-16 (its DAVE-ML aerodynamics, inertia and engine), its
+    // schedule designed once: the F-16 scenario's 120 s at 0.01 s, paired with JSBSim's own F-16.
+    let f16 = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/f16-climb-elevator-loss.toml")).expect("the F-16 scenario");
+    let f16_schedule = simbus::design::design(&f16).expect("the F-16's schedule").schedule;
+    let f16_rates: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let s = in_process::fly(&f16, &f16_schedule, Some(Variant::Adaptive), &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("the F-16 flies");
+            assert!(s.completed);
+            s.ticks as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect();
+    println!("F-16 under the paper's controller, ticks/s: {f16_rates:.0?}");
+    println!("f16_closed_loop_steps_per_s {:.0}", median(f16_rates));
     println!("schedule design ({} points): median {:.3} s", schedule.kept().count(), median(design.clone()));
     println!("closed_loop_steps_per_s {:.0}", median(bare));
     println!("closed_loop_csv_steps_per_s {:.0}", median(csv));

@@ -636,7 +636,7 @@ fn a_check_case_flies_through_the_trio_to_the_bit_of_one_process_with_its_earth_
     // What belongs to the X-15 only is refused for a data vehicle, naming why.
     let o = Command::new(bin("simbus")).args(["run", "--in-process", "--controller", "adaptive", "--out"]).arg(dir.join("refused")).arg(root().join("checkcases/01.toml")).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && e.contains("flies under its own controller") && e.contains("the paper's are the X-15's"), "{e}");
+    assert!(o.status.code() == Some(2) && e.contains("flies under its own controller") && e.contains("the paper's fly one under [command]"), "{e}");
     let o = Command::new(bin("simbus"))
         .args(["run", "--viewer", "none", "--controller-cmd", "true", "--out"])
         .arg(dir.join("refused-cmd"))
