@@ -35,6 +35,35 @@ pub struct DataDesign {
     pub models_sha256: String,
     /// [δa, δe, δr] travel, deg (Bryson's input bounds and the controller's limits).
     pub surface_limits_deg: [f64; 3],
+    /// Everything else its design depends on ([`data_setup_sha256`]).
+    pub setup_sha256: String,
+}
+
+/// What a DAVE-ML aircraft's schedule depends on, as one SHA-256: its files, the values the
+/// scenario sets in them (`set`, `inertia_set`), its travel, the Earth and the place and heading
+/// over it its trims are flown at, the mean wind, and the design grid. Two scenarios with the
+/// same one design the same schedule.
+pub fn data_setup_sha256(s: &Scenario, models_sha256: &str) -> String {
+    let files = s.aircraft.daveml.as_ref();
+    let start = s.start.map(|st| [st.latitude_deg, st.longitude_deg, st.heading_deg]);
+    let setup = serde_json::json!({
+        "models_sha256": models_sha256,
+        "set": files.map(|f| &f.set),
+        "inertia_set": files.map(|f| &f.inertia_set),
+        "surface_limits_deg": files.and_then(|f| f.surface_limits_deg),
+        "earth": s.earth,
+        "start": start,
+        "wind": s.wind,
+        "grid": s.controller.schedule,
+    });
+    simbus_shared::files::sha256_hex(setup.to_string().as_bytes())
+}
+
+/// A DAVE-ML aircraft as a schedule is checked against: its files' SHA-256 and its weight.
+#[derive(Debug, Clone, Copy)]
+pub struct DataAircraft<'a> {
+    pub models_sha256: &'a str,
+    pub weight_lb: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -166,7 +195,7 @@ impl DesignFile {
     pub fn for_scenario(model: &dyn OperatingPoints, s: &Scenario, weight_lb: f64, models_sha256: Option<String>, command: Option<&[(f64, f64, f64)]>) -> Self {
         let (grid, weights) = grid_and_weights(s);
         let (limits, daveml) = match (&s.aircraft.daveml, models_sha256) {
-            (Some(files), Some(sha)) => (None, Some(DataDesign { models_sha256: sha, surface_limits_deg: files.surface_limits_deg.unwrap_or([0.0; 3]) })),
+            (Some(files), Some(sha)) => (None, Some(DataDesign { setup_sha256: data_setup_sha256(s, &sha), models_sha256: sha, surface_limits_deg: files.surface_limits_deg.unwrap_or([0.0; 3]) })),
             _ => (Some(s.aircraft.limits), None),
         };
         Self::design(
@@ -315,19 +344,30 @@ impl DesignFile {
 
     /// The schedule, if it was designed for the scenario's aircraft: the X-15's weight and
     /// limits, or a DAVE-ML aircraft's files (`models_sha256`), travel and grid.
-    pub fn schedule_for(self, path: &Path, s: &Scenario, models_sha256: Option<&str>) -> Result<Schedule> {
+    pub fn schedule_for(self, path: &Path, s: &Scenario, aircraft: Option<DataAircraft>) -> Result<Schedule> {
         let d = &self.design_inputs;
-        if let (Some(files), Some(sha)) = (&s.aircraft.daveml, models_sha256) {
-            let Some(data) = &d.daveml else { bail!("{}: designed for the X-15, but the scenario's aircraft is a DAVE-ML model; design a schedule for it", path.display()) };
-            if data.models_sha256 != sha {
-                bail!("{}: design_inputs.daveml.models_sha256 differs from the scenario's aircraft files' (another aircraft, or its files changed since); design a schedule for it", path.display());
+        if let (Some(files), Some(a)) = (&s.aircraft.daveml, aircraft) {
+            let again = "design a schedule for it (simbus design --scenario …)";
+            let Some(data) = &d.daveml else { bail!("{}: designed for the X-15, but the scenario's aircraft is a DAVE-ML model; {again}", path.display()) };
+            if data.models_sha256 != a.models_sha256 {
+                bail!("{}: design_inputs.daveml.models_sha256 differs from the scenario's aircraft files' (another aircraft, or its files changed since); {again}", path.display());
             }
+            let deg = |l: [f64; 3]| format!("[{}]", l.map(simbus_shared::args::shortest).join(", "));
             if Some(data.surface_limits_deg) != files.surface_limits_deg {
-                bail!("{}: design_inputs.daveml.surface_limits_deg = {:?}, but the scenario's are {:?}", path.display(), data.surface_limits_deg, files.surface_limits_deg);
+                bail!("{}: design_inputs.daveml.surface_limits_deg = {}, but the scenario's are {}", path.display(), deg(data.surface_limits_deg), files.surface_limits_deg.map_or("none".into(), deg));
+            }
+            if d.weight_lb != a.weight_lb {
+                bail!("{}: design_inputs.weight_lb = {}, but the scenario's aircraft weighs {} lb; {again}", path.display(), d.weight_lb, a.weight_lb);
+            }
+            if data.setup_sha256 != data_setup_sha256(s, a.models_sha256) {
+                bail!(
+                    "{}: designed for another set-up of this aircraft (what the scenario sets in its files, its Earth, where and on which heading it starts, its wind or the design grid differ: design_inputs.daveml.setup_sha256); {again}",
+                    path.display()
+                );
             }
             let (grid, _) = grid_and_weights(s);
             if self.schedule.grid != grid {
-                bail!("{}: its grid differs from the scenario's controller.schedule; design a schedule for it", path.display());
+                bail!("{}: its grid differs from the scenario's controller.schedule; {again}", path.display());
             }
             return Ok(self.schedule);
         }

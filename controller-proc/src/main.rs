@@ -197,7 +197,9 @@ fn paper(
         Some(path) => {
             let text = DesignFile::read_text(path)?;
             simbus_shared::files::check_sha256(path, &text, schedule_sha256).map_err(anyhow::Error::msg)?;
-            DesignFile::parse(&text, path)?.schedule_for(path, &p.scenario, p.airframe.models_sha256().as_deref())?
+            let models = p.airframe.models_sha256();
+            let aircraft = models.as_deref().map(|m| control::design_file::DataAircraft { models_sha256: m, weight_lb: p.airframe.weight_lb(&p.scenario) });
+            DesignFile::parse(&text, path)?.schedule_for(path, &p.scenario, aircraft)?
         }
         None => {
             let a = &p.airframe;

@@ -65,6 +65,20 @@ const MAX_ITERATIONS: usize = 50;
 
 /// Trims `v` to fly level at `target`, from a first guess of (θ, throttle, δe).
 pub fn trim(v: &DataVehicle, target: &TrimTarget, guess: [f64; 3]) -> Result<DataTrim, FlightError> {
+    // Wings level with no sideslip flies along its heading through the air: a heading off the
+    // track (a crab, a velocity given east with a heading north) has no such trim.
+    let air = target.velocity_ned_fps - v.wind.at(target.at.altitude_ft);
+    if air.x.hypot(air.y) > 1.0 {
+        let track = air.y.atan2(air.x);
+        let off = (target.heading_rad - track + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        if off.abs() > 0.01f64.to_radians() {
+            return Err(FlightError::InvalidInput {
+                field: "heading_deg",
+                value: target.heading_rad.to_degrees(),
+                allowed: format!("the track of the velocity through the air, {:.4}° (a trim flies wings level along its heading, without sideslip)", track.to_degrees()),
+            });
+        }
+    }
     let residual = |x: &Vector3<f64>| -> Result<(Vector3<f64>, State), FlightError> {
         let s = start_state(v, target, x[0]);
         let controls = Controls { elevator_rad: x[2], throttle: x[1], ..Controls::default() };

@@ -111,10 +111,24 @@ fn campaign_table(dir: &Path) -> Result<String> {
 }
 
 pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
+    // Everything read and checked before anything is made.
+    let readings = readings(&inputs.runs)?;
+    let text = DesignFile::read_text(&inputs.schedule)?;
+    let design = DesignFile::parse(&text, &inputs.schedule)?;
+    let sha256 = simbus_shared::files::sha256_hex(text.as_bytes());
+    for run in readings.iter().flat_map(|r| &r.runs) {
+        if run.summary.schedule_sha256.as_deref() != Some(sha256.as_str()) {
+            bail!("--schedule {}: not the schedule the run {:?} ({}) flew (its summary's schedule_sha256); give the runs' own", inputs.schedule.display(), run.name, run.summary.scenario_file);
+        }
+    }
+    if simbus_shared::files::in_bus_root(out) {
+        bail!("--out {}: inside the bus's folder {}; choose another folder", out.display(), simbus_shared::files::bus_root().display());
+    }
+    if simbus_shared::run_folder::RunMarker::read(out).is_ok_and(|m| m.is_some()) {
+        bail!("--out {}: a run's folder (its run.json): a report goes beside runs, not into one", out.display());
+    }
     let figures = out.join("f16");
     std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
-    let readings = readings(&inputs.runs)?;
-    let design = DesignFile::read(&inputs.schedule)?;
     let mut md = String::from(INTRO);
     writeln!(md, "\n## The schedule's envelope\n")?;
     md.push_str(&envelope(&design)?);
@@ -139,15 +153,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
         md.push_str(&campaign_table(dir)?);
     }
     writeln!(md, "\n## Figures\n")?;
-    for (file, caption) in [
-        ("fig2-operating-points.png", "Operating points and the command (cf. paper fig. 2)"),
-        ("fig3a-poles-open-loop.png", "Poles of A_p at three points (cf. paper fig. 3a)"),
-        ("fig3b-poles-reference-model.png", "Poles of A_m at the same points (cf. paper fig. 3b)"),
-    ] {
-        if figures.join(file).exists() {
-            writeln!(md, "![{caption}](f16/{file})\n\n*{caption}.*\n")?;
-        }
-    }
+    md.push_str(&paper::design_figures(&figures, "f16/", "cf. paper fig."));
     for r in &readings {
         for (file, caption) in paper::figures(r, &figures)? {
             writeln!(md, "![{caption}](f16/{file})\n\n*{caption}.*\n")?;

@@ -419,15 +419,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
         writeln!(md)?;
     }
     writeln!(md, "## Figures\n")?;
-    for (file, caption) in [
-        ("fig2-operating-points.png", "Operating points and the command (paper fig. 2)"),
-        ("fig3a-poles-open-loop.png", "Poles of A_p at three points (paper fig. 3a)"),
-        ("fig3b-poles-reference-model.png", "Poles of A_m at the same points (paper fig. 3b)"),
-    ] {
-        if out.join(file).exists() {
-            writeln!(md, "![{caption}]({file})\n\n*{caption}.*\n")?;
-        }
-    }
+    md.push_str(&design_figures(out, "", "paper fig."));
     for r in &readings {
         let mut files = figures(r, out)?;
         files.extend(roll_figure(r, floor.as_ref(), out)?);
@@ -439,6 +431,23 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
     simbus_shared::files::write_atomic(&path, md.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
     simbus_shared::tell!("{}", path.display());
     Ok(())
+}
+
+/// Figures 2 and 3 (`simbus report design`'s) where they are in `folder`, linked as `prefix` +
+/// their file, captioned "cf. paper fig. N" or "paper fig. N" (`cf`).
+pub(crate) fn design_figures(folder: &Path, prefix: &str, cf: &str) -> String {
+    let mut md = String::new();
+    for (file, what, n) in [
+        ("fig2-operating-points.png", "Operating points and the command", "2"),
+        ("fig3a-poles-open-loop.png", "Poles of A_p at three points", "3a"),
+        ("fig3b-poles-reference-model.png", "Poles of A_m at the same points", "3b"),
+    ] {
+        if folder.join(file).exists() {
+            let caption = format!("{what} ({cf} {n})");
+            let _ = writeln!(md, "![{caption}]({prefix}{file})\n\n*{caption}.*\n");
+        }
+    }
+    md
 }
 
 fn capitalize(s: &str) -> String {

@@ -22,6 +22,18 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Five flights of `fly`, each to the end: their ticks per second.
+fn ticks_per_s(fly: impl Fn() -> simbus_shared::summary::Summary) -> Vec<f64> {
+    (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let s = fly();
+            assert!(s.completed);
+            s.ticks as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect()
+}
+
 fn main() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-elevator-loss.toml");
     let p = Prepared::load(&path).expect("the paper scenario");
@@ -53,41 +65,20 @@ fn main() {
     let _ = std::fs::remove_file(&out);
     // The same run over the rotating ellipsoid (its schedule is the sphere's: the same design).
     let over = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper-elevator-loss-wgs84.toml")).expect("the paper scenario over WGS-84");
-    let wgs84: Vec<f64> = (0..5)
-        .map(|_| {
-            let start = Instant::now();
-            let s = in_process::fly(&over, &schedule, Some(Variant::Adaptive), &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("the paper run over WGS-84 flies");
-            assert!(s.completed);
-            s.ticks as f64 / start.elapsed().as_secs_f64()
-        })
-        .collect();
+    let wgs84 = ticks_per_s(|| in_process::fly(&over, &schedule, Some(Variant::Adaptive), &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("the paper run over WGS-84 flies"));
     println!("paper run over WGS-84, ticks/s: {wgs84:.0?}");
     println!("closed_loop_wgs84_steps_per_s {:.0}", median(wgs84));
     // A vehicle given as data, through the same loop: NASA's check case 2 (the tumbling brick,
     // its DAVE-ML aerodynamics evaluated four times a step, over the rotating WGS-84 Earth).
     let case = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../checkcases/02.toml")).expect("check case 2");
-    let data: Vec<f64> = (0..5)
-        .map(|_| {
-            let start = Instant::now();
-            let s = in_process::fly_uncommanded(&case, &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("check case 2 flies");
-            assert!(s.completed);
-            s.ticks as f64 / start.elapsed().as_secs_f64()
-        })
-        .collect();
+    let data = ticks_per_s(|| in_process::fly_uncommanded(&case, &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("check case 2 flies"));
     println!("check case 2 (DAVE-ML brick), ticks/s: {data:.0?}");
     println!("data_vehicle_steps_per_s {:.0}", median(data));
     // The paper's controller on NASA's F-16 (its DAVE-ML aerodynamics, inertia and engine), its
     // schedule designed once: the F-16 scenario's 120 s at 0.01 s, paired with JSBSim's own F-16.
     let f16 = Prepared::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/f16-climb-elevator-loss.toml")).expect("the F-16 scenario");
     let f16_schedule = simbus::design::design(&f16).expect("the F-16's schedule").schedule;
-    let f16_rates: Vec<f64> = (0..5)
-        .map(|_| {
-            let start = Instant::now();
-            let s = in_process::fly(&f16, &f16_schedule, Some(Variant::Adaptive), &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("the F-16 flies");
-            assert!(s.completed);
-            s.ticks as f64 / start.elapsed().as_secs_f64()
-        })
-        .collect();
+    let f16_rates = ticks_per_s(|| in_process::fly(&f16, &f16_schedule, Some(Variant::Adaptive), &mut Discard, &std::sync::atomic::AtomicBool::new(false)).expect("the F-16 flies"));
     println!("F-16 under the paper's controller, ticks/s: {f16_rates:.0?}");
     println!("f16_closed_loop_steps_per_s {:.0}", median(f16_rates));
     println!("schedule design ({} points): median {:.3} s", schedule.kept().count(), median(design.clone()));

@@ -67,6 +67,7 @@ pub fn run_block(s: &Summary, out: &Path, saved: &[std::path::PathBuf], exit: Ru
         let rows = match (on_disk, s.recording.as_ref().map(|r| r.rows)) {
             (None, _) if empty => "empty: nothing was written".to_owned(),
             (None, _) => "cut: not ending in a whole row".to_owned(),
+            (Some(_), Some(1)) | (Some(1), None) if s.ticks == 1 => "1 row".to_owned(),
             (Some(_), Some(n)) | (Some(n), None) if n == s.ticks => format!("{n} rows"),
             (Some(_), Some(n)) | (Some(n), None) => format!("{n} rows of the {} ticks flown", s.ticks),
         };

@@ -30,7 +30,9 @@ pub fn load(p: &Prepared, file: &Path) -> Result<Schedule> {
 
 /// A schedule read from `file`, checked against the scenario's aircraft and command.
 pub fn checked(p: &Prepared, d: DesignFile, file: &Path) -> Result<Schedule> {
-    let schedule = d.schedule_for(file, &p.scenario, p.airframe.models_sha256().as_deref())?;
+    let models = p.airframe.models_sha256();
+    let aircraft = models.as_deref().map(|m| control::design_file::DataAircraft { models_sha256: m, weight_lb: p.airframe.weight_lb(&p.scenario) });
+    let schedule = d.schedule_for(file, &p.scenario, aircraft)?;
     check_coverage(p, &schedule)?;
     Ok(schedule)
 }

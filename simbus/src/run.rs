@@ -313,7 +313,7 @@ fn prepare_folder(o: &RunOptions) -> Result<Ready, (PathBuf, anyhow::Error)> {
     // commands are the X-15's interface.
     if let (Airframe::Data(_), Some(_)) = (&prepared.airframe, &o.controller_cmd) {
         return Err(refuse(anyhow::anyhow!(
-            "--controller-cmd: a DAVE-ML aircraft flies under its own controller (its law as data, [controller.daveml]; its trim held; or nothing) in this version; a controller of your own for it is not supported yet"
+            "--controller-cmd: a DAVE-ML aircraft flies under its own controller (its law as data, [controller.daveml]; its trim held; or nothing) or, under [command], the paper's (--controller VARIANT) in this version; a controller of your own for it is not supported yet"
         )));
     }
     // Its law is wired against its model now, before the folder is made: a key the law cannot

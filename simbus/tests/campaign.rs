@@ -254,3 +254,36 @@ fn a_case_another_process_finished_while_the_engine_worked_counts_as_finished_no
     let flown = local::fly(&out, &plan, &[0, 1], 1, host, &stop).unwrap();
     assert_eq!((flown.count(), flown.elsewhere(), flown.failures()), (1, 1, 0), "the engine flew case 1 only");
 }
+
+/// Was (the twenty-first hostile session): a campaign of the F-16 over its centre of mass flew
+/// every case on the first case's schedule, and one with a case lost before its fault (so with
+/// no tracking errors) could not write its report. Each set-up designs its own schedule; the
+/// early loss is a result the report draws.
+#[test]
+fn an_f16_campaign_designs_a_schedule_for_each_set_up_and_reports_a_case_lost_before_its_fault() {
+    let dir = scratch("f16");
+    let c = dir.join("f16.toml");
+    std::fs::write(
+        &c,
+        format!(
+            "name = \"f16\"\nbase = {:?}\ncontrollers = [\"adaptive\"]\n[fixed]\n\"divergence.max_abs_alpha_deg\" = 40.0\n\
+             [[parameter]]\nname = \"cg\"\nset = \"aircraft.daveml.inertia_set.CG_PCT_MAC\"\nvalues = [25.0, 35.0]\n\
+             [[parameter]]\nname = \"amax\"\nset = \"divergence.max_abs_alpha_deg\"\nvalues = [40.0, 2.0]\n",
+            root().join("scenarios/f16-climb-elevator-loss.toml").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = campaign_sh(&c, &out, 2).args(["--mode", "in-process"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let schedules: Vec<_> = std::fs::read_dir(out.join("schedules")).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert_eq!(schedules.len(), 2, "{schedules:?}");
+    let table = read(&out.join("campaign.csv"));
+    // Lost at once, |α| above 2° (the trim's α is 2.2° at CG 25 %), before the fault at 30 s.
+    let early: Vec<&str> = table.lines().filter(|l| l.contains("__amax=2,")).collect();
+    assert!(early.len() == 2 && early.iter().all(|l| l.contains(",false,true,") && l.contains(",alpha,")), "{table}");
+    assert!(read(&out.join("REPORT.md")).contains("## Survival boundary"), "the report drawn");
+    // The aft centre of mass flies another trim, on its own schedule: another flight.
+    let flown = |id: &str| table.lines().find(|l| l.starts_with(id)).unwrap().split(',').skip(10).collect::<Vec<_>>().join(",");
+    assert_ne!(flown("adaptive__cg=25__amax=40"), flown("adaptive__cg=35__amax=40"));
+}

@@ -18,6 +18,20 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
 }
 
+/// `simbus run SCENARIO --out DIR/NAME --viewer none EXTRA…`, which must complete; its trajectory.
+fn fly_to_the_end(dir: &Path, scenario: &Path, name: &str, extra: &[&str]) -> String {
+    let bin = simbus_tests::bin("simbus");
+    let o = Command::new(&bin).arg("run").arg(scenario).arg("--out").arg(dir.join(name)).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
+    assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(dir.join(name).join("trajectory.csv")).unwrap()
+}
+
+/// A trajectory's rows without its `fault_active` column (which marks a crash's tick).
+fn without_fault_column(t: &str) -> Vec<String> {
+    let at = t.lines().next().unwrap().split(',').position(|c| c == "fault_active").unwrap();
+    t.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| *i != at).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect()
+}
+
 #[test]
 fn check_cases_1_to_10_fly_from_their_scenarios_no_farther_from_the_simulations_consensus_than_the_farthest_of_them() {
     let dir = root().join("checkcases");
@@ -223,25 +237,14 @@ fn the_autopilot_as_data_flies_the_trio_to_the_bit_and_survives_a_warm_restart()
     std::fs::write(dir.join("short.toml"), &text).unwrap();
     let crash = "\n[[fault]]\nkind = \"controller-crash\"\nstart_s = 22.0\nrestart = \"warm\"\nrestart_after_s = 0.2\n";
     std::fs::write(dir.join("crash.toml"), text + crash).unwrap();
-    let bin = simbus_tests::bin("simbus");
-    let fly = |scenario: &str, name: &str, extra: &[&str]| {
-        let o =
-            Command::new(&bin).arg("run").arg(dir.join(scenario)).arg("--out").arg(dir.join(name)).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
-        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
-        std::fs::read_to_string(dir.join(name).join("trajectory.csv")).unwrap()
-    };
-    let alone = fly("short.toml", "alone", &["--in-process"]);
+    let alone = fly_to_the_end(&dir, &dir.join("short.toml"), "alone", &["--in-process"]);
     assert!(alone.lines().next().unwrap().contains("law_latoffset"), "the law's telemetry");
-    assert!(alone == fly("short.toml", "trio", &[]), "the trio's autopilot flew another flight");
-    let crashed = fly("crash.toml", "crashed", &[]);
+    assert!(alone == fly_to_the_end(&dir, &dir.join("short.toml"), "trio", &[]), "the trio's autopilot flew another flight");
+    let crashed = fly_to_the_end(&dir, &dir.join("crash.toml"), "crashed", &[]);
     let sm = simbus_shared::summary::Summary::read(&dir.join("crashed")).unwrap();
     assert_eq!(sm.controller_restarts, 1, "{sm:?}");
     // Every column to the bit but `fault_active`, which marks the crash's tick.
-    let without_fault = |t: &str| -> Vec<String> {
-        let at = t.lines().next().unwrap().split(',').position(|c| c == "fault_active").unwrap();
-        t.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| *i != at).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect()
-    };
-    assert!(without_fault(&crashed) == without_fault(&alone), "the warm restart flew another flight");
+    assert!(without_fault_column(&crashed) == without_fault_column(&alone), "the warm restart flew another flight");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -429,21 +432,58 @@ fn the_papers_controller_flies_the_f16_through_the_trio_to_the_bit_and_survives_
     std::fs::write(&short, &text).unwrap();
     let crash = dir.join("crash.toml");
     std::fs::write(&crash, text + "\n[[fault]]\nkind = \"controller-crash\"\nstart_s = 35.0\nrestart = \"warm\"\nrestart_after_s = 0.2\n").unwrap();
-    let bin = simbus_tests::bin("simbus");
-    let fly = |scenario: &Path, name: &str, extra: &[&str]| {
-        let o = Command::new(&bin).arg("run").arg(scenario).arg("--out").arg(dir.join(name)).args(["--viewer", "none"]).args(extra).env("SIMBUS_BIN", bin.parent().unwrap()).output().unwrap();
-        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
-        std::fs::read_to_string(dir.join(name).join("trajectory.csv")).unwrap()
-    };
-    let alone = fly(Path::new(&short), "alone", &["--in-process"]);
+    let alone = fly_to_the_end(&dir, Path::new(&short), "alone", &["--in-process"]);
     assert!(alone.lines().next().unwrap().contains("theta_norm"), "the paper's controller's telemetry");
-    assert!(alone == fly(Path::new(&short), "trio", &[]), "the trio flew another flight");
-    let crashed = fly(&crash, "crashed", &[]);
+    assert!(alone == fly_to_the_end(&dir, Path::new(&short), "trio", &[]), "the trio flew another flight");
+    let crashed = fly_to_the_end(&dir, &crash, "crashed", &[]);
     assert_eq!(simbus_shared::summary::Summary::read(&dir.join("crashed")).unwrap().controller_restarts, 1);
-    let without_fault = |t: &str| -> Vec<String> {
-        let at = t.lines().next().unwrap().split(',').position(|c| c == "fault_active").unwrap();
-        t.lines().map(|l| l.split(',').enumerate().filter(|(i, _)| *i != at).map(|(_, v)| v).collect::<Vec<_>>().join(",")).collect()
-    };
-    assert!(without_fault(&crashed) == without_fault(&alone), "the warm restart flew another flight");
+    assert!(without_fault_column(&crashed) == without_fault_column(&alone), "the warm restart flew another flight");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Was (the twenty-first hostile session): a schedule designed for another set-up of the F-16
+/// (its centre of mass, its place, its Earth) was flown; a start whose velocity is not along its
+/// heading was "trimmed" at β = 45°; a refused first waypoint was shown at the start's height;
+/// `simbus report f16` drew an envelope from a schedule the runs had not flown, and made its
+/// folder before refusing.
+#[test]
+fn a_schedule_or_a_start_of_another_f16_set_up_is_refused_by_name() {
+    let dir = std::env::temp_dir().join(format!("simbus-f16-setup-{}", std::process::id()));
+    let base = f16_paper_scenario(&dir, "");
+    let text = std::fs::read_to_string(&base).unwrap();
+    let aft = dir.join("aft.toml");
+    std::fs::write(&aft, text.replace("CG_PCT_MAC = 25.0", "CG_PCT_MAC = 35.0")).unwrap();
+    let d = simbus::design::design(&sim::Prepared::load(&aft).unwrap()).unwrap();
+    let schedule = dir.join("aft-schedule.json");
+    d.write(&schedule).unwrap();
+    let p = sim::Prepared::load(&base).unwrap();
+    let e = format!("{:#}", simbus::design::load(&p, &schedule).unwrap_err());
+    assert!(e.contains("another set-up of this aircraft") && e.contains("setup_sha256"), "{e}");
+    let crabbed = dir.join("crabbed.toml");
+    std::fs::write(&crabbed, text.replace("heading_deg = 45.0", "heading_deg = 90.0")).unwrap();
+    let e = format!("{:#}", sim::Prepared::load(&crabbed).err().expect("a start off its heading"));
+    assert!(e.contains("start.trim") && e.contains("heading_deg = 90") && e.contains("track of the velocity through the air, 45.0000°"), "{e}");
+    let off = dir.join("off.toml");
+    std::fs::write(&off, text.replace("{ t_s = 0.0, velocity_fps = 600.0, altitude_ft = 10000.0 }", "{ t_s = 0.0, velocity_fps = 600.0, altitude_ft = 10100.0 }")).unwrap();
+    let e = format!("{:#}", sim::Prepared::load(&off).err().expect("a first waypoint off the start"));
+    assert!(e.contains("command.waypoints[0]") && e.contains("h 10100 ft"), "{e}");
+    // The report: a run of 40 s, and the aft schedule it did not fly.
+    let short = dir.join("short.toml");
+    let waypoint_t = |l: &str| l.trim().strip_prefix("{ t_s = ").and_then(|r| r.split(',').next()).and_then(|t| t.parse::<f64>().ok());
+    std::fs::write(&short, text.replace("duration_s = 120.0", "duration_s = 40.0").lines().filter(|l| waypoint_t(l).is_none_or(|t| t <= 40.0)).map(|l| format!("{l}\n")).collect::<String>()).unwrap();
+    fly_to_the_end(&dir, &short, "run", &["--in-process"]);
+    let out = dir.join("report");
+    let o = Command::new(simbus_tests::bin("simbus"))
+        .args(["report", "f16", "--run"])
+        .arg(format!("x/adaptive={}", dir.join("run").display()))
+        .arg("--schedule")
+        .arg(&schedule)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("not the schedule the run"), "{e}");
+    assert!(!out.exists(), "the refused report made its folder");
     let _ = std::fs::remove_dir_all(&dir);
 }

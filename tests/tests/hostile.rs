@@ -583,6 +583,19 @@ fn a_restart_stopped_at_its_start_leaves_a_failed_shell_crashes_and_every_saved_
     }
 }
 
+/// A run of `pitch-hold` in a line that ends with `then` (`pitch-hold & …; wait; then`), paced,
+/// its controller sent `signal` 300 rows in; the launcher's output once it ends.
+fn signalled_in_a_line(s: &Path, out: &Path, then: &str, signal: i32) -> Output {
+    let pid_file = out.with_extension("pid");
+    let line = format!("{} & echo $! > {}; wait; {then}", bin("pitch-hold").display(), pid_file.display());
+    let (child, _) = launch(s, out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
+    wait_for_rows(out, 300);
+    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
+    // SAFETY: kill(2) on the run's own controller.
+    unsafe { kill(pid, signal) };
+    wait_within(child, Duration::from_secs(60), "the run whose controller was signalled")
+}
+
 /// Was (the eighteenth session): a controller stopped by SIGTERM in a line whose shell then
 /// exits 3 (`pitch-hold; exit 3`) ended the run as its leaving, yet the launcher also took the
 /// shell's 3 for a crash and started (and counted) a restart after the run had ended. A run
@@ -591,16 +604,8 @@ fn a_restart_stopped_at_its_start_leaves_a_failed_shell_crashes_and_every_saved_
 fn a_leaving_in_a_line_that_then_fails_ends_the_run_with_no_restart_and_a_flightless_recording_is_not_offered() {
     let dir = scratch("eighteenth");
     let s = scenario(&dir, "s", 40.0, "[bus]\nmax_wait_s = 30.0\n");
-    let ph = bin("pitch-hold").display().to_string();
-    let pid_file = dir.join("controller.pid");
     let out = dir.join("left-then-failed");
-    let line = format!("{ph} & echo $! > {p}; wait; exit 3", p = pid_file.display());
-    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
-    wait_for_rows(&out, 300);
-    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
-    // SAFETY: kill(2) on the run's own controller.
-    unsafe { kill(pid, 15) };
-    let o = wait_within(child, Duration::from_secs(60), "the run whose controller left");
+    let o = signalled_in_a_line(&s, &out, "exit 3", 15);
     let e = stderr(&o);
     assert_eq!(o.status.code(), code(RunExit::ControllerExited), "{e}");
     assert!(!e.contains("warm restart"), "no restart after the leaving: {e}");
@@ -632,15 +637,8 @@ fn a_line_that_fails_after_its_run_is_over_is_not_restarted_a_kill_is_a_crash_wh
         assert!(!e.contains("warm restart"), "{e}");
         assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
     }
-    let pid_file = dir.join("controller.pid");
     let out = dir.join("killed-in-a-143-line");
-    let line = format!("{ph} & echo $! > {p}; wait; exit 143", p = pid_file.display());
-    let (child, _) = launch(&s, &out, &["--viewer", "none", "--pace", "5", "--controller-cmd", &line]);
-    wait_for_rows(&out, 300);
-    let pid: i32 = std::fs::read_to_string(&pid_file).unwrap().trim().parse().unwrap();
-    // SAFETY: kill(2) on the run's own controller.
-    unsafe { kill(pid, 9) };
-    let o = wait_within(child, Duration::from_secs(60), "the run whose controller was killed");
+    let o = signalled_in_a_line(&s, &out, "exit 143", 9);
     let e = stderr(&o);
     assert!(o.status.success(), "restarted warm and flown to the end: {e}");
     assert_eq!(summary_of(&out).controller_restarts, 1, "{e}");

@@ -188,7 +188,7 @@ impl Scenario {
             return c.refuse("controller.daveml", "given with [command]".into(), "one controller: its own law ([controller.daveml], no [command]) or the paper's under [command]".into());
         }
         if !s.trim {
-            return c.refuse("start.trim", "false".into(), "true with [command]: the paper's controller starts from the trim at the command's first point".into());
+            return c.refuse("start.trim", "false or missing".into(), "true with [command]: the paper's controller starts from the trim at the command's first point".into());
         }
         if files.surface_limits_deg.is_none() {
             return c.refuse("aircraft.daveml.surface_limits_deg", "missing".into(), "[δa, δe, δr] travel, deg, with [command]: the paper's controller keeps to it".into());
@@ -210,15 +210,17 @@ impl Scenario {
             }
         }
         self.validate_waypoints(c, (50.0, 5_000.0), (0.0, 100_000.0))?;
+        if self.wind.is_some_and(|w| w.at_zero_fps != [0.0; 3] || w.per_ft != [0.0; 3]) {
+            return c.refuse("[wind]", "given with [command]".into(), "calm air: the paper's controller's schedule is designed and its command flown in still air".into());
+        }
         let first = self.command.waypoints[0];
         let speed = (s.velocity_ned_fps[0].powi(2) + s.velocity_ned_fps[1].powi(2) + s.velocity_ned_fps[2].powi(2)).sqrt();
-        let wind = self.wind.is_some_and(|w| w.at_zero_fps != [0.0; 3] || w.per_ft != [0.0; 3]);
-        if (first.velocity_fps - speed).abs() > 0.5 || (first.altitude_ft - altitude_ft).abs() > 1.0 || s.velocity_ned_fps[2] != 0.0 || wind {
+        if (first.velocity_fps - speed).abs() > 0.5 || (first.altitude_ft - altitude_ft).abs() > 1.0 || s.velocity_ned_fps[2] != 0.0 {
             return c.refuse(
                 "command.waypoints[0]",
-                format!("V {} ft/s, h {} ft", crate::args::shortest(first.velocity_fps), crate::args::shortest(altitude_ft)),
+                format!("V {} ft/s, h {} ft", crate::args::shortest(first.velocity_fps), crate::args::shortest(first.altitude_ft)),
                 format!(
-                    "where [start] is, level and in calm air: its speed {} ft/s (|start.velocity_ned_fps|, down 0) and start.altitude_ft {} (the run starts trimmed at the command's first point)",
+                    "where [start] is, level: its speed {} ft/s (|start.velocity_ned_fps|, down 0) and start.altitude_ft {} (the run starts trimmed at the command's first point)",
                     crate::args::shortest(speed),
                     crate::args::shortest(altitude_ft)
                 ),

@@ -20,15 +20,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The schedule file (under `schedules/`) of a scenario's aircraft.
 /// The schedule's file among a campaign's: one for each aircraft its cases fly — the X-15 by its
-/// weight and limits, a DAVE-ML aircraft by its files, travel and design grid.
+/// weight and limits, a DAVE-ML aircraft by everything its design depends on.
 fn schedule_name(p: &sim::fly::Prepared) -> String {
     let s = &p.scenario;
     match p.airframe.models_sha256() {
         None => format!("{}-{}.json", s.aircraft.weight_lb, s.aircraft.limits.name()),
-        Some(models) => {
-            let key = format!("{models}\n{:?}\n{:?}", s.aircraft.daveml.as_ref().and_then(|f| f.surface_limits_deg), s.controller.schedule);
-            format!("daveml-{}.json", &files::sha256_hex(key.as_bytes())[..16])
-        }
+        Some(models) => format!("daveml-{}.json", &control::design_file::data_setup_sha256(s, &models)[..16]),
     }
 }
 
