@@ -286,4 +286,13 @@ fn an_f16_campaign_designs_a_schedule_for_each_set_up_and_reports_a_case_lost_be
     // The aft centre of mass flies another trim, on its own schedule: another flight.
     let flown = |id: &str| table.lines().find(|l| l.starts_with(id)).unwrap().split(',').skip(10).collect::<Vec<_>>().join(",");
     assert_ne!(flown("adaptive__cg=25__amax=40"), flown("adaptive__cg=35__amax=40"));
+    // A case flown on another schedule (another version's design) is no finished case of this
+    // plan: resumed, it flies again.
+    let record = out.join("cases/adaptive__cg=25__amax=40/case.json");
+    let mut r: serde_json::Value = serde_json::from_str(&read(&record)).unwrap();
+    r["summary"]["schedule_sha256"] = serde_json::Value::String("0".repeat(64));
+    std::fs::write(&record, r.to_string()).unwrap();
+    let o = campaign_sh(&c, &out, 2).args(["--mode", "in-process"]).output().unwrap();
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && log.contains("3 of 4 cases already finished"), "{log}");
 }

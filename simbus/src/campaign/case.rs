@@ -35,14 +35,16 @@ pub fn finished(dir: &Path, case: &PlannedCase, flight: simbus_shared::campaign:
 }
 
 /// The record a finished case left, if it has one and it is of this very case: the plan's
-/// scenario (an edited campaign or base scenario makes its cases new ones) and controller.
+/// scenario (an edited campaign or base scenario makes its cases new ones), controller and
+/// schedule (a schedule designed anew, by another version, makes them new too).
 fn recorded(dir: &Path, case: &PlannedCase) -> Option<CaseRecord> {
     let folder = CampaignPlan::case_dir(dir, case);
     let record = CaseRecord::read(&folder.join("case.json")).ok()?;
     let read = |p: &Path| files::read_input_text(p, "scenario", simbus_shared::scenario::MAX_FILE_BYTES).ok();
     let flown = read(&folder.join("scenario.toml"))?;
     let planned = read(&CampaignPlan::scenario_path(dir, case))?;
-    (flown == planned && record.controller == case.controller).then_some(record)
+    let same_schedule = record.summary.schedule_sha256.as_deref() == Some(case.schedule_sha256.as_str());
+    (flown == planned && record.controller == case.controller && same_schedule).then_some(record)
 }
 
 /// The files a finished case's run folder must still hold, as its plan flew it: the summary,
@@ -257,7 +259,8 @@ fn flight(dir: &Path, plan: &CampaignPlan, case: &PlannedCase, host: &Host, sche
             let schedule = schedules.get(dir, case, &p)?;
             std::fs::create_dir_all(&run_dir)?;
             let mut sink: Box<dyn Sink> = if lean { Box::new(Discard) } else { Box::new(CsvFile::create(&run_dir.join("trajectory.csv"))?) };
-            let summary = in_process::fly(&p, &schedule, Some(case.controller), sink.as_mut(), stop)?;
+            let mut summary = in_process::fly(&p, &schedule, Some(case.controller), sink.as_mut(), stop)?;
+            summary.schedule_sha256 = Some(case.schedule_sha256.clone());
             // Stopped mid-flight: not finished, nothing recorded (the case flies again).
             if stop.load(Ordering::SeqCst) {
                 return Ok(None);

@@ -100,8 +100,17 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
         let p = check_case(case, flight)?;
         let name = schedule_name(&p);
         if !designed.contains_key(&name) {
-            let d = design::design(&p)?;
-            let text = d.to_text()?;
+            let mut d = design::design(&p)?;
+            // A schedule planned before and designed the same again keeps its file (its design
+            // time aside): its hash is what the finished cases flew, and they stay finished.
+            let before = control::design_file::DesignFile::read_text(&schedules.join(&name)).ok().and_then(|t| control::design_file::DesignFile::parse(&t, &schedules.join(&name)).ok().map(|d| (d, t)));
+            if let Some((old, _)) = &before {
+                d.design_time_s = old.design_time_s;
+            }
+            let text = match before {
+                Some((_, old_text)) if old_text == d.to_text()? => old_text,
+                _ => d.to_text()?,
+            };
             let sha256 = files::sha256_hex(text.as_bytes());
             designed.insert(name.clone(), (d.schedule, text, sha256));
         }
