@@ -192,7 +192,7 @@ impl DesignFile {
     /// Designs the schedule of scenario `s` on `model` (its operating points; `weight_lb` its
     /// weight, `models_sha256` a DAVE-ML aircraft's files) and records it; `command` (t, V, h
     /// samples) checks Assumption 3 along the scenario's command.
-    pub fn for_scenario(model: &dyn OperatingPoints, s: &Scenario, weight_lb: f64, models_sha256: Option<String>, command: Option<&[(f64, f64, f64)]>) -> Self {
+    pub fn for_scenario(model: &dyn OperatingPoints, s: &Scenario, weight_lb: f64, models_sha256: Option<String>, command: Option<&[(f64, f64, f64)]>) -> Result<Self> {
         let (grid, weights) = grid_and_weights(s);
         let (limits, daveml) = match (&s.aircraft.daveml, models_sha256) {
             (Some(files), Some(sha)) => (None, Some(DataDesign { setup_sha256: data_setup_sha256(s, &sha), models_sha256: sha, surface_limits_deg: files.surface_limits_deg.unwrap_or([0.0; 3]) })),
@@ -208,17 +208,30 @@ impl DesignFile {
     }
 
     /// The X-15's schedule at `weight_lb` under `limits`, on its own grid.
-    pub fn for_x15(model: &flight::X15, weight_lb: f64, limits: LimitSet, command: Option<&[(f64, f64, f64)]>) -> Self {
+    pub fn for_x15(model: &flight::X15, weight_lb: f64, limits: LimitSet, command: Option<&[(f64, f64, f64)]>) -> Result<Self> {
         let inputs =
             DesignInputs { weight_lb, limits: Some(limits), daveml: None, grid: GridRecord { velocities_fps: vec![], altitudes_ft: vec![] }, weights: WeightsRecord::default(), trim: String::new() };
         Self::design(model, Grid::default(), Weights::default(), inputs, command)
     }
 
     /// Designs the schedule on `model` over `grid` with `weights` and records it with what it
-    /// was designed for (`inputs`: its grid, weights and trim records are filled here).
-    fn design(model: &dyn OperatingPoints, grid: Grid, weights: Weights, inputs: DesignInputs, command: Option<&[(f64, f64, f64)]>) -> Self {
+    /// was designed for (`inputs`: its grid, weights and trim records are filled here). A grid
+    /// where no point trims is refused: there is nothing to fly on.
+    fn design(model: &dyn OperatingPoints, grid: Grid, weights: Weights, inputs: DesignInputs, command: Option<&[(f64, f64, f64)]>) -> Result<Self> {
         let started = std::time::Instant::now();
         let schedule = Schedule::design(model, grid, weights);
+        if !schedule.covers_anything() {
+            let g = &schedule.grid;
+            let why = schedule.excluded.first().map_or(String::new(), |e| format!(" (at V {} ft/s, h {} ft: {})", e.velocity_fps, e.altitude_ft, e.reason));
+            bail!(
+                "{} of the design grid's points (V {}–{} ft/s, h {}–{} ft) trim{why}, and a schedule interpolates over cells of at least three that do: nothing to fly on",
+                schedule.kept().count(),
+                g.velocities_fps[0],
+                g.velocities_fps[g.velocities_fps.len() - 1],
+                g.altitudes_ft[0],
+                g.altitudes_ft[g.altitudes_ft.len() - 1]
+            );
+        }
         let design_time_s = started.elapsed().as_secs_f64();
         let points = schedule
             .kept()
@@ -274,7 +287,7 @@ impl DesignFile {
         };
         let excluded = schedule.excluded.iter().map(|e| ExcludedRecord { velocity_fps: e.velocity_fps, altitude_ft: e.altitude_ft, reason: e.reason.clone() }).collect();
         let assumption3 = command.map(|c| assumption3(c, &schedule));
-        Self { generator: "controller-proc design".into(), design_inputs, design_time_s, points, excluded, assumption3, schedule }
+        Ok(Self { generator: "controller-proc design".into(), design_inputs, design_time_s, points, excluded, assumption3, schedule })
     }
 
     /// Reads a file `controller-proc design` wrote, naming it in errors.
@@ -303,6 +316,9 @@ impl DesignFile {
         let cells = g.velocities_fps.len() * g.altitudes_ft.len();
         if d.schedule.points.len() != cells {
             bail!("{}: schedule.points has {} entries for a grid of {} × {} = {cells} operating points", path.display(), d.schedule.points.len(), g.velocities_fps.len(), g.altitudes_ft.len());
+        }
+        if !d.schedule.covers_anything() {
+            bail!("{}: schedule.points covers no cell of its grid (at least three of a cell's corners): nothing to fly on", path.display());
         }
         // `points` is the design's record, `schedule` what flies: one edited without the other
         // would report gains that are not flown.
@@ -333,7 +349,16 @@ impl DesignFile {
         Ok(d)
     }
 
+    /// Writes the file at `path` — never into the bus's folder, nor into a run's folder (whose
+    /// schedule is the one its run flew).
     pub fn write(&self, path: &Path) -> Result<()> {
+        if simbus_shared::files::in_bus_root(path) {
+            bail!("{}: inside the bus's folder {}; choose another file", path.display(), simbus_shared::files::bus_root().display());
+        }
+        let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if simbus_shared::run_folder::RunMarker::read(folder).is_ok_and(|m| m.is_some()) {
+            bail!("{}: in a run's folder (its run.json), whose files are what its run flew; choose another file", path.display());
+        }
         simbus_shared::files::write_atomic(path, self.to_text()?.as_bytes()).with_context(|| format!("writing {}", path.display()))
     }
 

@@ -339,6 +339,13 @@ impl Schedule {
         (best.1, best.2)
     }
 
+    /// Whether anywhere is covered: a cell with at least three corners that trimmed (a point
+    /// alone, or two, cover nothing to interpolate over).
+    pub fn covers_anything(&self) -> bool {
+        let (nv, nh) = (self.grid.velocities_fps.len(), self.grid.altitudes_ft.len());
+        (0..nh).any(|ih| (0..nv).any(|iv| self.weights_at(iv as f64, ih as f64).is_some()))
+    }
+
     /// Interpolated schedule data at X_g = (V, h).
     pub fn interpolate(&self, velocity_fps: f64, altitude_ft: f64) -> Scheduled {
         let (x, y) = self.coordinates(velocity_fps, altitude_ft);

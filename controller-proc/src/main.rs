@@ -134,10 +134,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     let s = &p.scenario;
                     let samples: Vec<(f64, f64, f64)> = sim::CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
                     let a = &p.airframe;
-                    let d = DesignFile::for_scenario(a.operating_points().as_ref(), s, a.weight_lb(s), a.models_sha256(), Some(&samples));
+                    let d = DesignFile::for_scenario(a.operating_points().as_ref(), s, a.weight_lb(s), a.models_sha256(), Some(&samples)).map_err(|e| anyhow::anyhow!("{}: {e:#}", path.display()))?;
                     d
                 }
-                None => DesignFile::for_x15(&sim::plant::model(DEFAULT_WEIGHT_LB, LimitSet::Paper)?, DEFAULT_WEIGHT_LB, LimitSet::Paper, None),
+                None => DesignFile::for_x15(&sim::plant::model(DEFAULT_WEIGHT_LB, LimitSet::Paper)?, DEFAULT_WEIGHT_LB, LimitSet::Paper, None)?,
             };
             d.write(&out)?;
             if print {
@@ -203,7 +203,9 @@ fn paper(
         }
         None => {
             let a = &p.airframe;
-            DesignFile::for_scenario(a.operating_points().as_ref(), &p.scenario, a.weight_lb(&p.scenario), a.models_sha256(), None).schedule
+            DesignFile::for_scenario(a.operating_points().as_ref(), &p.scenario, a.weight_lb(&p.scenario), a.models_sha256(), None)
+                .map_err(|e| anyhow::anyhow!("{}: {e:#}", scenario.display()))?
+                .schedule
         }
     };
     let s = &p.scenario;

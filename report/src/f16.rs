@@ -20,6 +20,27 @@ pub struct Inputs {
     pub campaign: Option<PathBuf>,
 }
 
+/// What the runs flew, from the first run's own copy of its scenario: the aircraft's files and
+/// centre of mass, the command's ends, the scenario.
+fn flown(run: &Run) -> Result<String> {
+    let path = run.dir.join(simbus_shared::run_folder::SCENARIO);
+    let s = simbus_shared::scenario::Scenario::load(&path).with_context(|| format!("the run's scenario {}", path.display()))?;
+    let w = &s.command.waypoints;
+    let (Some(first), Some(last)) = (w.first(), w.last()) else { bail!("{}: no [command]: not a run of the paper's controller", path.display()) };
+    let set: Vec<String> = s.aircraft.daveml.iter().flat_map(|f| f.inertia_set.iter().chain(&f.set)).map(|(k, v)| format!("{k} = {}", simbus_shared::args::shortest(*v))).collect();
+    Ok(format!(
+        "\n**What these runs flew** (scenario `{}`, from the first run's copy): the command from {} ft/s at {} ft to {} ft/s at {} ft over {} s of a {} s run{}.\n",
+        s.name,
+        first.velocity_fps,
+        first.altitude_ft,
+        last.velocity_fps,
+        last.altitude_ft,
+        last.t_s - first.t_s,
+        s.duration_s,
+        if set.is_empty() { String::new() } else { format!("; the models' values set: {}", set.join(", ")) }
+    ))
+}
+
 fn readings(runs: &[(String, PathBuf)]) -> Result<Vec<Reading>> {
     let mut readings: Vec<Reading> = Vec::new();
     for (key, dir) in runs {
@@ -28,13 +49,25 @@ fn readings(runs: &[(String, PathBuf)]) -> Result<Vec<Reading>> {
             bail!("--run {key}: no variant {variant:?} (nominal, adaptive, adaptive-only)");
         }
         let run = Run::load(variant, dir)?;
+        // The label is checked against the run: its controller, and in one reading one scenario.
+        if run.summary.controller.as_deref() != Some(variant) {
+            bail!("--run {key}: {} was flown by {:?}, not {variant}", dir.display(), run.summary.controller.as_deref().unwrap_or("no controller"));
+        }
         // Named by its fault as the summary describes it; the key names its figures' files.
         if let Some(bad) = reading.chars().find(|c| !(c.is_ascii_alphanumeric() || "-_.".contains(*c))) {
             bail!("--run {key}: the reading {reading:?} names figure files: letters, digits, '-', '_', '.' (not {bad:?})");
         }
         let fault = run.summary.faults.iter().map(|f| f.description.split_once(": ").map_or(f.description.as_str(), |(_, d)| d).to_string()).collect::<Vec<_>>().join("; ");
         match readings.iter_mut().find(|r| r.key == reading) {
-            Some(r) => r.runs.push(run),
+            Some(r) => {
+                if r.run(variant).is_some() {
+                    bail!("--run {key}: the reading {reading:?} has its {variant} run already");
+                }
+                if r.runs[0].summary.scenario_sha256 != run.summary.scenario_sha256 {
+                    bail!("--run {key}: {} flew another scenario than the reading's other runs (its scenario_sha256): one reading is one scenario flown by each variant", dir.display());
+                }
+                r.runs.push(run)
+            }
             None => readings.push(Reading { key: reading.to_string(), title: fault.clone(), short: fault, runs: vec![run] }),
         }
     }
@@ -66,9 +99,10 @@ fn envelope(d: &DesignFile) -> Result<String> {
     let (rho_lo, rho_hi) = (rho.iter().copied().fold(f64::INFINITY, f64::min), rho.iter().copied().fold(0.0, f64::max));
     writeln!(
         md,
-        "\n{} of {} points trimmed. Open loop, the fast subsystem's slowest pole is at Re {open:.3} 1/s (stable everywhere at the check cases' centre of mass, 25 % MAC); the reference models A_m = A_p + B_p Kᵀ have every pole between Re −{slowest:.3} and |λ| {fastest:.1} rad/s (the 12 rad/s cap), with the input weights raised by ρ = {rho_lo:.1} to {rho_hi:.0} over Bryson's. Assumption 3 along the climb: {}.\n",
+        "\n{} of {} points trimmed. Open loop, the fast subsystem's slowest pole is at Re {open:.3} 1/s ({}); the reference models A_m = A_p + B_p Kᵀ have every pole between Re −{slowest:.3} and |λ| {fastest:.1} rad/s (the 12 rad/s cap), with the input weights raised by ρ = {rho_lo:.1} to {rho_hi:.0} over Bryson's. Assumption 3 along the climb: {}.\n",
         d.points.len(),
         d.schedule.points.len(),
+        if open < 0.0 { "stable at every point" } else { "unstable at some points: the LQR stabilizes them" },
         d.assumption3.as_ref().map_or("not checked".into(), |a| format!("max ‖Ṗ‖ {:.4} against min eig Q {:.1} ({})", a.max_p_dot_norm, a.q0, if a.holds { "holds" } else { "violated" }))
     )?;
     Ok(md)
@@ -130,6 +164,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
     let figures = out.join("f16");
     std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
     let mut md = String::from(INTRO);
+    md.push_str(&flown(&readings[0].runs[0])?);
     writeln!(md, "\n## The schedule's envelope\n")?;
     md.push_str(&envelope(&design)?);
     writeln!(md, "\n## The three claims on the F-16\n")?;
@@ -167,7 +202,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
 
 const INTRO: &str = "# The paper's method on the F-16
 
-Generated by `scripts/f16.sh` (`simbus-report f16`). Does the method of Jang, Annaswamy & Lavretsky — an LQR gain schedule over (V, h) augmented by a direct adaptive law — and do its three claims carry over to a second airframe? The airframe is NASA's F-16 of the NESC check cases (`models/nesc/f16`, DAVE-ML after NASA TM-2003-212145: aerodynamics, inertia with the centre of mass at 25 % MAC, engine; the same files that meet check cases 11–16), flown by the paper's controller, unchanged, on a schedule the same `control` code designs for it: trimmed wings level at every point of a grid over its subsonic envelope, linearized (x_p = [α β p q r], u = [δa δe δr]), LQR with Bryson's weights (the inputs' bounds the F-16's travel, ±21.5°, ±25°, ±30°) and the X-15's 12 rad/s pole cap. The experiment mirrors the paper's: a 100 s climbing acceleration from 600 ft/s at 10,000 ft to 800 ft/s at 20,000 ft (M 0.55 to 0.77, `scenarios/f16-climb-elevator-loss.toml`), a loss of control effectiveness on the elevator channel, Λ = diag(1, λe, 1), at 30 s (the F-16's model has one symmetric elevator: there is no right flap to lose alone), each variant through the same loop. A run is lost when it crosses the scenario's `[divergence]` (the X-15's bounds, the floor at 1,000 ft); errors are RMS from the fault on.
+Generated by `scripts/f16.sh` (`simbus-report f16`). Does the method of Jang, Annaswamy & Lavretsky — an LQR gain schedule over (V, h) augmented by a direct adaptive law — and do its three claims carry over to a second airframe? The airframe is NASA's F-16 of the NESC check cases (`models/nesc/f16`, DAVE-ML after NASA TM-2003-212145: aerodynamics, inertia, engine; the same files that meet check cases 11–16), flown by the paper's controller, unchanged, on a schedule the same `control` code designs for it: trimmed wings level at every point of a grid over its subsonic envelope, linearized (x_p = [α β p q r], u = [δa δe δr]), LQR with Bryson's weights (the inputs' bounds the F-16's travel, ±21.5°, ±25°, ±30°) and the X-15's 12 rad/s pole cap. The experiment mirrors the paper's (`scenarios/f16-climb-elevator-loss.toml`, as committed: a 100 s climbing acceleration from 600 ft/s at 10,000 ft to 800 ft/s at 20,000 ft, M 0.55 to 0.77, the centre of mass at 25 % MAC): a loss of control effectiveness on the elevator channel, Λ = diag(1, λe, 1) (the F-16's model has one symmetric elevator: there is no right flap to lose alone), each variant through the same loop. A run is lost when it crosses the scenario's `[divergence]` (the X-15's bounds, the floor at 1,000 ft); errors are RMS from the fault on.
 ";
 
 const READING: &str = "**How to read it.** A loss of effectiveness on one channel of an LQR loop is within the linear design's guaranteed gain margin, [1/2, ∞) in each channel, down to λe = 0.5, and the F-16's nominal controller holds the climb well past that: as the X-15's does under the same symmetric fault (`docs/paper/REPORT.md`, \"Λ on the elevator channel\"), it survives the paper's 20 % loss, so the first claim needs a larger loss (the campaign below finds where). Where the loss is large and early enough to lose the nominal controller, the augmented one keeps tracking: the second claim carries over. The third — the adaptive law alone stable but oscillating — is measured as RMS q after the fault at least three times the augmented controller's; the table says at which loss it holds. The adaptive law's constants (Γ, θ_max, the reference model's pole cap) are the X-15's, not tuned for the F-16.";

@@ -108,6 +108,8 @@ impl Trajectory {
 /// One run: what it is called in the report, its summary and its trajectory.
 pub struct Run {
     pub name: String,
+    /// Its run folder.
+    pub dir: std::path::PathBuf,
     pub summary: Summary,
     pub trajectory: Trajectory,
 }
@@ -121,7 +123,7 @@ impl Run {
         if trajectory.rows() as u64 != summary.ticks {
             bail!("{}: trajectory.csv has {} rows, summary.json counts {} ticks: the recording is incomplete or of another run", dir.display(), trajectory.rows(), summary.ticks);
         }
-        Ok(Self { name: name.into(), summary, trajectory })
+        Ok(Self { name: name.into(), dir: dir.to_path_buf(), summary, trajectory })
     }
 }
 

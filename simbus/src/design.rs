@@ -8,12 +8,19 @@ use sim::fly::Prepared;
 use sim::CommandProfile;
 use std::path::Path;
 
-/// Designs the schedule for the scenario's aircraft, with Assumption 3 along its command.
+/// Designs the schedule for the scenario's aircraft, with Assumption 3 along its command; a
+/// DAVE-ML aircraft under its own controller (no `[command]`) has none to design.
 pub fn design(p: &Prepared) -> Result<DesignFile> {
     let s = &p.scenario;
+    if p.pilot() == sim::airframe::Pilot::Own {
+        anyhow::bail!(
+            "{}: this DAVE-ML aircraft flies under its own controller, on no gain schedule (the paper's fly one under [command], with [controller.schedule] and aircraft.daveml.surface_limits_deg)",
+            p.path.display()
+        );
+    }
     let samples: Vec<(f64, f64, f64)> = CommandProfile::new(s).samples(s.duration_s, ASSUMPTION3_SAMPLE_S).collect();
     let a = &p.airframe;
-    Ok(DesignFile::for_scenario(a.operating_points().as_ref(), s, a.weight_lb(s), a.models_sha256(), Some(&samples)))
+    DesignFile::for_scenario(a.operating_points().as_ref(), s, a.weight_lb(s), a.models_sha256(), Some(&samples)).map_err(|e| anyhow::anyhow!("{}: {e:#}", p.path.display()))
 }
 
 /// Refuses a scenario whose command leaves the schedule's covered region (every

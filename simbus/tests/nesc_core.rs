@@ -485,5 +485,35 @@ fn a_schedule_or_a_start_of_another_f16_set_up_is_refused_by_name() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("not the schedule the run"), "{e}");
     assert!(!out.exists(), "the refused report made its folder");
+    // Was (the twenty-second): a run taken for another variant's; a schedule written into a
+    // run's folder; a design of a check case (the X-15's grid and travel) or of a grid where no
+    // point trims (a panic).
+    let own = dir.join("run").join("schedule.json");
+    let o = Command::new(simbus_tests::bin("simbus"))
+        .args(["report", "f16", "--run"])
+        .arg(format!("x/nominal={}", dir.join("run").display()))
+        .arg("--schedule")
+        .arg(&own)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("was flown by \"adaptive\", not nominal"), "{e}");
+    let before = std::fs::read(&own).unwrap();
+    let o = Command::new(simbus_tests::bin("simbus")).args(["design", "--scenario"]).arg(&short).arg("--out").arg(&own).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("in a run's folder"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&own).unwrap(), before);
+    let o = Command::new(simbus_tests::bin("simbus")).args(["design", "--scenario"]).arg(root().join("checkcases/11.toml")).arg("--out").arg(dir.join("c11.json")).output().unwrap();
+    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("flies under its own controller"), "{}", String::from_utf8_lossy(&o.stderr));
+    let slow = dir.join("slow.toml");
+    std::fs::write(
+        &slow,
+        text.replace("velocities_fps = [400.0, 500.0, 600.0, 700.0, 800.0, 900.0]", "velocities_fps = [50.0, 60.0]")
+            .replace("altitudes_ft = [0.0, 10000.0, 20000.0, 30000.0]", "altitudes_ft = [0.0, 10000.0]"),
+    )
+    .unwrap();
+    let e = format!("{:#}", simbus::design::design(&sim::Prepared::load(&slow).unwrap()).err().expect("a grid where nothing trims"));
+    assert!(e.contains("of the design grid's points (V 50–60 ft/s, h 0–10000 ft) trim") && e.contains("nothing to fly on"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -213,14 +213,17 @@ impl Scenario {
         if self.wind.is_some_and(|w| w.at_zero_fps != [0.0; 3] || w.per_ft != [0.0; 3]) {
             return c.refuse("[wind]", "given with [command]".into(), "calm air: the paper's controller's schedule is designed and its command flown in still air".into());
         }
+        if s.velocity_ned_fps[2] != 0.0 {
+            return c.refuse("start.velocity_ned_fps[2]", crate::args::shortest(s.velocity_ned_fps[2]), "0 with [command]: the command starts level, where the run is trimmed".into());
+        }
         let first = self.command.waypoints[0];
         let speed = (s.velocity_ned_fps[0].powi(2) + s.velocity_ned_fps[1].powi(2) + s.velocity_ned_fps[2].powi(2)).sqrt();
-        if (first.velocity_fps - speed).abs() > 0.5 || (first.altitude_ft - altitude_ft).abs() > 1.0 || s.velocity_ned_fps[2] != 0.0 {
+        if (first.velocity_fps - speed).abs() > 0.5 || (first.altitude_ft - altitude_ft).abs() > 1.0 {
             return c.refuse(
                 "command.waypoints[0]",
                 format!("V {} ft/s, h {} ft", crate::args::shortest(first.velocity_fps), crate::args::shortest(first.altitude_ft)),
                 format!(
-                    "where [start] is, level: its speed {} ft/s (|start.velocity_ned_fps|, down 0) and start.altitude_ft {} (the run starts trimmed at the command's first point)",
+                    "where [start] is: its speed {} ft/s (|start.velocity_ned_fps|) and start.altitude_ft {} (the run starts trimmed at the command's first point)",
                     crate::args::shortest(speed),
                     crate::args::shortest(altitude_ft)
                 ),

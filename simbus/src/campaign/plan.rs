@@ -103,7 +103,8 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
             let mut d = design::design(&p)?;
             // A schedule planned before and designed the same again keeps its file (its design
             // time aside): its hash is what the finished cases flew, and they stay finished.
-            let before = control::design_file::DesignFile::read_text(&schedules.join(&name)).ok().and_then(|t| control::design_file::DesignFile::parse(&t, &schedules.join(&name)).ok().map(|d| (d, t)));
+            let before =
+                control::design_file::DesignFile::read_text(&schedules.join(&name)).ok().and_then(|t| control::design_file::DesignFile::parse(&t, &schedules.join(&name)).ok().map(|d| (d, t)));
             if let Some((old, _)) = &before {
                 d.design_time_s = old.design_time_s;
             }
