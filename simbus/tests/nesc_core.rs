@@ -513,7 +513,7 @@ fn a_schedule_or_a_start_of_another_f16_set_up_is_refused_by_name() {
             .replace("altitudes_ft = [0.0, 10000.0, 20000.0, 30000.0]", "altitudes_ft = [0.0, 10000.0]"),
     )
     .unwrap();
-    let e = format!("{:#}", simbus::design::design(&sim::Prepared::load(&slow).unwrap()).err().expect("a grid where nothing trims"));
+    let e = format!("{:#}", simbus::design::design(&sim::Prepared::load(&slow).unwrap()).expect_err("a grid where nothing trims"));
     assert!(e.contains("of the design grid's points (V 50–60 ft/s, h 0–10000 ft) trim") && e.contains("nothing to fly on"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
