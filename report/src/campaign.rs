@@ -68,9 +68,9 @@ pub fn read(dir: &Path) -> Result<Table> {
     for (i, r) in reader.records().enumerate() {
         let r = r.with_context(|| format!("{}: row {}", csv_path.display(), i + 2))?;
         let at = |c: usize| format!("{}: row {} column `{}`", csv_path.display(), i + 2, &header[c]);
-        // Empty, or NaN: a case that ended before the window its errors are measured over
+        // NaN is a number: a case that ended before the window its errors are measured over
         // (lost before its fault) has none, and is a result all the same.
-        let number = |c: usize| if r[c].is_empty() { Ok(f64::NAN) } else { num(&r[c]).with_context(|| format!("{}: {:?} is not a number", at(c), &r[c])) };
+        let number = |c: usize| num(&r[c]).with_context(|| format!("{}: {:?} is not a number", at(c), &r[c]));
         let controller = r[c_controller].to_owned();
         if !controllers.contains(&controller) {
             bail!("{}: {controller:?} is not one of campaign.json's controllers ({}): the table is of another campaign", at(c_controller), controllers.join(", "));

@@ -28,7 +28,9 @@ pub const SUMMARY_COLUMNS: &[(&str, Cell)] = &[
     ("sim_time_s", |s| s.sim_time_s.to_string()),
     (columns::RMS_ALTITUDE_ERROR_FT, |s| s.rms_error_after_fault.h_ft.to_string()),
     (columns::RMS_VELOCITY_ERROR_FPS, |s| s.rms_error_after_fault.v_fps.to_string()),
-    (columns::RMS_ALPHA_ERROR_DEG, |s| opt(s.rms_error_after_fault.alpha_deg)),
+    // NaN, as the altitude's and speed's, where none was measured (a case lost before its
+    // fault, a controller that reports no α − α_m).
+    (columns::RMS_ALPHA_ERROR_DEG, |s| s.rms_error_after_fault.alpha_deg.unwrap_or(f64::NAN).to_string()),
     ("rms_from_s", |s| s.rms_error_after_fault.from_s.to_string()),
     ("max_abs_alpha_deg", |s| s.max_abs_deg.alpha.to_string()),
     ("max_abs_beta_deg", |s| s.max_abs_deg.beta.to_string()),
