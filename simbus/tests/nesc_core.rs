@@ -368,6 +368,19 @@ fn check_cases_11_and_12_fly_the_f16_trimmed_and_held_within_the_simulations_spr
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The F-16 scenario's text cut to 40 s, the waypoints past it dropped.
+fn cut_to_40_s(text: &str) -> String {
+    let waypoint_t = |l: &str| l.trim().strip_prefix("{ t_s = ").and_then(|r| r.split(',').next()).and_then(|t| t.parse::<f64>().ok());
+    text.replace("duration_s = 120.0", "duration_s = 40.0").lines().filter(|l| waypoint_t(l).is_none_or(|t| t <= 40.0)).map(|l| format!("{l}\n")).collect()
+}
+
+/// `simbus report f16 --run RUN --schedule SCHEDULE --out OUT`, which must be refused: its error.
+fn refused_report(run: &str, schedule: &Path, out: &Path) -> String {
+    let o = Command::new(simbus_tests::bin("simbus")).args(["report", "f16", "--run", run]).arg("--schedule").arg(schedule).arg("--out").arg(out).output().unwrap();
+    assert!(!o.status.success(), "{run}: a report drawn");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 /// The F-16 scenario of the paper's experiment, its model paths made absolute, in `dir`.
 fn f16_paper_scenario(dir: &Path, extra: &str) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
@@ -425,10 +438,7 @@ fn the_f16s_gain_schedule_covers_its_subsonic_envelope_with_trims_that_hold_and_
 fn the_papers_controller_flies_the_f16_through_the_trio_to_the_bit_and_survives_a_warm_restart() {
     let dir = std::env::temp_dir().join(format!("simbus-f16-trio-{}", std::process::id()));
     let short = f16_paper_scenario(&dir, "").display().to_string();
-    // 40 s: the waypoints past it dropped.
-    let waypoint_t = |l: &str| l.trim().strip_prefix("{ t_s = ").and_then(|r| r.split(',').next()).and_then(|t| t.parse::<f64>().ok());
-    let text: String =
-        std::fs::read_to_string(&short).unwrap().replace("duration_s = 120.0", "duration_s = 40.0").lines().filter(|l| waypoint_t(l).is_none_or(|t| t <= 40.0)).map(|l| format!("{l}\n")).collect();
+    let text = cut_to_40_s(&std::fs::read_to_string(&short).unwrap());
     std::fs::write(&short, &text).unwrap();
     let crash = dir.join("crash.toml");
     std::fs::write(&crash, text + "\n[[fault]]\nkind = \"controller-crash\"\nstart_s = 35.0\nrestart = \"warm\"\nrestart_after_s = 0.2\n").unwrap();
@@ -469,37 +479,18 @@ fn a_schedule_or_a_start_of_another_f16_set_up_is_refused_by_name() {
     assert!(e.contains("command.waypoints[0]") && e.contains("h 10100 ft"), "{e}");
     // The report: a run of 40 s, and the aft schedule it did not fly.
     let short = dir.join("short.toml");
-    let waypoint_t = |l: &str| l.trim().strip_prefix("{ t_s = ").and_then(|r| r.split(',').next()).and_then(|t| t.parse::<f64>().ok());
-    std::fs::write(&short, text.replace("duration_s = 120.0", "duration_s = 40.0").lines().filter(|l| waypoint_t(l).is_none_or(|t| t <= 40.0)).map(|l| format!("{l}\n")).collect::<String>()).unwrap();
+    std::fs::write(&short, cut_to_40_s(&text)).unwrap();
     fly_to_the_end(&dir, &short, "run", &["--in-process"]);
     let out = dir.join("report");
-    let o = Command::new(simbus_tests::bin("simbus"))
-        .args(["report", "f16", "--run"])
-        .arg(format!("x/adaptive={}", dir.join("run").display()))
-        .arg("--schedule")
-        .arg(&schedule)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && e.contains("not the schedule the run"), "{e}");
+    let e = refused_report(&format!("x/adaptive={}", dir.join("run").display()), &schedule, &out);
+    assert!(e.contains("not the schedule the run"), "{e}");
     assert!(!out.exists(), "the refused report made its folder");
     // Was (the twenty-second): a run taken for another variant's; a schedule written into a
     // run's folder; a design of a check case (the X-15's grid and travel) or of a grid where no
     // point trims (a panic).
     let own = dir.join("run").join("schedule.json");
-    let o = Command::new(simbus_tests::bin("simbus"))
-        .args(["report", "f16", "--run"])
-        .arg(format!("x/nominal={}", dir.join("run").display()))
-        .arg("--schedule")
-        .arg(&own)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && e.contains("was flown by \"adaptive\", not nominal"), "{e}");
+    let e = refused_report(&format!("x/nominal={}", dir.join("run").display()), &own, &out);
+    assert!(e.contains("was flown by \"adaptive\", not nominal"), "{e}");
     let before = std::fs::read(&own).unwrap();
     let o = Command::new(simbus_tests::bin("simbus")).args(["design", "--scenario"]).arg(&short).arg("--out").arg(&own).output().unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("in a run's folder"), "{}", String::from_utf8_lossy(&o.stderr));
