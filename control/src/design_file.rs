@@ -359,6 +359,10 @@ impl DesignFile {
         if simbus_shared::run_folder::RunMarker::read(folder).is_ok_and(|m| m.is_some()) {
             bail!("{}: in a run's folder (its run.json), whose files are what its run flew; choose another file", path.display());
         }
+        // Only a schedule is written over: a file of the user's (notes, a scenario) is not one.
+        if std::fs::symlink_metadata(path).is_ok() && Self::read(path).is_err() {
+            bail!("{}: exists and is not a schedule of this version; a schedule writes over nothing else (remove it or choose another file)", path.display());
+        }
         simbus_shared::files::write_atomic(path, self.to_text()?.as_bytes()).with_context(|| format!("writing {}", path.display()))
     }
 

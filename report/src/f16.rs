@@ -110,7 +110,23 @@ fn envelope(d: &DesignFile) -> Result<String> {
 
 /// The campaign's survival by loss size and controller: how many of the fault times each flew
 /// to the end, and the times it was lost at.
-fn campaign_table(dir: &Path) -> Result<String> {
+fn campaign_table(dir: &Path, design: &DesignFile) -> Result<String> {
+    // The campaign flew the runs' aircraft on the runs' design (its schedules' gains theirs).
+    let meta = simbus_shared::campaign::CampaignMeta::read(dir).map_err(anyhow::Error::msg)?;
+    let same = std::fs::read_dir(dir.join("schedules"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| DesignFile::read(&e.path()).ok())
+        .any(|d| d.schedule.grid == design.schedule.grid && d.schedule.points == design.schedule.points);
+    if !same {
+        bail!("--campaign {}: its schedules are not the runs' (another aircraft, set-up or design): a campaign beside the runs flies their aircraft on their schedule", dir.display());
+    }
+    let a = &meta.campaign;
+    // By file name: the report is read elsewhere than where the campaign was planned.
+    let name = |p: &str| Path::new(p).file_name().map_or_else(|| p.to_string(), |n| n.to_string_lossy().into_owned());
+    let mut md =
+        format!("The campaign `{}` (`{}`, on `{}`): {}. A cell is the cases flown to the end, with the fault times of those lost.\n\n", a.name, name(&a.campaign_file), name(&a.base), a.description);
     let path = dir.join("campaign.csv");
     let text = simbus_shared::files::read_input_text(&path, "campaign table", u64::MAX)?;
     let mut lines = text.lines();
@@ -127,7 +143,7 @@ fn campaign_table(dir: &Path) -> Result<String> {
             e.1.push(f[t].to_string());
         }
     }
-    let mut md = String::from("| λe | nominal | adaptive | adaptive-only |\n|---|---|---|---|\n");
+    md.push_str("| λe | nominal | adaptive | adaptive-only |\n|---|---|---|---|\n");
     let mut keys: Vec<&String> = by.keys().collect();
     keys.sort_by(|a, b| b.parse::<f64>().unwrap_or(0.0).total_cmp(&a.parse::<f64>().unwrap_or(0.0)));
     for k in keys {
@@ -161,6 +177,7 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
     if simbus_shared::run_folder::RunMarker::read(out).is_ok_and(|m| m.is_some()) {
         bail!("--out {}: a run's folder (its run.json): a report goes beside runs, not into one", out.display());
     }
+    let campaign = inputs.campaign.as_deref().map(|d| campaign_table(d, &design)).transpose()?;
     let figures = out.join("f16");
     std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
     let mut md = String::from(INTRO);
@@ -182,10 +199,9 @@ pub fn report(inputs: &Inputs, out: &Path) -> Result<()> {
             md.push_str(&paper::table_row(&run.name, &run.summary));
         }
     }
-    if let Some(dir) = &inputs.campaign {
+    if let Some(table) = &campaign {
         writeln!(md, "\n## Over the loss's size and time\n")?;
-        writeln!(md, "The campaign `campaigns/f16-elevator-sweep.toml` (the X-15's `paper-elevator-sweep` on the F-16's climb): λe from 1 to 0.1, the fault at 10, 20, … 60 s, each controller. A cell is the fault times flown to the end of the six, with those lost (all of them lost track: 5,000 ft off the commanded climb).\n")?;
-        md.push_str(&campaign_table(dir)?);
+        md.push_str(table);
     }
     writeln!(md, "\n## Figures\n")?;
     md.push_str(&paper::design_figures(&figures, "f16/", "cf. paper fig."));

@@ -119,6 +119,12 @@ impl Run {
     /// recorded by a live monitor with gaps, or a folder of two runs, is refused, not drawn).
     pub fn load(name: &str, dir: &Path) -> Result<Self> {
         let summary = Summary::read(dir).map_err(anyhow::Error::msg)?;
+        // Only a result is evidence: a run interrupted, left by its controller or failed flew
+        // part of its scenario, and its errors are of that part.
+        let exit = simbus_shared::status::RunExit::of(&summary);
+        if !exit.is_result() {
+            bail!("{}: {} — not a result of its scenario (a run that completed or was lost is); fly it again", dir.display(), summary.outcome());
+        }
         let trajectory = Trajectory::read(dir)?;
         if trajectory.rows() as u64 != summary.ticks {
             bail!("{}: trajectory.csv has {} rows, summary.json counts {} ticks: the recording is incomplete or of another run", dir.display(), trajectory.rows(), summary.ticks);

@@ -319,6 +319,11 @@ struct Ended {
 /// None for a crash (restarted) or a clean exit (the caller decides).
 fn ends_run(p: &Proc, status: ExitStatus) -> Option<Ended> {
     let exit = status.code().and_then(RunExit::of_code).filter(|e| matches!(e, RunExit::Refused | RunExit::ProcessFailed | RunExit::ProtocolMismatch))?;
+    // Another protocol is the SDK's word (it says it failed, and why), never a line's 6 alone
+    // (`pitch-hold; exit 6`, a tool's own 6): that is a crash like any other.
+    if exit == RunExit::ProtocolMismatch && !matches!(p.status(), Some(ProcessStatus::Failed { .. })) {
+        return None;
+    }
     Some(Ended { exit, process: p.name, reason: reason(p, status) })
 }
 

@@ -491,6 +491,21 @@ fn a_schedule_or_a_start_of_another_f16_set_up_is_refused_by_name() {
     let own = dir.join("run").join("schedule.json");
     let e = refused_report(&format!("x/nominal={}", dir.join("run").display()), &own, &out);
     assert!(e.contains("was flown by \"adaptive\", not nominal"), "{e}");
+    // And (the twenty-third) a run that is no result of its scenario (here: its controller left).
+    let left = dir.join("left");
+    fly_to_the_end(&dir, &short, "left", &["--in-process"]);
+    let mut sm: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(left.join("summary.json")).unwrap()).unwrap();
+    sm["completed"] = serde_json::Value::Bool(false);
+    sm["end"] = serde_json::json!({"exit": "controller-exited", "process": "controller", "reason": "it left before the run's end"});
+    std::fs::write(left.join("summary.json"), sm.to_string()).unwrap();
+    let e = refused_report(&format!("x/adaptive={}", left.display()), &own, &out);
+    assert!(e.contains("not a result of its scenario"), "{e}");
+    // A schedule writes over nothing but a schedule.
+    let notes = dir.join("notes.txt");
+    std::fs::write(&notes, "notes\n").unwrap();
+    let o = Command::new(simbus_tests::bin("simbus")).args(["design", "--scenario"]).arg(&short).arg("--out").arg(&notes).output().unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("is not a schedule"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "notes\n");
     let before = std::fs::read(&own).unwrap();
     let o = Command::new(simbus_tests::bin("simbus")).args(["design", "--scenario"]).arg(&short).arg("--out").arg(&own).output().unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("in a run's folder"), "{}", String::from_utf8_lossy(&o.stderr));

@@ -637,11 +637,14 @@ fn a_line_that_fails_after_its_run_is_over_is_not_restarted_a_kill_is_a_crash_wh
         assert!(!e.contains("warm restart"), "{e}");
         assert_eq!(summary_of(&out).controller_restarts, 0, "{e}");
     }
-    let out = dir.join("killed-in-a-143-line");
-    let o = signalled_in_a_line(&s, &out, "exit 143", 9);
-    let e = stderr(&o);
-    assert!(o.status.success(), "restarted warm and flown to the end: {e}");
-    assert_eq!(summary_of(&out).controller_restarts, 1, "{e}");
+    // And (the twenty-third) a line that then exits 6: another protocol is the SDK's word only.
+    for (name, then) in [("killed-in-a-143-line", "exit 143"), ("killed-in-a-6-line", "exit 6")] {
+        let out = dir.join(name);
+        let o = signalled_in_a_line(&s, &out, then, 9);
+        let e = stderr(&o);
+        assert!(o.status.success(), "{then}: restarted warm and flown to the end: {e}");
+        assert_eq!(summary_of(&out).controller_restarts, 1, "{then}: {e}");
+    }
     // A port another program holds: the monitor refuses it, and no address is offered.
     let held = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let port = held.local_addr().unwrap().port();
