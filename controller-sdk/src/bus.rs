@@ -327,7 +327,13 @@ fn serve(controller: &mut dyn Controller, o: &Options, answered: &mut bool) -> R
     let info = ControllerInfo::of(Header::new(run, 0, 0), &tag, &telemetry, o.tag.unwrap_or(0)).map_err(|e| refused(anyhow!(e)))?;
     let layout = info.layout;
     let _hold = bus::RunHold::take(&o.run_id).map_err(|e| refused(anyhow!(e)))?;
-    let ports = Ports::open(o, info).map_err(refused)?;
+    // A SIGTERM while iceoryx2 makes the services interrupts it (`…CreateError(Interrupt)`):
+    // that is the signal's leaving, not a refusal of the run.
+    let ports = match Ports::open(o, info) {
+        Ok(p) => p,
+        Err(_) if bus::terminated() => return Ok(End::Stopped),
+        Err(e) => return Err(refused(e)),
+    };
     let _ = ProcessStatus::Ready.write(o.status.as_deref());
     simbus_shared::trace::mark(&o.run_id, "controller", "joined");
     let waitset = bus::Waiter::waitset().map_err(|e| refused(anyhow!(e)))?;

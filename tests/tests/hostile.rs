@@ -508,8 +508,10 @@ fn an_intruders_leaving_is_not_the_running_controllers_and_a_stop_before_the_sdk
     let pid = loop {
         // The interpreter itself (python3 may be a shim that execs it by its full path): not
         // the launcher, the guard or the shell, whose command lines hold the line too.
+        // Of this run: another test of this binary may run the same script at the same time.
         let interpreter = |c: &str| c.contains("examples/python/pitch_hold.py") && !c.contains("--controller-cmd") && !c.contains(" guard ") && !c.starts_with("/bin/sh");
-        if let Some((p, _)) = simbus_tests::processes().into_iter().find(|(_, c)| interpreter(c)) {
+        let of_this_run = |pid: i32| std::fs::read(format!("/proc/{pid}/environ")).is_ok_and(|env| env.split(|b| *b == 0).any(|v| v == format!("SIMBUS_RUN_ID={run_id}").as_bytes()));
+        if let Some((p, _)) = simbus_tests::processes().into_iter().find(|(p, c)| interpreter(c) && of_this_run(*p)) {
             break p;
         }
         assert!(t0.elapsed() < Duration::from_secs(10), "no python controller of {run_id}");
