@@ -59,6 +59,14 @@ pub fn data_setup_sha256(s: &Scenario, models_sha256: &str) -> String {
     simbus_shared::files::sha256_hex(setup.to_string().as_bytes())
 }
 
+/// The aircraft a design is for, as its file records it: the X-15's weight and limit set, or a
+/// DAVE-ML aircraft's weight and [`DataDesign`].
+struct DesignedFor {
+    weight_lb: f64,
+    limits: Option<LimitSet>,
+    daveml: Option<DataDesign>,
+}
+
 /// A DAVE-ML aircraft as a schedule is checked against: its files' SHA-256 and its weight.
 #[derive(Debug, Clone, Copy)]
 pub struct DataAircraft<'a> {
@@ -73,7 +81,7 @@ pub struct GridRecord {
     pub altitudes_ft: Vec<f64>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WeightsRecord {
     pub state_max_rad: [f64; 5],
@@ -198,26 +206,17 @@ impl DesignFile {
             (Some(files), Some(sha)) => (None, Some(DataDesign { setup_sha256: data_setup_sha256(s, &sha), models_sha256: sha, surface_limits_deg: files.surface_limits_deg.unwrap_or([0.0; 3]) })),
             _ => (Some(s.aircraft.limits), None),
         };
-        Self::design(
-            model,
-            grid,
-            weights,
-            DesignInputs { weight_lb, limits, daveml, grid: GridRecord { velocities_fps: vec![], altitudes_ft: vec![] }, weights: WeightsRecord::default(), trim: String::new() },
-            command,
-        )
+        Self::design(model, grid, weights, DesignedFor { weight_lb, limits, daveml }, command)
     }
 
     /// The X-15's schedule at `weight_lb` under `limits`, on its own grid.
     pub fn for_x15(model: &flight::X15, weight_lb: f64, limits: LimitSet, command: Option<&[(f64, f64, f64)]>) -> Result<Self> {
-        let inputs =
-            DesignInputs { weight_lb, limits: Some(limits), daveml: None, grid: GridRecord { velocities_fps: vec![], altitudes_ft: vec![] }, weights: WeightsRecord::default(), trim: String::new() };
-        Self::design(model, Grid::default(), Weights::default(), inputs, command)
+        Self::design(model, Grid::default(), Weights::default(), DesignedFor { weight_lb, limits: Some(limits), daveml: None }, command)
     }
 
     /// Designs the schedule on `model` over `grid` with `weights` and records it with what it
-    /// was designed for (`inputs`: its grid, weights and trim records are filled here). A grid
-    /// where no point trims is refused: there is nothing to fly on.
-    fn design(model: &dyn OperatingPoints, grid: Grid, weights: Weights, inputs: DesignInputs, command: Option<&[(f64, f64, f64)]>) -> Result<Self> {
+    /// was designed `for_`. A grid where no point trims is refused: there is nothing to fly on.
+    fn design(model: &dyn OperatingPoints, grid: Grid, weights: Weights, for_: DesignedFor, command: Option<&[(f64, f64, f64)]>) -> Result<Self> {
         let started = std::time::Instant::now();
         let schedule = Schedule::design(model, grid, weights);
         if !schedule.covers_anything() {
@@ -269,11 +268,14 @@ impl DesignFile {
             })
             .collect();
         let w = &schedule.weights;
-        let trim = match inputs.daveml {
+        let trim = match for_.daveml {
             None => "wings level, γ = 0, engine lit (quasi-steady at 50 % where V̇ = 0 is impossible)",
             Some(_) => "wings level, γ = 0, over the scenario's start on its heading, in calm air: pitch, throttle and elevator solved (the check cases' trim)",
         };
         let design_inputs = DesignInputs {
+            weight_lb: for_.weight_lb,
+            limits: for_.limits,
+            daveml: for_.daveml,
             grid: GridRecord { velocities_fps: schedule.grid.velocities_fps.clone(), altitudes_ft: schedule.grid.altitudes_ft.clone() },
             weights: WeightsRecord {
                 state_max_rad: w.state_max,
@@ -283,7 +285,6 @@ impl DesignFile {
                 rule: "Bryson: Q = diag(1/x_max²), R = diag(ρ)·diag(1/u_max²), ρ ≥ 1 per channel caps the reference-model poles".into(),
             },
             trim: trim.into(),
-            ..inputs
         };
         let excluded = schedule.excluded.iter().map(|e| ExcludedRecord { velocity_fps: e.velocity_fps, altitude_ft: e.altitude_ft, reason: e.reason.clone() }).collect();
         let assumption3 = command.map(|c| assumption3(c, &schedule));

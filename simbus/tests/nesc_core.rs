@@ -129,14 +129,17 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     assert_ne!(with_drag, case, "case 1 sets CD = 0.0");
     std::fs::write(cases.join("01.toml"), &with_drag).unwrap();
     let simbus = simbus_tests::bin("simbus");
-    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/01")).output().unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && e.contains("inside --cases-dir"), "{e}");
+    // `check nesc 01 --cases-dir CASES --out OUT`, which must be refused as inside the cases.
+    let refused_inside = |cases_dir: &Path, out: &Path| {
+        let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(cases_dir).arg("--out").arg(out).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.code() == Some(2) && e.contains("inside --cases-dir"), "{}: {e}", out.display());
+    };
+    refused_inside(&cases, &cases.join("reference/01"));
     assert!(!cases.join("reference/01/01.csv").exists());
     // Was (the fifteenth session): a refused --out not yet made was made first, a folder among
     // the reference data that broke every later check.
-    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/01/sim_07.csv")).output().unwrap();
-    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"));
+    refused_inside(&cases, &cases.join("reference/01/sim_07.csv"));
     assert!(!cases.join("reference/01/sim_07.csv").exists(), "the refused --out was made");
     // Was (the eighteenth session): a cases folder of links to the cases and their reference
     // data let --out land among the data the links lead to.
@@ -146,20 +149,17 @@ fn check_nesc_never_compares_simbus_with_itself_nor_over_less_than_the_published
     for name in ["01.toml", "reference"] {
         std::os::unix::fs::symlink(cases.join(name), linked.join(name)).unwrap();
     }
-    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&linked).arg("--out").arg(cases.join("reference/01")).output().unwrap();
-    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
+    refused_inside(&linked, &cases.join("reference/01"));
     assert!(!cases.join("reference/01/01.csv").exists());
     // And (the nineteenth session) a link one level down: the case's own reference folder.
     std::fs::remove_file(linked.join("reference")).unwrap();
     std::fs::create_dir_all(linked.join("reference")).unwrap();
     std::os::unix::fs::symlink(cases.join("reference/01"), linked.join("reference/01")).unwrap();
-    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&linked).arg("--out").arg(cases.join("reference/01")).output().unwrap();
-    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
+    refused_inside(&linked, &cases.join("reference/01"));
     assert!(!cases.join("reference/01/01.csv").exists());
     let _ = std::fs::remove_dir_all(&linked);
     // And (the twentieth) through a name not yet made and back: nothing made, nothing written.
-    let o = Command::new(&simbus).args(["check", "nesc", "01", "--cases-dir"]).arg(&cases).arg("--out").arg(cases.join("reference/zz/../01")).output().unwrap();
-    assert!(o.status.code() == Some(2) && String::from_utf8_lossy(&o.stderr).contains("inside --cases-dir"), "{}", String::from_utf8_lossy(&o.stderr));
+    refused_inside(&cases, &cases.join("reference/zz/../01"));
     assert!(!cases.join("reference/zz").exists() && !cases.join("reference/01/01.csv").exists());
     // Planted by hand: not a simulation either.
     let drag = simbus::nesc::fly(&cases.join("01.toml")).unwrap();

@@ -46,6 +46,13 @@ fn run(scenario: &Path, out: &Path, extra: &[&str]) -> Output {
     run_command(scenario, out, extra).output().unwrap()
 }
 
+/// The same, started with its output kept (the brief a test reads): the child and the run's id.
+fn launch_kept(scenario: &Path, out: &Path, extra: &[&str]) -> (Child, String) {
+    let mut child = run_command(scenario, out, extra).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let run_id = simbus_tests::run_id_once_claimed(&mut child, out);
+    (child, run_id)
+}
+
 /// The same, started: the child and the run's id once the launcher has marked the folder.
 fn launch(scenario: &Path, out: &Path, extra: &[&str]) -> (Child, String) {
     let mut child = run_command(scenario, out, extra).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
@@ -559,20 +566,7 @@ fn a_restart_stopped_at_its_start_leaves_a_failed_shell_crashes_and_every_saved_
     let saved = dir.join("saved");
     std::fs::create_dir_all(&saved).unwrap();
     let out = dir.join("saved-run");
-    let mut child = Command::new(bin("simbus"))
-        .arg("run")
-        .arg(&s)
-        .arg("--out")
-        .arg(&out)
-        .args(["--pace", "5", "--no-pin", "--viewer"])
-        .arg(format!("save={}", saved.join("v.rrd").display()))
-        .env("SIMBUS_BIN", bin_dir())
-        .current_dir(root())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let run_id = simbus_tests::run_id_once_claimed(&mut child, &out);
+    let (child, run_id) = launch_kept(&s, &out, &["--pace", "5", "--viewer", &format!("save={}", saved.join("v.rrd").display())]);
     for rows in [300, 900] {
         wait_for_rows(&out, rows);
         unsafe { kill(pid_of("monitor-proc", &run_id), 9) };
@@ -795,17 +789,7 @@ fn every_end_of_a_run_has_its_own_exit_and_the_failing_processs_own_reason() {
     ] {
         let out = dir.join(name);
         let t0 = Instant::now();
-        let o = Command::new(bin("simbus"))
-            .arg("run")
-            .arg(&s)
-            .arg("--out")
-            .arg(&out)
-            .args(["--viewer", "none", "--no-pin", "--controller-cmd", &bad])
-            .env("SIMBUS_BIN", bin_dir())
-            .env("BAD", bad_as)
-            .current_dir(root())
-            .output()
-            .unwrap();
+        let o = run_command(&s, &out, &["--viewer", "none", "--controller-cmd", &bad]).env("BAD", bad_as).output().unwrap();
         let wall = t0.elapsed();
         let e = stderr(&o);
         assert_eq!(o.status.code(), code(exit), "{name}: {e}");
@@ -830,8 +814,8 @@ fn every_end_of_a_run_has_its_own_exit_and_the_failing_processs_own_reason() {
     // A controller of another protocol, in Python and in Rust.
     for (name, extra) in [("python", vec!["--controller-cmd", &bad]), ("rust", vec!["--controller", "adaptive"])] {
         let out = dir.join(format!("protocol-{name}"));
-        let mut cmd = Command::new(bin("simbus"));
-        cmd.arg("run").arg(&s).arg("--out").arg(&out).args(["--viewer", "none", "--no-pin"]).args(&extra).env("SIMBUS_BIN", bin_dir()).env("SIMBUS_PROTOCOL", "9").current_dir(root());
+        let mut cmd = run_command(&s, &out, &[&["--viewer", "none"][..], &extra].concat());
+        cmd.env("SIMBUS_PROTOCOL", "9");
         if name == "rust" {
             // controller-proc takes it as a flag; the launcher passes the environment on.
             cmd.env("SIMBUS_BIN", protocol_nine_bin(&dir));
@@ -1510,19 +1494,7 @@ fn a_killed_plants_summary_counts_the_launchers_restarts_and_a_rejoined_monitors
     let short = scenario(&dir, "short", 40.0, "");
     let out = dir.join("rejoined");
     // Recording (the default sink), its brief read: launched by hand, its output kept.
-    let mut child = Command::new(bin("simbus"))
-        .arg("run")
-        .arg(&short)
-        .arg("--out")
-        .arg(&out)
-        .args(["--pace", "5", "--no-pin"])
-        .env("SIMBUS_BIN", bin_dir())
-        .current_dir(root())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let run_id = simbus_tests::run_id_once_claimed(&mut child, &out);
+    let (child, run_id) = launch_kept(&short, &out, &["--pace", "5"]);
     wait_for_rows(&out, 300);
     unsafe { kill(pid_of("monitor-proc", &run_id), 9) };
     let o = wait_within(child, Duration::from_secs(60), "the rejoined monitor's run");

@@ -108,9 +108,10 @@ fn plan_into(campaign: &Campaign, dir: &Path, flight: Flight, stop: &AtomicBool)
             if let Some((old, _)) = &before {
                 d.design_time_s = old.design_time_s;
             }
+            let new_text = d.to_text()?;
             let text = match before {
-                Some((_, old_text)) if old_text == d.to_text()? => old_text,
-                _ => d.to_text()?,
+                Some((_, old_text)) if old_text == new_text => old_text,
+                _ => new_text,
             };
             let sha256 = files::sha256_hex(text.as_bytes());
             designed.insert(name.clone(), (d.schedule, text, sha256));
